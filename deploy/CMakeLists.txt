@@ -1,0 +1,10 @@
+# Composition roots: the tissuetrack executable and what it wires together.
+file(GLOB _tt_deploy_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT _tt_deploy_dirs)
+foreach(dir ${_tt_deploy_dirs})
+  get_filename_component(_leaf ${dir} NAME)
+  if(EXISTS ${dir}/CMakeLists.txt AND NOT _leaf STREQUAL "tissuetrack")
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+add_subdirectory(tissuetrack)

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The two commands of the README.
+#   deploy/quickstart.sh        install dependencies, build, run the main job on the simulated scene
+#   deploy/quickstart.sh test   install dependencies, build, run every test (what CI runs)
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$here"
+mode=${1:-demo}
+jobs=$(nproc)
+
+"$here/deploy/install-deps.sh"
+
+configure_and_build() {  # dir, extra cmake args...
+  local dir=$1; shift
+  cmake -S "$here" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
+  cmake --build "$dir" --parallel "$jobs"
+}
+
+case "$mode" in
+  demo)
+    configure_and_build build
+    exec build/bin/tissuetrack check-system
+    ;;
+  test)
+    start=$(date +%s)
+    configure_and_build build
+    # Timing-deadline tests measure wall-clock behaviour, so they run alone after the rest.
+    (cd build && ctest --output-on-failure --no-tests=error -j "$jobs" -LE timing)
+    (cd build && ctest --output-on-failure --no-tests=ignore -L timing)
+    # Sanitizer builds: unit tests under address+undefined, real-time core under thread.
+    configure_and_build build-asan "-DSANITIZER=address;undefined" -DTT_BUILD_BENCH=OFF
+    (cd build-asan && ctest --output-on-failure --no-tests=error -j "$jobs" -L unit)
+    configure_and_build build-tsan -DSANITIZER=thread -DTT_BUILD_BENCH=OFF
+    (cd build-tsan && ctest --output-on-failure --no-tests=error -j "$jobs" -L rt)
+    echo "quickstart test: all suites passed in $(( $(date +%s) - start )) s"
+    ;;
+  *)
+    echo "usage: deploy/quickstart.sh [test]" >&2
+    exit 2
+    ;;
+esac

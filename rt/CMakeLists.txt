@@ -1,0 +1,1 @@
+tt_add_library(rt PUBLIC_LIBS Threads::Threads)
