@@ -1,0 +1,99 @@
+#pragma once
+// A prepared tetrahedral tissue model: mesh, material and everything the stepper precomputes.
+// Built offline (prepare, fem solve); not real-time safe.
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace tt::fem {
+
+// Thrown for broken meshes, materials and model files; what() names the file, element, set or line.
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Material {
+  std::string name;
+  double density_kg_m3 = 1000.0;
+  double youngs_modulus_pa = 1500.0;
+  double poisson_ratio = 0.45;
+
+  [[nodiscard]] double lame_lambda_pa() const;
+  [[nodiscard]] double lame_mu_pa() const;
+  // Dilatational wave speed sqrt((lambda + 2 mu) / rho), m/s.
+  [[nodiscard]] double wave_speed_m_per_s() const;
+  // Throws ModelError unless rho > 0, E > 0 and -1 < nu < 0.5.
+  void validate() const;
+};
+
+// Node indices are 0-based and dense.
+struct TetMesh {
+  std::vector<Eigen::Vector3d> nodes_m;
+  std::vector<std::array<std::int32_t, 4>> tets;
+};
+
+struct NodeSet {
+  std::string name;
+  std::vector<std::int32_t> nodes;
+};
+
+// The boundary of the mesh: outward triangles over mesh nodes, and per surface node its normal.
+struct Surface {
+  std::vector<std::array<std::int32_t, 3>> triangles;
+  std::vector<std::int32_t> nodes;            // sorted mesh node indices on the surface
+  std::vector<Eigen::Vector3d> node_normals;  // unit, outward, one per entry of `nodes`
+};
+
+// A surface node used as a control point for correspondences.
+struct Keypoint {
+  std::int32_t node = 0;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // outward unit normal in the model frame
+};
+
+// Correspondence search boxes, derived from the model's bounding box offline.
+struct ObbSizes {
+  double half_width_m = 0.0;        // both boxes, across the normal
+  double test1_half_height_m = 0.0; // OBB test 1: small box around the keypoint
+  double test2_depth_m = 0.0;       // OBB test 2: how far along the inward normal to search
+};
+
+struct Model {
+  std::string id;  // e.g. "kidney"
+  Material material;
+  TetMesh mesh;    // every tetrahedron positively oriented
+
+  // Per element: rows are dN_a/dX for the element's four nodes (1/m); rest volume.
+  std::vector<Eigen::Matrix<double, 4, 3>> shape_gradients_per_m;
+  std::vector<double> rest_volume_m3;
+  // Per node: lumped mass (rho * V / 4 summed over incident elements).
+  std::vector<double> node_mass_kg;
+
+  double critical_time_step_s = 0.0;  // min_e(L_e / c)
+  double time_step_safety = 0.5;      // fraction of the critical step actually used
+  double time_step_s = 0.0;           // critical_time_step_s * time_step_safety
+
+  std::vector<NodeSet> node_sets;  // e.g. "fixed" (supporting plane)
+  Surface surface;
+  std::vector<Keypoint> keypoints;
+  ObbSizes obb;
+  Eigen::AlignedBox3d bounds_m;
+
+  [[nodiscard]] const NodeSet* find_set(const std::string& name) const;
+};
+
+struct BuildOptions {
+  double time_step_safety = 0.5;
+};
+
+// Orients every tetrahedron positively, rejects degenerate ones (ModelError naming the element),
+// validates the material, and fills all precomputed fields (gradients, volumes, masses, time step,
+// bounds). Surface, sets, keypoints and OBB sizes are left to the caller.
+Model build_model(std::string id, TetMesh mesh, const Material& material, const BuildOptions& options);
+
+}  // namespace tt::fem
