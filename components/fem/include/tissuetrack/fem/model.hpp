@@ -89,11 +89,16 @@ struct Model {
 
 struct BuildOptions {
   double time_step_safety = 0.5;
+  // Elements with quality 6*sqrt(2)*V/l_rms^3 (1 = regular, 0 = flat) below this are rejected.
+  double min_quality = 1e-3;
 };
 
-// Orients every tetrahedron positively, rejects degenerate ones (ModelError naming the element),
-// validates the material, and fills all precomputed fields (gradients, volumes, masses, time step,
-// bounds). Surface, sets, keypoints and OBB sizes are left to the caller.
+// Orients every tetrahedron positively (swapping its last two nodes when the signed volume is
+// negative), rejects degenerate ones (ModelError naming the element and its quality), validates the
+// material, and fills all precomputed fields (gradients, volumes, masses, time step, bounds).
+// The critical step is min_e(L_e / c) with L_e = 2c / omega_e, omega_e the exact highest frequency of
+// element e linearised at rest with its lumped mass (see docs/decisions/0200-critical-time-step.md).
+// Surface, sets, keypoints and OBB sizes are left to the caller.
 Model build_model(std::string id, TetMesh mesh, const Material& material, const BuildOptions& options);
 
 }  // namespace tt::fem
