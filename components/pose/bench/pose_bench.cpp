@@ -1,0 +1,62 @@
+// Pose accuracy and time per 640x480 frame for each corner refinement method (prints figures).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "../tests/synthetic_board.hpp"
+#include "tissuetrack/pose/pose_estimator.hpp"
+
+using namespace tt::pose;
+
+int main() {
+  const BoardSpec spec = load_board(tt::config::default_config_dir() / "board.yaml");
+  tt::frame::CameraIntrinsics intr;
+  const BoardTexture tex = render_board_texture(spec, 6000.0, 0.015);
+  const Eigen::Vector3d centre(spec.width_m() / 2, spec.height_m() / 2, 0.0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> dist(0.4, 0.7), tilt(0.0, 40.0), az(0.0, 360.0), roll(-30.0, 30.0);
+  const int n = 40;
+  std::vector<Eigen::Isometry3d> truths;
+  std::vector<tt::frame::RgbdFrame> frames;
+  for (int i = 0; i < n; ++i) {
+    truths.push_back(testing::look_at_board(centre, dist(rng), tilt(rng), az(rng), roll(rng)));
+    testing::RenderOptions o;
+    o.seed = static_cast<std::uint64_t>(100 + i);
+    frames.push_back(testing::to_frame(testing::render_view(tex, intr, truths.back().inverse(), o), intr, i));
+  }
+  struct Method {
+    const char* name;
+    CornerRefinement refinement;
+    int window_px;
+  };
+  const Method methods[] = {{"none", CornerRefinement::kNone, 5},       {"subpix-2", CornerRefinement::kSubpix, 2},
+                            {"subpix-3", CornerRefinement::kSubpix, 3}, {"subpix-5", CornerRefinement::kSubpix, 5},
+                            {"contour", CornerRefinement::kContour, 5}, {"apriltag", CornerRefinement::kAprilTag, 5}};
+  std::printf("%-10s %6s %12s %12s %12s %12s %10s\n", "refine", "valid", "med_t_mm", "p90_t_mm", "med_r_deg",
+              "p90_r_deg", "ms/frame");
+  for (const auto& [name, method, window] : methods) {
+    PoseConfig c;
+    c.refinement = method;
+    c.subpix_window_px = window;
+    c.max_reprojection_px = 5.0;
+    PoseEstimator est;
+    est.configure(spec, c, intr);
+    std::vector<double> et, er;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) {
+      const PoseResult r = est.estimate(frames[static_cast<std::size_t>(i)]);
+      if (!r.valid()) continue;
+      et.push_back(testing::translation_error_m(r.T_board_camera, truths[static_cast<std::size_t>(i)]) * 1e3);
+      er.push_back(testing::rotation_error_deg(r.T_board_camera, truths[static_cast<std::size_t>(i)]));
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / n;
+    std::sort(et.begin(), et.end());
+    std::sort(er.begin(), er.end());
+    auto q = [](const std::vector<double>& v, double p) { return v.empty() ? -1.0 : v[static_cast<std::size_t>(p * (v.size() - 1))]; };
+    std::printf("%-10s %3zu/%-2d %12.3f %12.3f %12.4f %12.4f %10.2f\n", name, et.size(), n, q(et, 0.5), q(et, 0.9),
+                q(er, 0.5), q(er, 0.9), ms);
+  }
+  return 0;
+}
