@@ -1,0 +1,27 @@
+#pragma once
+// The surgical console: subscribes to every tissuetrack topic, shows a live status line, renders
+// the deformed surface with the force bar (window when $DISPLAY is set, PNG + MJPG video with an
+// output directory) and writes summary.json and events.tsv at the end.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace tt::console {
+
+// Exit code when the node speaks another topic version (the console refuses to show it).
+inline constexpr int kExitVersionMismatch = 4;
+
+struct ConsoleOptions {
+  std::filesystem::path config_file;        // YAML with a `publish:` section
+  std::optional<std::uint32_t> domain_id;   // overrides publish.domain_id
+  double duration_s = 0.0;                  // 0: until Ctrl-C
+  std::filesystem::path out_dir;            // empty: no files
+  bool window = true;                       // only if $DISPLAY is set
+  double render_hz = 10.0;
+};
+
+// Runs until the duration ends or SIGINT/SIGTERM; returns a process exit code.
+int run_console(const ConsoleOptions& options);
+
+}  // namespace tt::console

@@ -1,0 +1,491 @@
+#include "tissuetrack/console/console.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include <opencv2/highgui.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tissuetrack/console/freshness.hpp"
+#include "tissuetrack/console/render.hpp"
+#include "tissuetrack/publish/config.hpp"
+#include "tissuetrack/publish/dds.hpp"
+#include "tissuetrack/publish/topic_qos.hpp"
+#include "tissuetrack/topics/topics.hpp"
+
+namespace tt::console {
+
+namespace {
+
+using publish::TopicKind;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+std::int64_t now_ns(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+const char* state_name(tissuetrack_v1_NodeState s) {
+  switch (s) {
+    case tissuetrack_v1_STATE_RUNNING: return "RUNNING";
+    case tissuetrack_v1_STATE_DEGRADED: return "DEGRADED";
+    case tissuetrack_v1_STATE_SAFE: return "SAFE";
+  }
+  return "?";
+}
+
+// ANSI colours of the levels (256-colour palette for orange).
+const char* ansi_of(int level) {
+  switch (level) {
+    case 1: return "\033[1;30;42m";
+    case 2: return "\033[1;30;43m";
+    case 3: return "\033[1;30;48;5;208m";
+    case 4: return "\033[1;37;41m";
+    default: return "\033[1;37;100m";
+  }
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (const char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    o += c;
+  }
+  return o;
+}
+
+struct Stream {
+  std::optional<publish::Topic> topic;
+  std::optional<publish::Reader> reader;
+  std::uint64_t samples = 0;
+  Freshness fresh;
+  std::uint64_t deadline_missed_total = 0;
+  bool incompatible_reported = false;
+};
+
+class Console {
+ public:
+  explicit Console(const ConsoleOptions& o)
+      : opts_(o),
+        cfg_(load_config(o)),
+        participant_(cfg_.domain_id, cfg_.cyclonedds_config),
+        renderer_(640, 480) {
+    constexpr std::uint32_t mask = DDS_DATA_AVAILABLE_STATUS | DDS_REQUESTED_DEADLINE_MISSED_STATUS |
+                                   DDS_LIVELINESS_CHANGED_STATUS | DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS;
+    waitset_ = publish::Entity(publish::check(dds_create_waitset(participant_.get()), "creating a waitset"));
+    for (int k = 0; k < publish::kTopicCount; ++k) {
+      const auto kind = static_cast<TopicKind>(k);
+      auto& s = streams_[k];
+      s.topic.emplace(participant_, publish::topic_type(kind), publish::topic_name(kind));
+      s.reader.emplace(participant_, *s.topic, publish::reader_qos(kind, cfg_), mask);
+      publish::check(dds_waitset_attach(waitset_.get(), s.reader->get(), k), "attaching a reader");
+    }
+    builtin_ = publish::Entity(publish::check(
+        dds_create_reader(participant_.get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+        "creating the discovery reader"));
+    publish::check(dds_set_status_mask(builtin_.get(), DDS_DATA_AVAILABLE_STATUS), "discovery status mask");
+    publish::check(dds_waitset_attach(waitset_.get(), builtin_.get(), -1), "attaching the discovery reader");
+    if (!opts_.out_dir.empty()) {
+      std::filesystem::create_directories(opts_.out_dir);
+      events_.open(opts_.out_dir / "events.tsv");
+      if (!events_) throw std::runtime_error("cannot write " + (opts_.out_dir / "events.tsv").string());
+    }
+    const char* display = std::getenv("DISPLAY");
+    window_ = opts_.window && display != nullptr && display[0] != '\0';
+    tty_ = isatty(STDOUT_FILENO) != 0;
+    event("start", "domain " + std::to_string(cfg_.domain_id) + " version " + std::to_string(topics::kVersion));
+  }
+
+  int run() {
+    const std::int64_t start = now_ns(CLOCK_MONOTONIC);
+    const std::int64_t end = opts_.duration_s > 0 ? start + static_cast<std::int64_t>(opts_.duration_s * 1e9) : INT64_MAX;
+    const std::int64_t render_period = static_cast<std::int64_t>(1e9 / std::max(0.5, opts_.render_hz));
+    std::int64_t next_render = start;
+    std::int64_t next_png = start;
+    std::int64_t next_status = start;
+    std::vector<dds_attach_t> triggered(publish::kTopicCount + 1);
+    while (!g_stop.load() && refused_.empty()) {
+      const std::int64_t t = now_ns(CLOCK_MONOTONIC);
+      if (t >= end) break;
+      const std::int64_t wait = std::min({end - t, next_render - t, std::int64_t{50'000'000}});
+      const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered.data(), triggered.size(), std::max<std::int64_t>(wait, 0));
+      for (dds_return_t i = 0; i < n; ++i) handle(triggered[static_cast<std::size_t>(i)]);
+      update_overall();
+      const std::int64_t t2 = now_ns(CLOCK_MONOTONIC);
+      if (t2 >= next_render) {
+        next_render = t2 + render_period;
+        draw(t2 >= next_png);
+        if (t2 >= next_png) next_png = t2 + 1'000'000'000;
+      }
+      if (t2 >= next_status) {
+        next_status = t2 + (tty_ ? 200'000'000 : 1'000'000'000);
+        print_status();
+      }
+    }
+    if (tty_) std::printf("\n");
+    if (!refused_.empty()) {
+      std::fprintf(stderr, "tissuetrack console: %s\n", refused_.c_str());
+    }
+    write_summary(now_ns(CLOCK_MONOTONIC) - start);
+    return refused_.empty() ? 0 : kExitVersionMismatch;
+  }
+
+ private:
+  static publish::PublishConfig load_config(const ConsoleOptions& o) {
+    const auto file = o.config_file.empty() ? publish::default_publish_config_file() : o.config_file;
+    auto c = publish::load_publish_config(file);
+    if (o.domain_id) c.domain_id = *o.domain_id;
+    return c;
+  }
+
+  void event(const std::string& kind, const std::string& detail) {
+    if (events_) {
+      events_ << now_ns(CLOCK_MONOTONIC) << '\t' << kind << '\t' << detail << '\n';
+      events_.flush();
+    }
+  }
+
+  void handle(dds_attach_t which) {
+    if (which < 0) {
+      check_versions();
+      return;
+    }
+    const auto kind = static_cast<TopicKind>(which);
+    auto& s = streams_[static_cast<std::size_t>(which)];
+    const dds_entity_t r = s.reader->get();
+    std::uint32_t status = 0;
+    (void)dds_read_status(r, &status, DDS_REQUESTED_DEADLINE_MISSED_STATUS | DDS_LIVELINESS_CHANGED_STATUS |
+                                          DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS);
+    if ((status & DDS_REQUESTED_DEADLINE_MISSED_STATUS) != 0U) {
+      dds_requested_deadline_missed_status_t st{};
+      dds_get_requested_deadline_missed_status(r, &st);
+      if (st.total_count_change > 0) {
+        s.deadline_missed_total += st.total_count_change;
+        s.fresh.on_deadline_missed();
+        event("deadline_missed", publish::topic_name(kind));
+      }
+    }
+    if ((status & DDS_LIVELINESS_CHANGED_STATUS) != 0U) {
+      dds_liveliness_changed_status_t st{};
+      dds_get_liveliness_changed_status(r, &st);
+      const bool was_stale = s.fresh.stale();
+      s.fresh.on_liveliness(st.alive_count);
+      if (st.alive_count == 0 && st.alive_count_change < 0) event("liveliness_lost", publish::topic_name(kind));
+      if (st.alive_count_change > 0) event("liveliness_alive", publish::topic_name(kind));
+      (void)was_stale;
+    }
+    if ((status & DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS) != 0U) {
+      dds_requested_incompatible_qos_status_t st{};
+      dds_get_requested_incompatible_qos_status(r, &st);
+      if (st.total_count_change > 0) {
+        incompatible_ = std::string("incompatible QoS on ") + publish::topic_name(kind) + " (policy id " +
+                        std::to_string(st.last_policy_id) + "): check deadline_s in the console's configuration";
+        event("incompatible_qos", incompatible_);
+      }
+    }
+    take(kind, s);
+  }
+
+  void take(TopicKind kind, Stream& s) {
+    constexpr int kMax = 8;
+    void* buf[kMax] = {};
+    dds_sample_info_t info[kMax];
+    const dds_return_t n = dds_take(s.reader->get(), buf, info, kMax, kMax);
+    if (n <= 0) return;
+    const std::int64_t recv_rt = now_ns(CLOCK_REALTIME);
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!info[i].valid_data) continue;
+      ++s.samples;
+      s.fresh.on_sample();
+      on_data(kind, buf[i], info[i], recv_rt);
+    }
+    dds_return_loan(s.reader->get(), buf, n);
+  }
+
+  void on_data(TopicKind kind, const void* p, const dds_sample_info_t& info, std::int64_t recv_rt) {
+    switch (kind) {
+      case TopicKind::kSurfaceModel: {
+        const auto& m = *static_cast<const tissuetrack_v1_SurfaceModel*>(p);
+        model_id_ = m.model_id;
+        model_name_ = m.name;
+        model_vertices_ = m.rest_positions_m._length / 3;
+        model_triangles_ = m.triangles._length / 3;
+        renderer_.set_model({m.rest_positions_m._buffer, m.rest_positions_m._length},
+                            {m.triangles._buffer, m.triangles._length});
+        event("model_received", std::to_string(m.model_id) + " " + std::to_string(model_vertices_) + " vertices");
+        break;
+      }
+      case TopicKind::kDeformedSurface: {
+        const auto& d = *static_cast<const tissuetrack_v1_DeformedSurface*>(p);
+        positions_.assign(d.positions_m._buffer, d.positions_m._buffer + d.positions_m._length);
+        displacement_.assign(d.displacement_m._buffer, d.displacement_m._buffer + d.displacement_m._length);
+        surface_seq_ = d.frame_seq;
+        surface_valid_ = d.valid;
+        surface_model_id_ = d.model_id;
+        surface_latency_ms_.push_back(latency_ms(d.capture_ns, d.publish_ns, info, recv_rt));
+        break;
+      }
+      case TopicKind::kForceLevel: {
+        force_ = *static_cast<const tissuetrack_v1_ForceLevel*>(p);
+        have_force_ = true;
+        force_latency_ms_.push_back(latency_ms(force_.capture_ns, force_.publish_ns, info, recv_rt));
+        break;
+      }
+      case TopicKind::kCameraPose:
+        pose_ = *static_cast<const tissuetrack_v1_CameraPose*>(p);
+        have_pose_ = true;
+        break;
+      case TopicKind::kNodeHealth: {
+        const auto& h = *static_cast<const tissuetrack_v1_NodeHealth*>(p);
+        health_state_ = state_name(h.state);
+        health_reason_ = h.reason;
+        node_name_ = h.node_name;
+        health_tasks_ = h.tasks._length;
+        health_rt_ = h.rt.realtime_scheduling;
+        health_rx_ns_ = now_ns(CLOCK_MONOTONIC);
+        writers_.clear();
+        for (std::uint32_t i = 0; i < h.writers._length; ++i) {
+          const auto& w = h.writers._buffer[i];
+          writers_ += std::string(writers_.empty() ? "" : " ") + w.topic + ":" + std::to_string(w.matched_readers) +
+                      "r/" + std::to_string(w.dropped) + "d";
+        }
+        break;
+      }
+      case TopicKind::kCameraImage: {
+        const auto& im = *static_cast<const tissuetrack_v1_CameraImage*>(p);
+        const cv::Mat raw(1, static_cast<int>(im.jpeg._length), CV_8UC1, im.jpeg._buffer);
+        camera_ = cv::imdecode(raw, cv::IMREAD_COLOR);
+        camera_rx_ns_ = now_ns(CLOCK_MONOTONIC);
+        break;
+      }
+    }
+  }
+
+  // End-to-end: node pipeline (capture -> hand-off, node clock) + wire (source -> now, wall clock).
+  static double latency_ms(std::int64_t capture_ns, std::int64_t publish_ns, const dds_sample_info_t& info,
+                           std::int64_t recv_rt) {
+    const double pipeline = static_cast<double>(publish_ns - capture_ns);
+    const double wire = static_cast<double>(recv_rt - info.source_timestamp);
+    return (pipeline + wire) * 1e-6;
+  }
+
+  void check_versions() {
+    void* buf[8] = {};
+    dds_sample_info_t info[8];
+    dds_return_t n = 0;
+    while ((n = dds_take(builtin_.get(), buf, info, 8, 8)) > 0) {
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!info[i].valid_data) continue;
+        const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(buf[i]);
+        const std::string name = ep->topic_name != nullptr ? ep->topic_name : "";
+        const unsigned v = topics::version_of_topic_name(name);
+        if (v != 0 && v != topics::kVersion && refused_.empty()) {
+          refused_ = "the node publishes topic version " + std::to_string(v) + " ('" + name + "', type " +
+                     (ep->type_name != nullptr ? ep->type_name : "?") + ") but this console speaks version " +
+                     std::to_string(topics::kVersion) + "; refusing to show it. Use a console built for version " +
+                     std::to_string(v) + ".";
+          event("version_mismatch", name);
+        }
+      }
+      dds_return_loan(builtin_.get(), buf, n);
+    }
+  }
+
+  ForceDisplay force_display() const {
+    ForceDisplay f;
+    const auto& s = streams_[static_cast<int>(TopicKind::kForceLevel)];
+    f.stale = s.fresh.stale();
+    f.stale_reason = s.fresh.reason();
+    if (have_force_) {
+      f.level = static_cast<int>(force_.level);
+      f.force_n = force_.force_n;
+      f.confidence = force_.confidence;
+    }
+    f.health = health_text();
+    return f;
+  }
+
+  std::string health_text() const {
+    if (health_state_.empty()) return "health ?";
+    const bool old = now_ns(CLOCK_MONOTONIC) - health_rx_ns_ > 3'000'000'000;
+    return health_state_ + (old ? " (old)" : "") + (health_reason_.empty() ? "" : ": " + health_reason_);
+  }
+
+  void update_overall() {
+    const auto& s = streams_[static_cast<int>(TopicKind::kForceLevel)];
+    const bool stale = s.fresh.stale();
+    if (stale != overall_stale_) {
+      overall_stale_ = stale;
+      if (stale) {
+        ++stale_events_;
+        event("stale", s.fresh.reason());
+      } else {
+        event("fresh", "ForceLevel");
+      }
+    }
+  }
+
+  void draw(bool png) {
+    if (!window_ && opts_.out_dir.empty()) return;
+    const auto& ss = streams_[static_cast<int>(TopicKind::kDeformedSurface)];
+    const bool cam_recent = !camera_.empty() && now_ns(CLOCK_MONOTONIC) - camera_rx_ns_ < 2'000'000'000;
+    const cv::Mat img = renderer_.render(positions_, displacement_, ss.fresh.stale(), force_display(),
+                                         cam_recent ? camera_ : cv::Mat());
+    if (window_) {
+      cv::imshow("tissuetrack console", img);
+      (void)cv::waitKey(1);
+    }
+    if (opts_.out_dir.empty()) return;
+    if (!video_.isOpened() || img.size() != video_size_) {
+      video_size_ = img.size();
+      video_.open((opts_.out_dir / "console.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                  opts_.render_hz, video_size_);
+    }
+    if (video_.isOpened()) {
+      video_.write(img);
+      ++video_frames_;
+    }
+    if (png) {
+      const auto f = opts_.out_dir / cv::format("frame_%05d.png", png_frames_++);
+      cv::imwrite(f.string(), img);
+    }
+  }
+
+  void print_status() {
+    const auto f = force_display();
+    std::string line;
+    if (f.stale) {
+      line = std::string("\033[1;37;45m STALE \033[0m ") + f.stale_reason;
+    } else {
+      line = std::string(ansi_of(f.level)) + " " + level_name(f.level) + " \033[0m" +
+             cv::format(" %6.2f N  conf %3.0f%%", f.force_n, f.confidence * 100.0F);
+    }
+    const double lat = force_latency_ms_.empty() ? 0.0 : force_latency_ms_.back();
+    line += cv::format("  latency %.1f ms  surface #%llu", lat, static_cast<unsigned long long>(surface_seq_));
+    line += "  node " + (node_name_.empty() ? std::string("?") : node_name_) + " " + f.health;
+    if (!incompatible_.empty()) line += "  [" + incompatible_ + "]";
+    if (tty_) {
+      std::printf("\r\033[K%s", line.c_str());
+    } else {
+      std::printf("%s\n", line.c_str());
+    }
+    std::fflush(stdout);
+  }
+
+  void write_summary(std::int64_t elapsed_ns) {
+    if (opts_.out_dir.empty()) return;
+    std::ofstream o(opts_.out_dir / "summary.json");
+    o << "{\n";
+    o << "  \"topics_version\": " << topics::kVersion << ",\n";
+    o << "  \"domain_id\": " << cfg_.domain_id << ",\n";
+    o << "  \"elapsed_s\": " << static_cast<double>(elapsed_ns) * 1e-9 << ",\n";
+    o << "  \"refused\": \"" << json_escape(refused_) << "\",\n";
+    o << "  \"samples\": {";
+    for (int k = 0; k < publish::kTopicCount; ++k) {
+      o << (k ? ", " : "") << "\"" << (publish::topic_name(static_cast<TopicKind>(k)) + 15) << "\": " << streams_[k].samples;
+    }
+    o << "},\n";
+    o << "  \"deadline_missed\": " << streams_[static_cast<int>(TopicKind::kForceLevel)].deadline_missed_total << ",\n";
+    o << "  \"stale_events\": " << stale_events_ << ",\n";
+    o << "  \"stale_at_end\": " << (overall_stale_ ? "true" : "false") << ",\n";
+    o << "  \"model\": {\"id\": " << model_id_ << ", \"name\": \"" << json_escape(model_name_) << "\", \"vertices\": " << model_vertices_
+      << ", \"triangles\": " << model_triangles_ << "},\n";
+    double sum = 0.0;
+    for (const float v : positions_) sum += static_cast<double>(v);
+    double disp_max = 0.0;
+    for (const float v : displacement_) disp_max = std::max(disp_max, static_cast<double>(v));
+    o.precision(17);
+    o << "  \"surface\": {\"frame_seq\": " << surface_seq_ << ", \"model_id\": " << surface_model_id_
+      << ", \"valid\": " << (surface_valid_ ? "true" : "false") << ", \"vertices\": " << displacement_.size()
+      << ", \"positions_sum\": " << sum << ", \"displacement_max_m\": " << disp_max << "},\n";
+    o << "  \"force\": {\"seq\": " << force_.seq << ", \"frame_seq\": " << force_.frame_seq << ", \"level\": " << static_cast<int>(force_.level)
+      << ", \"force_n\": " << force_.force_n << ", \"confidence\": " << force_.confidence << ", \"p0\": " << force_.probabilities[0]
+      << ", \"p1\": " << force_.probabilities[1] << ", \"p2\": " << force_.probabilities[2] << ", \"p3\": " << force_.probabilities[3]
+      << ", \"reason\": \"" << json_escape(have_force_ ? force_.reason : "") << "\"},\n";
+    o << "  \"pose\": {\"frame_seq\": " << pose_.frame_seq << ", \"valid\": " << (pose_.valid ? "true" : "false") << ", \"tx\": "
+      << pose_.translation_m[0] << ", \"ty\": " << pose_.translation_m[1] << ", \"tz\": " << pose_.translation_m[2]
+      << ", \"qw\": " << pose_.rotation_xyzw[3] << ", \"markers\": " << pose_.markers_seen << "},\n";
+    o << "  \"health\": {\"state\": \"" << health_state_ << "\", \"node\": \"" << json_escape(node_name_) << "\", \"tasks\": "
+      << health_tasks_ << ", \"realtime\": " << (health_rt_ ? "true" : "false") << ", \"writers\": \"" << json_escape(writers_) << "\"},\n";
+    o.precision(6);
+    o << "  \"latency_ms\": {\"force_p50\": " << percentile(force_latency_ms_, 0.5) << ", \"force_p99\": "
+      << percentile(force_latency_ms_, 0.99) << ", \"surface_p50\": " << percentile(surface_latency_ms_, 0.5)
+      << ", \"surface_p99\": " << percentile(surface_latency_ms_, 0.99) << "},\n";
+    o << "  \"png_frames\": " << png_frames_ << ",\n";
+    o << "  \"video_frames\": " << video_frames_ << "\n";
+    o << "}\n";
+  }
+
+  ConsoleOptions opts_;
+  publish::PublishConfig cfg_;
+  publish::Participant participant_;
+  publish::Entity waitset_;
+  publish::Entity builtin_;
+  std::array<Stream, publish::kTopicCount> streams_;
+  SurfaceRenderer renderer_;
+  std::ofstream events_;
+  bool window_ = false;
+  bool tty_ = false;
+  std::string refused_;
+  std::string incompatible_;
+  bool overall_stale_ = true;
+  std::uint64_t stale_events_ = 0;
+  // Latest values.
+  std::uint32_t model_id_ = 0, model_vertices_ = 0, model_triangles_ = 0;
+  std::string model_name_;
+  std::vector<float> positions_, displacement_;
+  std::uint64_t surface_seq_ = 0;
+  bool surface_valid_ = false;
+  std::uint32_t surface_model_id_ = 0;
+  tissuetrack_v1_ForceLevel force_{};
+  bool have_force_ = false;
+  tissuetrack_v1_CameraPose pose_{};
+  bool have_pose_ = false;
+  std::string health_state_, health_reason_, node_name_, writers_;
+  std::uint32_t health_tasks_ = 0;
+  bool health_rt_ = false;
+  std::int64_t health_rx_ns_ = 0;
+  cv::Mat camera_;
+  std::int64_t camera_rx_ns_ = 0;
+  std::vector<double> force_latency_ms_, surface_latency_ms_;
+  cv::VideoWriter video_;
+  cv::Size video_size_;
+  int png_frames_ = 0;
+  std::uint64_t video_frames_ = 0;
+};
+
+}  // namespace
+
+int run_console(const ConsoleOptions& options) {
+  g_stop.store(false);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  Console console(options);
+  return console.run();
+}
+
+}  // namespace tt::console

@@ -1,0 +1,18 @@
+# Two-process DDS tests: a stand-in node publishing through tissuetrack::publish and the real
+# `tissuetrack console`, on loopback and on domains of their own.
+add_executable(tt_dds_test_node test_node.cpp)
+target_link_libraries(tt_dds_test_node PRIVATE tissuetrack::publish)
+tt_apply_defaults(tt_dds_test_node)
+
+# A node of another topic version (types compiled only for tests) for the refusal test.
+tt_add_topics_library(tt_topics_v2_test ${CMAKE_CURRENT_SOURCE_DIR}/tissuetrack_topics_v2.idl)
+add_executable(tt_dds_test_node_v2 test_node_v2.cpp)
+target_link_libraries(tt_dds_test_node_v2 PRIVATE tt_topics_v2_test)
+tt_apply_defaults(tt_dds_test_node_v2)
+
+tt_add_test(dds_console_test SOURCES dds_console_test.cpp LIBS tissuetrack::config LABELS integration TIMEOUT 60)
+target_compile_definitions(dds_console_test PRIVATE
+  TT_TEST_NODE="$<TARGET_FILE:tt_dds_test_node>"
+  TT_TEST_NODE_V2="$<TARGET_FILE:tt_dds_test_node_v2>"
+  TT_CONSOLE_EXE="$<TARGET_FILE:tissuetrack>")
+add_dependencies(dds_console_test tt_dds_test_node tt_dds_test_node_v2 tissuetrack)

@@ -1,0 +1,65 @@
+#pragma once
+// A deterministic scene for DDS tests and benchmarks: a square tissue patch (grid surface) pressed by
+// a moving indenter. The test node publishes it; the tests regenerate the same numbers to check what
+// the console received.
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tt::dds_test {
+
+struct Scene {
+  std::uint32_t side = 0;  // vertices per side
+  std::vector<float> rest_m;
+  std::vector<std::uint32_t> triangles;
+};
+
+inline Scene make_scene(std::uint32_t vertices) {
+  Scene s;
+  s.side = static_cast<std::uint32_t>(std::floor(std::sqrt(static_cast<double>(vertices))));
+  if (s.side < 2) s.side = 2;
+  const float size_m = 0.08F;
+  for (std::uint32_t j = 0; j < s.side; ++j) {
+    for (std::uint32_t i = 0; i < s.side; ++i) {
+      s.rest_m.push_back(size_m * (static_cast<float>(i) / static_cast<float>(s.side - 1) - 0.5F));
+      s.rest_m.push_back(size_m * (static_cast<float>(j) / static_cast<float>(s.side - 1) - 0.5F));
+      s.rest_m.push_back(0.0F);
+    }
+  }
+  for (std::uint32_t j = 0; j + 1 < s.side; ++j) {
+    for (std::uint32_t i = 0; i + 1 < s.side; ++i) {
+      const std::uint32_t a = j * s.side + i, b = a + 1, c = a + s.side, d = c + 1;
+      s.triangles.insert(s.triangles.end(), {a, b, d, a, d, c});
+    }
+  }
+  return s;
+}
+
+// Indentation depth of frame k (m).
+inline float depth_m(std::uint64_t k) { return 0.004F + 0.003F * std::sin(0.05F * static_cast<float>(k)); }
+
+// Deformed positions and displacement magnitudes of frame k.
+inline void deform(const Scene& s, std::uint64_t k, std::vector<float>& pos, std::vector<float>& disp) {
+  const std::size_t n = s.rest_m.size() / 3;
+  pos.resize(3 * n);
+  disp.resize(n);
+  const float d = depth_m(k);
+  const float cx = 0.01F * std::cos(0.02F * static_cast<float>(k));
+  for (std::size_t v = 0; v < n; ++v) {
+    const float x = s.rest_m[3 * v], y = s.rest_m[3 * v + 1], z = s.rest_m[3 * v + 2];
+    const float r2 = (x - cx) * (x - cx) + y * y;
+    const float dz = -d * std::exp(-r2 / (2.0F * 0.012F * 0.012F));
+    pos[3 * v] = x;
+    pos[3 * v + 1] = y;
+    pos[3 * v + 2] = z + dz;
+    disp[v] = std::fabs(dz);
+  }
+}
+
+// Force of frame k (N) and the level the scene assigns to it (1..4 as on the wire).
+inline float force_n(std::uint64_t k) { return 1000.0F * depth_m(k) * 0.5F; }
+inline int level_of(float f) { return f < 1.0F ? 1 : f < 2.0F ? 2 : f < 3.0F ? 3 : 4; }
+inline std::string reason_of(std::uint64_t k) { return "scene frame " + std::to_string(k); }
+
+}  // namespace tt::dds_test
