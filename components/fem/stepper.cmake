@@ -3,3 +3,18 @@ tt_add_test(fem_model_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/model_test.cpp
   LIBS tissuetrack::fem
   LABELS unit)
+
+# The element loop is vectorised over elements (omp simd, no OpenMP runtime) and may use FMA.
+target_compile_options(tt_fem PRIVATE -fopenmp-simd)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/stepper_kernels.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
+if(SANITIZER)
+  # ifunc resolvers run before the sanitizer runtimes are initialised: use the portable loop there.
+  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/stepper_kernels.cpp APPEND PROPERTY
+    COMPILE_DEFINITIONS TT_FEM_NO_CLONES)
+endif()
+
+tt_add_test(fem_stepper_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/stepper_test.cpp
+  LIBS tissuetrack::fem
+  LABELS unit rt)

@@ -1,0 +1,160 @@
+#pragma once
+// The real-time FEM stepper: total Lagrangian explicit dynamics (TLED) with the Saint-Venant-Kirchhoff
+// law on linear tetrahedra, lumped mass, fixed time step, semi-implicit Euler.
+//
+// configure() allocates and may throw; every other member marked "real-time safe" is noexcept,
+// allocation-free, lock-free and does no I/O. One thread drives a Stepper (configure, set_targets,
+// step_n, outputs); with threads > 1 the stepper runs its own persistent worker threads, started in
+// configure(), and results are bit-identical for any thread count.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tissuetrack/fem/model.hpp"
+
+namespace tt::fem {
+
+// Axis masks for prescribed components.
+inline constexpr std::uint8_t kAxisX = 1;
+inline constexpr std::uint8_t kAxisY = 2;
+inline constexpr std::uint8_t kAxisZ = 4;
+inline constexpr std::uint8_t kAllAxes = 7;
+
+// One prescribed node: the masked components of its position are driven to `position_m` (model
+// frame). A prescribed value equal to the rest position is still prescribed (the node is held).
+struct NodeTarget {
+  std::int32_t node = 0;
+  Eigen::Vector3f position_m = Eigen::Vector3f::Zero();
+  std::uint8_t axes = kAllAxes;
+};
+
+// A named group of prescribed nodes whose reaction force is reported (a tool, the support, the set
+// of tracked keypoints). `capacity` is the most nodes it will ever hold at once.
+struct ConstraintSetSpec {
+  std::string name;
+  std::size_t capacity = 0;
+};
+
+enum class DampingKind : std::uint8_t {
+  // v <- ((1 - a dt/2) v + dt f/m) / (1 + a dt/2): smooth, for tracking a moving target.
+  mass_proportional,
+  // Dynamic relaxation: every free velocity is zeroed at each peak of the kinetic energy.
+  kinetic_energy_reset,
+};
+
+struct Damping {
+  DampingKind kind = DampingKind::mass_proportional;
+  // Coefficient a of mass-proportional damping, 1/s. 0 picks pi * c_shear / L_max from the model
+  // (about critical damping of its slowest mode; see docs/decisions/0201-damping.md).
+  double mass_coefficient_per_s = 0.0;
+};
+
+struct StepperConfig {
+  int threads = 2;  // 1..8, including the calling thread
+  Damping damping;
+  // New targets are blended in linearly from the current state over this many steps (0: at once).
+  int ramp_steps = 50;
+  std::vector<ConstraintSetSpec> sets;
+  // 0 uses model.time_step_s. Tests force other values (e.g. twice the critical step).
+  double time_step_s = 0.0;
+  // The state is invalid when strain + kinetic energy exceeds this factor times the energy the
+  // constraints have put in (plus the starting energy): energy created from nothing means instability.
+  double energy_growth_factor = 2.0;
+};
+
+enum class InvalidReason : std::uint8_t {
+  none,
+  not_configured,
+  not_finite,     // NaN or Inf in forces, energies or state
+  inverted,       // det F <= 0 in some element
+  energy_growth,  // energy grew beyond what the constraints supplied: numerically unstable
+};
+[[nodiscard]] const char* to_string(InvalidReason reason) noexcept;
+
+enum class TargetStatus : std::uint8_t {
+  ok,
+  bad_set,        // no such set index
+  too_many,       // more targets than the set's capacity
+  bad_node,       // node index out of range
+  not_finite,     // NaN or Inf in a target position
+  conflict,       // a component already prescribed by another set
+};
+[[nodiscard]] const char* to_string(TargetStatus status) noexcept;
+
+struct StepStats {
+  std::int64_t step = 0;  // steps taken since configure() or reset()
+  bool valid = false;
+  InvalidReason reason = InvalidReason::not_configured;
+  std::int32_t reason_element = -1;  // element that inverted, when reason == inverted
+  // The fields below describe the configuration at the start of the last step taken (the forces
+  // and reactions of that step were computed from it).
+  double min_det_f = 1.0;
+  std::int32_t min_det_f_element = -1;
+  double strain_energy_j = 0.0;
+  double kinetic_energy_j = 0.0;      // of the free degrees of freedom, after the last step
+  double constraint_work_j = 0.0;     // sum of |work| done by the prescribed components so far
+  // Settle residual: largest out-of-balance force on a free component divided by the largest force
+  // on a prescribed component (dimensionless; 0 when nothing is loaded).
+  double residual = 0.0;
+  double max_displacement_m = 0.0;    // after the last step
+};
+
+class Stepper {
+ public:
+  Stepper();
+  ~Stepper();
+  Stepper(const Stepper&) = delete;
+  Stepper& operator=(const Stepper&) = delete;
+
+  // Copies what it needs from `model` (float32 structure-of-arrays), allocates every buffer and
+  // starts the worker threads. Throws ModelError for a bad configuration. The state starts at rest.
+  void configure(const Model& model, const StepperConfig& config);
+
+  [[nodiscard]] int set_index(std::string_view name) const;  // -1 if absent
+  [[nodiscard]] std::size_t node_count() const noexcept;
+  [[nodiscard]] std::size_t element_count() const noexcept;
+  [[nodiscard]] double time_step_s() const noexcept;
+  [[nodiscard]] double damping_per_s() const noexcept;  // mass-proportional coefficient in use
+  [[nodiscard]] int threads() const noexcept;
+
+  // Real-time safe. Replaces the targets of set `set` (nodes no longer listed become free, keeping
+  // their state); the new values are ramped in over config.ramp_steps from the current state.
+  // On any error nothing changes.
+  TargetStatus set_targets(int set, std::span<const NodeTarget> targets) noexcept;
+  // Real-time safe. Holds `nodes` (masked components) at their rest positions.
+  TargetStatus fix_at_rest(int set, std::span<const std::int32_t> nodes, std::uint8_t axes) noexcept;
+
+  // Real-time safe. Advances n steps (stops early once invalid). Returns stats().valid.
+  bool step_n(int n) noexcept;
+  bool step() noexcept { return step_n(1); }
+  // Real-time safe. Back to rest (zero displacement and velocity), valid again; constraint sets keep
+  // their targets, which ramp in again.
+  void reset() noexcept;
+  // Real-time safe. Adds to a node's velocity (an impulse, for simulators and tests).
+  void add_velocity(std::int32_t node, const Eigen::Vector3f& dv_m_per_s) noexcept;
+
+  // Outputs, real-time safe. The spans are empty while the state is invalid: an untrusted state is
+  // never handed out. Positions and displacements are after the last step; von Mises stress
+  // (Cauchy, Pa, per element) matches stats().
+  [[nodiscard]] const StepStats& stats() const noexcept;
+  [[nodiscard]] std::span<const Eigen::Vector3f> positions_m() const noexcept;
+  [[nodiscard]] std::span<const Eigen::Vector3f> displacements_m() const noexcept;
+  [[nodiscard]] std::span<const float> von_mises_pa() const noexcept;
+  // Force the prescribed components of `set` apply to the body, N (the force the tool applies;
+  // the sign convention of CalculiX's RF). Zero for a bad index or an invalid state.
+  [[nodiscard]] Eigen::Vector3d reaction_n(int set) const noexcept;
+
+  // Not real-time safe: a readable account of why the state is invalid ("" when valid).
+  [[nodiscard]] std::string describe_invalid() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tt::fem

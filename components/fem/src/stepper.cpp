@@ -1,0 +1,723 @@
+#include "tissuetrack/fem/stepper.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "stepper_kernels.hpp"
+
+namespace tt::fem {
+
+const char* to_string(InvalidReason reason) noexcept {
+  switch (reason) {
+    case InvalidReason::none: return "valid";
+    case InvalidReason::not_configured: return "not configured";
+    case InvalidReason::not_finite: return "NaN or Inf in the state";
+    case InvalidReason::inverted: return "an element inverted (det F <= 0)";
+    case InvalidReason::energy_growth: return "energy grew beyond the work supplied (unstable)";
+  }
+  return "unknown";
+}
+
+const char* to_string(TargetStatus status) noexcept {
+  switch (status) {
+    case TargetStatus::ok: return "ok";
+    case TargetStatus::bad_set: return "no such constraint set";
+    case TargetStatus::too_many: return "more targets than the set's capacity";
+    case TargetStatus::bad_node: return "node index out of range";
+    case TargetStatus::not_finite: return "target position is NaN or Inf";
+    case TargetStatus::conflict: return "component already prescribed by another set";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using detail::kElementBlock;
+using detail::kNodeBlock;
+
+inline void cpu_relax() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+// Per-thread arrival counters padded to their own cache lines: a barrier without read-modify-write.
+struct alignas(64) Arrival {
+  std::atomic<std::uint64_t> count{0};
+};
+
+struct NodeBlockSums {
+  double kinetic = 0.0;
+  double work = 0.0;  // |work| of prescribed components in this step
+  float max_free_force = 0.0f;
+  float max_fixed_force = 0.0f;
+  float max_disp2 = 0.0f;
+  bool finite = true;
+};
+
+struct SetEntry {
+  std::int32_t node;
+  std::uint8_t axes;
+};
+
+struct SetState {
+  std::string name;
+  std::vector<SetEntry> entries;  // capacity reserved in configure
+  std::size_t count = 0;
+  std::int64_t ramp_step = 0;     // steps since the targets were set
+  float alpha = 1.0f;             // ramp fraction for the step being taken
+  Eigen::Vector3d reaction = Eigen::Vector3d::Zero();
+};
+
+}  // namespace
+
+struct Stepper::Impl {
+  // ---- model data (float32 SoA) ----
+  std::int32_t n_nodes = 0;
+  std::int32_t n_elements = 0;   // real elements
+  std::int32_t n_padded = 0;     // multiple of kElementBlock
+  std::vector<std::int32_t> node_index[4];
+  std::vector<float> grad[9];
+  std::vector<float> volume;
+  detail::ElementArrays el{};
+  std::vector<float> rest[3];
+  std::vector<float> inv_mass;
+  std::vector<float> mass;
+  std::vector<std::int32_t> inc_offset;  // node -> corners [offset[n], offset[n+1])
+  std::vector<std::int32_t> inc_corner;  // a * n_padded + e, ascending per node
+  double dt = 0.0;
+  float dtf = 0.0f;
+
+  // ---- state ----
+  std::vector<float> u[3];
+  std::vector<float> v[3];
+  std::vector<float> f[3];      // assembled internal (restoring) node forces
+  std::vector<float> corner[3]; // per corner forces
+  std::vector<float> det_f;
+  std::vector<float> von_mises;
+  std::vector<Eigen::Vector3f> positions;
+  std::vector<Eigen::Vector3f> displacements;
+
+  // ---- constraints ----
+  std::vector<std::int16_t> owner;  // per node*3 + axis: set index or -1
+  std::vector<float> from;          // per node*3 + axis: displacement at the start of the ramp
+  std::vector<float> to;            // per node*3 + axis: target displacement
+  std::vector<float> last_move;     // per node*3 + axis: |du| of the previous step (prescribed)
+  std::vector<SetState> sets;
+  int ramp_steps = 0;
+
+  // ---- damping ----
+  DampingKind damping = DampingKind::mass_proportional;
+  float damp_keep = 1.0f;   // (1 - a dt/2) / (1 + a dt/2)
+  float damp_gain = 1.0f;   // 1 / (1 + a dt/2)
+  double damping_per_s = 0.0;
+  double previous_kinetic = 0.0;
+
+  // ---- reductions (fixed blocks: independent of the thread count) ----
+  std::int32_t n_element_blocks = 0;
+  std::int32_t n_node_blocks = 0;
+  std::vector<detail::BlockSums> element_sums;
+  std::vector<NodeBlockSums> node_sums;
+
+  // ---- validity and energy ----
+  StepStats stats;
+  double energy_growth_factor = 2.0;
+  double start_energy = 0.0;
+  double work_in = 0.0;
+
+  // ---- threads ----
+  int n_threads = 1;
+  std::vector<std::thread> workers;
+  std::unique_ptr<Arrival[]> arrivals;
+  std::atomic<std::uint64_t> job_seq{0};
+  std::atomic<bool> quit{false};
+  int job_steps = 0;     // written by the driver before job_seq is bumped
+  bool stop = false;     // written by the driver between barriers
+  bool stress_step = false;
+
+  ~Impl() { stop_workers(); }
+
+  void stop_workers() {
+    if (workers.empty()) return;
+    quit.store(true, std::memory_order_release);
+    job_seq.fetch_add(1, std::memory_order_acq_rel);
+    job_seq.notify_all();
+    for (auto& w : workers) w.join();
+    workers.clear();
+  }
+
+  void barrier(int tid) noexcept {
+    if (n_threads == 1) return;
+    const std::uint64_t mine = arrivals[tid].count.fetch_add(1, std::memory_order_acq_rel) + 1;
+    for (int t = 0; t < n_threads; ++t) {
+      if (t == tid) continue;
+      int spins = 0;
+      while (arrivals[t].count.load(std::memory_order_acquire) < mine) {
+        if (++spins < 256) {
+          cpu_relax();
+        } else {
+          std::this_thread::yield();  // oversubscribed machine: let the other thread run
+        }
+      }
+    }
+  }
+
+  static std::int32_t part_begin(std::int32_t blocks, int tid, int threads) {
+    return static_cast<std::int32_t>(static_cast<std::int64_t>(blocks) * tid / threads);
+  }
+
+  void element_phase(int tid) noexcept {
+    const detail::ElementOutputs out{{corner[0].data(), corner[1].data(), corner[2].data()},
+                                     det_f.data(), von_mises.data()};
+    const std::int32_t b0 = part_begin(n_element_blocks, tid, n_threads);
+    const std::int32_t b1 = part_begin(n_element_blocks, tid + 1, n_threads);
+    for (std::int32_t b = b0; b < b1; ++b) {
+      const std::int32_t begin = b * kElementBlock;
+      const std::int32_t end = begin + kElementBlock;
+      element_sums[b] = stress_step
+                            ? detail::element_block_stress(el, u[0].data(), u[1].data(), u[2].data(),
+                                                           begin, end, out)
+                            : detail::element_block(el, u[0].data(), u[1].data(), u[2].data(), begin,
+                                                    end, out);
+    }
+  }
+
+  void node_phase(int tid) noexcept {
+    const std::int32_t b0 = part_begin(n_node_blocks, tid, n_threads);
+    const std::int32_t b1 = part_begin(n_node_blocks, tid + 1, n_threads);
+    const float dtl = dtf;
+    const float inv_dt = 1.0f / dtf;
+    const bool reset_damping = damping == DampingKind::kinetic_energy_reset;
+    const float keep = reset_damping ? 1.0f : damp_keep;
+    const float gain = reset_damping ? 1.0f : damp_gain;
+    const float* __restrict c[3] = {corner[0].data(), corner[1].data(), corner[2].data()};
+    for (std::int32_t b = b0; b < b1; ++b) {
+      NodeBlockSums s;
+      const std::int32_t n_end = std::min(n_nodes, (b + 1) * kNodeBlock);
+      float ke = 0.0f;
+      float work = 0.0f;
+      for (std::int32_t n = b * kNodeBlock; n < n_end; ++n) {
+        float fs[3] = {0.0f, 0.0f, 0.0f};
+        for (std::int32_t i = inc_offset[n]; i < inc_offset[n + 1]; ++i) {
+          const std::int32_t k = inc_corner[i];
+          fs[0] += c[0][k];
+          fs[1] += c[1][k];
+          fs[2] += c[2][k];
+        }
+        float disp2 = 0.0f;
+        for (int a = 0; a < 3; ++a) {
+          const std::size_t dof = static_cast<std::size_t>(n) * 3 + a;
+          f[a][n] = fs[a];
+          const std::int16_t o = owner[dof];
+          float un;
+          if (o < 0) {
+            const float vn = keep * v[a][n] + gain * dtl * fs[a] * inv_mass[n];
+            v[a][n] = vn;
+            un = u[a][n] + dtl * vn;
+            ke += mass[n] * vn * vn;
+            s.max_free_force = std::max(s.max_free_force, std::fabs(fs[a]));
+          } else {
+            const float target = from[dof] + (to[dof] - from[dof]) * sets[o].alpha;
+            const float du = target - u[a][n];
+            v[a][n] = du * inv_dt;
+            un = target;
+            // The constraint applies -f while moving by du: f (at the start of this step) times the
+            // mean of this and the previous move bounds the work of a jump and of a smooth ramp.
+            work += std::fabs(fs[a]) * 0.5f * (std::fabs(du) + last_move[dof]);
+            last_move[dof] = std::fabs(du);
+            s.max_fixed_force = std::max(s.max_fixed_force, std::fabs(fs[a]));
+          }
+          u[a][n] = un;
+          disp2 += un * un;
+        }
+        s.max_disp2 = std::max(s.max_disp2, disp2);
+      }
+      s.kinetic = 0.5 * static_cast<double>(ke);
+      s.work = static_cast<double>(work);
+      s.finite = std::isfinite(ke) && std::isfinite(work) && std::isfinite(s.max_free_force) &&
+                 std::isfinite(s.max_fixed_force) && std::isfinite(s.max_disp2);
+      node_sums[b] = s;
+    }
+  }
+
+  void worker_main(int tid) noexcept {
+    std::uint64_t seen = 0;
+    for (;;) {
+      job_seq.wait(seen, std::memory_order_acquire);
+      seen = job_seq.load(std::memory_order_acquire);
+      if (quit.load(std::memory_order_acquire)) return;
+      const int n = job_steps;
+      for (int i = 0; i < n; ++i) {
+        barrier(tid);  // B1: the driver has prepared the step
+        if (stop) break;
+        element_phase(tid);
+        barrier(tid);  // B2: all corner forces written
+        node_phase(tid);
+        barrier(tid);  // B3: all nodes advanced
+      }
+      barrier(tid);  // end of job: the driver may change shared flags again
+    }
+  }
+
+  void invalidate(InvalidReason reason, std::int32_t element) noexcept {
+    stats.valid = false;
+    stats.reason = reason;
+    stats.reason_element = element;
+  }
+
+  // Serial part after each step: reductions in block order, validity, damping resets, ramps.
+  void finish_step() noexcept {
+    double energy = 0.0;
+    float min_det = 3.0e38f;
+    bool finite = true;
+    for (std::int32_t b = 0; b < n_element_blocks; ++b) {
+      energy += static_cast<double>(element_sums[b].strain_energy);
+      if (!(element_sums[b].min_det_f >= min_det)) min_det = element_sums[b].min_det_f;
+    }
+    double kinetic = 0.0, work = 0.0;
+    float max_free = 0.0f, max_fixed = 0.0f, max_disp2 = 0.0f;
+    for (std::int32_t b = 0; b < n_node_blocks; ++b) {
+      const auto& s = node_sums[b];
+      kinetic += s.kinetic;
+      work += s.work;
+      max_free = std::max(max_free, s.max_free_force);
+      max_fixed = std::max(max_fixed, s.max_fixed_force);
+      max_disp2 = std::max(max_disp2, s.max_disp2);
+      finite = finite && s.finite;
+    }
+    ++stats.step;
+    for (auto& s : sets) {
+      ++s.ramp_step;
+      s.alpha = ramp_steps <= 0 ? 1.0f
+                                : static_cast<float>(std::min<std::int64_t>(s.ramp_step + 1, ramp_steps)) /
+                                      static_cast<float>(ramp_steps);
+    }
+    work_in += work;
+    stats.strain_energy_j = energy;
+    stats.kinetic_energy_j = kinetic;
+    stats.constraint_work_j = work_in;
+    stats.min_det_f = min_det;
+    stats.residual = max_fixed > 0.0f ? static_cast<double>(max_free) / max_fixed
+                                      : (max_free > 0.0f ? std::numeric_limits<double>::infinity() : 0.0);
+    stats.max_displacement_m = std::sqrt(static_cast<double>(max_disp2));
+
+    if (!finite || !std::isfinite(energy) || !std::isfinite(min_det)) {
+      invalidate(InvalidReason::not_finite, -1);
+      return;
+    }
+    if (!(min_det > 0.0f)) {
+      invalidate(InvalidReason::inverted, locate_min_det());
+      return;
+    }
+    // Energy can only come from the constraints; the slack covers the staggered-velocity estimate
+    // of kinetic energy in a stable explicit scheme (bounded, not growing).
+    const double budget = energy_growth_factor * (start_energy + work_in) + 1e-30;
+    if (energy + kinetic > budget) {
+      invalidate(InvalidReason::energy_growth, -1);
+      return;
+    }
+    if (damping == DampingKind::kinetic_energy_reset) {
+      if (kinetic < previous_kinetic) {
+        for (int a = 0; a < 3; ++a) {
+          for (std::int32_t n = 0; n < n_nodes; ++n) {
+            if (owner[static_cast<std::size_t>(n) * 3 + a] < 0) v[a][n] = 0.0f;
+          }
+        }
+        kinetic = 0.0;
+      }
+      previous_kinetic = kinetic;
+    }
+  }
+
+  std::int32_t locate_min_det() const noexcept {
+    std::int32_t best = -1;
+    float value = 3.0e38f;
+    for (std::int32_t e = 0; e < n_elements; ++e) {
+      if (!(det_f[e] >= value)) {
+        value = det_f[e];
+        best = e;
+        if (std::isnan(value)) break;
+      }
+    }
+    return best;
+  }
+
+  void compute_reactions() noexcept {
+    for (auto& s : sets) {
+      Eigen::Vector3d r = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < s.count; ++i) {
+        const auto& en = s.entries[i];
+        for (int a = 0; a < 3; ++a) {
+          if (en.axes & (1u << a)) r[a] -= static_cast<double>(f[a][en.node]);
+        }
+      }
+      s.reaction = r;
+    }
+  }
+
+  void publish_outputs() noexcept {
+    for (std::int32_t n = 0; n < n_nodes; ++n) {
+      const Eigen::Vector3f d(u[0][n], u[1][n], u[2][n]);
+      displacements[n] = d;
+      positions[n] = Eigen::Vector3f(rest[0][n], rest[1][n], rest[2][n]) + d;
+    }
+    compute_reactions();
+    stats.min_det_f_element = locate_min_det();
+  }
+
+  bool run(int n) noexcept {
+    if (!stats.valid || n <= 0) return stats.valid;
+    job_steps = n;
+    stop = false;
+    if (n_threads > 1) {
+      job_seq.fetch_add(1, std::memory_order_acq_rel);
+      job_seq.notify_all();
+    }
+    for (int i = 0; i < n; ++i) {
+      stress_step = (i == n - 1);
+      stop = !stats.valid;
+      barrier(0);  // B1
+      if (stop) break;
+      element_phase(0);
+      barrier(0);  // B2
+      node_phase(0);
+      barrier(0);  // B3
+      finish_step();
+    }
+    barrier(0);  // end of job: every worker has stopped reading this job's flags
+    if (stats.valid) publish_outputs();
+    return stats.valid;
+  }
+};
+
+Stepper::Stepper() : impl_(std::make_unique<Impl>()) {}
+Stepper::~Stepper() = default;
+
+void Stepper::configure(const Model& model, const StepperConfig& config) {
+  model.material.validate();
+  const auto n_nodes = model.mesh.nodes_m.size();
+  const auto n_elements = model.mesh.tets.size();
+  if (n_elements == 0 || model.shape_gradients_per_m.size() != n_elements ||
+      model.rest_volume_m3.size() != n_elements || model.node_mass_kg.size() != n_nodes) {
+    throw ModelError("stepper: model '" + model.id + "' is not built (run build_model first)");
+  }
+  if (n_nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 3) ||
+      n_elements > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 8)) {
+    throw ModelError("stepper: model '" + model.id + "' is too large");
+  }
+  if (config.threads < 1 || config.threads > 8) {
+    throw ModelError("stepper: threads must be 1..8, got " + std::to_string(config.threads));
+  }
+  if (config.ramp_steps < 0) throw ModelError("stepper: ramp_steps must be >= 0");
+  if (config.sets.size() > 1000) throw ModelError("stepper: at most 1000 constraint sets");
+  const double dt = config.time_step_s > 0.0 ? config.time_step_s : model.time_step_s;
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    throw ModelError("stepper: model '" + model.id + "' has no valid time step");
+  }
+  if (!(config.energy_growth_factor > 1.0)) {
+    throw ModelError("stepper: energy_growth_factor must be > 1");
+  }
+  if (config.damping.mass_coefficient_per_s < 0.0) {
+    throw ModelError("stepper: damping coefficient must be >= 0 1/s");
+  }
+
+  impl_ = std::make_unique<Impl>();  // stops any previous workers
+  Impl& s = *impl_;
+  s.n_nodes = static_cast<std::int32_t>(n_nodes);
+  s.n_elements = static_cast<std::int32_t>(n_elements);
+  s.n_element_blocks = (s.n_elements + kElementBlock - 1) / kElementBlock;
+  s.n_padded = s.n_element_blocks * kElementBlock;
+  s.n_node_blocks = (s.n_nodes + kNodeBlock - 1) / kNodeBlock;
+  const auto np = static_cast<std::size_t>(s.n_padded);
+  for (auto& a : s.node_index) a.assign(np, 0);
+  for (auto& g : s.grad) g.assign(np, 0.0f);
+  s.volume.assign(np, 0.0f);
+  std::vector<std::int32_t> degree(n_nodes, 0);
+  for (std::size_t e = 0; e < n_elements; ++e) {
+    const auto& t = model.mesh.tets[e];
+    for (int a = 0; a < 4; ++a) {
+      if (t[a] < 0 || static_cast<std::size_t>(t[a]) >= n_nodes) {
+        throw ModelError("stepper: element " + std::to_string(e) + " refers to a missing node");
+      }
+      s.node_index[a][e] = t[a];
+      ++degree[t[a]];
+    }
+    const auto& g = model.shape_gradients_per_m[e];
+    for (int a = 1; a < 4; ++a) {
+      for (int k = 0; k < 3; ++k) s.grad[(a - 1) * 3 + k][e] = static_cast<float>(g(a, k));
+    }
+    s.volume[e] = static_cast<float>(model.rest_volume_m3[e]);
+  }
+  s.el.node[0] = s.node_index[0].data();
+  s.el.node[1] = s.node_index[1].data();
+  s.el.node[2] = s.node_index[2].data();
+  s.el.node[3] = s.node_index[3].data();
+  for (int i = 0; i < 9; ++i) s.el.grad[i] = s.grad[i].data();
+  s.el.volume = s.volume.data();
+  s.el.lambda = static_cast<float>(model.material.lame_lambda_pa());
+  s.el.mu = static_cast<float>(model.material.lame_mu_pa());
+  s.el.count = s.n_padded;
+
+  // Node -> corner incidence, ascending corner index per node: a fixed summation order.
+  s.inc_offset.assign(n_nodes + 1, 0);
+  for (std::size_t n = 0; n < n_nodes; ++n) s.inc_offset[n + 1] = s.inc_offset[n] + degree[n];
+  s.inc_corner.assign(static_cast<std::size_t>(s.inc_offset[n_nodes]), 0);
+  std::vector<std::int32_t> fill(s.inc_offset.begin(), s.inc_offset.end() - 1);
+  for (int a = 0; a < 4; ++a) {
+    for (std::int32_t e = 0; e < s.n_elements; ++e) {
+      const std::int32_t n = s.node_index[a][e];
+      s.inc_corner[fill[n]++] = a * s.n_padded + e;
+    }
+  }
+
+  s.inv_mass.resize(n_nodes);
+  s.mass.resize(n_nodes);
+  for (int a = 0; a < 3; ++a) s.rest[a].resize(n_nodes);
+  for (std::size_t n = 0; n < n_nodes; ++n) {
+    const double m = model.node_mass_kg[n];
+    if (!(m > 0.0)) throw ModelError("stepper: node " + std::to_string(n) + " has no mass");
+    s.mass[n] = static_cast<float>(m);
+    s.inv_mass[n] = static_cast<float>(1.0 / m);
+    for (int a = 0; a < 3; ++a) s.rest[a][n] = static_cast<float>(model.mesh.nodes_m[n][a]);
+  }
+  s.dt = dt;
+  s.dtf = static_cast<float>(dt);
+  for (int a = 0; a < 3; ++a) {
+    s.u[a].assign(n_nodes, 0.0f);
+    s.v[a].assign(n_nodes, 0.0f);
+    s.f[a].assign(n_nodes, 0.0f);
+    s.corner[a].assign(4 * np, 0.0f);
+  }
+  s.det_f.assign(np, 1.0f);
+  s.von_mises.assign(np, 0.0f);
+  s.positions.resize(n_nodes);
+  s.displacements.assign(n_nodes, Eigen::Vector3f::Zero());
+  for (std::size_t n = 0; n < n_nodes; ++n) {
+    s.positions[n] = model.mesh.nodes_m[n].cast<float>();
+  }
+  s.owner.assign(3 * n_nodes, -1);
+  s.from.assign(3 * n_nodes, 0.0f);
+  s.to.assign(3 * n_nodes, 0.0f);
+  s.last_move.assign(3 * n_nodes, 0.0f);
+  s.sets.resize(config.sets.size());
+  for (std::size_t i = 0; i < config.sets.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (config.sets[j].name == config.sets[i].name) {
+        throw ModelError("stepper: constraint set '" + config.sets[i].name + "' defined twice");
+      }
+    }
+    s.sets[i].name = config.sets[i].name;
+    s.sets[i].entries.resize(std::min(config.sets[i].capacity, n_nodes));
+  }
+  s.ramp_steps = config.ramp_steps;
+  s.damping = config.damping.kind;
+  double alpha = config.damping.mass_coefficient_per_s;
+  if (alpha == 0.0) {
+    // Twice the estimated lowest angular frequency (a shear mode over the longest extent, pi/2 c_s /
+    // L): critical damping of the slowest mode, the one that limits settling (decision 0201).
+    const double c_shear = std::sqrt(model.material.lame_mu_pa() / model.material.density_kg_m3);
+    const double extent = model.bounds_m.isEmpty() ? 0.0 : model.bounds_m.sizes().maxCoeff();
+    alpha = extent > 0.0 ? M_PI * c_shear / extent : 0.0;
+  }
+  s.damping_per_s = alpha;
+  const double half = 0.5 * alpha * dt;
+  s.damp_keep = static_cast<float>((1.0 - half) / (1.0 + half));
+  s.damp_gain = static_cast<float>(1.0 / (1.0 + half));
+  s.energy_growth_factor = config.energy_growth_factor;
+  s.element_sums.assign(static_cast<std::size_t>(s.n_element_blocks), detail::BlockSums{0.0f, 1.0f});
+  s.node_sums.assign(static_cast<std::size_t>(s.n_node_blocks), NodeBlockSums{});
+  s.stats = StepStats{};
+  s.stats.valid = true;
+  s.stats.reason = InvalidReason::none;
+
+  s.n_threads = config.threads;
+  s.arrivals = std::make_unique<Arrival[]>(static_cast<std::size_t>(s.n_threads));
+  for (int t = 1; t < s.n_threads; ++t) {
+    s.workers.emplace_back([&s, t] { s.worker_main(t); });
+  }
+}
+
+int Stepper::set_index(std::string_view name) const {
+  for (std::size_t i = 0; i < impl_->sets.size(); ++i) {
+    if (impl_->sets[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+std::size_t Stepper::node_count() const noexcept { return static_cast<std::size_t>(impl_->n_nodes); }
+std::size_t Stepper::element_count() const noexcept {
+  return static_cast<std::size_t>(impl_->n_elements);
+}
+double Stepper::time_step_s() const noexcept { return impl_->dt; }
+double Stepper::damping_per_s() const noexcept { return impl_->damping_per_s; }
+int Stepper::threads() const noexcept { return impl_->n_threads; }
+
+TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) noexcept {
+  Impl& s = *impl_;
+  if (set < 0 || static_cast<std::size_t>(set) >= s.sets.size()) return TargetStatus::bad_set;
+  SetState& st = s.sets[set];
+  if (targets.size() > st.entries.size()) return TargetStatus::too_many;
+  const auto me = static_cast<std::int16_t>(set);
+  for (const auto& t : targets) {
+    if (t.node < 0 || t.node >= s.n_nodes) return TargetStatus::bad_node;
+    if (!t.position_m.allFinite()) return TargetStatus::not_finite;
+    for (int a = 0; a < 3; ++a) {
+      const std::int16_t o = s.owner[static_cast<std::size_t>(t.node) * 3 + a];
+      if ((t.axes & (1u << a)) && o >= 0 && o != me) return TargetStatus::conflict;
+    }
+  }
+  // Release the previous targets of this set, then take the new ones.
+  for (std::size_t i = 0; i < st.count; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const std::size_t dof = static_cast<std::size_t>(st.entries[i].node) * 3 + a;
+      if (s.owner[dof] == me) {
+        s.owner[dof] = -1;
+        s.last_move[dof] = 0.0f;
+      }
+    }
+  }
+  st.count = 0;
+  for (const auto& t : targets) {
+    const std::uint8_t axes = t.axes & kAllAxes;
+    for (int a = 0; a < 3; ++a) {
+      if (!(axes & (1u << a))) continue;
+      const std::size_t dof = static_cast<std::size_t>(t.node) * 3 + a;
+      s.owner[dof] = me;
+      s.from[dof] = s.u[a][t.node];
+      s.to[dof] = t.position_m[a] - s.rest[a][t.node];
+    }
+    st.entries[st.count++] = SetEntry{t.node, axes};
+  }
+  st.ramp_step = 0;
+  st.alpha = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  return TargetStatus::ok;
+}
+
+TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
+                                  std::uint8_t axes) noexcept {
+  Impl& s = *impl_;
+  if (set < 0 || static_cast<std::size_t>(set) >= s.sets.size()) return TargetStatus::bad_set;
+  if (nodes.size() > s.sets[set].entries.size()) return TargetStatus::too_many;
+  // Build the targets in the set's own entry storage order: validate first, as set_targets does.
+  for (const auto n : nodes) {
+    if (n < 0 || n >= s.n_nodes) return TargetStatus::bad_node;
+  }
+  for (const auto n : nodes) {
+    for (int a = 0; a < 3; ++a) {
+      const std::int16_t o = s.owner[static_cast<std::size_t>(n) * 3 + a];
+      if ((axes & (1u << a)) && o >= 0 && o != set) return TargetStatus::conflict;
+    }
+  }
+  SetState& st = s.sets[set];
+  for (std::size_t i = 0; i < st.count; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const std::size_t dof = static_cast<std::size_t>(st.entries[i].node) * 3 + a;
+      if (s.owner[dof] == set) {
+        s.owner[dof] = -1;
+        s.last_move[dof] = 0.0f;
+      }
+    }
+  }
+  st.count = 0;
+  for (const auto n : nodes) {
+    const std::uint8_t m = axes & kAllAxes;
+    for (int a = 0; a < 3; ++a) {
+      if (!(m & (1u << a))) continue;
+      const std::size_t dof = static_cast<std::size_t>(n) * 3 + a;
+      s.owner[dof] = static_cast<std::int16_t>(set);
+      s.from[dof] = s.u[a][n];
+      s.to[dof] = 0.0f;
+    }
+    st.entries[st.count++] = SetEntry{n, m};
+  }
+  st.ramp_step = 0;
+  st.alpha = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  return TargetStatus::ok;
+}
+
+bool Stepper::step_n(int n) noexcept { return impl_->run(n); }
+
+void Stepper::reset() noexcept {
+  Impl& s = *impl_;
+  if (s.n_nodes == 0) return;
+  for (int a = 0; a < 3; ++a) {
+    std::fill(s.u[a].begin(), s.u[a].end(), 0.0f);
+    std::fill(s.v[a].begin(), s.v[a].end(), 0.0f);
+    std::fill(s.f[a].begin(), s.f[a].end(), 0.0f);
+  }
+  std::fill(s.from.begin(), s.from.end(), 0.0f);
+  std::fill(s.last_move.begin(), s.last_move.end(), 0.0f);
+  for (auto& st : s.sets) {
+    st.ramp_step = 0;
+    st.alpha = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+    st.reaction.setZero();
+  }
+  std::fill(s.det_f.begin(), s.det_f.end(), 1.0f);
+  std::fill(s.von_mises.begin(), s.von_mises.end(), 0.0f);
+  s.previous_kinetic = 0.0;
+  s.work_in = 0.0;
+  s.start_energy = 0.0;
+  s.stats = StepStats{};
+  s.stats.valid = true;
+  s.stats.reason = InvalidReason::none;
+  s.publish_outputs();
+}
+
+void Stepper::add_velocity(std::int32_t node, const Eigen::Vector3f& dv) noexcept {
+  Impl& s = *impl_;
+  if (node < 0 || node >= s.n_nodes) return;
+  double added = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const float before = s.v[a][node];
+    s.v[a][node] += dv[a];
+    added += 0.5 * s.mass[node] * (static_cast<double>(s.v[a][node]) * s.v[a][node] -
+                                   static_cast<double>(before) * before);
+  }
+  // An impulse is energy supplied from outside, not instability.
+  s.start_energy += std::fabs(added);
+}
+
+const StepStats& Stepper::stats() const noexcept { return impl_->stats; }
+
+std::span<const Eigen::Vector3f> Stepper::positions_m() const noexcept {
+  if (!impl_->stats.valid) return {};
+  return impl_->positions;
+}
+
+std::span<const Eigen::Vector3f> Stepper::displacements_m() const noexcept {
+  if (!impl_->stats.valid) return {};
+  return impl_->displacements;
+}
+
+std::span<const float> Stepper::von_mises_pa() const noexcept {
+  if (!impl_->stats.valid) return {};
+  return std::span<const float>(impl_->von_mises.data(), static_cast<std::size_t>(impl_->n_elements));
+}
+
+Eigen::Vector3d Stepper::reaction_n(int set) const noexcept {
+  if (!impl_->stats.valid || set < 0 || static_cast<std::size_t>(set) >= impl_->sets.size()) {
+    return Eigen::Vector3d::Zero();
+  }
+  return impl_->sets[set].reaction;
+}
+
+std::string Stepper::describe_invalid() const {
+  const auto& st = impl_->stats;
+  if (st.valid) return "";
+  std::ostringstream os;
+  os << to_string(st.reason) << " at step " << st.step;
+  if (st.reason == InvalidReason::inverted && st.reason_element >= 0) {
+    os << ": element " << st.reason_element << " has det F = " << impl_->det_f[st.reason_element];
+  }
+  if (st.reason == InvalidReason::energy_growth) {
+    os << ": strain " << st.strain_energy_j << " J + kinetic " << st.kinetic_energy_j
+       << " J against " << st.constraint_work_j << " J supplied by the constraints";
+  }
+  return os.str();
+}
+
+}  // namespace tt::fem

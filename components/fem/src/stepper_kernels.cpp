@@ -1,0 +1,154 @@
+// Element loop of the stepper, vectorised over elements. Built with -fopenmp-simd and
+// -ffp-contract=fast; each clone's results are deterministic for a given CPU.
+#include "stepper_kernels.hpp"
+
+#include <cmath>
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(TT_FEM_NO_CLONES)
+#define TT_FEM_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define TT_FEM_CLONES
+#endif
+
+namespace tt::fem::detail {
+namespace {
+
+template <bool kStress>
+[[gnu::always_inline]] inline BlockSums element_body(const ElementArrays& el, const float* __restrict ux,
+                                                     const float* __restrict uy,
+                                                     const float* __restrict uz, std::int32_t begin,
+                                                     std::int32_t end, const ElementOutputs& out) {
+  const std::int32_t* __restrict n0 = el.node[0];
+  const std::int32_t* __restrict n1 = el.node[1];
+  const std::int32_t* __restrict n2 = el.node[2];
+  const std::int32_t* __restrict n3 = el.node[3];
+  const float* __restrict g1x = el.grad[0];
+  const float* __restrict g1y = el.grad[1];
+  const float* __restrict g1z = el.grad[2];
+  const float* __restrict g2x = el.grad[3];
+  const float* __restrict g2y = el.grad[4];
+  const float* __restrict g2z = el.grad[5];
+  const float* __restrict g3x = el.grad[6];
+  const float* __restrict g3y = el.grad[7];
+  const float* __restrict g3z = el.grad[8];
+  const float* __restrict vol = el.volume;
+  const std::int32_t ne = el.count;
+  float* __restrict fx = out.force[0];
+  float* __restrict fy = out.force[1];
+  float* __restrict fz = out.force[2];
+  float* __restrict detf = out.det_f;
+  float* __restrict vm = out.von_mises;
+  const float lam = el.lambda;
+  const float mu = el.mu;
+
+  float energy = 0.0f;
+  float min_det = 3.0e38f;
+#pragma omp simd reduction(+ : energy) reduction(min : min_det)
+  for (std::int32_t e = begin; e < end; ++e) {
+    const std::int32_t i0 = n0[e], i1 = n1[e], i2 = n2[e], i3 = n3[e];
+    const float u0x = ux[i0], u0y = uy[i0], u0z = uz[i0];
+    const float d1x = ux[i1] - u0x, d1y = uy[i1] - u0y, d1z = uz[i1] - u0z;
+    const float d2x = ux[i2] - u0x, d2y = uy[i2] - u0y, d2z = uz[i2] - u0z;
+    const float d3x = ux[i3] - u0x, d3y = uy[i3] - u0y, d3z = uz[i3] - u0z;
+    const float a1x = g1x[e], a1y = g1y[e], a1z = g1z[e];
+    const float a2x = g2x[e], a2y = g2y[e], a2z = g2z[e];
+    const float a3x = g3x[e], a3y = g3y[e], a3z = g3z[e];
+    // Displacement gradient H = sum_a d_a (dN_a/dX)^T; F = I + H.
+    const float h00 = d1x * a1x + d2x * a2x + d3x * a3x;
+    const float h01 = d1x * a1y + d2x * a2y + d3x * a3y;
+    const float h02 = d1x * a1z + d2x * a2z + d3x * a3z;
+    const float h10 = d1y * a1x + d2y * a2x + d3y * a3x;
+    const float h11 = d1y * a1y + d2y * a2y + d3y * a3y;
+    const float h12 = d1y * a1z + d2y * a2z + d3y * a3z;
+    const float h20 = d1z * a1x + d2z * a2x + d3z * a3x;
+    const float h21 = d1z * a1y + d2z * a2y + d3z * a3y;
+    const float h22 = d1z * a1z + d2z * a2z + d3z * a3z;
+    // Green-Lagrange E = (H + H^T + H^T H) / 2, formed from H to keep small strains accurate in float.
+    const float e00 = h00 + 0.5f * (h00 * h00 + h10 * h10 + h20 * h20);
+    const float e11 = h11 + 0.5f * (h01 * h01 + h11 * h11 + h21 * h21);
+    const float e22 = h22 + 0.5f * (h02 * h02 + h12 * h12 + h22 * h22);
+    const float e01 = 0.5f * (h01 + h10 + h00 * h01 + h10 * h11 + h20 * h21);
+    const float e02 = 0.5f * (h02 + h20 + h00 * h02 + h10 * h12 + h20 * h22);
+    const float e12 = 0.5f * (h12 + h21 + h01 * h02 + h11 * h12 + h21 * h22);
+    const float tr = e00 + e11 + e22;
+    // Second Piola-Kirchhoff S = lambda tr(E) I + 2 mu E.
+    const float s00 = lam * tr + 2.0f * mu * e00;
+    const float s11 = lam * tr + 2.0f * mu * e11;
+    const float s22 = lam * tr + 2.0f * mu * e22;
+    const float s01 = 2.0f * mu * e01;
+    const float s02 = 2.0f * mu * e02;
+    const float s12 = 2.0f * mu * e12;
+    const float f00 = 1.0f + h00, f11 = 1.0f + h11, f22 = 1.0f + h22;
+    // First Piola-Kirchhoff P = F S.
+    const float p00 = f00 * s00 + h01 * s01 + h02 * s02;
+    const float p01 = f00 * s01 + h01 * s11 + h02 * s12;
+    const float p02 = f00 * s02 + h01 * s12 + h02 * s22;
+    const float p10 = h10 * s00 + f11 * s01 + h12 * s02;
+    const float p11 = h10 * s01 + f11 * s11 + h12 * s12;
+    const float p12 = h10 * s02 + f11 * s12 + h12 * s22;
+    const float p20 = h20 * s00 + h21 * s01 + f22 * s02;
+    const float p21 = h20 * s01 + h21 * s11 + f22 * s12;
+    const float p22 = h20 * s02 + h21 * s12 + f22 * s22;
+    const float v = vol[e];
+    // Corner forces f_a = -V0 P dN_a/dX; f_0 = -(f_1 + f_2 + f_3).
+    const float f1x = -v * (p00 * a1x + p01 * a1y + p02 * a1z);
+    const float f1y = -v * (p10 * a1x + p11 * a1y + p12 * a1z);
+    const float f1z = -v * (p20 * a1x + p21 * a1y + p22 * a1z);
+    const float f2x = -v * (p00 * a2x + p01 * a2y + p02 * a2z);
+    const float f2y = -v * (p10 * a2x + p11 * a2y + p12 * a2z);
+    const float f2z = -v * (p20 * a2x + p21 * a2y + p22 * a2z);
+    const float f3x = -v * (p00 * a3x + p01 * a3y + p02 * a3z);
+    const float f3y = -v * (p10 * a3x + p11 * a3y + p12 * a3z);
+    const float f3z = -v * (p20 * a3x + p21 * a3y + p22 * a3z);
+    fx[e] = -(f1x + f2x + f3x);
+    fy[e] = -(f1y + f2y + f3y);
+    fz[e] = -(f1z + f2z + f3z);
+    fx[ne + e] = f1x;
+    fy[ne + e] = f1y;
+    fz[ne + e] = f1z;
+    fx[2 * ne + e] = f2x;
+    fy[2 * ne + e] = f2y;
+    fz[2 * ne + e] = f2z;
+    fx[3 * ne + e] = f3x;
+    fy[3 * ne + e] = f3y;
+    fz[3 * ne + e] = f3z;
+    const float det = f00 * (f11 * f22 - h12 * h21) - h01 * (h10 * f22 - h12 * h20) +
+                      h02 * (h10 * h21 - f11 * h20);
+    detf[e] = det;
+    min_det = det < min_det ? det : min_det;
+    const float ee = e00 * e00 + e11 * e11 + e22 * e22 + 2.0f * (e01 * e01 + e02 * e02 + e12 * e12);
+    energy += v * (0.5f * lam * tr * tr + mu * ee);
+    if constexpr (kStress) {
+      // Cauchy sigma = P F^T / J.
+      const float inv_j = 1.0f / det;
+      const float c00 = (p00 * f00 + p01 * h01 + p02 * h02) * inv_j;
+      const float c11 = (p10 * h10 + p11 * f11 + p12 * h12) * inv_j;
+      const float c22 = (p20 * h20 + p21 * h21 + p22 * f22) * inv_j;
+      const float c01 = (p00 * h10 + p01 * f11 + p02 * h12) * inv_j;
+      const float c02 = (p00 * h20 + p01 * h21 + p02 * f22) * inv_j;
+      const float c12 = (p10 * h20 + p11 * h21 + p12 * f22) * inv_j;
+      const float q = 0.5f * ((c00 - c11) * (c00 - c11) + (c11 - c22) * (c11 - c22) +
+                              (c22 - c00) * (c22 - c00)) +
+                      3.0f * (c01 * c01 + c02 * c02 + c12 * c12);
+      vm[e] = std::sqrt(q);
+    }
+  }
+  return BlockSums{energy, min_det};
+}
+
+}  // namespace
+
+TT_FEM_CLONES
+BlockSums element_block(const ElementArrays& el, const float* ux, const float* uy, const float* uz,
+                        std::int32_t begin, std::int32_t end, const ElementOutputs& out) noexcept {
+  return element_body<false>(el, ux, uy, uz, begin, end, out);
+}
+
+TT_FEM_CLONES
+BlockSums element_block_stress(const ElementArrays& el, const float* ux, const float* uy,
+                               const float* uz, std::int32_t begin, std::int32_t end,
+                               const ElementOutputs& out) noexcept {
+  return element_body<true>(el, ux, uy, uz, begin, end, out);
+}
+
+}  // namespace tt::fem::detail
