@@ -263,6 +263,21 @@ struct Stepper::Impl {
     }
   }
 
+  // Frees every component the set prescribes (its targets are about to be replaced).
+  void release(int set) noexcept {
+    SetState& st = sets[set];
+    for (std::size_t i = 0; i < st.count; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t dof = static_cast<std::size_t>(st.entries[i].node) * 3 + a;
+        if (owner[dof] == set) {
+          owner[dof] = -1;
+          last_move[dof] = 0.0f;
+        }
+      }
+    }
+    st.count = 0;
+  }
+
   void invalidate(InvalidReason reason, std::int32_t element) noexcept {
     stats.valid = false;
     stats.reason = reason;
@@ -570,17 +585,7 @@ TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) 
       if ((t.axes & (1u << a)) && o >= 0 && o != me) return TargetStatus::conflict;
     }
   }
-  // Release the previous targets of this set, then take the new ones.
-  for (std::size_t i = 0; i < st.count; ++i) {
-    for (int a = 0; a < 3; ++a) {
-      const std::size_t dof = static_cast<std::size_t>(st.entries[i].node) * 3 + a;
-      if (s.owner[dof] == me) {
-        s.owner[dof] = -1;
-        s.last_move[dof] = 0.0f;
-      }
-    }
-  }
-  st.count = 0;
+  s.release(set);
   for (const auto& t : targets) {
     const std::uint8_t axes = t.axes & kAllAxes;
     for (int a = 0; a < 3; ++a) {
@@ -612,17 +617,8 @@ TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
       if ((axes & (1u << a)) && o >= 0 && o != set) return TargetStatus::conflict;
     }
   }
+  s.release(set);
   SetState& st = s.sets[set];
-  for (std::size_t i = 0; i < st.count; ++i) {
-    for (int a = 0; a < 3; ++a) {
-      const std::size_t dof = static_cast<std::size_t>(st.entries[i].node) * 3 + a;
-      if (s.owner[dof] == set) {
-        s.owner[dof] = -1;
-        s.last_move[dof] = 0.0f;
-      }
-    }
-  }
-  st.count = 0;
   for (const auto n : nodes) {
     const std::uint8_t m = axes & kAllAxes;
     for (int a = 0; a < 3; ++a) {
