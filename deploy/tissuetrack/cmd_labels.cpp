@@ -1,11 +1,149 @@
+// `tissuetrack labels train` and `tissuetrack labels evaluate`: offline fitting and scoring of the
+// force-label models (components/labelling).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "command.hpp"
+#include "tissuetrack/labelling/frames_csv.hpp"
+#include "tissuetrack/labelling/label_model.hpp"
+#include "tissuetrack/labelling/trainer.hpp"
 
 namespace tt::app {
+namespace {
+
+namespace tl = tt::labelling;
+
+struct SourceArgs {
+  std::vector<std::string> recordings;
+  std::vector<std::string> frames;
+};
+
+void add_source_options(CLI::App* cmd, SourceArgs& a) {
+  cmd->add_option("--recordings", a.recordings, "recordings with truth/ (run through the offline tracker)");
+  cmd->add_option("--frames", a.frames, "frames tables (CSV of tracked FEM quantities and true force)")->check(CLI::ExistingFile);
+}
+
+// The sequences to train or evaluate on; nullptr (after a message) when none can be made.
+std::unique_ptr<tl::FeatureSource> make_source(const SourceArgs& a, const char* verb) {
+  if (a.recordings.empty() == a.frames.empty()) {
+    std::fprintf(stderr, "tissuetrack labels %s: give either --recordings DIR... or --frames FILE...\n", verb);
+    return nullptr;
+  }
+  if (!a.recordings.empty()) {
+    std::fprintf(stderr,
+                 "tissuetrack labels %s: reading recordings needs the offline tracker, which is not part of this "
+                 "build; export frames tables and use --frames\n",
+                 verb);
+    return nullptr;
+  }
+  std::vector<std::filesystem::path> files(a.frames.begin(), a.frames.end());
+  return std::make_unique<tl::FramesCsvSource>(std::move(files));
+}
+
+struct TrainArgs {
+  SourceArgs source;
+  std::string tissue;
+  std::string out;
+  std::string tissues_file;
+  std::string features = tl::default_features().to_string();
+  std::string fit = tl::fit_mode_name(tl::TrainOptions{}.fit);
+  std::string calibration = tl::calibration_mode_name(tl::TrainOptions{}.calibration);
+  int components = 16;
+  std::uint64_t seed = 1;
+  int restarts = tl::EmOptions{}.restarts;
+};
+
+int run_train(const TrainArgs& a) {
+  auto source = make_source(a.source, "train");
+  if (!source) return kExitUsage;
+  const auto tissues = a.tissues_file.empty() ? tl::default_tissues_file() : std::filesystem::path(a.tissues_file);
+  const tl::TissueEntry tissue = tl::load_tissue(tissues, a.tissue);
+  tl::TrainOptions o;
+  try {
+    o.features = tl::FeatureSet::parse(a.features);
+    o.fit = tl::fit_mode_from_name(a.fit);
+    o.calibration = tl::calibration_mode_from_name(a.calibration);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "tissuetrack labels train: %s\n", e.what());
+    return kExitUsage;
+  }
+  o.em.components = a.components;
+  o.em.seed = a.seed;
+  o.em.restarts = a.restarts;
+  const auto sequences = source->load();
+  const tl::LabelModel model = tl::train_label_model(a.tissue, tissue.thresholds, sequences, o);
+  tl::save_label_model(model, a.out);
+  const auto& t = model.training;
+  std::printf("trained %s model: %d components (%s fit), features %s\n", model.tissue.c_str(), model.mixture.components(),
+              t.fit.c_str(), model.features.to_string().c_str());
+  std::printf("training frames: %zu from %zu recordings (risk-free %zu, minimal %zu, potential %zu, risk %zu)\n", t.frames,
+              t.recordings, t.level_frames[0], t.level_frames[1], t.level_frames[2], t.level_frames[3]);
+  std::printf("force calibration: gain %.6g, offset %.6g N\n", model.force.gain, model.force.offset_n);
+  std::printf("on the training frames: labelling error %.2f%%, force RMS %.4g N (peak true force %.4g N)\n",
+              100.0 * t.training_labelling_error, t.training_force_rms_n, t.peak_true_force_n);
+  std::printf("wrote %s\n", a.out.c_str());
+  return kExitOk;
+}
+
+struct EvaluateArgs {
+  SourceArgs source;
+  std::string model;
+  std::string tissue;
+  int hysteresis_frames = 0;
+  double max_error = -1.0;
+};
+
+int run_evaluate(const EvaluateArgs& a) {
+  auto source = make_source(a.source, "evaluate");
+  if (!source) return kExitUsage;
+  const tl::LabelModel model = a.tissue.empty() ? tl::load_label_model(a.model) : tl::load_label_model(a.model, a.tissue);
+  tl::LabellerOptions lo;
+  lo.hysteresis_frames = a.hysteresis_frames;
+  const auto sequences = source->load();
+  const tl::Evaluation e = tl::evaluate(model, lo, sequences);
+  std::printf("model: %s (tissue %s, %d components, features %s), %zu recordings\n", a.model.c_str(), model.tissue.c_str(),
+              model.mixture.components(), model.features.to_string().c_str(), sequences.size());
+  std::printf("%s", tl::format_evaluation(e, model.thresholds).c_str());
+  if (a.max_error >= 0.0 && 100.0 * e.labelling_error() > a.max_error) {
+    std::fprintf(stderr, "labelling error %.2f%% is above the allowed %.2f%%\n", 100.0 * e.labelling_error(), a.max_error);
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_labels(CLI::App& root, Action& action) {
-  auto* cmd = root.add_subcommand("labels", "force labelling (not available in this build)");
-  cmd->allow_extras();
-  cmd->callback([&action] { action = [] { return not_built("labels", "force labelling"); }; });
+  auto* cmd = root.add_subcommand("labels", "force-label models: train from recordings with truth, evaluate");
+  cmd->require_subcommand(1);
+
+  auto train = std::make_shared<TrainArgs>();
+  auto* t = cmd->add_subcommand("train", "fit a Gaussian-mixture label model for one tissue");
+  t->add_option("--tissue", train->tissue, "tissue name in the tissues file (sponge, kidney, brain)")->required();
+  add_source_options(t, train->source);
+  t->add_option("--out", train->out, "model file to write (YAML)")->required();
+  t->add_option("--tissues", train->tissues_file, "tissue thresholds file (default: the shipped config/tissues.yaml)");
+  t->add_option("--features", train->features, "comma-separated features entering the model")->capture_default_str();
+  t->add_option("--components", train->components, "mixture components K in total")->capture_default_str()->check(CLI::Range(1, tl::kMaxComponents));
+  t->add_option("--fit", train->fit, "per_level (EM within each level) or joint (one EM, components voted to levels)")
+      ->capture_default_str();
+  t->add_option("--calibration", train->calibration, "force calibration: gain, affine or none")->capture_default_str();
+  t->add_option("--seed", train->seed, "seed of the EM initialisation")->capture_default_str();
+  t->add_option("--restarts", train->restarts, "EM restarts (best likelihood wins)")->capture_default_str()->check(CLI::Range(1, 100));
+  t->callback([&action, train] { action = [train] { return run_train(*train); }; });
+
+  auto eval = std::make_shared<EvaluateArgs>();
+  auto* e = cmd->add_subcommand("evaluate", "labelling error, confusion matrix and force RMS error of a model");
+  e->add_option("--model", eval->model, "label model file")->required()->check(CLI::ExistingFile);
+  add_source_options(e, eval->source);
+  e->add_option("--tissue", eval->tissue, "refuse the model unless it is for this tissue");
+  e->add_option("--hysteresis", eval->hysteresis_frames, "hysteresis frames of the online labeller (0 = off)")
+      ->capture_default_str()->check(CLI::Range(0, 1000));
+  e->add_option("--max-error", eval->max_error, "exit non-zero if the labelling error exceeds this many percent");
+  e->callback([&action, eval] { action = [eval] { return run_evaluate(*eval); }; });
 }
 
 }  // namespace tt::app

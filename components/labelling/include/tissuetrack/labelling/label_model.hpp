@@ -1,0 +1,74 @@
+#pragma once
+// A trained label model: standardisation, Gaussian mixture, component-to-level map, the
+// out-of-distribution floor and the force calibration, stored as a versioned YAML file.
+// Loading and saving are configure-time operations (allocate, may throw).
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "tissuetrack/labelling/features.hpp"
+#include "tissuetrack/labelling/gmm.hpp"
+#include "tissuetrack/labelling/levels.hpp"
+
+namespace tt::labelling {
+
+inline constexpr int kLabelModelFormatVersion = 1;
+inline constexpr const char* kLabelModelFormatName = "tissuetrack-label-model";
+// Largest mixture the online labeller accepts; fixes the size of its preallocated tables.
+inline constexpr int kMaxComponents = 48;
+
+// Force estimate published with the label: gain * FEM reaction + offset (N). Fitted on training
+// frames by least squares (see docs/decisions/0502); identity when not calibrated.
+struct ForceCalibration {
+  double gain = 1.0;
+  double offset_n = 0.0;
+  [[nodiscard]] double apply(double fem_force_n) const noexcept { return gain * fem_force_n + offset_n; }
+};
+
+struct TrainingSummary {
+  std::size_t frames = 0;
+  std::array<std::size_t, kLevelCount> level_frames{};
+  std::size_t recordings = 0;
+  std::string fit;  // "joint" or "per_level"
+  std::uint64_t seed = 0;
+  int iterations = 0;
+  double mean_log_likelihood = 0.0;
+  double peak_true_force_n = 0.0;
+  double training_labelling_error = 0.0;  // fraction, on the training frames themselves
+  double training_force_rms_n = 0.0;
+};
+
+struct LabelModel {
+  std::string tissue;
+  FeatureSet features;
+  ForceThresholds thresholds;
+  // z = (x - feature_mean) / feature_scale for the selected features, in FeatureSet order.
+  std::vector<double> feature_mean;
+  std::vector<double> feature_scale;
+  GaussianMixture mixture;            // in standardised units
+  std::vector<Level> component_level;  // one of the four colour levels per component
+  // A frame whose squared Mahalanobis distance to every component exceeds this is "outside
+  // training data" (docs/decisions/0503).
+  double ood_max_mahalanobis2 = 0.0;
+  ForceCalibration force;
+  TrainingSummary training;
+
+  // Throws std::invalid_argument describing the first inconsistency (sizes, weights, SPD, levels).
+  void validate() const;
+};
+
+// Writes the model (all numbers with round-trip precision). Throws std::runtime_error on I/O errors.
+void save_label_model(const LabelModel& model, const std::filesystem::path& file);
+// Reads and validates a model file; a wrong format name or version, missing or unknown keys, or an
+// inconsistent model is a tt::config::ConfigError naming the file (and line where there is one).
+LabelModel load_label_model(const std::filesystem::path& file);
+// As above, and refuses (ConfigError) a model trained for another tissue or another feature set.
+LabelModel load_label_model(const std::filesystem::path& file, const std::string& expected_tissue,
+                            FeatureSet expected_features);
+// Refusal only on tissue (any feature set accepted).
+LabelModel load_label_model(const std::filesystem::path& file, const std::string& expected_tissue);
+
+}  // namespace tt::labelling
