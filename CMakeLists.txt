@@ -74,9 +74,16 @@ function(tt_add_test name)
     set(ARG_TIMEOUT 300)
   endif()
   gtest_discover_tests(${name}
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT}
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
-    DISCOVERY_TIMEOUT 60)
+    DISCOVERY_TIMEOUT 60
+    TEST_LIST ${name}_TESTS)
+  # Labels are set by a script that ctest reads after the discovered tests: gtest_discover_tests
+  # would flatten a list of several labels ("unit;rt") into separate property arguments.
+  set(_tt_labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${_tt_labels_file}
+    "foreach(_t IN LISTS ${name}_TESTS)\n  set_tests_properties(\"\${_t}\" PROPERTIES LABELS \"${ARG_LABELS}\")\nendforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_tt_labels_file})
 endfunction()
 
 # tt_add_bench(NAME SOURCES ... [LIBS ...]): a Google Benchmark executable (prints figures, asserts nothing).

@@ -1,0 +1,1 @@
+tt_add_bench(rt_bench SOURCES rt_bench.cpp LIBS tissuetrack::rt)
