@@ -10,7 +10,7 @@ publish:
   queue_depth: 4                    # preallocated samples per topic between RT tasks and the publisher
   frame_period_s: 0.0333333         # nominal frame period of the node
   deadline_s: 0.1                   # DEADLINE on ForceLevel and DeformedSurface (3 frame periods)
-  liveliness_lease_s: 0.1           # MANUAL_BY_TOPIC lease of ForceLevel
+  liveliness_lease_s: 0.2           # MANUAL_BY_TOPIC lease of ForceLevel (longer than deadline_s)
   fem_fresh_s: 0.1                  # ForceLevel is written only if a good FEM step is this recent
   max_blocking_s: 0.02              # longest a RELIABLE write may block the publisher thread
   camera_image:

@@ -37,7 +37,7 @@ PublishConfig read_publish_config(config::Section& s, const std::filesystem::pat
     throw s.error("deadline_s", "at least frame_period_s (a deadline shorter than the frame period "
                                 "would be missed on every frame)");
   }
-  c.liveliness_lease_ns = seconds_to_ns(s.in_range("liveliness_lease_s", 0.1, 1e-3, 60.0, "s"));
+  c.liveliness_lease_ns = seconds_to_ns(s.in_range("liveliness_lease_s", 0.2, 1e-3, 60.0, "s"));
   c.fem_fresh_ns = seconds_to_ns(s.in_range("fem_fresh_s", 0.1, 1e-3, 60.0, "s"));
   c.max_blocking_ns = seconds_to_ns(s.in_range("max_blocking_s", 0.02, 0.0, 1.0, "s"));
   auto img = s.section("camera_image");

@@ -219,7 +219,7 @@ class Console {
     const std::int64_t recv_rt = now_ns(CLOCK_REALTIME);
     for (dds_return_t i = 0; i < n; ++i) {
       if (!info[i].valid_data) continue;
-      ++s.samples;
+      if (s.samples++ == 0) event("first_sample", publish::topic_name(kind));
       s.fresh.on_sample();
       on_data(kind, buf[i], info[i], recv_rt);
     }
@@ -267,6 +267,16 @@ class Console {
         health_tasks_ = h.tasks._length;
         health_rt_ = h.rt.realtime_scheduling;
         health_rx_ns_ = now_ns(CLOCK_MONOTONIC);
+        std::string writers;
+        for (std::uint32_t i = 0; i < h.writers._length; ++i) {
+          const auto& w = h.writers._buffer[i];
+          writers += std::string(writers.empty() ? "" : " ") + w.topic + ":" + std::to_string(w.matched_readers) + "r";
+        }
+        const std::string summary = health_state_ + " " + writers;
+        if (summary != health_event_) {
+          health_event_ = summary;
+          event("health", summary);
+        }
         writers_.clear();
         for (std::uint32_t i = 0; i < h.writers._length; ++i) {
           const auto& w = h.writers._buffer[i];
@@ -465,7 +475,7 @@ class Console {
   bool have_force_ = false;
   tissuetrack_v1_CameraPose pose_{};
   bool have_pose_ = false;
-  std::string health_state_, health_reason_, node_name_, writers_;
+  std::string health_state_, health_reason_, node_name_, writers_, health_event_;
   std::uint32_t health_tasks_ = 0;
   bool health_rt_ = false;
   std::int64_t health_rx_ns_ = 0;

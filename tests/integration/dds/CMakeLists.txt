@@ -14,5 +14,6 @@ tt_add_test(dds_console_test SOURCES dds_console_test.cpp LIBS tissuetrack::conf
 target_compile_definitions(dds_console_test PRIVATE
   TT_TEST_NODE="$<TARGET_FILE:tt_dds_test_node>"
   TT_TEST_NODE_V2="$<TARGET_FILE:tt_dds_test_node_v2>"
-  TT_CONSOLE_EXE="$<TARGET_FILE:tissuetrack>")
+  TT_CONSOLE_EXE="$<TARGET_FILE:tissuetrack>"
+  TT_CYCLONE_XML="${TT_CONFIG_DIR}/cyclonedds.xml")
 add_dependencies(dds_console_test tt_dds_test_node tt_dds_test_node_v2 tissuetrack)

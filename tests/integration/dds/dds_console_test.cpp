@@ -1,0 +1,352 @@
+// Node and console in two processes over loopback DDS: contents, late joining, silence made
+// visible (SIGSTOP, stalled FEM), recovery after a restart, refusal of another topic version.
+// Every test uses a domain of its own so they may run in parallel.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sim_scene.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeadlineS = 0.2;
+// Longer than the deadline: Cyclone stops deadline monitoring of an instance whose writer lost
+// liveliness, so a lease shorter than the deadline would hide the missed deadline.
+constexpr double kLeaseS = 0.4;
+
+std::int64_t mono_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Process {
+ public:
+  Process(const std::vector<std::string>& args, const fs::path& log) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+      }
+      std::vector<char*> argv;
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+  }
+  ~Process() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      (void)wait_exit();
+    }
+  }
+  void signal(int sig) const { ::kill(pid_, sig); }
+  // Exit status (or 128+signal); waits at most timeout_s, then kills.
+  int wait_exit(double timeout_s = 15.0) {
+    const std::int64_t end = mono_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
+    int status = 0;
+    while (true) {
+      const pid_t r = waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) break;
+      if (mono_ns() > end) {
+        ::kill(pid_, SIGKILL);
+        waitpid(pid_, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    exited_ = true;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool exited_ = false;
+};
+
+struct Event {
+  std::int64_t t_ns;
+  std::string kind, detail;
+};
+
+std::vector<Event> read_events(const fs::path& file) {
+  std::vector<Event> out;
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    Event e;
+    std::string t;
+    if (!std::getline(ls, t, '\t') || !std::getline(ls, e.kind, '\t')) continue;
+    std::getline(ls, e.detail);
+    e.t_ns = std::stoll(t);
+    out.push_back(e);
+  }
+  return out;
+}
+
+// Polls until `pred` holds (the condition is what the test waits for, not a time).
+bool wait_until(const std::function<bool()>& pred, double timeout_s) {
+  const std::int64_t end = mono_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
+  while (mono_ns() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return pred();
+}
+
+std::optional<Event> find_event(const fs::path& file, const std::string& kind, const std::string& detail_part,
+                                std::int64_t after_ns = 0) {
+  for (const auto& e : read_events(file)) {
+    if (e.kind == kind && e.t_ns >= after_ns && e.detail.find(detail_part) != std::string::npos) return e;
+  }
+  return std::nullopt;
+}
+
+// "<key>": <number> inside the object "<object>": {...} of summary.json.
+double json_number(const std::string& json, const std::string& object, const std::string& key) {
+  std::string scope = json;
+  if (!object.empty()) {
+    const auto at = json.find("\"" + object + "\": {");
+    if (at == std::string::npos) return NAN;
+    scope = json.substr(at, json.find('}', at) - at);
+  }
+  std::smatch m;
+  if (!std::regex_search(scope, m, std::regex("\"" + key + "\": (-?[0-9.eE+-]+)"))) return NAN;
+  return std::stod(m[1]);
+}
+std::string json_text(const std::string& json, const std::string& object, const std::string& key) {
+  const auto at = json.find("\"" + object + "\": {");
+  if (at == std::string::npos) return "";
+  const std::string scope = json.substr(at, json.find('}', at) - at);
+  std::smatch m;
+  if (!std::regex_search(scope, m, std::regex("\"" + key + "\": \"([^\"]*)\""))) return "";
+  return m[1];
+}
+
+class DdsConsole : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    unsetenv("CYCLONEDDS_URI");
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("tt_dds_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  // A configuration of this test: its own domain, the shipped loopback Cyclone XML, short periods.
+  fs::path write_config(int domain, bool camera_image = false) {
+    const fs::path f = dir_ / "publish.yaml";
+    std::ofstream(f) << "publish:\n"
+                     << "  domain_id: " << domain << "\n"
+                     << "  cyclonedds_config: " << TT_CYCLONE_XML << "\n"
+                     << "  frame_period_s: 0.02\n"
+                     << "  deadline_s: " << kDeadlineS << "\n"
+                     << "  liveliness_lease_s: " << kLeaseS << "\n"
+                     << "  fem_fresh_s: 0.1\n"
+                     << "  camera_image:\n    enabled: " << (camera_image ? "true" : "false") << "\n";
+    return f;
+  }
+  std::unique_ptr<Process> start_node(const fs::path& config, const std::string& tag,
+                                      std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {TT_TEST_NODE, "--config", config.string(), "--vertices", "900",
+                                     "--rate", "50", "--duration", "30", "--ready-file",
+                                     (dir_ / (tag + ".ready")).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return std::make_unique<Process>(args, dir_ / (tag + ".log"));
+  }
+  bool node_ready(const std::string& tag) {
+    return wait_until([&] { return fs::exists(dir_ / (tag + ".ready")); }, 10.0);
+  }
+  std::unique_ptr<Process> start_console(const fs::path& config) {
+    return std::make_unique<Process>(
+        std::vector<std::string>{TT_CONSOLE_EXE, "console", "--config", config.string(), "--duration", "40",
+                                 "--out", (dir_ / "out").string(), "--no-window"},
+        dir_ / "console.log");
+  }
+  fs::path events() const { return dir_ / "out" / "events.tsv"; }
+  std::string summary() const { return slurp(dir_ / "out" / "summary.json"); }
+
+  fs::path dir_;
+};
+
+TEST_F(DdsConsole, AllTopicsArriveWithTheirContents) {
+  const auto cfg = write_config(121, true);
+  auto node = start_node(cfg, "node");
+  ASSERT_TRUE(node_ready("node")) << slurp(dir_ / "node.log");
+  auto console = start_console(cfg);
+  for (const char* t : {"SurfaceModel", "DeformedSurface", "ForceLevel", "CameraPose", "NodeHealth", "CameraImage"}) {
+    EXPECT_TRUE(wait_until([&] { return find_event(events(), "first_sample", t).has_value(); }, 10.0))
+        << "no " << t << " reached the console\n" << slurp(dir_ / "console.log");
+  }
+  // NodeHealth (1 Hz) carries the publisher's writer status: this console is a matched reader.
+  EXPECT_TRUE(wait_until([&] { return find_event(events(), "health", "ForceLevel:1r").has_value(); }, 5.0))
+      << slurp(events());
+  console->signal(SIGINT);
+  ASSERT_EQ(console->wait_exit(), 0) << slurp(dir_ / "console.log");
+  const std::string s = summary();
+  const auto scene = tt::dds_test::make_scene(900);
+  const double nv = static_cast<double>(scene.rest_m.size() / 3);
+  EXPECT_EQ(json_number(s, "model", "id"), 7);
+  EXPECT_EQ(json_text(s, "model", "name"), "grid patch");
+  EXPECT_EQ(json_number(s, "model", "vertices"), nv);
+  EXPECT_EQ(json_number(s, "model", "triangles"), static_cast<double>(scene.triangles.size() / 3));
+
+  // The surface of the frame the console saw last is exactly what the node computed for it.
+  const auto k = static_cast<std::uint64_t>(json_number(s, "surface", "frame_seq"));
+  std::vector<float> pos, disp;
+  tt::dds_test::deform(scene, k, pos, disp);
+  double sum = 0.0, dmax = 0.0;
+  for (const float v : pos) sum += static_cast<double>(v);
+  for (const float v : disp) dmax = std::max(dmax, static_cast<double>(v));
+  EXPECT_EQ(json_number(s, "surface", "vertices"), nv);
+  EXPECT_EQ(json_number(s, "surface", "model_id"), 7);
+  EXPECT_NEAR(json_number(s, "surface", "positions_sum"), sum, 1e-9 * (1.0 + std::abs(sum)));
+  EXPECT_NEAR(json_number(s, "surface", "displacement_max_m"), dmax, 1e-12);
+  EXPECT_GT(dmax, 0.0);
+
+  const auto fk = static_cast<std::uint64_t>(json_number(s, "force", "seq"));
+  const float f = tt::dds_test::force_n(fk);
+  EXPECT_EQ(json_number(s, "force", "frame_seq"), static_cast<double>(fk));
+  EXPECT_NEAR(json_number(s, "force", "force_n"), f, 1e-6);
+  EXPECT_EQ(json_number(s, "force", "level"), tt::dds_test::level_of(f));
+  EXPECT_NEAR(json_number(s, "force", "p" + std::to_string(tt::dds_test::level_of(f) - 1)), 0.1 * tt::dds_test::level_of(f) + 0.5, 1e-6);
+  EXPECT_NEAR(json_number(s, "force", "confidence"), 0.9, 1e-6);
+  EXPECT_EQ(json_text(s, "force", "reason"), tt::dds_test::reason_of(fk));
+
+  EXPECT_TRUE(json_text(s, "pose", "valid").empty());  // a boolean, not text
+  EXPECT_NEAR(json_number(s, "pose", "tz"), 0.35, 1e-12);
+  EXPECT_EQ(json_number(s, "pose", "markers"), 12);
+  EXPECT_EQ(json_text(s, "health", "state"), "RUNNING");
+  EXPECT_EQ(json_text(s, "health", "node"), "tissuetrack-node");
+  EXPECT_EQ(json_number(s, "health", "tasks"), 2);
+  EXPECT_NE(json_text(s, "health", "writers").find("ForceLevel:1r"), std::string::npos) << s;
+  EXPECT_GT(json_number(s, "samples", "CameraImage"), 0);
+  EXPECT_GE(json_number(s, "", "video_frames"), 1);
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "console.avi"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "frame_00000.png"));
+}
+
+TEST_F(DdsConsole, LateConsoleReceivesTheSurfaceModel) {
+  const auto cfg = write_config(122);
+  auto node = start_node(cfg, "node");
+  ASSERT_TRUE(node_ready("node"));  // the model was written before the console exists
+  auto console = start_console(cfg);
+  EXPECT_TRUE(wait_until([&] { return find_event(events(), "model_received", "").has_value(); }, 10.0))
+      << slurp(dir_ / "console.log");
+  console->signal(SIGINT);
+  ASSERT_EQ(console->wait_exit(), 0);
+  EXPECT_EQ(json_number(summary(), "model", "vertices"), 900);
+  EXPECT_EQ(json_number(summary(), "samples", "SurfaceModel"), 1);
+}
+
+TEST_F(DdsConsole, StoppedNodeIsStaleWithinOneAndAHalfDeadlinesAndRecovers) {
+  const auto cfg = write_config(123);
+  auto node = start_node(cfg, "node");
+  ASSERT_TRUE(node_ready("node"));
+  auto console = start_console(cfg);
+  ASSERT_TRUE(wait_until([&] { return find_event(events(), "fresh", "").has_value(); }, 10.0))
+      << slurp(dir_ / "console.log");
+
+  const std::int64_t t_stop = mono_ns();
+  node->signal(SIGSTOP);
+  ASSERT_TRUE(wait_until([&] { return find_event(events(), "deadline_missed", "ForceLevel", t_stop).has_value(); }, 5.0));
+  const auto missed = find_event(events(), "deadline_missed", "ForceLevel", t_stop);
+  const auto stale = find_event(events(), "stale", "", t_stop);
+  ASSERT_TRUE(stale.has_value());
+  EXPECT_LE(stale->t_ns, missed->t_ns + 50'000'000);  // shown STALE at once (liveliness may be first)
+  const double delay_s = static_cast<double>(missed->t_ns - t_stop) * 1e-9;
+  std::printf("deadline %.3f s: missed deadline reported %.3f s after SIGSTOP\n", kDeadlineS, delay_s);
+  EXPECT_LE(delay_s, 1.5 * kDeadlineS);
+
+  // The same node resumes: fresh again by itself.
+  const std::int64_t t_cont = mono_ns();
+  node->signal(SIGCONT);
+  ASSERT_TRUE(wait_until([&] { return find_event(events(), "fresh", "", t_cont).has_value(); }, 5.0));
+
+  // The node dies and a new one starts: stale, then fresh again.
+  const std::int64_t t_kill = mono_ns();
+  node->signal(SIGKILL);
+  (void)node->wait_exit();
+  ASSERT_TRUE(wait_until([&] { return find_event(events(), "stale", "", t_kill).has_value(); }, 5.0));
+  const std::int64_t t_restart = mono_ns();
+  auto node2 = start_node(cfg, "node2");
+  ASSERT_TRUE(node_ready("node2"));
+  EXPECT_TRUE(wait_until([&] { return find_event(events(), "fresh", "", t_restart).has_value(); }, 10.0))
+      << slurp(dir_ / "console.log");
+  console->signal(SIGINT);
+  ASSERT_EQ(console->wait_exit(), 0);
+  EXPECT_GE(json_number(summary(), "", "deadline_missed"), 2);
+}
+
+TEST_F(DdsConsole, StalledFemMakesLivelinessLapse) {
+  const auto cfg = write_config(124);
+  auto console = start_console(cfg);
+  const std::int64_t t_start = mono_ns();
+  auto node = start_node(cfg, "node", {"--stall-fem-after", "1.5"});
+  ASSERT_TRUE(node_ready("node"));
+  ASSERT_TRUE(wait_until([&] { return find_event(events(), "fresh", "").has_value(); }, 10.0))
+      << slurp(dir_ / "console.log");
+  const auto lost = [&] { return find_event(events(), "liveliness_lost", "ForceLevel"); };
+  ASSERT_TRUE(wait_until([&] { return lost().has_value(); }, 8.0)) << slurp(events());
+  EXPECT_GE(lost()->t_ns - t_start, 1'500'000'000);  // not before the FEM stalled
+  const auto stale = find_event(events(), "stale", "", t_start + 1'500'000'000);
+  EXPECT_TRUE(stale.has_value()) << slurp(events());
+  // The node keeps publishing everything else: health says SAFE, the surface still flows.
+  const std::int64_t t_lost = lost()->t_ns;
+  EXPECT_TRUE(wait_until([&] { return find_event(events(), "health", "SAFE").has_value(); }, 5.0)) << slurp(events());
+  console->signal(SIGINT);
+  ASSERT_EQ(console->wait_exit(), 0);
+  EXPECT_FALSE(find_event(events(), "fresh", "", t_lost).has_value());
+  const std::string s = summary();
+  EXPECT_GT(json_number(s, "samples", "DeformedSurface"), json_number(s, "samples", "ForceLevel"));
+  EXPECT_EQ(json_text(s, "health", "state"), "SAFE");
+  EXPECT_NE(s.find("\"stale_at_end\": true"), std::string::npos);
+}
+
+TEST_F(DdsConsole, ConsoleRefusesAnotherTopicVersion) {
+  const auto cfg = write_config(125);
+  setenv("CYCLONEDDS_URI", (std::string("file://") + TT_CYCLONE_XML).c_str(), 1);  // the v2 node reads it
+  Process node({TT_TEST_NODE_V2, "--domain", "125", "--duration", "20"}, dir_ / "node.log");
+  auto console = start_console(cfg);
+  const int rc = console->wait_exit(15.0);
+  const std::string log = slurp(dir_ / "console.log");
+  EXPECT_EQ(rc, 4) << log;
+  EXPECT_NE(log.find("topic version 2"), std::string::npos) << log;
+  EXPECT_NE(log.find("this console speaks version 1"), std::string::npos) << log;
+  EXPECT_NE(summary().find("refusing"), std::string::npos);
+}
+
+}  // namespace

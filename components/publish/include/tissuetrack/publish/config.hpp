@@ -23,7 +23,7 @@ struct PublishConfig {
   // Nominal frame period of the node; DEADLINE and the liveliness lease are a few of these.
   std::int64_t frame_period_ns = 33'333'333;
   std::int64_t deadline_ns = 100'000'000;        // offered on ForceLevel and DeformedSurface
-  std::int64_t liveliness_lease_ns = 100'000'000;  // ForceLevel, MANUAL_BY_TOPIC
+  std::int64_t liveliness_lease_ns = 200'000'000;  // ForceLevel, MANUAL_BY_TOPIC; > deadline_ns
   // A ForceLevel sample is only written if a good FEM step was asserted at most this long ago.
   std::int64_t fem_fresh_ns = 100'000'000;
   // Longest a RELIABLE write may block the publisher thread (never an RT thread).
