@@ -6,11 +6,14 @@
 #include <vector>
 
 #include "../tests/synthetic_board.hpp"
+#include <opencv2/core/utility.hpp>
+
 #include "tissuetrack/pose/pose_estimator.hpp"
 
 using namespace tt::pose;
 
 int main() {
+  cv::setNumThreads(1);  // figures are per frame on one core
   const BoardSpec spec = load_board(tt::config::default_config_dir() / "board.yaml");
   tt::frame::CameraIntrinsics intr;
   const BoardTexture tex = render_board_texture(spec, 6000.0, 0.015);
@@ -30,16 +33,20 @@ int main() {
     const char* name;
     CornerRefinement refinement;
     int window_px;
+    int thresh_min = 7, thresh_max = 7;
   };
   const Method methods[] = {{"none", CornerRefinement::kNone, 5},       {"subpix-2", CornerRefinement::kSubpix, 2},
                             {"subpix-3", CornerRefinement::kSubpix, 3}, {"subpix-5", CornerRefinement::kSubpix, 5},
-                            {"contour", CornerRefinement::kContour, 5}, {"apriltag", CornerRefinement::kAprilTag, 5}};
-  std::printf("%-10s %6s %12s %12s %12s %12s %10s\n", "refine", "valid", "med_t_mm", "p90_t_mm", "med_r_deg",
+                            {"contour", CornerRefinement::kContour, 5}, {"apriltag", CornerRefinement::kAprilTag, 5},
+                            {"subpix-3/thr3-23", CornerRefinement::kSubpix, 3, 3, 23}};
+  std::printf("%-17s %6s %12s %12s %12s %12s %10s\n", "refine", "valid", "med_t_mm", "p90_t_mm", "med_r_deg",
               "p90_r_deg", "ms/frame");
-  for (const auto& [name, method, window] : methods) {
+  for (const auto& [name, method, window, tmin, tmax] : methods) {
     PoseConfig c;
     c.refinement = method;
     c.subpix_window_px = window;
+    c.threshold_window_min_px = tmin;
+    c.threshold_window_max_px = tmax;
     c.max_reprojection_px = 5.0;
     PoseEstimator est;
     est.configure(spec, c, intr);
@@ -55,7 +62,7 @@ int main() {
     std::sort(et.begin(), et.end());
     std::sort(er.begin(), er.end());
     auto q = [](const std::vector<double>& v, double p) { return v.empty() ? -1.0 : v[static_cast<std::size_t>(p * (v.size() - 1))]; };
-    std::printf("%-10s %3zu/%-2d %12.3f %12.3f %12.4f %12.4f %10.2f\n", name, et.size(), n, q(et, 0.5), q(et, 0.9),
+    std::printf("%-17s %3zu/%-2d %12.3f %12.3f %12.4f %12.4f %10.2f\n", name, et.size(), n, q(et, 0.5), q(et, 0.9),
                 q(er, 0.5), q(er, 0.9), ms);
   }
   return 0;

@@ -43,6 +43,12 @@ PoseConfig parse_pose_config(config::Section s) {
   c.max_reprojection_px = s.positive("max_reprojection_px", c.max_reprojection_px, "px");
   c.refine_detected = s.boolean("refine_detected", c.refine_detected);
   c.max_time_offset_s = s.positive("max_time_offset_s", c.max_time_offset_s, "s");
+  c.threshold_window_min_px = static_cast<int>(s.integer_in_range("threshold_window_min_px", c.threshold_window_min_px, 3, 99, "px"));
+  c.threshold_window_max_px = static_cast<int>(s.integer_in_range("threshold_window_max_px", c.threshold_window_max_px, 3, 99, "px"));
+  c.threshold_window_step_px = static_cast<int>(s.integer_in_range("threshold_window_step_px", c.threshold_window_step_px, 1, 99, "px"));
+  if (c.threshold_window_max_px < c.threshold_window_min_px) {
+    throw s.error("threshold_window_max_px", "must not be smaller than threshold_window_min_px");
+  }
   s.finish();
   return c;
 }
@@ -154,6 +160,9 @@ void PoseEstimator::configure(const BoardSpec& board, const PoseConfig& config,
     case CornerRefinement::kAprilTag: m.params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_APRILTAG; break;
   }
   m.params->cornerRefinementWinSize = config.subpix_window_px;
+  m.params->adaptiveThreshWinSizeMin = config.threshold_window_min_px;
+  m.params->adaptiveThreshWinSizeMax = config.threshold_window_max_px;
+  m.params->adaptiveThreshWinSizeStep = config.threshold_window_step_px;
   m.params->cornerRefinementMaxIterations = 50;
   m.params->cornerRefinementMinAccuracy = 0.01;
   m.K = cv::Matx33d(intr.fx_px, 0, intr.cx_px, 0, intr.fy_px, intr.cy_px, 0, 0, 1);

@@ -182,3 +182,20 @@ TEST(Trajectory, TumLinesRoundTripAndBadLinesNameTheLine) {
 
 }  // namespace
 }  // namespace tt::pose
+
+namespace tt::pose {
+namespace {
+
+TEST(PoseConfig, ShippedVisionFileParsesAndBadValuesAreErrors) {
+  auto root = config::load_file(config::default_config_dir() / "vision.yaml");
+  const PoseConfig c = parse_pose_config(root.section("pose", true));
+  EXPECT_EQ(c.refinement, CornerRefinement::kSubpix);
+  EXPECT_EQ(c.source, PoseSource::kMarkers);
+  auto bad = config::load_text("pose:\n  corner_refinement: best\n", "v.yaml");
+  EXPECT_THROW(parse_pose_config(bad.section("pose", true)), config::ConfigError);
+  auto typo = config::load_text("pose:\n  min_marker: 3\n", "v.yaml");
+  EXPECT_THROW(parse_pose_config(typo.section("pose", true)), config::ConfigError);
+}
+
+}  // namespace
+}  // namespace tt::pose

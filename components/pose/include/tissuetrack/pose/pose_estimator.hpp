@@ -42,6 +42,11 @@ struct PoseConfig {
   double max_reprojection_px = 1.5;  // RMS over all used corners
   bool refine_detected = true;       // cv::aruco::refineDetectedMarkers (finds missed markers)
   double max_time_offset_s = 0.02;   // groundtruth source: nearest sample must be this close
+  // Adaptive-threshold windows tried by the detector (OpenCV: min 3, max 23, step 10, i.e. three
+  // passes). One window suited to the markers' size in the image is most of the frame budget.
+  int threshold_window_min_px = 7;
+  int threshold_window_max_px = 7;
+  int threshold_window_step_px = 10;
 };
 // Reads the `pose` section of config/vision.yaml; finish() is called on it.
 PoseConfig parse_pose_config(config::Section section);

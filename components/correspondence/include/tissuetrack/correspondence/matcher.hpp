@@ -1,0 +1,151 @@
+#pragma once
+// Keypoint correspondences for one RGB-D frame: depth -> points in the model frame, cropped to the
+// model's box; keypoint selection (facing the camera, not hidden behind something nearer); OBB
+// test 1 (a point near the rest position: no deformation) and OBB test 2 (the deepest points along
+// the inward normal: the keypoint's target). PCL stays behind the pimpl so this header is cheap.
+//
+// Real-time: process() is noexcept, works in buffers sized by configure() and never throws; the
+// PCL octree it rebuilds each frame allocates its nodes internally
+// (docs/decisions/0452-vision-stage-allocation.md), so it belongs on the vision stage, not on a
+// hard real-time thread.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/fem/model.hpp"
+#include "tissuetrack/frame/rgbd_frame.hpp"
+
+namespace tt::correspondence {
+
+enum class FrameStatus : std::uint8_t {
+  kOk,                 // targets produced (possibly zero deformed ones: the tissue is at rest)
+  kPoseInvalid,        // no valid camera pose for this frame
+  kBadFrame,           // frame size differs from the configured intrinsics, or buffers missing
+  kNoDepth,            // no finite depth reading at all
+  kModelBehindCamera,  // the model's box is entirely behind the camera
+  kNoPointsInBox,      // depth exists but none of it falls in the model's box
+  kNoKeypoints,        // the model has no keypoints
+  kNoVisibleKeypoints, // every keypoint faces away or is hidden
+};
+const char* to_string(FrameStatus s) noexcept;
+inline constexpr int kFrameStatusCount = 8;
+
+enum class TargetKind : std::uint8_t {
+  kRest,      // OBB test 1 found surface at the rest position: anchor the node there
+  kDeformed,  // OBB test 2: the node is pulled to the deepest measured surface
+};
+
+// One FEM target in the model frame.
+struct Target {
+  std::int32_t node = 0;         // mesh node index
+  std::int32_t keypoint = 0;     // index into Model::keypoints
+  Eigen::Vector3f position_m{0, 0, 0};
+  TargetKind kind = TargetKind::kRest;
+};
+
+// Fixed-capacity list, sized at configure() to the number of keypoints.
+class TargetList {
+ public:
+  void reserve(std::size_t capacity) { items_.resize(capacity); size_ = 0; }
+  void clear() noexcept { size_ = 0; }
+  bool push(const Target& t) noexcept {
+    if (size_ >= items_.size()) return false;
+    items_[size_++] = t;
+    return true;
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return size_; }
+  [[nodiscard]] std::size_t capacity() const noexcept { return items_.size(); }
+  [[nodiscard]] const Target& operator[](std::size_t i) const noexcept { return items_[i]; }
+  [[nodiscard]] const Target* begin() const noexcept { return items_.data(); }
+  [[nodiscard]] const Target* end() const noexcept { return items_.data() + size_; }
+
+ private:
+  std::vector<Target> items_;
+  std::size_t size_ = 0;
+};
+
+// Why each keypoint was or was not used in a frame.
+struct KeypointCounts {
+  std::uint32_t total = 0;
+  std::uint32_t behind_camera = 0;
+  std::uint32_t facing_away = 0;  // normal beyond max_view_angle_deg from the direction to the camera
+  std::uint32_t outside_image = 0;
+  std::uint32_t hidden = 0;       // measured depth nearer than the keypoint: something in front
+  std::uint32_t rest = 0;         // OBB test 1 hit
+  std::uint32_t deformed = 0;     // OBB test 2 hit
+  std::uint32_t unmatched = 0;    // visible, but neither box holds a point (a hole in the depth)
+};
+
+struct Timings {
+  std::int64_t crop_ns = 0;
+  std::int64_t octree_ns = 0;
+  std::int64_t match_ns = 0;
+};
+
+struct FrameResult {
+  FrameStatus status = FrameStatus::kPoseInvalid;
+  KeypointCounts keypoints;
+  std::uint32_t cloud_points = 0;  // points kept after the crop
+  Timings timings;
+};
+
+struct Health {
+  std::uint64_t frames = 0;
+  std::uint64_t by_status[kFrameStatusCount] = {};
+  std::uint64_t targets = 0;
+  std::uint64_t deformed_targets = 0;
+};
+
+struct MatcherConfig {
+  double crop_margin_m = 0.010;          // added around the model's box (tissue bulges, noise)
+  int pixel_stride = 1;                  // use every n-th depth pixel in both directions
+  double min_depth_m = 0.10;
+  double max_depth_m = 3.0;
+  double max_view_angle_deg = 75.0;      // keypoint normal vs direction to the camera
+  double occlusion_tolerance_m = 0.006;  // measured depth this much nearer than the keypoint: hidden
+  int occlusion_window_px = 1;           // half window for the measured depth at the keypoint pixel
+  int deepest_count = 3;                 // target depth = median of this many deepest points
+  double plane_band_m = 0.003;           // refine it by a plane through points this close (0: off)
+  bool rest_targets = true;              // send rest keypoints as anchors (decision 0453)
+  double octree_resolution_m = 0.0;      // 0: from the OBB sizes
+  double test2_outward_m = 0.0;          // 0: test 2 starts where test 1 ends (inward only)
+};
+// Reads the `correspondence` section of config/vision.yaml; finish() is called on it.
+MatcherConfig parse_matcher_config(config::Section section);
+
+class Matcher {
+ public:
+  Matcher();
+  ~Matcher();
+  Matcher(const Matcher&) = delete;
+  Matcher& operator=(const Matcher&) = delete;
+
+  // Sizes every buffer for `intrinsics` and the model's keypoints (may allocate, throws
+  // std::invalid_argument for inconsistent input: OBB sizes not positive with keypoints present,
+  // keypoint nodes out of range). A model without keypoints is accepted: every frame then reports
+  // kNoKeypoints.
+  void configure(const fem::Model& model, const Eigen::Isometry3d& T_board_model,
+                 const frame::CameraIntrinsics& intrinsics, const MatcherConfig& config);
+
+  // Targets for one frame. `pose_valid` false (or a non-finite pose) gives kPoseInvalid and no
+  // targets. `out` must have been reserved to keypoint_count() (configure does it for the list
+  // from make_target_list()).
+  FrameResult process(const frame::RgbdFrame& frame, const Eigen::Isometry3d& T_board_camera,
+                      bool pose_valid, TargetList& out) noexcept;
+
+  [[nodiscard]] TargetList make_target_list() const;
+  [[nodiscard]] std::size_t keypoint_count() const noexcept;
+  [[nodiscard]] const Health& health() const noexcept { return health_; }
+  // The last frame's cropped cloud in the model frame (for tests and visualisation).
+  [[nodiscard]] std::vector<Eigen::Vector3f> cropped_points() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Health health_;
+};
+
+}  // namespace tt::correspondence

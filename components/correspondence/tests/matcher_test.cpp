@@ -1,0 +1,275 @@
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "synthetic_scene.hpp"
+#include "tissuetrack/correspondence/matcher.hpp"
+
+namespace tt::correspondence {
+namespace {
+
+using testing::Scene;
+
+fem::ObbSizes test_obb() {
+  fem::ObbSizes o;
+  o.half_width_m = 0.003;
+  o.test1_half_height_m = 0.002;
+  o.test2_depth_m = 0.025;
+  return o;
+}
+
+struct Rig {
+  Scene scene;
+  fem::Model model;
+  frame::CameraIntrinsics intr;
+  Matcher matcher;
+  TargetList targets;
+  Eigen::Isometry3d T_board_model = Eigen::Isometry3d::Identity();
+
+  explicit Rig(Scene s, MatcherConfig c = {}) : scene(s), model(testing::make_slab_model(s, 0.005, test_obb())) {
+    matcher.configure(model, T_board_model, intr, c);
+    targets = matcher.make_target_list();
+  }
+  FrameResult frame(const Eigen::Isometry3d& T_model_camera, double noise_m, std::uint64_t seed = 1) {
+    const frame::RgbdFrame f = testing::render_depth(scene, intr, T_model_camera, noise_m, seed);
+    return matcher.process(f, T_board_model * T_model_camera, true, targets);
+  }
+};
+
+TEST(Matcher, RestScenePutsEveryVisibleKeypointAtRest) {
+  Rig run(Scene{});
+  const FrameResult r = run.frame(testing::camera_above(run.scene, 0.5, 20), 0.0008);
+  ASSERT_EQ(r.status, FrameStatus::kOk) << to_string(r.status);
+  EXPECT_EQ(r.keypoints.deformed, 0u);
+  EXPECT_GE(r.keypoints.rest, r.keypoints.total * 95 / 100);
+  EXPECT_EQ(run.targets.size(), r.keypoints.rest);
+  for (const Target& t : run.targets) {
+    EXPECT_EQ(t.kind, TargetKind::kRest);
+    EXPECT_TRUE(t.position_m.isApprox(run.model.mesh.nodes_m[static_cast<std::size_t>(t.node)].cast<float>()));
+  }
+  EXPECT_GT(r.cloud_points, 1000u);
+}
+
+TEST(Matcher, RestTargetsCanBeLeftOut) {
+  MatcherConfig c;
+  c.rest_targets = false;
+  Rig run(Scene{}, c);
+  const FrameResult r = run.frame(testing::camera_above(run.scene, 0.5, 0), 0.0);
+  ASSERT_EQ(r.status, FrameStatus::kOk);
+  EXPECT_GT(r.keypoints.rest, 0u);
+  EXPECT_EQ(run.targets.size(), 0u);
+}
+
+// The product's correspondence targets: median target error <= 1 mm against the true surface, and
+// at most 2 % of keypoints that truly moved less than 0.5 mm reported as deformed.
+TEST(Matcher, DimpleTargetsMeetAccuracyAndFalsePositiveTargets) {
+  Scene s;
+  s.dimple_depth_m = 0.010;
+  s.dimple_xy = {0.01, -0.005};
+  s.tool = true;
+  Rig run(s);
+  std::vector<double> err;
+  int small_motion = 0, false_deformed = 0;
+  for (int view = 0; view < 4; ++view) {
+    const double tilt = 10.0 + 8.0 * view;
+    const FrameResult r = run.frame(testing::camera_above(s, 0.45 + 0.08 * view, tilt), 0.0008, 10 + view);
+    ASSERT_EQ(r.status, FrameStatus::kOk);
+    EXPECT_GT(r.keypoints.deformed, 5u);
+    EXPECT_GT(r.keypoints.hidden, 0u);  // under and around the tool
+    for (const Target& t : run.targets) {
+      const Eigen::Vector3d rest = run.model.mesh.nodes_m[static_cast<std::size_t>(t.node)];
+      const double true_disp = rest.z() - s.surface_z(rest.x(), rest.y());
+      if (true_disp < 0.0005) {
+        ++small_motion;
+        if (t.kind == TargetKind::kDeformed) ++false_deformed;
+      }
+      if (t.kind != TargetKind::kDeformed) continue;
+      const Eigen::Vector3d truth(rest.x(), rest.y(), s.surface_z(rest.x(), rest.y()));
+      err.push_back((t.position_m.cast<double>() - truth).norm());
+    }
+  }
+  ASSERT_GT(err.size(), 20u);
+  std::sort(err.begin(), err.end());
+  const double median = err[err.size() / 2];
+  const double fp = static_cast<double>(false_deformed) / std::max(1, small_motion);
+  std::printf("correspondence: %zu deformed targets, median error %.3f mm, p90 %.3f mm; false deformed %.2f %%\n",
+              err.size(), median * 1e3, err[err.size() * 9 / 10] * 1e3, fp * 100);
+  EXPECT_LE(median, 0.001);
+  EXPECT_LE(fp, 0.02);
+}
+
+TEST(Matcher, KeypointsUnderTheToolAreHiddenNotInvented) {
+  Scene s;
+  s.dimple_depth_m = 0.012;
+  s.tool = true;
+  s.tool_radius_m = 0.008;
+  Rig run(s);
+  const FrameResult r = run.frame(testing::camera_above(s, 0.5, 0), 0.0);
+  ASSERT_EQ(r.status, FrameStatus::kOk);
+  EXPECT_GT(r.keypoints.hidden, 4u);
+  for (const Target& t : run.targets) {
+    const Eigen::Vector3d rest = run.model.mesh.nodes_m[static_cast<std::size_t>(t.node)];
+    EXPECT_GT(Eigen::Vector2d(rest.x(), rest.y()).norm(), s.tool_radius_m - 1e-9) << "keypoint under the tool used";
+  }
+}
+
+TEST(Matcher, GrazingViewDropsKeypointsFacingAway) {
+  MatcherConfig c;
+  c.max_view_angle_deg = 60.0;
+  Rig run(Scene{}, c);
+  const FrameResult r = run.frame(testing::camera_above(run.scene, 0.5, 70), 0.0);
+  EXPECT_EQ(r.status, FrameStatus::kNoVisibleKeypoints);
+  EXPECT_EQ(r.keypoints.facing_away, r.keypoints.total);
+  EXPECT_EQ(run.targets.size(), 0u);
+}
+
+TEST(Matcher, CropKeepsOnlyPointsInTheModelBoxPlusMargin) {
+  MatcherConfig c;
+  c.crop_margin_m = 0.005;
+  Rig run(Scene{}, c);
+  const FrameResult r = run.frame(testing::camera_above(run.scene, 0.5, 30), 0.0);
+  ASSERT_EQ(r.status, FrameStatus::kOk);
+  const auto pts = run.matcher.cropped_points();
+  ASSERT_EQ(pts.size(), r.cloud_points);
+  Eigen::AlignedBox3f box = run.model.bounds_m.cast<float>();
+  box.extend(box.min() - Eigen::Vector3f::Constant(0.005f + 1e-6f));
+  box.extend(box.max() + Eigen::Vector3f::Constant(0.005f + 1e-6f));
+  int top = 0;
+  for (const auto& p : pts) {
+    EXPECT_TRUE(box.contains(p));
+    if (std::abs(p.z() - run.scene.top_m) < 1e-4) ++top;
+  }
+  EXPECT_GT(top, static_cast<int>(pts.size()) / 2);
+}
+
+TEST(Matcher, PlacementOnTheBoardIsApplied) {
+  Scene s;
+  s.dimple_depth_m = 0.008;
+  Rig run(s);
+  // Same view, but the model sits rotated and shifted on the board: must give the same targets.
+  const Eigen::Isometry3d T_model_camera = testing::camera_above(s, 0.5, 15);
+  const FrameResult ref = run.frame(T_model_camera, 0.0);
+  Eigen::Isometry3d placement = Eigen::Isometry3d::Identity();
+  placement.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  placement.translation() = Eigen::Vector3d(0.14, 0.116, 0.0);
+  Matcher m;
+  m.configure(run.model, placement, run.intr, MatcherConfig{});
+  TargetList list = m.make_target_list();
+  const auto f = testing::render_depth(s, run.intr, T_model_camera, 0.0, 1);
+  const FrameResult moved = m.process(f, placement * T_model_camera, true, list);
+  ASSERT_EQ(moved.status, FrameStatus::kOk);
+  EXPECT_EQ(moved.keypoints.deformed, ref.keypoints.deformed);
+  EXPECT_EQ(moved.keypoints.rest, ref.keypoints.rest);
+  ASSERT_EQ(list.size(), run.targets.size());
+  for (std::size_t i = 0; i < list.size(); ++i) EXPECT_TRUE(list[i].position_m.isApprox(run.targets[i].position_m, 1e-4f));
+}
+
+// ------------------------------------------------------------------------------------- bad input
+
+TEST(MatcherBadInput, InvalidPoseGivesNoTargets) {
+  Rig run(Scene{});
+  const auto f = testing::render_depth(run.scene, run.intr, testing::camera_above(run.scene, 0.5, 0), 0.0, 1);
+  EXPECT_EQ(run.matcher.process(f, Eigen::Isometry3d::Identity(), false, run.targets).status, FrameStatus::kPoseInvalid);
+  Eigen::Isometry3d nan_pose = Eigen::Isometry3d::Identity();
+  nan_pose.translation().x() = NAN;
+  EXPECT_EQ(run.matcher.process(f, nan_pose, true, run.targets).status, FrameStatus::kPoseInvalid);
+  EXPECT_EQ(run.targets.size(), 0u);
+  EXPECT_EQ(run.matcher.health().by_status[static_cast<int>(FrameStatus::kPoseInvalid)], 2u);
+}
+
+TEST(MatcherBadInput, DepthAllNanOrZeroIsNoDepth) {
+  Rig run(Scene{});
+  const Eigen::Isometry3d T = testing::camera_above(run.scene, 0.5, 0);
+  frame::RgbdFrame f;
+  f.allocate(run.intr.width_px, run.intr.height_px);
+  EXPECT_EQ(run.matcher.process(f, T, true, run.targets).status, FrameStatus::kNoDepth);
+  std::fill(f.depth_m.begin(), f.depth_m.end(), 0.0f);
+  EXPECT_EQ(run.matcher.process(f, T, true, run.targets).status, FrameStatus::kNoDepth);
+  std::fill(f.depth_m.begin(), f.depth_m.end(), std::numeric_limits<float>::infinity());
+  EXPECT_EQ(run.matcher.process(f, T, true, run.targets).status, FrameStatus::kNoDepth);
+  EXPECT_EQ(run.targets.size(), 0u);
+  EXPECT_EQ(run.matcher.health().by_status[static_cast<int>(FrameStatus::kNoDepth)], 3u);
+}
+
+TEST(MatcherBadInput, ModelBehindTheCamera) {
+  Rig run(Scene{});
+  // Camera above the slab but looking up, away from it.
+  Eigen::Isometry3d T = testing::camera_above(run.scene, 0.5, 0);
+  T.linear() = T.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  frame::RgbdFrame f;
+  f.allocate(run.intr.width_px, run.intr.height_px);
+  std::fill(f.depth_m.begin(), f.depth_m.end(), 1.0f);
+  EXPECT_EQ(run.matcher.process(f, T, true, run.targets).status, FrameStatus::kModelBehindCamera);
+  EXPECT_EQ(run.targets.size(), 0u);
+}
+
+TEST(MatcherBadInput, DepthElsewhereIsNoPointsInBox) {
+  Rig run(Scene{});
+  frame::RgbdFrame f;
+  f.allocate(run.intr.width_px, run.intr.height_px);
+  std::fill(f.depth_m.begin(), f.depth_m.end(), 2.5f);  // a wall far behind the model
+  EXPECT_EQ(run.matcher.process(f, testing::camera_above(run.scene, 0.5, 0), true, run.targets).status,
+            FrameStatus::kNoPointsInBox);
+  EXPECT_EQ(run.targets.size(), 0u);
+}
+
+TEST(MatcherBadInput, ModelWithoutKeypoints) {
+  Scene s;
+  fem::Model model = testing::make_slab_model(s, 0.005, test_obb());
+  model.keypoints.clear();
+  model.obb = fem::ObbSizes{};  // not needed without keypoints
+  Matcher m;
+  frame::CameraIntrinsics intr;
+  m.configure(model, Eigen::Isometry3d::Identity(), intr, MatcherConfig{});
+  TargetList list = m.make_target_list();
+  const auto f = testing::render_depth(s, intr, testing::camera_above(s, 0.5, 0), 0.0, 1);
+  EXPECT_EQ(m.process(f, testing::camera_above(s, 0.5, 0), true, list).status, FrameStatus::kNoKeypoints);
+  EXPECT_EQ(list.size(), 0u);
+  EXPECT_EQ(m.health().by_status[static_cast<int>(FrameStatus::kNoKeypoints)], 1u);
+}
+
+TEST(MatcherBadInput, WrongFrameSizeIsBadFrame) {
+  Rig run(Scene{});
+  frame::RgbdFrame f;
+  f.allocate(320, 240);
+  EXPECT_EQ(run.matcher.process(f, testing::camera_above(run.scene, 0.5, 0), true, run.targets).status,
+            FrameStatus::kBadFrame);
+}
+
+TEST(MatcherBadInput, InconsistentModelsAreRejectedAtConfigure) {
+  Scene s;
+  frame::CameraIntrinsics intr;
+  fem::Model model = testing::make_slab_model(s, 0.01, test_obb());
+  Matcher m;
+  fem::Model bad_node = model;
+  bad_node.keypoints[0].node = 100000;
+  EXPECT_THROW(m.configure(bad_node, Eigen::Isometry3d::Identity(), intr, {}), std::invalid_argument);
+  fem::Model bad_normal = model;
+  bad_normal.keypoints[0].normal = Eigen::Vector3d::Zero();
+  EXPECT_THROW(m.configure(bad_normal, Eigen::Isometry3d::Identity(), intr, {}), std::invalid_argument);
+  fem::Model bad_obb = model;
+  bad_obb.obb.test2_depth_m = 0.0;
+  EXPECT_THROW(m.configure(bad_obb, Eigen::Isometry3d::Identity(), intr, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tt::correspondence
+
+namespace tt::correspondence {
+namespace {
+
+TEST(MatcherConfig, ShippedVisionFileParsesAndUnknownKeysAreErrors) {
+  auto root = config::load_file(config::default_config_dir() / "vision.yaml");
+  const MatcherConfig c = parse_matcher_config(root.section("correspondence", true));
+  EXPECT_GT(c.crop_margin_m, 0.0);
+  EXPECT_TRUE(c.rest_targets);
+  auto bad = config::load_text("correspondence:\n  crop_margin: 0.01\n", "v.yaml");
+  EXPECT_THROW(parse_matcher_config(bad.section("correspondence", true)), config::ConfigError);
+  auto inverted = config::load_text("correspondence:\n  min_depth_m: 2\n  max_depth_m: 1\n", "v.yaml");
+  EXPECT_THROW(parse_matcher_config(inverted.section("correspondence", true)), config::ConfigError);
+}
+
+}  // namespace
+}  // namespace tt::correspondence

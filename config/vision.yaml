@@ -1,0 +1,26 @@
+# Vision front end: camera pose from the marker board, and keypoint correspondences.
+pose:
+  source: markers               # markers (ArUco board in the colour image) or groundtruth (groundtruth.txt)
+  corner_refinement: subpix     # none | subpix | contour | apriltag (decision 0451)
+  subpix_window_px: 3           # px, half window of the sub-pixel corner search
+  threshold_window_min_px: 7    # px, adaptive-threshold windows tried by the detector
+  threshold_window_max_px: 7
+  threshold_window_step_px: 10
+  min_markers: 4                # board markers needed for a valid pose
+  max_reprojection_px: 1.5      # px, RMS over all corners used
+  refine_detected: true         # look again for board markers the first pass missed
+  max_time_offset_s: 0.02       # s, groundtruth source: nearest pose must be this close
+
+correspondence:
+  crop_margin_m: 0.010          # m, around the model's bounding box
+  pixel_stride: 1               # use every n-th depth pixel
+  min_depth_m: 0.10             # m, readings outside [min, max] are ignored
+  max_depth_m: 3.0
+  max_view_angle_deg: 75        # deg, keypoint normal vs direction to the camera
+  occlusion_tolerance_m: 0.006  # m, measured depth this much nearer than the keypoint: hidden
+  occlusion_window_px: 1        # px, half window for the measured depth at the keypoint
+  deepest_count: 3              # OBB test 2: median of this many deepest points
+  plane_band_m: 0.003           # m, plane refinement through points this close to the deepest (0: off)
+  rest_targets: true            # send OBB-test-1 keypoints as anchors at their rest position
+  octree_resolution_m: 0        # m, 0: twice the OBB half width
+  test2_outward_m: 0            # m, 0: OBB test 2 starts at the top of OBB test 1
