@@ -1,10 +1,24 @@
 # Force estimate and four-level force labelling with a Gaussian mixture fitted by EM.
 tt_add_library(labelling
-  SOURCES src/features.cpp src/levels.cpp src/gmm.cpp src/label_model.cpp src/labeller.cpp src/trainer.cpp src/frames_csv.cpp
-  PUBLIC_LIBS Eigen3::Eigen tissuetrack::config)
+  SOURCES src/features.cpp src/levels.cpp src/gmm.cpp src/label_model.cpp src/labeller.cpp src/trainer.cpp src/frames_csv.cpp src/fem_features.cpp
+  PUBLIC_LIBS Eigen3::Eigen tissuetrack::config tissuetrack::fem)
 
 tt_add_test(labelling_test
   SOURCES tests/features_test.cpp tests/gmm_test.cpp tests/labeller_test.cpp tests/label_model_test.cpp
           tests/trainer_test.cpp tests/frames_csv_test.cpp
+  LIBS tissuetrack::labelling
+  LABELS unit)
+
+# Zero allocations on the online path, with rt's counting allocator (absent in sanitizer builds,
+# which interpose the allocator themselves).
+if(NOT SANITIZER)
+  tt_add_test(labelling_alloc_test
+    SOURCES tests/alloc_test.cpp
+    LIBS tissuetrack::labelling tissuetrack::alloc_guard
+    LABELS unit rt)
+endif()
+
+tt_add_test(labelling_fem_test
+  SOURCES tests/fem_features_test.cpp
   LIBS tissuetrack::labelling
   LABELS unit)
