@@ -22,3 +22,5 @@ tt_add_test(labelling_fem_test
   SOURCES tests/fem_features_test.cpp
   LIBS tissuetrack::labelling
   LABELS unit)
+
+tt_add_bench(labelling_bench SOURCES bench/labeller_bench.cpp LIBS tissuetrack::labelling)
