@@ -34,9 +34,12 @@ struct StatsCell::Raw {
 
 StatsCell::StatsCell() noexcept = default;
 
+// Sequence lock without fences (ThreadSanitizer does not model them): the data are stored with
+// release and loaded with acquire, so a reader that sees any value of an update also sees that
+// update's odd sequence number on its closing check. On x86 and ARMv8 these orders cost nothing
+// extra for plain loads and stores of this kind.
 void StatsCell::begin_write() noexcept {
   seq_.store(seq_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_release);
 }
 
 void StatsCell::end_write() noexcept {
@@ -46,11 +49,11 @@ void StatsCell::end_write() noexcept {
 void StatsCell::track(Track& t, std::int64_t v) noexcept {
   v = std::max<std::int64_t>(v, 0);
   const std::uint64_t n = t.count.load(std::memory_order_relaxed);
-  if (n == 0 || v < t.min_ns.load(std::memory_order_relaxed)) t.min_ns.store(v, std::memory_order_relaxed);
-  if (n == 0 || v > t.max_ns.load(std::memory_order_relaxed)) t.max_ns.store(v, std::memory_order_relaxed);
+  if (n == 0 || v < t.min_ns.load(std::memory_order_relaxed)) t.min_ns.store(v, std::memory_order_release);
+  if (n == 0 || v > t.max_ns.load(std::memory_order_relaxed)) t.max_ns.store(v, std::memory_order_release);
   add(t.sum_ns, static_cast<std::uint64_t>(v));
   add(t.hist[LogHistogram::bucket_of(v)], 1);
-  t.count.store(n + 1, std::memory_order_relaxed);
+  t.count.store(n + 1, std::memory_order_release);
 }
 
 void StatsCell::record_run(std::int64_t wakeup_ns, std::int64_t exec_ns, bool overrun, bool deadline_miss) noexcept {
@@ -72,23 +75,29 @@ void StatsCell::add_skipped(std::uint64_t n) noexcept {
 
 void StatsCell::read(Raw& out) const noexcept {
   auto copy = [](const Track& t, Raw::T& o) {
-    o.count = t.count.load(std::memory_order_relaxed);
-    o.sum = t.sum_ns.load(std::memory_order_relaxed);
-    o.min = t.min_ns.load(std::memory_order_relaxed);
-    o.max = t.max_ns.load(std::memory_order_relaxed);
-    for (std::size_t i = 0; i < LogHistogram::kBuckets; ++i) o.hist[i] = t.hist[i].load(std::memory_order_relaxed);
+    o.count = t.count.load(std::memory_order_acquire);
+    o.sum = t.sum_ns.load(std::memory_order_acquire);
+    o.min = t.min_ns.load(std::memory_order_acquire);
+    o.max = t.max_ns.load(std::memory_order_acquire);
+    for (std::size_t i = 0; i < LogHistogram::kBuckets; ++i) o.hist[i] = t.hist[i].load(std::memory_order_acquire);
   };
+  // A writer mid-update shows an odd sequence. Waiting for it is bounded: a reader that preempted a
+  // lower-priority writer on the same CPU would otherwise spin forever under SCHED_FIFO. After
+  // 2^27 spins (of the order of 0.1 s) it copies anyway, which may then mix two consecutive updates (only in
+  // that pathological case). Retries after a completed concurrent update are not bounded: they
+  // mean the writer made progress.
+  constexpr std::uint64_t kMaxOddSpins = std::uint64_t{1} << 27;
+  std::uint64_t odd_spins = 0;
   for (;;) {
     const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
-    if ((s1 & 1u) != 0) continue;  // writer mid-update; it finishes within a few hundred ns
-    out.runs = runs_.load(std::memory_order_relaxed);
-    out.overruns = overruns_.load(std::memory_order_relaxed);
-    out.misses = misses_.load(std::memory_order_relaxed);
-    out.skipped = skipped_.load(std::memory_order_relaxed);
+    if ((s1 & 1u) != 0 && ++odd_spins < kMaxOddSpins) continue;
+    out.runs = runs_.load(std::memory_order_acquire);
+    out.overruns = overruns_.load(std::memory_order_acquire);
+    out.misses = misses_.load(std::memory_order_acquire);
+    out.skipped = skipped_.load(std::memory_order_acquire);
     copy(wake_, out.wake);
     copy(exec_, out.exec);
-    std::atomic_thread_fence(std::memory_order_acquire);
-    if (seq_.load(std::memory_order_relaxed) == s1) return;
+    if (seq_.load(std::memory_order_relaxed) == s1 || odd_spins >= kMaxOddSpins) return;
   }
 }
 

@@ -51,7 +51,9 @@ struct GroupStats {
 };
 
 // Single-writer statistics cell. record()/add_*() are real-time safe (writer thread only);
-// snapshot functions may be called from any thread.
+// snapshot functions may be called from any thread and never block the writer. Read from a thread
+// of lower priority than the writer (e.g. health) or a non-RT thread: a reader retries while an
+// update is in flight, and gives up after a bounded number of tries.
 class StatsCell {
  public:
   StatsCell() noexcept;
@@ -66,7 +68,7 @@ class StatsCell {
   void begin_write() noexcept;
   void end_write() noexcept;
   static void add(std::atomic<std::uint64_t>& a, std::uint64_t d) noexcept {
-    a.store(a.load(std::memory_order_relaxed) + d, std::memory_order_relaxed);
+    a.store(a.load(std::memory_order_relaxed) + d, std::memory_order_release);
   }
   struct Track {
     std::atomic<std::uint64_t> count{0};
