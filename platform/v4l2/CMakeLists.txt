@@ -12,6 +12,7 @@ tt_add_library(v4l2
     src/fake_device.cpp
     src/latest.cpp
     src/registration.cpp
+    src/spec.cpp
     src/v4l2_source.cpp
   PUBLIC_LIBS tissuetrack::frame tissuetrack::config Threads::Threads
   PRIVATE_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)

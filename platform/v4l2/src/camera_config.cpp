@@ -85,7 +85,7 @@ Calibration load_calibration(const std::filesystem::path& file) {
   if (root.has("depth_to_colour")) {
     config::Section x = root.section("depth_to_colour");
     const auto r = x.numbers("rotation", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", 9);
-    const auto t = x.numbers("translation_m", {0, 0, 0}, "m", 3);
+    const auto t = x.numbers("translation", {0, 0, 0}, "m", 3);
     for (std::size_t i = 0; i < 9; ++i) c.depth_to_colour.rotation[i] = r[i];
     for (std::size_t i = 0; i < 3; ++i) c.depth_to_colour.translation_m[i] = t[i];
     // Rotation must be orthonormal; a typo here silently warps every depth pixel otherwise.
@@ -97,7 +97,10 @@ Calibration load_calibration(const std::filesystem::path& file) {
         worst = std::max(worst, std::abs(dot - (i == j ? 1.0 : 0.0)));
       }
     }
-    if (worst > 1e-4) throw x.error("rotation", "expected an orthonormal 3x3 rotation (row-major)");
+    if (worst > 1e-5) throw x.error("rotation", "expected an orthonormal 3x3 rotation (row-major)");
+    const double det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
+                       r[2] * (r[3] * r[7] - r[4] * r[6]);
+    if (det < 0.0) throw x.error("rotation", "expected a rotation (determinant +1), got a reflection");
     const frame::DepthToColour identity;
     c.depth_to_colour.identity = (r == std::vector<double>(identity.rotation.begin(), identity.rotation.end())) &&
                                  t[0] == 0.0 && t[1] == 0.0 && t[2] == 0.0;

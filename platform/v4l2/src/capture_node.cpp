@@ -348,7 +348,7 @@ void CaptureNode::handle_buffer(std::uint32_t index, std::uint32_t bytesused, st
       bool ok = false;
       try {
         const cv::Mat encoded(1, static_cast<int>(bytesused), CV_8UC1, const_cast<std::uint8_t*>(data));
-        cv::imdecode(encoded, cv::IMREAD_COLOR, &target);
+        cv::imdecode(encoded, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION, &target);
         ok = true;
       } catch (const cv::Exception&) {
         ok = false;

@@ -44,7 +44,8 @@ class CaptureNode {
   [[nodiscard]] std::uint64_t drops() const noexcept { return drops_.load(std::memory_order_acquire); }
   [[nodiscard]] std::uint64_t reconnects() const noexcept { return reconnects_.load(std::memory_order_acquire); }
   [[nodiscard]] std::string last_error() const;
-  // What was negotiated, e.g. "/dev/video2 Z16 848x480 @30 fps".
+  // What was negotiated, e.g. "/dev/video2 Z16 848x480 @30 fps". Call after open(), before start()
+  // (a reconnect renegotiates on the capture thread).
   [[nodiscard]] std::string negotiated() const;
   [[nodiscard]] PixelFormat format() const { return actual_format_; }
 

@@ -24,7 +24,7 @@ void V4l2Source::open() {
   // (a depth node paired with a libcamera colour sensor).
   const bool register_into_colour =
       has_depth && config_.registration == Registration::kAuto &&
-      (has_colour || (cal.present && cal.has_depth_camera)) &&
+      (has_colour || cal.present) &&
       needs_registration(cal.depth, cal.colour, cal.depth_to_colour);
   output_ = (has_colour || register_into_colour) ? cal.colour : cal.depth;
   output_.depth_scale_units_per_m = config_.depth_units_per_m;
@@ -35,6 +35,21 @@ void V4l2Source::open() {
                              " but colour is " + std::to_string(output_.width_px) + "x" +
                              std::to_string(output_.height_px) + "; registration 'none' needs equal sizes");
   }
+  // The converted images are sized by the calibration: a node of another size would not fit.
+  const auto same_size = [](const NodeConfig& n, const frame::CameraIntrinsics& k) {
+    return n.width_px == k.width_px && n.height_px == k.height_px;
+  };
+  const auto size_error = [this](const char* role, const NodeConfig& n, const frame::CameraIntrinsics& k) {
+    return frame::SourceError(config_.source_file + ": key 'camera." + role + "': the node streams " +
+                              std::to_string(n.width_px) + "x" + std::to_string(n.height_px) +
+                              " but " +
+                              (config_.calibration_file.empty() ? std::string("the intrinsics are")
+                                                                : "the calibration " + config_.calibration_file + " is") +
+                              " for " +
+                              std::to_string(k.width_px) + "x" + std::to_string(k.height_px));
+  };
+  if (has_colour && !same_size(config_.colour, cal.colour)) throw size_error("colour", config_.colour, cal.colour);
+  if (register_into_colour && !same_size(config_.depth, cal.depth)) throw size_error("depth", config_.depth, cal.depth);
   if (register_into_colour) registration_ = std::make_unique<DepthRegistration>(cal.depth, cal.colour, cal.depth_to_colour);
   if (has_colour) {
     colour_ = std::make_unique<CaptureNode>("colour", config_.colour, config_, colour_factory_, events_, nullptr,

@@ -102,7 +102,7 @@ depth_scale: 1000
 depth_camera: {width: 848, height: 480, fx: 425.0, fy: 425.0, cx: 424.0, cy: 240.0}
 depth_to_colour:
   rotation: [1, 0, 0, 0, 1, 0, 0, 0, 1]
-  translation_m: [0.015, 0.0, 0.0]
+  translation: [0.015, 0.0, 0.0]
 )");
   const auto c = parse(R"(camera:
   colour: {device: /dev/video4}
@@ -127,8 +127,32 @@ depth_to_colour:
   write(dir / "bad.yaml", "width: 640\nheight: 480\nfx: 1\nfy: 1\ncx: 1\ncy: 1\ndepth_to_colour: {rotation: [1, 0, 0, 0, 2, 0, 0, 0, 1]}\n");
   EXPECT_NE(error_of("camera:\n  colour: {device: /dev/video4}\n  calibration: bad.yaml\n", dir).find("orthonormal"),
             std::string::npos);
+  write(dir / "mirror.yaml", "width: 640\nheight: 480\nfx: 1\nfy: 1\ncx: 1\ncy: 1\ndepth_to_colour: {rotation: [-1, 0, 0, 0, 1, 0, 0, 0, 1]}\n");
+  EXPECT_NE(error_of("camera:\n  colour: {device: /dev/video4}\n  calibration: mirror.yaml\n", dir).find("reflection"),
+            std::string::npos);
   EXPECT_NE(error_of("camera:\n  calibration: missing.yaml\n", dir).find("missing.yaml"), std::string::npos);
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tt::v4l2
+
+namespace tt::v4l2 {
+namespace {
+
+TEST(CameraConfig, ShippedDeviceConfigsLoad) {
+  const auto dir = config::default_config_dir() / "devices";
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(static_cast<void>(load_camera_config(entry.path()))) << entry.path();
+    ++n;
+  }
+  EXPECT_GE(n, 3);
+  const auto rs = load_camera_config(dir / "realsense_d4xx.yaml");
+  EXPECT_EQ(rs.depth.format, PixelFormat::kZ16);
+  EXPECT_EQ(rs.colour.format, PixelFormat::kYuyv);
+  EXPECT_EQ(rs.depth_units_per_m, 1000.0);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "test_images.hpp"
 #include "tissuetrack/v4l2/discovery.hpp"
 #include "tissuetrack/v4l2/fake_device.hpp"
+#include "tissuetrack/v4l2/spec.hpp"
 #include "tissuetrack/v4l2/v4l2_source.hpp"
 
 namespace tt::v4l2 {
@@ -30,6 +31,8 @@ CameraConfig fast_config() {
   c.retry_max_ns = 40'000'000;
   c.pairing_tolerance_ns = 5'000'000;
   c.buffer_count = 3;
+  c.calibration.colour = nominal_intrinsics(kW, kH);
+  c.calibration.depth = c.calibration.colour;
   return c;
 }
 
@@ -411,6 +414,79 @@ TEST(Faults, WrongSizedFrameIsFailedNotACrash) {
   small.allocate(8, 8);
   EXPECT_EQ(rig.source->read(small), ReadStatus::kFailed);
   EXPECT_NE(std::string(rig.source->health().last_error).find("not allocated"), std::string::npos);
+}
+
+TEST(FakeDevice, CalibrationOfAnotherSizeIsRefused) {
+  auto cam = fake("/dev/video0", {kFourccYuyv});
+  CameraConfig c = fast_config();
+  c.colour = node("/dev/video0", PixelFormat::kYuyv);
+  c.calibration.colour = nominal_intrinsics(640, 480);
+  c.calibration_file = "camera.yaml";
+  V4l2Source s(c, cam->factory(), cam->factory());
+  try {
+    s.open();
+    FAIL();
+  } catch (const frame::SourceError& e) {
+    EXPECT_NE(std::string(e.what()).find("streams 64x48 but the calibration camera.yaml is for 640x480"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(FakeDevice, RegisteredRgbdThroughTheSource) {
+  // Depth camera 0.05 m left of the colour camera, same intrinsics: a flat wall at 1.25 m shows up
+  // shifted by 2 px (50 px * 0.05 / 1.25) in the delivered frame.
+  auto colour = fake("/dev/video4", {kFourccYuyv});
+  auto depth = fake("/dev/video2", {kFourccZ16});
+  CameraConfig c = fast_config();
+  c.colour = node("/dev/video4", PixelFormat::kYuyv);
+  c.depth = node("/dev/video2", PixelFormat::kZ16);
+  c.calibration.present = true;
+  c.calibration.colour = nominal_intrinsics(kW, kH);
+  c.calibration.colour.fx_px = c.calibration.colour.fy_px = 50.0;
+  c.calibration.depth = c.calibration.colour;
+  c.calibration.depth_to_colour.translation_m = {0.05, 0.0, 0.0};
+  c.calibration.depth_to_colour.identity = false;
+  V4l2Source s(c, colour->factory(), depth->factory());
+  s.open();
+  s.start();
+  std::vector<std::uint8_t> wall(kW * kH * 2);
+  for (std::size_t i = 0; i < wall.size(); i += 2) {
+    wall[i] = 1250 & 0xFF;
+    wall[i + 1] = 1250 >> 8;
+  }
+  colour->push_frame(test::random_bytes(kW * kH * 2, 70), 1'000'000'000);
+  depth->push_frame(wall, 1'001'000'000);
+  frame::RgbdFrame f;
+  f.allocate(kW, kH);
+  ASSERT_EQ(s.read(f), ReadStatus::kFrame);
+  for (int v = 0; v < kH; ++v) {
+    EXPECT_TRUE(std::isnan(f.depth_m[static_cast<std::size_t>(v * kW + 1)]));
+    EXPECT_EQ(f.depth_m[static_cast<std::size_t>(v * kW + 2)], 1.25F);
+    EXPECT_EQ(f.depth_m[static_cast<std::size_t>(v * kW + kW - 1)], 1.25F);
+  }
+}
+
+TEST(Spec, BareDevicePathsAreProbed) {
+  FakeCamera::Options o;
+  o.path = "/dev/video2";
+  o.formats = {FakeFormat{kFourccZ16, 848, 480, {90, 30}}, FakeFormat{kFourccZ16, 640, 480, {30}}};
+  auto depth = std::make_shared<FakeCamera>(o);
+  const CameraConfig d = config_for_devices({"/dev/video2"}, depth->factory());
+  EXPECT_EQ(d.depth.device, "/dev/video2");
+  EXPECT_FALSE(d.colour.used());
+  EXPECT_EQ(d.depth.width_px, 640);
+  EXPECT_EQ(d.depth.fps, 30.0);
+
+  o.path = "/dev/video0";
+  o.formats = {FakeFormat{kFourccMjpg, 1280, 720, {30}}, FakeFormat{kFourccYuyv, 1280, 720, {10, 5}}};
+  auto webcam = std::make_shared<FakeCamera>(o);
+  const CameraConfig w = config_for_devices({"/dev/video0"}, webcam->factory());
+  EXPECT_EQ(w.colour.format, PixelFormat::kYuyv);
+  EXPECT_EQ(w.colour.width_px, 1280);
+  EXPECT_EQ(w.colour.fps, 10.0);
+  EXPECT_THROW(static_cast<void>(config_for_devices({"/dev/video5"}, webcam->factory())), frame::SourceError);
+  EXPECT_THROW(static_cast<void>(make_source("/nonexistent/camera.yaml")), frame::SourceError);
 }
 
 TEST(Discovery, ListsFormatsSizesAndRates) {

@@ -24,7 +24,9 @@ struct NodeConfig {
 
 // Intrinsics of the colour camera (the output geometry), of the depth camera, and the rigid transform
 // between them. From camera.yaml: the recording-format keys width, height, fx, fy, cx, cy,
-// distortion, depth_scale, plus optional `depth_camera` and `depth_to_colour` mappings.
+// distortion, depth_scale, depth_to_colour {rotation, translation} (docs/recording-format.md), plus
+// an optional `depth_camera` mapping (width, height, fx, fy, cx, cy, distortion) for a depth sensor
+// with its own intrinsics.
 struct Calibration {
   bool present = false;  // false: nominal intrinsics derived from the node size
   frame::CameraIntrinsics colour;
