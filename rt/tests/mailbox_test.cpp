@@ -59,16 +59,22 @@ TEST(Mailbox, TwoThreadStressNeverTearsAndNeverGoesBack) {
   std::uint64_t reads = 0;
   bool torn = false;
   bool backwards = false;
-  while (!done.load(std::memory_order_acquire)) {
+  auto check = [&] {
+    for (auto x : b.w) torn = torn || x != b.w[0];
+    backwards = backwards || b.w[0] <= last;
+    last = b.w[0];
+    ++reads;
+  };
+  // Read until the final value arrives; once the writer is done, it must be readable at once.
+  while (last != kValues) {
     if (m->read_latest(b)) {
-      for (auto x : b.w) torn = torn || x != b.w[0];
-      backwards = backwards || b.w[0] <= last;
-      last = b.w[0];
-      ++reads;
+      check();
+    } else if (done.load(std::memory_order_acquire)) {
+      if (m->read_latest(b)) check();
+      break;
     }
   }
   writer.join();
-  if (m->read_latest(b)) last = b.w[0];
   EXPECT_FALSE(torn);
   EXPECT_FALSE(backwards);
   EXPECT_EQ(last, kValues) << "the final value must always be readable";
