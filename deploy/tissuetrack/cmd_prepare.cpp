@@ -1,11 +1,85 @@
+// tissuetrack prepare: closed surface -> tetrahedral model file (and optionally a .vtu).
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
 #include "command.hpp"
+#include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/fem/material_library.hpp"
+#include "tissuetrack/fem/model_file.hpp"
+#include "tissuetrack/fem/prepare.hpp"
+#include "tissuetrack/fem/vtu.hpp"
 
 namespace tt::app {
+namespace {
+
+struct PrepareArgs {
+  std::string surface;
+  std::string material = "kidney";
+  std::string out;
+  std::string vtu;
+  std::string fixed = "plane";
+  std::string id;
+  std::string config_dir;
+  double max_tet_volume_m3 = 0.0;
+  double quality = 0.0;
+  bool refine_surface = false;
+};
+
+int run_prepare(const PrepareArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::filesystem::path config = a.config_dir.empty() ? tt::config::default_config_dir() : std::filesystem::path(a.config_dir);
+  tt::fem::PrepareOptions o = tt::fem::load_prepare_options(config);
+  o.material = tt::fem::load_material(a.material, config);
+  o.id = a.id;
+  o.fixed = a.fixed;
+  if (a.max_tet_volume_m3 > 0.0) o.meshing.max_tet_volume_m3 = a.max_tet_volume_m3;
+  if (a.quality > 0.0) o.meshing.quality_radius_edge = a.quality;
+  if (a.refine_surface) o.meshing.preserve_surface = false;
+  const tt::fem::Model m = tt::fem::prepare_model(a.surface, o);
+  tt::fem::save_model(a.out, m);
+  if (!a.vtu.empty()) {
+    std::vector<double> mass(m.node_mass_kg), fixed(m.mesh.nodes_m.size(), 0.0), key(m.mesh.nodes_m.size(), 0.0);
+    if (const auto* s = m.find_set("fixed")) for (auto v : s->nodes) fixed[static_cast<std::size_t>(v)] = 1.0;
+    for (const auto& k : m.keypoints) key[static_cast<std::size_t>(k.node)] = 1.0;
+    tt::fem::write_vtu(a.vtu, m.mesh.nodes_m, m.mesh.tets,
+                       {{"node_mass_kg", 1, mass}, {"fixed", 1, fixed}, {"keypoint", 1, key}},
+                       {{"rest_volume_m3", 1, m.rest_volume_m3}});
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double volume = 0.0;
+  for (double v : m.rest_volume_m3) volume += v;
+  std::printf("model '%s' (%s): %zu nodes, %zu tetrahedra, volume %.4g m^3, %zu surface triangles, %zu keypoints, "
+              "%zu fixed nodes\n",
+              m.id.c_str(), m.material.name.c_str(), m.mesh.nodes_m.size(), m.mesh.tets.size(), volume,
+              m.surface.triangles.size(), m.keypoints.size(), m.find_set("fixed") ? m.find_set("fixed")->nodes.size() : 0u);
+  std::printf("time step %.4g s (critical %.4g s x %.2f); written %s in %.2f s\n", m.time_step_s,
+              m.critical_time_step_s, m.time_step_safety, a.out.c_str(), secs);
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_prepare(CLI::App& root, Action& action) {
-  auto* cmd = root.add_subcommand("prepare", "model preparation (not available in this build)");
-  cmd->allow_extras();
-  cmd->callback([&action] { action = [] { return not_built("prepare", "model preparation"); }; });
+  auto args = std::make_shared<PrepareArgs>();
+  auto* cmd = root.add_subcommand("prepare", "mesh a closed surface into a tissue model file (offline, once per model)");
+  cmd->add_option("surface", args->surface, "closed surface: .off, .ply, .stl, .poly, .smesh or .mesh (metres, z up)")
+      ->required();
+  cmd->add_option("--material", args->material, "material name from materials.yaml")->capture_default_str();
+  cmd->add_option("--out", args->out, "model file to write")->required();
+  cmd->add_option("--max-tet-volume", args->max_tet_volume_m3,
+                  "largest tetrahedron volume in m^3 (default: enclosed volume / meshing.auto_volume_divisor)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--quality", args->quality, "largest radius-edge ratio (TetGen -q; default from prepare.yaml, 1.3)")
+      ->check(CLI::Range(1.0, 10.0));
+  cmd->add_flag("--refine-surface", args->refine_surface,
+                "let TetGen split surface triangles too (finer ground-truth meshes; default keeps them, -Y)");
+  cmd->add_option("--fixed", args->fixed, "fixed support: plane (lowest z), none, or marker:N")->capture_default_str();
+  cmd->add_option("--id", args->id, "model id (default: the surface file's name)");
+  cmd->add_option("--vtu", args->vtu, "also write the mesh as a ParaView .vtu");
+  cmd->add_option("--config-dir", args->config_dir, "configuration directory (default: the shipped config)");
+  cmd->callback([&action, args] { action = [args] { return run_prepare(*args); }; });
 }
 
 }  // namespace tt::app
