@@ -280,71 +280,46 @@ PolygonSurface read_ply(const std::filesystem::path& file) {
     if (face.size() < 3) throw ModelError(where + ": face " + std::to_string(f) + " has fewer than 3 vertices");
     s.faces.push_back(std::move(face));
   };
-  if (format == "ascii") {
-    Tokens t(data.substr(pos), fname);
-    // Token line numbers restart after the header; shift messages by hand is not worth it, so the
-    // element and item are named instead.
-    for (const auto& e : elements) {
-      for (long long i = 0; i < e.count; ++i) {
-        const std::string item = e.name + " " + std::to_string(i);
-        Eigen::Vector3d p = Eigen::Vector3d::Zero();
-        std::vector<double> idx;
-        for (std::size_t k = 0; k < e.props.size(); ++k) {
-          const auto& pr = e.props[k];
-          if (pr.count_type.empty()) {
-            const double v = t.number(item + " property " + pr.name);
-            if (&e == ve) {
-              if (static_cast<int>(k) == ix) p.x() = v;
-              if (static_cast<int>(k) == iy) p.y() = v;
-              if (static_cast<int>(k) == iz) p.z() = v;
-            }
-          } else {
-            const long long n = t.integer(item + " list length", 0, 1000000);
-            for (long long j = 0; j < n; ++j) {
-              const double v = t.number(item + " list entry");
-              if (&e == fe && static_cast<int>(k) == iface) idx.push_back(v);
-            }
+  // One element walk for both encodings; only how a value is read differs.
+  const bool ascii = format == "ascii";
+  Tokens t(ascii ? data.substr(pos) : std::string(), fname);
+  PlyBinary b(data, pos, format == "binary_big_endian", fname);
+  auto value = [&](const std::string& type, const std::string& what) {
+    return ascii ? t.number(what) : b.read(type, what);
+  };
+  const std::string where = ascii ? fname + " (after the header)" : fname;
+  for (const auto& e : elements) {
+    for (long long i = 0; i < e.count; ++i) {
+      const std::string item = e.name + " " + std::to_string(i);
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      std::vector<double> idx;
+      for (std::size_t k = 0; k < e.props.size(); ++k) {
+        const auto& pr = e.props[k];
+        if (pr.count_type.empty()) {
+          const double v = value(pr.type, item + " property " + pr.name);
+          if (&e == ve) {
+            if (static_cast<int>(k) == ix) p.x() = v;
+            if (static_cast<int>(k) == iy) p.y() = v;
+            if (static_cast<int>(k) == iz) p.z() = v;
+          }
+        } else {
+          const double n = value(pr.count_type, item + " list length");
+          if (n < 0 || n > 1e6 || n != std::floor(n)) throw ModelError(where + ": " + item + " has an invalid list length");
+          for (long long j = 0; j < static_cast<long long>(n); ++j) {
+            const double v = value(pr.type, item + " list entry");
+            if (&e == fe && static_cast<int>(k) == iface) idx.push_back(v);
           }
         }
-        if (&e == ve) s.vertices_m.push_back(p);
-        if (&e == fe) add_face(idx, i, fname + " (after the header)");
       }
-    }
-    if (!t.done()) t.fail("expected the end of the PLY data");
-  } else {
-    PlyBinary b(data, pos, format == "binary_big_endian", fname);
-    for (const auto& e : elements) {
-      for (long long i = 0; i < e.count; ++i) {
-        const std::string item = e.name + " " + std::to_string(i);
-        Eigen::Vector3d p = Eigen::Vector3d::Zero();
-        std::vector<double> idx;
-        for (std::size_t k = 0; k < e.props.size(); ++k) {
-          const auto& pr = e.props[k];
-          if (pr.count_type.empty()) {
-            const double v = b.read(pr.type, item);
-            if (&e == ve) {
-              if (static_cast<int>(k) == ix) p.x() = v;
-              if (static_cast<int>(k) == iy) p.y() = v;
-              if (static_cast<int>(k) == iz) p.z() = v;
-            }
-          } else {
-            const double n = b.read(pr.count_type, item);
-            if (n < 0 || n > 1e6) throw ModelError(fname + ": " + item + " has an invalid list length");
-            for (long long j = 0; j < static_cast<long long>(n); ++j) {
-              const double v = b.read(pr.type, item);
-              if (&e == fe && static_cast<int>(k) == iface) idx.push_back(v);
-            }
-          }
-        }
-        if (&e == ve) {
-          if (!p.allFinite()) throw ModelError(fname + ": " + item + " has a non-finite coordinate");
-          s.vertices_m.push_back(p);
-        }
-        if (&e == fe) add_face(idx, i, fname);
+      if (&e == ve) {
+        if (!p.allFinite()) throw ModelError(where + ": " + item + " has a non-finite coordinate");
+        s.vertices_m.push_back(p);
       }
+      if (&e == fe) add_face(idx, i, where);
     }
-    if (!b.at_end()) throw ModelError(fname + ": unexpected data after the last PLY element");
   }
+  if (ascii && !t.done()) t.fail("expected the end of the PLY data");
+  if (!ascii && !b.at_end()) throw ModelError(fname + ": unexpected data after the last PLY element");
   s.face_markers.assign(s.faces.size(), 0);
   return s;
 }
