@@ -13,7 +13,8 @@ import math
 import os
 import sys
 
-EDGE_M = 0.004  # target surface edge length
+EDGE_M = 0.004  # target surface edge length (the kidney uses KIDNEY_EDGE_M)
+KIDNEY_EDGE_M = 0.005  # coarser: its default mesh is the ~5k-element tracker model
 
 
 def write_off(path, vertices, triangles):
@@ -189,7 +190,7 @@ def kidney():
         d = math.atan2(math.sin(phi - math.pi / 2), math.cos(phi - math.pi / 2))
         return ellipse_r(0.055, 0.034, phi) * (1 - 0.30 * math.exp(-(d / 0.45) ** 2))
     profile, _, _ = superellipse_profile(2.0, 2.0, 0.035, 0.70)
-    return dome(outline, profile, 0.055, EDGE_M)
+    return dome(outline, profile, 0.055, KIDNEY_EDGE_M)
 
 
 def brain():
