@@ -1,11 +1,171 @@
+// `tissuetrack fem solve DECK.inp` and `tissuetrack fem bench`.
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
 #include "command.hpp"
+#include "tissuetrack/fem/benchmark.hpp"
+#include "tissuetrack/fem/inp.hpp"
+#include "tissuetrack/fem/static_solve.hpp"
+#if __has_include("tissuetrack/fem/vtu.hpp")
+#include "tissuetrack/fem/vtu.hpp"
+#define TT_HAVE_VTU 1
+#endif
 
 namespace tt::app {
+namespace {
+
+struct SolveArgs {
+  std::string deck;
+  std::string csv;
+  std::string vtu;
+  std::string report;
+  double tolerance = 1e-5;
+  int threads = 2;
+  std::int64_t max_steps = 4'000'000;
+};
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+void write_or_throw(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+int run_solve(const SolveArgs& a) {
+  using namespace tt::fem;
+  if (!(a.tolerance > 0.0)) {
+    std::fprintf(stderr, "tissuetrack fem solve: --tolerance must be > 0\n");
+    return kExitUsage;
+  }
+  Deck deck;
+  Model model;
+  try {
+    deck = read_inp(a.deck);
+    model = build_deck_model(deck, BuildOptions{});
+  } catch (const ModelError& e) {
+    std::fprintf(stderr, "tissuetrack fem solve: %s\n", e.what());
+    return kExitFailure;
+  }
+  if (!deck.nlgeom) {
+    std::fprintf(stderr, "tissuetrack fem solve: note: the deck has no NLGEOM; solving it geometrically "
+                         "nonlinear (Saint-Venant-Kirchhoff) anyway\n");
+  }
+  StaticSolveOptions opt;
+  opt.tolerance = a.tolerance;
+  opt.threads = a.threads;
+  opt.max_steps = a.max_steps;
+  const StaticSolveResult r = solve_deck(deck, model, opt);
+
+  std::ostringstream js;
+  js << std::setprecision(10);
+  js << "{\n  \"deck\": \"" << json_escape(a.deck) << "\",\n";
+  js << "  \"converged\": " << (r.converged ? "true" : "false") << ",\n";
+  if (!r.converged) js << "  \"failure\": \"" << json_escape(r.failure) << "\",\n";
+  js << "  \"steps\": " << r.steps << ",\n";
+  js << "  \"wall_time_s\": " << r.wall_time_s << ",\n";
+  js << "  \"final_residual\": " << r.residual << ",\n";
+  js << "  \"tolerance\": " << a.tolerance << ",\n";
+  js << "  \"min_det_f\": " << r.min_det_f << ",\n";
+  js << "  \"time_step_s\": " << r.time_step_s << ",\n";
+  js << "  \"damping_per_s\": " << r.damping_per_s << ",\n";
+  js << "  \"ramp_steps\": " << r.ramp_steps << ",\n";
+  js << "  \"threads\": " << a.threads << ",\n";
+  js << "  \"nodes\": " << model.mesh.nodes_m.size() << ",\n";
+  js << "  \"elements\": " << model.mesh.tets.size() << ",\n";
+  js << "  \"reactions\": [";
+  for (std::size_t i = 0; i < r.reactions.size(); ++i) {
+    const auto& f = r.reactions[i];
+    js << (i ? ",\n" : "\n") << "    {\"set\": \"" << json_escape(f.name) << "\", \"prescribed\": "
+       << (f.prescribes_motion ? "true" : "false") << ", \"force_n\": [" << f.force_n.x() << ", "
+       << f.force_n.y() << ", " << f.force_n.z() << "]}";
+  }
+  js << "\n  ]\n}\n";
+
+  try {
+    if (!a.report.empty()) write_or_throw(a.report, js.str());
+    if (r.converged && !a.csv.empty()) {
+      std::ostringstream csv;
+      csv << "node,ux,uy,uz\n" << std::scientific << std::setprecision(9);
+      for (std::size_t i = 0; i < r.displacements_m.size(); ++i) {
+        const auto& u = r.displacements_m[i];
+        csv << deck.node_ids[i] << ',' << u.x() << ',' << u.y() << ',' << u.z() << '\n';
+      }
+      write_or_throw(a.csv, csv.str());
+    }
+    if (r.converged && !a.vtu.empty()) {
+#ifdef TT_HAVE_VTU
+      VtuField disp{"displacement_m", 3, {}};
+      for (const auto& u : r.displacements_m) disp.values.insert(disp.values.end(), {u.x(), u.y(), u.z()});
+      VtuField vm{"von_mises_pa", 1, std::vector<double>(r.von_mises_pa.begin(), r.von_mises_pa.end())};
+      write_vtu(a.vtu, model.mesh.nodes_m, model.mesh.tets, {disp}, {vm});
+#else
+      std::fprintf(stderr, "tissuetrack fem solve: --vtu is not available in this build\n");
+      return kExitNotBuilt;
+#endif
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tissuetrack fem solve: %s\n", e.what());
+    return kExitFailure;
+  }
+  if (a.report.empty()) std::cout << js.str();
+  if (!r.converged) {
+    std::fprintf(stderr, "tissuetrack fem solve: %s\n", r.failure.c_str());
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace
 
 void register_fem(CLI::App& root, Action& action) {
-  auto* cmd = root.add_subcommand("fem", "the FEM deck solver and benchmark (not available in this build)");
-  cmd->allow_extras();
-  cmd->callback([&action] { action = [] { return not_built("fem", "the FEM deck solver and benchmark"); }; });
+  auto* cmd = root.add_subcommand("fem", "the FEM deck solver and benchmark");
+  cmd->require_subcommand(1);
+
+  auto args = std::make_shared<SolveArgs>();
+  auto* solve = cmd->add_subcommand(
+      "solve", "solve the static problem of an Abaqus/CalculiX deck (C3D4) with the explicit stepper");
+  solve->add_option("deck", args->deck, "input deck (.inp)")->required();
+  solve->add_option("--displacements", args->csv, "write node,ux,uy,uz (m) keyed by deck node id");
+  solve->add_option("--vtu", args->vtu, "write the deformed result for ParaView (.vtu)");
+  solve->add_option("--report", args->report, "write the JSON report here (default: stdout)");
+  solve->add_option("--tolerance", args->tolerance,
+                    "settle residual: largest free out-of-balance force / largest constraint force")
+      ->capture_default_str();
+  solve->add_option("--threads", args->threads, "stepper threads")->check(CLI::Range(1, 8))->capture_default_str();
+  solve->add_option("--max-steps", args->max_steps, "give up after this many steps")->capture_default_str();
+  solve->callback([&action, args] { action = [args] { return run_solve(*args); }; });
+
+  auto bopt = std::make_shared<tt::fem::BenchmarkOptions>();
+  auto* bench = cmd->add_subcommand("bench", "print FEM stepper figures (ns per element-step, settle time)");
+  bench->add_option("--seconds", bopt->seconds_per_case, "measuring time per case")->capture_default_str();
+  auto no_large = std::make_shared<bool>(false);
+  bench->add_flag("--no-large", *no_large, "skip the ~100k-element mesh");
+  bench->callback([&action, bopt, no_large] {
+    bopt->large = !*no_large;
+    action = [bopt] {
+      tt::fem::run_benchmark(std::cout, *bopt);
+      return kExitOk;
+    };
+  });
 }
 
 }  // namespace tt::app

@@ -1,0 +1,84 @@
+#include "tissuetrack/fem/static_solve.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace tt::fem {
+
+int default_ramp_steps(double damping_per_s, double time_step_s) {
+  // Critical damping a = 2 omega_1, so one period is 4 pi / a.
+  if (!(damping_per_s > 0.0) || !(time_step_s > 0.0)) return 50;
+  const double steps = 4.0 * M_PI / damping_per_s / time_step_s;
+  return static_cast<int>(std::clamp(steps, 50.0, 1e6));
+}
+
+StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticSolveOptions& options) {
+  StaticSolveResult r;
+  StepperConfig cfg;
+  cfg.threads = options.threads;
+  cfg.damping.kind = DampingKind::mass_proportional;
+  for (const auto& c : deck.constraints) cfg.sets.push_back({c.name, c.nodes.size()});
+  // Probe the damping the stepper picks to size the ramp, then configure for real.
+  {
+    Stepper probe;
+    StepperConfig one = cfg;
+    one.threads = 1;
+    probe.configure(model, one);
+    r.damping_per_s = probe.damping_per_s();
+    r.time_step_s = probe.time_step_s();
+  }
+  cfg.ramp_steps = options.ramp_steps > 0 ? options.ramp_steps
+                                          : default_ramp_steps(r.damping_per_s, r.time_step_s);
+  r.ramp_steps = cfg.ramp_steps;
+  Stepper s;
+  s.configure(model, cfg);
+  std::vector<NodeTarget> targets;
+  for (std::size_t i = 0; i < deck.constraints.size(); ++i) {
+    const auto& c = deck.constraints[i];
+    targets.clear();
+    for (std::size_t j = 0; j < c.nodes.size(); ++j) {
+      const Eigen::Vector3d p = model.mesh.nodes_m[c.nodes[j]] + c.values_m[j];
+      targets.push_back({c.nodes[j], p.cast<float>(), c.axes[j]});
+    }
+    const auto st = s.set_targets(static_cast<int>(i), targets);
+    if (st != TargetStatus::ok) {
+      throw DeckError(deck.file + ":" + std::to_string(c.line) + ": constraint '" + c.name +
+                      "': " + to_string(st));
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const int chunk = std::max(1, options.check_every);
+  while (s.stats().step < options.max_steps) {
+    if (!s.step_n(chunk)) break;
+    if (s.stats().step > cfg.ramp_steps && s.stats().residual <= options.tolerance) {
+      r.converged = true;
+      break;
+    }
+  }
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.steps = s.stats().step;
+  r.residual = s.stats().residual;
+  r.min_det_f = s.stats().min_det_f;
+  if (!s.stats().valid) {
+    r.converged = false;
+    r.failure = s.describe_invalid();
+    return r;
+  }
+  if (!r.converged) {
+    r.failure = "not settled after " + std::to_string(r.steps) + " steps (residual " +
+                std::to_string(r.residual) + ", tolerance " + std::to_string(options.tolerance) + ")";
+  }
+  for (std::size_t i = 0; i < deck.constraints.size(); ++i) {
+    r.reactions.push_back({deck.constraints[i].name, s.reaction_n(static_cast<int>(i)),
+                           deck.constraints[i].prescribes_motion});
+  }
+  const auto d = s.displacements_m();
+  r.displacements_m.reserve(d.size());
+  for (const auto& v : d) r.displacements_m.push_back(v.cast<double>());
+  const auto vm = s.von_mises_pa();
+  r.von_mises_pa.assign(vm.begin(), vm.end());
+  return r;
+}
+
+}  // namespace tt::fem

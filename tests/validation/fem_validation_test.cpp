@@ -1,0 +1,329 @@
+// Validation of `tissuetrack fem solve` against CalculiX (ccx, static, NLGEOM: *ELASTIC is then
+// Saint-Venant-Kirchhoff, as in our stepper) on generated decks, and of the stepper against analytic
+// solutions.
+#include <algorithm>
+#include <array>
+#include <iomanip>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tissuetrack/fem/stepper.hpp"
+#include "tissuetrack/fem/structured_mesh.hpp"
+
+namespace fs = std::filesystem;
+namespace tt::fem {
+namespace {
+
+const Material kKidney{"KIDNEY", 1000.0, 1500.0, 0.45};
+const Material kSponge{"SPONGE", 14.3, 76261.0, 0.30};
+
+fs::path work_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("tt_fem_validation_" + std::to_string(::getpid())) / name;
+  fs::create_directories(d);
+  return d;
+}
+
+struct Problem {
+  TetMesh mesh;
+  Material material;
+  std::vector<std::int32_t> fixed;  // all dofs held
+  std::vector<std::int32_t> tool;   // prescribed displacement
+  Eigen::Vector3d tool_u = Eigen::Vector3d::Zero();
+  std::uint8_t tool_axes = kAllAxes;
+};
+
+std::string nset(const std::string& name, const std::vector<std::int32_t>& nodes) {
+  std::ostringstream os;
+  os << "*NSET, NSET=" << name << "\n";
+  for (std::size_t i = 0; i < nodes.size(); ++i) os << nodes[i] + 1 << ((i % 10 == 9 || i + 1 == nodes.size()) ? "\n" : ", ");
+  return os.str();
+}
+
+// Deck ids are 1-based dense indices; element orientation made positive here as ccx needs.
+std::string make_deck(const Problem& p, bool for_ccx) {
+  std::ostringstream os;
+  os << std::setprecision(12);
+  os << "** generated validation deck\n*NODE, NSET=NALL\n";
+  for (std::size_t i = 0; i < p.mesh.nodes_m.size(); ++i) {
+    const auto& x = p.mesh.nodes_m[i];
+    os << i + 1 << ", " << x.x() << ", " << x.y() << ", " << x.z() << "\n";
+  }
+  os << "*ELEMENT, TYPE=C3D4, ELSET=EALL\n";
+  for (std::size_t e = 0; e < p.mesh.tets.size(); ++e) {
+    auto t = p.mesh.tets[e];
+    const auto& X = p.mesh.nodes_m;
+    if ((X[t[1]] - X[t[0]]).dot((X[t[2]] - X[t[0]]).cross(X[t[3]] - X[t[0]])) < 0) std::swap(t[2], t[3]);
+    os << e + 1 << ", " << t[0] + 1 << ", " << t[1] + 1 << ", " << t[2] + 1 << ", " << t[3] + 1 << "\n";
+  }
+  os << nset("FIXED", p.fixed) << nset("TOOL", p.tool);
+  os << "*MATERIAL, NAME=" << p.material.name << "\n*ELASTIC\n" << p.material.youngs_modulus_pa << ", "
+     << p.material.poisson_ratio << "\n*DENSITY\n" << p.material.density_kg_m3 << "\n";
+  os << "*SOLID SECTION, ELSET=EALL, MATERIAL=" << p.material.name << "\n";
+  os << "*STEP, NLGEOM, INC=1000\n*STATIC\n0.05, 1.0, 1e-6, 0.1\n*BOUNDARY\nFIXED, 1, 3\n";
+  for (int a = 0; a < 3; ++a) {
+    if (p.tool_axes & (1u << a)) os << "TOOL, " << a + 1 << ", " << a + 1 << ", " << p.tool_u[a] << "\n";
+  }
+  if (for_ccx) {
+    os << "*NODE PRINT, NSET=NALL\nU\n*NODE PRINT, NSET=TOOL, TOTALS=ONLY\nRF\n";
+  }
+  os << "*END STEP\n";
+  return os.str();
+}
+
+int run(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+struct Solution {
+  std::map<long, Eigen::Vector3d> u;
+  Eigen::Vector3d tool_force = Eigen::Vector3d::Zero();
+};
+
+Solution read_ccx(const fs::path& dat) {
+  std::ifstream in(dat);
+  Solution s;
+  std::string line;
+  enum { none, disp, force } mode = none;
+  while (std::getline(in, line)) {
+    if (line.find("displacements (vx,vy,vz) for set NALL") != std::string::npos) {
+      mode = disp;
+      s.u.clear();
+      continue;
+    }
+    if (line.find("total force (fx,fy,fz) for set TOOL") != std::string::npos) {
+      mode = force;
+      continue;
+    }
+    std::istringstream ls(line);
+    if (mode == disp) {
+      long id;
+      double x, y, z;
+      if (ls >> id >> x >> y >> z) s.u[id] = {x, y, z};
+      else if (!s.u.empty() && line.find_first_not_of(" \t\r") != std::string::npos) mode = none;
+    } else if (mode == force) {
+      double x, y, z;
+      if (ls >> x >> y >> z) {
+        s.tool_force = {x, y, z};
+        mode = none;
+      }
+    }
+  }
+  return s;
+}
+
+Solution read_ours(const fs::path& csv, const fs::path& report) {
+  Solution s;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "node,ux,uy,uz");
+  while (std::getline(in, line)) {
+    for (auto& c : line) if (c == ',') c = ' ';
+    std::istringstream ls(line);
+    long id;
+    double x, y, z;
+    if (ls >> id >> x >> y >> z) s.u[id] = {x, y, z};
+  }
+  std::ifstream rj(report);
+  std::stringstream all;
+  all << rj.rdbuf();
+  const std::string js = all.str();
+  EXPECT_NE(js.find("\"converged\": true"), std::string::npos) << js;
+  const auto at = js.find("{\"set\": \"TOOL\"");
+  EXPECT_NE(at, std::string::npos) << js;
+  if (at != std::string::npos) {
+    const auto b = js.find('[', at);
+    std::string nums = js.substr(b + 1, js.find(']', b) - b - 1);
+    for (auto& c : nums) if (c == ',') c = ' ';
+    std::istringstream ls(nums);
+    ls >> s.tool_force.x() >> s.tool_force.y() >> s.tool_force.z();
+  }
+  return s;
+}
+
+void compare_with_ccx(const std::string& name, const Problem& p, double tolerance) {
+  if (run("command -v ccx > /dev/null 2>&1") != 0) GTEST_SKIP() << "ccx (calculix-ccx) is not installed";
+  const fs::path dir = work_dir(name);
+  { std::ofstream(dir / "ccx_job.inp") << make_deck(p, true); }
+  { std::ofstream(dir / "ours.inp") << make_deck(p, false); }
+  ASSERT_EQ(0, run("cd '" + dir.string() + "' && ccx -i ccx_job > ccx.log 2>&1")) << "ccx failed, see " << dir;
+  std::ostringstream cmd;
+  cmd << TT_EXE << " fem solve '" << (dir / "ours.inp").string() << "' --displacements '"
+      << (dir / "ours.csv").string() << "' --report '" << (dir / "ours.json").string()
+      << "' --max-steps 300000 --tolerance " << tolerance << " > '" << (dir / "ours.log").string() << "' 2>&1";
+  ASSERT_EQ(0, run(cmd.str())) << "fem solve failed, see " << dir;
+  const Solution ref = read_ccx(dir / "ccx_job.dat");
+  const Solution ours = read_ours(dir / "ours.csv", dir / "ours.json");
+  ASSERT_EQ(ref.u.size(), p.mesh.nodes_m.size());
+  ASSERT_EQ(ours.u.size(), p.mesh.nodes_m.size());
+  double umax = 0.0, err = 0.0;
+  for (const auto& [id, u] : ref.u) {
+    umax = std::max(umax, u.norm());
+    err = std::max(err, (ours.u.at(id) - u).norm());
+  }
+  const double force_err = (ours.tool_force - ref.tool_force).norm() / ref.tool_force.norm();
+  std::printf("[ figures  ] %s: %zu elements, max |u| %.4g mm, max nodal error %.4f%% of it, tool force "
+              "ccx %.6g N ours %.6g N (error %.4f%%)\n",
+              name.c_str(), p.mesh.tets.size(), umax * 1e3, 100.0 * err / umax, ref.tool_force.norm(),
+              ours.tool_force.norm(), 100.0 * force_err);
+  EXPECT_GT(umax, 0.0);
+  EXPECT_LE(err, 0.005 * umax);
+  EXPECT_LE(force_err, 0.01);
+}
+
+std::vector<std::int32_t> select(const TetMesh& m, auto pred) {
+  std::vector<std::int32_t> out;
+  for (std::size_t i = 0; i < m.nodes_m.size(); ++i) {
+    if (pred(m.nodes_m[i])) out.push_back(static_cast<std::int32_t>(i));
+  }
+  return out;
+}
+
+TEST(CalculiX, IndentedBlock) {
+  Problem p;
+  p.mesh = box_mesh({0.03, 0.03, 0.02}, 6, 6, 4);
+  p.material = kKidney;
+  p.fixed = select(p.mesh, [](const Eigen::Vector3d& x) { return x.z() < 1e-9; });
+  p.tool = select(p.mesh, [](const Eigen::Vector3d& x) {
+    return x.z() > 0.02 - 1e-9 && std::fabs(x.x() - 0.015) < 0.006 && std::fabs(x.y() - 0.015) < 0.006;
+  });
+  p.tool_u = {0, 0, -0.003};
+  p.tool_axes = kAxisZ;
+  compare_with_ccx("indented_block", p, 1e-6);
+}
+
+TEST(CalculiX, CantileverLargeTipDisplacement) {
+  Problem p;
+  p.mesh = box_mesh({0.06, 0.01, 0.01}, 12, 2, 2);
+  p.material = kSponge;
+  p.fixed = select(p.mesh, [](const Eigen::Vector3d& x) { return x.x() < 1e-9; });
+  p.tool = select(p.mesh, [](const Eigen::Vector3d& x) { return x.x() > 0.06 - 1e-9; });
+  p.tool_u = {0, 0, 0.012};  // 20% of the length: clearly geometrically nonlinear
+  p.tool_axes = kAxisZ;
+  compare_with_ccx("cantilever", p, 1e-5);
+}
+
+TEST(CalculiX, IndentedOrganShape) {
+  Problem p;
+  p.mesh = ellipsoid_mesh({0.04, 0.025, 0.018}, 10);
+  p.material = kKidney;
+  double z0 = 1e9, z1 = -1e9;
+  for (const auto& x : p.mesh.nodes_m) {
+    z0 = std::min(z0, x.z());
+    z1 = std::max(z1, x.z());
+  }
+  p.fixed = select(p.mesh, [z0](const Eigen::Vector3d& x) { return x.z() < z0 + 1e-9; });
+  p.tool = select(p.mesh, [z1](const Eigen::Vector3d& x) { return x.z() > z1 - 1e-9 && std::hypot(x.x(), x.y()) < 0.006; });
+  ASSERT_FALSE(p.tool.empty());
+  p.tool_u = {0, 0, -0.004};
+  p.tool_axes = kAxisZ;
+  compare_with_ccx("organ", p, 1e-5);
+}
+
+// Settles `s` to the residual tolerance (after the ramp).
+void settle(Stepper& s, double tolerance, int ramp) {
+  while (s.stats().step < 2'000'000 && (s.stats().step <= ramp || s.stats().residual > tolerance)) {
+    ASSERT_TRUE(s.step_n(50)) << s.describe_invalid();
+  }
+}
+
+TEST(Analytic, UniaxialStretchOf30Percent) {
+  // nu = 0: lambda = 0, so with symmetry supports the lateral faces stay stress-free and the state is
+  // homogeneous: P11 = E a (a^2 - 1) / 2 exactly.
+  const double L = 0.01, a = 1.3, E = 5000.0;
+  const Model m = build_model("cube", box_mesh({L, L, L}, 3, 3, 3), Material{"nu0", 1000.0, E, 0.0}, {});
+  std::vector<NodeTarget> sym, pull;
+  for (std::size_t i = 0; i < m.mesh.nodes_m.size(); ++i) {
+    const auto& x = m.mesh.nodes_m[i];
+    std::uint8_t axes = 0;
+    if (x.x() < 1e-12) axes |= kAxisX;
+    if (x.y() < 1e-12) axes |= kAxisY;
+    if (x.z() < 1e-12) axes |= kAxisZ;
+    if (x.x() > L - 1e-12) {
+      pull.push_back({static_cast<std::int32_t>(i), Eigen::Vector3f(static_cast<float>(a * L), 0, 0), kAxisX});
+    }
+    if (axes) sym.push_back({static_cast<std::int32_t>(i), x.cast<float>(), axes});
+  }
+  StepperConfig cfg;
+  cfg.ramp_steps = 300;
+  cfg.sets = {{"symmetry", sym.size()}, {"pull", pull.size()}};
+  Stepper s;
+  s.configure(m, cfg);
+  ASSERT_EQ(s.set_targets(0, sym), TargetStatus::ok);
+  ASSERT_EQ(s.set_targets(1, pull), TargetStatus::ok);
+  settle(s, 1e-6, cfg.ramp_steps);
+  const double expected = E * a * (a * a - 1.0) / 2.0 * L * L;  // P11 times the reference area
+  const double got = s.reaction_n(1).x();
+  std::printf("[ figures  ] uniaxial 30%%: force %.6g N, analytic %.6g N, error %.4f%%\n", got, expected,
+              100.0 * std::fabs(got / expected - 1.0));
+  EXPECT_NEAR(got, expected, 1e-3 * expected);
+}
+
+TEST(Analytic, PatchTestReproducesHomogeneousDeformation) {
+  // Affine displacement on the boundary: the interior must follow it exactly (constant stress).
+  const double L = 0.02;
+  const Model m = build_model("patch", box_mesh({L, L, L}, 4, 4, 4), kKidney, {});
+  Eigen::Matrix3d G;
+  G << 0.05, 0.02, -0.01, 0.0, -0.03, 0.015, 0.01, 0.0, 0.04;
+  std::vector<NodeTarget> boundary;
+  std::vector<std::int32_t> interior;
+  for (std::size_t i = 0; i < m.mesh.nodes_m.size(); ++i) {
+    const auto& x = m.mesh.nodes_m[i];
+    const bool on = (x.array() < 1e-12).any() || (x.array() > L - 1e-12).any();
+    if (on) boundary.push_back({static_cast<std::int32_t>(i), (x + G * x).cast<float>(), kAllAxes});
+    else interior.push_back(static_cast<std::int32_t>(i));
+  }
+  StepperConfig cfg;
+  cfg.ramp_steps = 200;
+  cfg.sets = {{"boundary", boundary.size()}};
+  Stepper s;
+  s.configure(m, cfg);
+  ASSERT_EQ(s.set_targets(0, boundary), TargetStatus::ok);
+  settle(s, 1e-6, cfg.ramp_steps);
+  double err = 0.0, umax = 0.0;
+  for (auto n : interior) {
+    const Eigen::Vector3d expected = G * m.mesh.nodes_m[n];
+    umax = std::max(umax, expected.norm());
+    err = std::max(err, (s.displacements_m()[n].cast<double>() - expected).norm());
+  }
+  std::printf("[ figures  ] patch test: max interior error %.3g of %.3g m\n", err, umax);
+  EXPECT_LT(err, 1e-4 * umax);
+  // Uniform stress: every element has the same von Mises stress.
+  const auto vm = s.von_mises_pa();
+  const auto [lo, hi] = std::minmax_element(vm.begin(), vm.end());
+  EXPECT_LT(*hi - *lo, 1e-3 * *hi);
+}
+
+TEST(Analytic, TwiceTheStableStepIsReportedNotPublished) {
+  const Model m = build_model("box", box_mesh({0.02, 0.02, 0.02}, 4, 4, 4), kKidney, {});
+  StepperConfig cfg;
+  cfg.time_step_s = 2.0 * m.critical_time_step_s;
+  cfg.sets = {{"bottom", m.mesh.nodes_m.size()}};
+  Stepper s;
+  s.configure(m, cfg);
+  std::vector<NodeTarget> t;
+  for (std::size_t i = 0; i < m.mesh.nodes_m.size(); ++i) {
+    if (m.mesh.nodes_m[i].z() < 1e-12) t.push_back({static_cast<std::int32_t>(i), (m.mesh.nodes_m[i] + Eigen::Vector3d(0, 0, 0.001)).cast<float>(), kAllAxes});
+  }
+  ASSERT_EQ(s.set_targets(0, t), TargetStatus::ok);
+  bool valid = true;
+  for (int i = 0; i < 500 && valid; ++i) valid = s.step_n(10);
+  std::printf("[ figures  ] 2x critical step: %s\n", s.describe_invalid().c_str());
+  EXPECT_FALSE(valid);
+  EXPECT_TRUE(s.positions_m().empty());
+}
+
+}  // namespace
+}  // namespace tt::fem
