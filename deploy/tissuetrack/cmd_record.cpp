@@ -1,11 +1,131 @@
+// `tissuetrack record --source SOURCE --out DIR`: records any frame source into the recording format.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <optional>
+#include <string>
+
 #include "command.hpp"
+#include "tissuetrack/recorder/recorder.hpp"
+#include "tissuetrack/sources/sources.hpp"
 
 namespace tt::app {
+namespace {
+
+struct RecordArgs {
+  std::string source;
+  std::string out;
+  std::optional<std::uint64_t> frames;
+  std::optional<double> duration_s;
+  std::uint64_t seed = 1;
+  std::string camera;
+  bool live = false;
+  double sync_interval_s = 1.0;
+  double stall_timeout_s = 5.0;
+};
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted.store(true); }
+
+int run_record(const RecordArgs& a) {
+  sources::SourceOptions so;
+  so.live = a.live;
+  so.seed = a.seed;
+  so.camera_file = a.camera;
+  std::unique_ptr<frame::FrameSource> src;
+  try {
+    src = sources::open_source(a.source, so);
+  } catch (const frame::SourceError& e) {
+    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
+    return kExitFailure;
+  }
+  recording::CameraFile camera;
+  camera.intrinsics = src->intrinsics();
+  recorder::Recorder rec({.dir = a.out, .sync_interval_s = a.sync_interval_s, .png_compression = 1}, camera);
+
+  frame::RgbdFrame f;
+  f.allocate(camera.intrinsics.width_px, camera.intrinsics.height_px);
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  src->start();
+  std::optional<double> first_stamp;
+  auto last_progress = std::chrono::steady_clock::now();
+  std::uint64_t dropped = 0;
+  int rc = kExitOk;
+  try {
+    while (!g_interrupted.load()) {
+      if (a.frames && rec.frames() >= *a.frames) break;
+      const frame::ReadStatus st = src->read(f);
+      if (st == frame::ReadStatus::kEndOfStream) break;
+      if (st == frame::ReadStatus::kFailed) {
+        std::fprintf(stderr, "tissuetrack record: source %s failed: %s\n", src->describe().c_str(),
+                     src->health().last_error);
+        rc = kExitFailure;
+        break;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (st == frame::ReadStatus::kNotReady) {
+        if (std::chrono::duration<double>(now - last_progress).count() > a.stall_timeout_s) {
+          std::fprintf(stderr, "tissuetrack record: no frame from %s for %.1f s\n", src->describe().c_str(),
+                       a.stall_timeout_s);
+          rc = kExitFailure;
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        continue;
+      }
+      last_progress = now;
+      if (st == frame::ReadStatus::kDropped) {
+        ++dropped;
+        continue;
+      }
+      if (!first_stamp) first_stamp = f.stamp_s;
+      // --duration counts the source's own time, so a simulated or replayed recording is reproducible.
+      if (a.duration_s && f.stamp_s - *first_stamp >= *a.duration_s) break;
+      if (!rec.write(f)) ++dropped;
+    }
+    rec.close();
+  } catch (const recording::RecordingError& e) {
+    src->stop();
+    std::fprintf(stderr,
+                 "tissuetrack record: %s\ntissuetrack record: stopped; %s holds a valid recording of the %llu frames "
+                 "written before the error\n",
+                 e.what(), a.out.c_str(), static_cast<unsigned long long>(rec.frames()));
+    return kExitFailure;
+  }
+  src->stop();
+  const frame::SourceHealth h = src->health();
+  std::printf("recorded %llu frames from %s into %s (source dropped %llu, late %llu; recorder refused %llu)\n",
+              static_cast<unsigned long long>(rec.frames()), src->describe().c_str(), a.out.c_str(),
+              static_cast<unsigned long long>(h.dropped), static_cast<unsigned long long>(h.late),
+              static_cast<unsigned long long>(rec.refused()));
+  if (h.last_error[0] != '\0') std::printf("last source error: %s\n", h.last_error);
+  if (g_interrupted.load()) std::printf("interrupted; the recording is complete up to the last frame\n");
+  return rc;
+}
+
+}  // namespace
 
 void register_record(CLI::App& root, Action& action) {
-  auto* cmd = root.add_subcommand("record", "the recorder (not available in this build)");
-  cmd->allow_extras();
-  cmd->callback([&action] { action = [] { return not_built("record", "the recorder"); }; });
+  auto args = std::make_shared<RecordArgs>();
+  std::string kinds;
+  for (const auto& k : sources::source_kinds()) kinds += std::string("\n  ") + k.usage;
+  auto* cmd = root.add_subcommand("record", "record a frame source into a TUM RGB-D recording (docs/recording-format.md)");
+  cmd->add_option("--source", args->source, "the source:" + kinds)->required();
+  cmd->add_option("--out", args->out, "output directory (created; must be new or empty)")->required();
+  cmd->add_option("--frames", args->frames, "stop after this many frames");
+  cmd->add_option("--duration", args->duration_s, "stop after this many seconds of source time")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", args->seed, "seed of the simulated camera's noise")->capture_default_str();
+  cmd->add_option("--camera", args->camera, "camera.yaml to use for a replayed recording that has none");
+  cmd->add_flag("--live", args->live, "pace recorded or simulated sources at their timestamps");
+  cmd->add_option("--sync-interval", args->sync_interval_s, "seconds between syncs to disk (0: every frame)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--stall-timeout", args->stall_timeout_s, "give up when the source delivers nothing this long (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->callback([&action, args] { action = [args] { return run_record(*args); }; });
 }
 
 }  // namespace tt::app

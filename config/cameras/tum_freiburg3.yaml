@@ -1,0 +1,10 @@
+# TUM RGB-D benchmark, Freiburg 3 sequences (rgbd_dataset_freiburg3_*): images are already
+# undistorted, hence zero distortion.
+width: 640
+height: 480
+fx: 535.4
+fy: 539.2
+cx: 320.1
+cy: 247.6
+distortion: [0, 0, 0, 0, 0]
+depth_scale: 5000

@@ -1,0 +1,99 @@
+#pragma once
+// Replays a recording in the TUM RGB-D layout (docs/recording-format.md) through FrameSource.
+//
+// open() reads camera.yaml and the index files, associates colour and depth by nearest timestamp and
+// decodes the first pair to fail early on a wrong recording. start() runs a reader thread (not
+// real-time) that decodes PNGs ahead into a fixed pool of frames; read() hands them out in order
+// without allocating, locking or blocking longer than read_timeout_ns. The recording is never loaded
+// whole: at most `read_ahead` decoded frames exist at a time.
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tissuetrack/frame/frame_source.hpp"
+#include "tissuetrack/recording/camera_file.hpp"
+#include "tissuetrack/recording/index_file.hpp"
+
+namespace tt::replay {
+
+// Time source for pacing; a stand-in for tt::rt::Clock with the same now_ns() contract.
+class Clock {
+ public:
+  virtual ~Clock() = default;
+  [[nodiscard]] virtual std::int64_t now_ns() const noexcept = 0;
+};
+
+enum class Pacing {
+  kAsFastAsRead,        // every frame is available as soon as it is decoded (manual-clock runs)
+  kRecordedTimestamps,  // a frame becomes available when the clock reaches its recorded time
+};
+
+struct ReplayOptions {
+  std::filesystem::path dir;
+  std::filesystem::path camera_file;  // empty: <dir>/camera.yaml (required then)
+  Pacing pacing = Pacing::kAsFastAsRead;
+  const Clock* clock = nullptr;       // nullptr: CLOCK_MONOTONIC
+  double speed = 1.0;                 // kRecordedTimestamps: recorded seconds per clock second
+  bool loop = false;                  // start again at the end; timestamps keep increasing
+  double association_tolerance_s = 0.02;  // as TUM's associate.py
+  std::size_t read_ahead = 4;         // decoded frames held ahead, 1..kMaxReadAhead
+  // How long read() waits for the reader thread when no decoded frame is ready; negative: 1 s for
+  // kAsFastAsRead, 0 (never wait) for kRecordedTimestamps.
+  std::int64_t read_timeout_ns = -1;
+  std::int64_t late_tolerance_ns = 10'000'000;  // delivered later than due + this counts as late
+};
+
+class ReplaySource final : public frame::FrameSource {
+ public:
+  static constexpr std::size_t kMaxReadAhead = 8;
+
+  explicit ReplaySource(ReplayOptions options);
+  ~ReplaySource() override;
+
+  void open() override;
+  [[nodiscard]] frame::CameraIntrinsics intrinsics() const override { return camera_.intrinsics; }
+  void start() override;
+  // Real-time safe.
+  [[nodiscard]] frame::ReadStatus read(frame::RgbdFrame& frame) noexcept override;
+  void stop() noexcept override;
+  [[nodiscard]] frame::SourceHealth health() const noexcept override;
+  [[nodiscard]] std::string describe() const override;
+
+  // After open(): the camera file and the association.
+  [[nodiscard]] const recording::CameraFile& camera() const { return camera_; }
+  [[nodiscard]] std::size_t frame_count() const { return pairs_.size(); }
+  [[nodiscard]] double first_stamp_s() const;
+  // Colour and depth entries left without a partner by the association.
+  [[nodiscard]] std::size_t unmatched_colour() const { return colour_.entries.size() - pairs_.size(); }
+  [[nodiscard]] std::size_t unmatched_depth() const { return depth_.entries.size() - pairs_.size(); }
+  // Notes from open() that are not errors (e.g. an index cut off mid-line by a crash).
+  [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
+
+ private:
+  struct Impl;
+  void reader_main() noexcept;
+  void set_error(const std::string& e);
+
+  ReplayOptions opt_;
+  recording::CameraFile camera_;
+  recording::IndexFile colour_;
+  recording::IndexFile depth_;
+  std::vector<recording::AssociatedPair> pairs_;
+  std::vector<std::string> warnings_;
+  std::unique_ptr<Impl> impl_;
+  std::thread reader_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> delivered_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> late_{0};
+  std::atomic<bool> bad_frame_buffer_{false};
+  mutable std::mutex error_mutex_;  // guards last_error_; never taken by read()
+  std::string last_error_;
+};
+
+}  // namespace tt::replay

@@ -1,0 +1,9 @@
+# open_source("kind:argument"): the one factory for every FrameSource driver.
+tt_add_library(sources
+  SOURCES src/sources.cpp
+  PUBLIC_LIBS tissuetrack::frame tissuetrack::replay)
+
+tt_add_test(sources_test
+  SOURCES tests/sources_test.cpp
+  LIBS tissuetrack::sources
+  LABELS unit)

@@ -1,0 +1,44 @@
+#pragma once
+// One place that turns a source spec ("replay:DIR", "sim:SCENE", "v4l2:DEV", "libcamera:ID") into a
+// FrameSource, so the product and its tools never know which driver they have. Not real-time safe.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "tissuetrack/frame/frame_source.hpp"
+#include "tissuetrack/replay/replay_source.hpp"
+
+namespace tt::sources {
+
+// Options every driver may use; each takes what applies to it and ignores the rest.
+struct SourceOptions {
+  const replay::Clock* clock = nullptr;  // nullptr: CLOCK_MONOTONIC
+  bool live = false;                      // pace recorded/simulated frames at their timestamps
+  bool loop = false;                      // replay: start again at the end
+  std::filesystem::path camera_file;      // replay: camera.yaml to use instead of the recording's
+  std::filesystem::path config_dir;       // shipped configuration (empty: tt::config::default_config_dir())
+  std::uint64_t seed = 1;                 // sim: noise and dropouts
+};
+
+// A driver's factory: builds (does not open) a source for the text after "scheme:".
+using SourceFactory = std::unique_ptr<frame::FrameSource> (*)(const std::string& argument, const SourceOptions&);
+
+struct SourceKind {
+  const char* scheme;     // "replay"
+  const char* usage;      // one line for --help
+  SourceFactory make;     // nullptr: the driver is not part of this build
+};
+
+// The registered kinds, in the order shown to users.
+[[nodiscard]] std::span<const SourceKind> source_kinds();
+
+// Parses `spec` and builds the source; throws SourceError for an unknown scheme, an empty argument
+// or a driver missing from this build (the message lists the valid forms).
+[[nodiscard]] std::unique_ptr<frame::FrameSource> make_source(std::string_view spec, const SourceOptions& options);
+// make_source() followed by open().
+[[nodiscard]] std::unique_ptr<frame::FrameSource> open_source(std::string_view spec, const SourceOptions& options);
+
+}  // namespace tt::sources

@@ -1,0 +1,57 @@
+#include "tissuetrack/sources/sources.hpp"
+
+#include "tissuetrack/replay/replay_source.hpp"
+
+namespace tt::sources {
+namespace {
+
+std::unique_ptr<frame::FrameSource> make_replay(const std::string& dir, const SourceOptions& o) {
+  replay::ReplayOptions r;
+  r.dir = dir;
+  r.camera_file = o.camera_file;
+  r.pacing = o.live ? replay::Pacing::kRecordedTimestamps : replay::Pacing::kAsFastAsRead;
+  r.clock = o.clock;
+  r.loop = o.loop;
+  return std::make_unique<replay::ReplaySource>(std::move(r));
+}
+
+// Adding a driver: include its header above and add one line here.
+constexpr SourceKind kKinds[] = {
+    {"replay", "replay:DIR        a recording in the TUM RGB-D layout (docs/recording-format.md)", &make_replay},
+    {"sim", "sim:SCENE         the simulated RGB-D camera, config/scenes/SCENE.yaml", nullptr},
+    {"v4l2", "v4l2:DEVICE       a V4L2 RGB-D camera, e.g. v4l2:/dev/video0", nullptr},
+    {"libcamera", "libcamera:ID      a libcamera camera by id", nullptr},
+};
+
+std::string usage() {
+  std::string u;
+  for (const auto& k : kKinds) u += std::string("\n  ") + k.usage + (k.make == nullptr ? " (not in this build)" : "");
+  return u;
+}
+
+}  // namespace
+
+std::span<const SourceKind> source_kinds() { return kKinds; }
+
+std::unique_ptr<frame::FrameSource> make_source(std::string_view spec, const SourceOptions& options) {
+  const std::size_t colon = spec.find(':');
+  const std::string_view scheme = spec.substr(0, colon);
+  for (const auto& k : kKinds) {
+    if (colon == std::string_view::npos || scheme != k.scheme) continue;
+    const std::string argument(spec.substr(colon + 1));
+    if (argument.empty()) throw frame::SourceError("source '" + std::string(spec) + "': nothing after ':'; expected" + usage());
+    if (k.make == nullptr) {
+      throw frame::SourceError("source '" + std::string(spec) + "': the " + k.scheme + " driver is not part of this build");
+    }
+    return k.make(argument, options);
+  }
+  throw frame::SourceError("source '" + std::string(spec) + "': unknown kind; expected one of" + usage());
+}
+
+std::unique_ptr<frame::FrameSource> open_source(std::string_view spec, const SourceOptions& options) {
+  auto s = make_source(spec, options);
+  s->open();
+  return s;
+}
+
+}  // namespace tt::sources

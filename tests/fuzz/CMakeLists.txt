@@ -1,0 +1,13 @@
+# libFuzzer targets (clang only, -DTT_BUILD_FUZZ=ON); tests/fuzz/run.sh builds and runs them.
+if(NOT TT_BUILD_FUZZ)
+  return()
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "TT_BUILD_FUZZ needs clang (e.g. CXX=clang++-14); use tests/fuzz/run.sh")
+endif()
+add_executable(fuzz_recording_parsers fuzz_recording_parsers.cpp)
+target_link_libraries(fuzz_recording_parsers PRIVATE tissuetrack::recording)
+tt_apply_defaults(fuzz_recording_parsers)
+target_compile_options(fuzz_recording_parsers PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_recording_parsers PRIVATE -fsanitize=fuzzer)
+set_target_properties(fuzz_recording_parsers PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
