@@ -1,5 +1,8 @@
 #include "tissuetrack/recorder/recorder.hpp"
 
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "tissuetrack/recording/frame_codec.hpp"
@@ -45,6 +48,13 @@ void Recorder::enable_truth(const recording::TruthInfo& info) {
   truth_.emplace(opt_.dir, info);
 }
 
+void Recorder::copy_in(const fs::path& source, const std::string& name) {
+  std::ifstream in(source, std::ios::binary);
+  if (!in) throw RecordingError(source.string() + ": cannot open to copy into the recording");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  recording::write_file(opt_.dir / name, bytes.data(), bytes.size());
+}
+
 bool Recorder::write(const frame::RgbdFrame& f, const recording::TruthFrame* truth) {
   if (closed_) throw RecordingError(opt_.dir.string() + ": write after close");
   const auto& k = camera_.intrinsics;
@@ -75,6 +85,18 @@ bool Recorder::write(const frame::RgbdFrame& f, const recording::TruthFrame* tru
     t.stamp_s = rounded;
     t.stamp_text = stamp;
     truth_->write(t);
+    if (t.camera_pose) {
+      if (!groundtruth_.is_open()) {
+        groundtruth_ = recording::AppendFile(opt_.dir / recording::layout::kGroundTruth);
+        groundtruth_.append("# camera pose in the board frame (camera -> board)\n# timestamp tx ty tz qx qy qz qw\n");
+      }
+      const auto& p = t.camera_pose->translation_m;
+      const auto& q = t.camera_pose->quaternion_xyzw;
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "%s %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", stamp.c_str(), p[0], p[1], p[2], q[0],
+                    q[1], q[2], q[3]);
+      groundtruth_.append(buf);
+    }
   }
   ++frames_;
   last_stamp_s_ = rounded;
@@ -92,6 +114,7 @@ void Recorder::close() {
   rgb_.close();
   depth_.close();
   if (truth_) truth_->close();
+  groundtruth_.close();
   recording::sync_filesystem(opt_.dir);
 }
 

@@ -130,6 +130,9 @@ TruthWriter::TruthWriter(const fs::path& recording_dir, const TruthInfo& info) :
   y << buf;
   y << "surface_vertices: " << info.surface_vertices << "\n";
   y << "surface_triangles: " << info.triangles.size() << "\n";
+  std::snprintf(buf, sizeof buf, "fem:\n  truth_elements: %zu\n  tracker_elements: %zu\n  mass_scaling: %.9g\n",
+                info.truth_elements, info.tracker_elements, info.mass_scaling);
+  y << buf;
   const std::string text = y.str();
   write_file(dir_ / layout::kTruthInfo, text.data(), text.size());
   surface_index_ = AppendFile(dir_ / layout::kTruthSurfaceIndex);
@@ -192,6 +195,11 @@ TruthReader::TruthReader(const fs::path& recording_dir) : dir_(recording_dir) {
     tool.finish();
     info_.surface_vertices = static_cast<std::size_t>(y.integer_in_range("surface_vertices", 0, 0, 1 << 26, ""));
     y.integer_in_range("surface_triangles", 0, 0, 1 << 26, "");
+    config::Section fem = y.section("fem");
+    info_.truth_elements = static_cast<std::size_t>(fem.integer_in_range("truth_elements", 0, 0, INT64_MAX, ""));
+    info_.tracker_elements = static_cast<std::size_t>(fem.integer_in_range("tracker_elements", 0, 0, INT64_MAX, ""));
+    info_.mass_scaling = fem.in_range("mass_scaling", 1.0, 1.0, 1e9, "");
+    fem.finish();
     y.finish();
   } catch (const config::ConfigError& e) {
     throw RecordingError(e.what());

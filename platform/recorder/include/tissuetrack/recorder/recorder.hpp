@@ -33,8 +33,11 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  // Adds truth/ (call before the first frame).
+  // Adds truth/ (call before the first frame). Truth frames that carry a camera pose also go to
+  // groundtruth.txt.
   void enable_truth(const recording::TruthInfo& info);
+  // Copies a file into the recording under `name` (e.g. the board.yaml a scene was rendered with).
+  void copy_in(const std::filesystem::path& source, const std::string& name);
 
   // Appends one frame (and its truth, if enabled and given). Returns false, writing nothing, for a
   // frame whose timestamp does not increase after rounding to the file format's microseconds (counted
@@ -54,6 +57,7 @@ class Recorder {
   recording::AppendFile rgb_;
   recording::AppendFile depth_;
   std::optional<recording::TruthWriter> truth_;
+  recording::AppendFile groundtruth_;
   std::uint64_t frames_ = 0;
   std::uint64_t refused_ = 0;
   double last_stamp_s_ = 0.0;

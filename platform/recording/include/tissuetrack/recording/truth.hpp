@@ -29,6 +29,11 @@ struct TruthInfo {
   double tool_length_m = 0.0;    // tip to the end of the shaft
   std::size_t surface_vertices = 0;
   std::vector<std::array<std::int32_t, 3>> triangles;  // surface topology, shared by all frames
+  // How the truth was computed (0 when unknown): FEM elements of the truth mesh and of the
+  // tracker-sized mesh of the same phantom, and the density scaling used for quasi-static stepping.
+  std::size_t truth_elements = 0;
+  std::size_t tracker_elements = 0;
+  double mass_scaling = 1.0;
 };
 
 struct TruthFrame {
@@ -37,6 +42,20 @@ struct TruthFrame {
   std::vector<std::array<float, 3>> surface_m;  // deformed surface vertices, board frame
   PoseStamped tool_pose;                    // tool -> board
   std::array<double, 3> tool_force_n{0, 0, 0};  // on the tissue, board frame
+  // Camera -> board; the recorder writes it to groundtruth.txt when present.
+  std::optional<PoseStamped> camera_pose;
+};
+
+// Implemented by sources that know the truth of what they deliver (the simulated camera); the
+// recorder finds it with dynamic_cast on the FrameSource.
+class TruthProvider {
+ public:
+  virtual ~TruthProvider() = default;
+  [[nodiscard]] virtual TruthInfo truth_info() const = 0;
+  // Truth of the frame the last successful read() delivered.
+  [[nodiscard]] virtual const TruthFrame& last_truth() const = 0;
+  // The board file (config/board.yaml format) the frames were rendered with, copied into recordings.
+  [[nodiscard]] virtual std::filesystem::path board_file() const = 0;
 };
 
 class TruthWriter {
