@@ -2,19 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "error_of.hpp"
+
 #include <functional>
 
 namespace tt::recording {
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const RecordingError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 const char* kGood =
     "width: 640\nheight: 480\nfx: 517.3\nfy: 516.5\ncx: 318.6\ncy: 255.3\n"

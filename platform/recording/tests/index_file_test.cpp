@@ -2,20 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include "error_of.hpp"
+
 #include <filesystem>
 #include <functional>
 
 namespace tt::recording {
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const RecordingError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 TEST(IndexFile, ParsesTumHeaderCommentsAndCrlf) {
   const std::string text =
