@@ -2,7 +2,7 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 tt_add_library(replay
   SOURCES src/replay_source.cpp
-  PUBLIC_LIBS tissuetrack::frame tissuetrack::recording Threads::Threads)
+  PUBLIC_LIBS tissuetrack::frame tissuetrack::recording tissuetrack::rt Threads::Threads)
 
 tt_add_test(replay_test
   SOURCES tests/replay_test.cpp

@@ -1,16 +1,15 @@
 #include "tissuetrack/replay/replay_source.hpp"
 
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 
-#include "rt_interim.hpp"
 #include "tissuetrack/recording/frame_codec.hpp"
 #include "tissuetrack/recording/layout.hpp"
+#include "tissuetrack/rt/fixed_pool.hpp"
+#include "tissuetrack/rt/spsc_queue.hpp"
 
 namespace tt::replay {
 namespace fs = std::filesystem;
@@ -18,15 +17,6 @@ using frame::ReadStatus;
 using frame::RgbdFrame;
 
 namespace {
-
-class MonotonicClock final : public Clock {
- public:
-  [[nodiscard]] std::int64_t now_ns() const noexcept override {
-    timespec ts{};
-    ::clock_gettime(CLOCK_MONOTONIC, &ts);
-    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-  }
-};
 
 enum class ItemKind : std::uint32_t { kFrame, kDrop, kEnd, kFail };
 struct Item {
@@ -49,10 +39,10 @@ void pause_briefly() { std::this_thread::sleep_for(std::chrono::microseconds(100
 }  // namespace
 
 struct ReplaySource::Impl {
-  detail::FixedPool<Slot, kPool> pool;
-  detail::SpscQueue<Item, kQueue> ready;
-  MonotonicClock monotonic;
-  const Clock* clock = nullptr;
+  rt::FixedPool<Slot, kPool> pool;
+  rt::SpscQueue<Item, kQueue> ready;
+  rt::MonotonicClock monotonic;
+  const rt::Clock* clock = nullptr;
   std::int64_t start_ns = 0;
   std::int64_t timeout_ns = 0;
   std::atomic<std::size_t> in_flight{0};  // slots taken by the reader and not yet released

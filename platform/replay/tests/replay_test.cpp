@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 
+#include "tissuetrack/rt/clock.hpp"
 #include "tum_fixture.hpp"
 
 namespace tt::replay {
@@ -15,12 +16,6 @@ namespace fs = std::filesystem;
 using frame::ReadStatus;
 using frame::RgbdFrame;
 using testing::TumWriter;
-
-class TestClock final : public Clock {
- public:
-  [[nodiscard]] std::int64_t now_ns() const noexcept override { return now.load(); }
-  std::atomic<std::int64_t> now{1'000'000'000};
-};
 
 // Reads the next status that is not kNotReady (kAsFastAsRead waits for the reader itself).
 ReadStatus next(ReplaySource& s, RgbdFrame& f) {
@@ -223,7 +218,7 @@ TEST(Replay, PacesAtRecordedTimestampsOnAManualClock) {
   TumWriter w("replay_pacing");
   w.camera();
   w.frames(3);
-  TestClock clock;
+  rt::ManualClock clock(1'000'000'000);
   ReplayOptions o = at(w.dir);
   o.pacing = Pacing::kRecordedTimestamps;
   o.clock = &clock;
@@ -233,23 +228,23 @@ TEST(Replay, PacesAtRecordedTimestampsOnAManualClock) {
   s.open();
   RgbdFrame f;
   f.allocate(w.width, w.height);
-  const std::int64_t t0 = clock.now.load();
+  const std::int64_t t0 = clock.now_ns();
   s.start();
   ASSERT_EQ(s.read(f), ReadStatus::kFrame);  // due at start
   EXPECT_EQ(f.capture_time_ns, t0);
   // At speed 2 frame 1 (recorded 33.3 ms later) is due 16.67 ms after the start.
   const std::int64_t due1 = t0 + std::llround((std::stod(recording::format_stamp(1305031102.175304 + 1 / 30.0)) -
                                                std::stod(recording::format_stamp(1305031102.175304))) / 2.0 * 1e9);
-  clock.now = due1 - 1;
+  clock.set_ns(due1 - 1);
   EXPECT_EQ(s.read(f), ReadStatus::kNotReady);
   EXPECT_EQ(s.read(f), ReadStatus::kNotReady);
-  clock.now = due1;
+  clock.set_ns(due1);
   ASSERT_EQ(s.read(f), ReadStatus::kFrame);
   EXPECT_EQ(f.sequence, 1u);
   EXPECT_EQ(f.capture_time_ns, due1);
   expect_frame_content(f, 1);
   EXPECT_EQ(s.health().late, 0u);
-  clock.now = t0 + 500'000'000;  // far past frame 2's due time
+  clock.set_ns(t0 + 500'000'000);  // far past frame 2's due time
   ASSERT_EQ(s.read(f), ReadStatus::kFrame);
   EXPECT_EQ(s.health().late, 1u);
   EXPECT_EQ(s.read(f), ReadStatus::kEndOfStream);

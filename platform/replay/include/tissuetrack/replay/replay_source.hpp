@@ -18,15 +18,9 @@
 #include "tissuetrack/frame/frame_source.hpp"
 #include "tissuetrack/recording/camera_file.hpp"
 #include "tissuetrack/recording/index_file.hpp"
+#include "tissuetrack/rt/clock.hpp"
 
 namespace tt::replay {
-
-// Time source for pacing; a stand-in for tt::rt::Clock with the same now_ns() contract.
-class Clock {
- public:
-  virtual ~Clock() = default;
-  [[nodiscard]] virtual std::int64_t now_ns() const noexcept = 0;
-};
 
 enum class Pacing {
   kAsFastAsRead,        // every frame is available as soon as it is decoded (manual-clock runs)
@@ -37,7 +31,7 @@ struct ReplayOptions {
   std::filesystem::path dir;
   std::filesystem::path camera_file;  // empty: <dir>/camera.yaml (required then)
   Pacing pacing = Pacing::kAsFastAsRead;
-  const Clock* clock = nullptr;       // nullptr: CLOCK_MONOTONIC
+  const rt::Clock* clock = nullptr;   // nullptr: CLOCK_MONOTONIC
   double speed = 1.0;                 // kRecordedTimestamps: recorded seconds per clock second
   bool loop = false;                  // start again at the end; timestamps keep increasing
   double association_tolerance_s = 0.02;  // as TUM's associate.py

@@ -15,7 +15,7 @@ namespace tt::sources {
 
 // Options every driver may use; each takes what applies to it and ignores the rest.
 struct SourceOptions {
-  const replay::Clock* clock = nullptr;  // nullptr: CLOCK_MONOTONIC
+  const rt::Clock* clock = nullptr;       // nullptr: CLOCK_MONOTONIC
   bool live = false;                      // pace recorded/simulated frames at their timestamps
   bool loop = false;                      // replay: start again at the end
   std::filesystem::path camera_file;      // replay: camera.yaml to use instead of the recording's
