@@ -24,3 +24,13 @@ tt_add_test(labelling_fem_test
   LABELS unit)
 
 tt_add_bench(labelling_bench SOURCES bench/labeller_bench.cpp LIBS tissuetrack::labelling)
+
+tt_add_test(labelling_cli_test
+  SOURCES tests/cli_test.cpp
+  LIBS tissuetrack::labelling
+  LABELS integration
+  TIMEOUT 120)
+if(TARGET labelling_cli_test)
+  add_dependencies(labelling_cli_test tissuetrack)
+  target_compile_definitions(labelling_cli_test PRIVATE TT_TISSUETRACK_EXE="$<TARGET_FILE:tissuetrack>")
+endif()

@@ -1,0 +1,84 @@
+// `tissuetrack labels train` and `labels evaluate` end to end on frames tables of synthetic presses:
+// exit codes, the model file, the printed labelling error, and refusals.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <regex>
+#include <string>
+
+#include "synthetic_presses.hpp"
+#include "tissuetrack/labelling/frames_csv.hpp"
+#include "tissuetrack/labelling/label_model.hpp"
+
+namespace tl = tt::labelling;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int rc = -1;
+  std::string out;
+};
+
+CliRun run(const std::string& args) {
+  CliRun r;
+  const std::string cmd = std::string(TT_TISSUETRACK_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p) != nullptr) r.out += buf.data();
+  const int status = pclose(p);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string tables(const fs::path& dir, const std::string& prefix, std::uint64_t seed0, int n) {
+  std::string list;
+  int i = 0;
+  for (const auto& s : tl::testing::sequences(seed0, n)) {
+    const auto f = dir / (prefix + std::to_string(i++) + ".csv");
+    tl::write_frames_csv(s, f);
+    list += " " + f.string();
+  }
+  return list;
+}
+
+}  // namespace
+
+TEST(LabelsCli, TrainThenEvaluateOnHeldOutTables) {
+  const fs::path dir = fs::temp_directory_path() / "tt_labels_cli";
+  fs::create_directories(dir);
+  const std::string train = tables(dir, "train", 100, 8);
+  const std::string held = tables(dir, "held", 900, 4);
+  const fs::path model = dir / "brain.yaml";
+  // The synthetic force range suits the brain thresholds (0.03 / 0.10 / 0.20 N) of the shipped file.
+  const CliRun t = run("labels train --tissue brain --frames" + train + " --out " + model.string());
+  ASSERT_EQ(t.rc, 0) << t.out;
+  EXPECT_NE(t.out.find("training frames:"), std::string::npos) << t.out;
+  const auto m = tl::load_label_model(model, "brain");
+  EXPECT_EQ(m.features.to_string(), "force_n,depth_m");
+  EXPECT_EQ(m.training.fit, "per_level");
+
+  const CliRun e = run("labels evaluate --model " + model.string() + " --tissue brain --frames" + held);
+  ASSERT_EQ(e.rc, 0) << e.out;
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(e.out, match, std::regex(R"(labelling error: ([0-9]+\.[0-9]{2})%)"))) << e.out;
+  const double error_percent = std::stod(match[1].str());
+  std::printf("%s", e.out.c_str());
+  EXPECT_LT(error_percent, 5.0);
+  EXPECT_NE(e.out.find("confusion matrix"), std::string::npos);
+  EXPECT_NE(e.out.find("force RMS error"), std::string::npos);
+
+  // --max-error turns a score into an exit code.
+  EXPECT_EQ(run("labels evaluate --model " + model.string() + " --max-error 0.01 --frames" + held).rc, 1);
+  // Refusals and usage errors.
+  const CliRun wrong = run("labels evaluate --model " + model.string() + " --tissue kidney --frames" + held);
+  EXPECT_EQ(wrong.rc, 2) << wrong.out;
+  EXPECT_NE(wrong.out.find("refused"), std::string::npos) << wrong.out;
+  EXPECT_EQ(run("labels train --tissue liver --frames" + train + " --out " + (dir / "x.yaml").string()).rc, 2);
+  EXPECT_EQ(run("labels train --tissue brain --features force_n,pressure --frames" + train + " --out " +
+                (dir / "x.yaml").string()).rc, 2);
+  EXPECT_EQ(run("labels train --tissue brain --out " + (dir / "x.yaml").string()).rc, 2) << "no source";
+}
