@@ -1,0 +1,95 @@
+#pragma once
+// The per-frame tracker: camera pose -> keypoint correspondences -> FEM driven by the targets until
+// it settles, warm-started from the previous frame's state. The offline `track` command and the
+// real-time node call the same object.
+//
+// configure() allocates and may throw. process_frame() is noexcept and keeps to preallocated
+// buffers of its own; the pose detector (OpenCV) and the correspondence octree (PCL) allocate
+// inside (docs/decisions/0452-vision-stage-allocation.md), so it runs on the vision stage.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/fem/model.hpp"
+#include "tissuetrack/fem/stepper.hpp"
+#include "tissuetrack/frame/rgbd_frame.hpp"
+#include "tissuetrack/pose/board.hpp"
+#include "tissuetrack/pose/pose_estimator.hpp"
+
+namespace tt::tracking {
+
+struct TrackerConfig {
+  pose::PoseConfig pose;
+  correspondence::MatcherConfig matcher;
+  fem::StepperConfig stepper;           // `sets` is filled by the tracker
+  std::string support_set = "fixed";    // model node set held at rest (absent: nothing is held)
+  int min_steps_per_frame = 50;
+  int max_steps_per_frame = 4000;
+  int steps_per_check = 50;
+  double settle_residual = 2e-3;        // stepper residual below which the frame is settled
+  double settle_max_speed_m_per_s = 1e-3;  // and kinetic energy small: sqrt(2 KE / mass)
+};
+
+enum class FrameOutcome : std::uint8_t {
+  kTracked,    // targets applied, FEM stepped
+  kHeld,       // no usable correspondences: FEM state kept from the previous frame, not stepped
+  kFemInvalid, // the FEM became invalid (see describe_invalid()); reset on the next frame
+};
+const char* to_string(FrameOutcome o) noexcept;
+
+struct FrameSummary {
+  FrameOutcome outcome = FrameOutcome::kHeld;
+  pose::PoseStatus pose_status = pose::PoseStatus::kNoBoard;
+  correspondence::FrameStatus match_status = correspondence::FrameStatus::kPoseInvalid;
+  std::uint32_t targets = 0;
+  std::uint32_t deformed_targets = 0;
+  int fem_steps = 0;
+  bool settled = false;
+  double residual = 0.0;
+  double max_displacement_m = 0.0;
+  std::int64_t pose_ns = 0, match_ns = 0, fem_ns = 0;
+  std::int64_t now_ns = 0;  // as passed in
+};
+
+struct TrackerHealth {
+  std::uint64_t frames = 0;
+  std::uint64_t tracked = 0;
+  std::uint64_t held = 0;
+  std::uint64_t fem_invalid = 0;
+  std::uint64_t unsettled = 0;  // tracked frames that hit max_steps_per_frame
+};
+
+class Tracker {
+ public:
+  Tracker();
+  ~Tracker();
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  // `ground_truth` is needed only when config.pose.source is groundtruth. Throws std::exception
+  // subclasses (fem::ModelError, std::invalid_argument) with a readable message.
+  void configure(const fem::Model& model, const pose::BoardSpec& board, const frame::CameraIntrinsics& intrinsics,
+                 const TrackerConfig& config, pose::Trajectory ground_truth = {});
+
+  FrameSummary process_frame(const frame::RgbdFrame& frame, std::int64_t now_ns) noexcept;
+
+  // The deformed mesh after the last frame (model frame); empty while the FEM state is invalid.
+  [[nodiscard]] std::span<const Eigen::Vector3f> positions_m() const noexcept;
+  [[nodiscard]] const correspondence::TargetList& last_targets() const noexcept;
+  [[nodiscard]] const pose::PoseResult& last_pose() const noexcept;
+  [[nodiscard]] const TrackerHealth& health() const noexcept { return health_; }
+  [[nodiscard]] const pose::PoseHealth& pose_health() const noexcept;
+  [[nodiscard]] const correspondence::Health& match_health() const noexcept;
+  [[nodiscard]] std::string describe_invalid() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  TrackerHealth health_;
+};
+
+}  // namespace tt::tracking

@@ -1,0 +1,154 @@
+#include "tissuetrack/tracking/tracker.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+namespace tt::tracking {
+
+const char* to_string(FrameOutcome o) noexcept {
+  switch (o) {
+    case FrameOutcome::kTracked: return "tracked";
+    case FrameOutcome::kHeld: return "held (no usable correspondences)";
+    case FrameOutcome::kFemInvalid: return "FEM state invalid";
+  }
+  return "unknown";
+}
+
+struct Tracker::Impl {
+  TrackerConfig config;
+  pose::PoseEstimator pose;
+  correspondence::Matcher matcher;
+  fem::Stepper stepper;
+  correspondence::TargetList targets;
+  std::vector<fem::NodeTarget> node_targets;
+  pose::PoseResult last_pose;
+  int keypoint_set = -1;
+  double total_mass_kg = 0.0;
+  bool needs_reset = false;
+};
+
+Tracker::Tracker() : impl_(std::make_unique<Impl>()) {}
+Tracker::~Tracker() = default;
+
+void Tracker::configure(const fem::Model& model, const pose::BoardSpec& board,
+                        const frame::CameraIntrinsics& intrinsics, const TrackerConfig& config,
+                        pose::Trajectory ground_truth) {
+  if (config.min_steps_per_frame < 0 || config.max_steps_per_frame < config.min_steps_per_frame ||
+      config.steps_per_check <= 0) {
+    throw std::invalid_argument("tracker: need 0 <= min_steps_per_frame <= max_steps_per_frame, steps_per_check > 0");
+  }
+  impl_ = std::make_unique<Impl>();
+  auto& m = *impl_;
+  m.config = config;
+  m.pose.configure(board, config.pose, intrinsics, std::move(ground_truth));
+  m.matcher.configure(model, board.T_board_model, intrinsics, config.matcher);
+  m.targets = m.matcher.make_target_list();
+  m.node_targets.resize(m.matcher.keypoint_count());
+
+  fem::StepperConfig sc = config.stepper;
+  sc.sets.clear();
+  sc.sets.push_back({"keypoints", std::max<std::size_t>(1, m.matcher.keypoint_count())});
+  const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
+  if (support) sc.sets.push_back({"support", support->nodes.size()});
+  m.stepper.configure(model, sc);
+  m.keypoint_set = m.stepper.set_index("keypoints");
+  if (support) {
+    const auto status = m.stepper.fix_at_rest(m.stepper.set_index("support"), support->nodes, fem::kAllAxes);
+    if (status != fem::TargetStatus::ok) {
+      throw std::invalid_argument("tracker: cannot hold node set '" + config.support_set + "': " + fem::to_string(status));
+    }
+  }
+  m.total_mass_kg = std::accumulate(model.node_mass_kg.begin(), model.node_mass_kg.end(), 0.0);
+  health_ = TrackerHealth{};
+}
+
+FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t now_ns) noexcept {
+  auto& m = *impl_;
+  using clock = std::chrono::steady_clock;
+  FrameSummary s;
+  s.now_ns = now_ns;
+  ++health_.frames;
+
+  const auto t0 = clock::now();
+  try {
+    m.last_pose = m.pose.estimate(frame);
+  } catch (...) {  // OpenCV reports failures by exception; a frame must never stop the tracker
+    m.last_pose = pose::PoseResult{};
+    m.last_pose.status = pose::PoseStatus::kBadImage;
+  }
+  s.pose_status = m.last_pose.status;
+  const auto t1 = clock::now();
+  const correspondence::FrameResult match =
+      m.matcher.process(frame, m.last_pose.T_board_camera, m.last_pose.valid(), m.targets);
+  s.match_status = match.status;
+  s.targets = static_cast<std::uint32_t>(m.targets.size());
+  s.deformed_targets = match.keypoints.deformed;
+  const auto t2 = clock::now();
+  s.pose_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+  s.match_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t2 - t1).count();
+
+  if (m.needs_reset) {
+    m.stepper.reset();
+    m.needs_reset = false;
+  }
+  if (match.status != correspondence::FrameStatus::kOk || m.targets.size() == 0) {
+    // Nothing measured this frame: the tissue keeps the shape it had, and the frame says so.
+    s.outcome = FrameOutcome::kHeld;
+    ++health_.held;
+    s.max_displacement_m = m.stepper.stats().max_displacement_m;
+    return s;
+  }
+  for (std::size_t i = 0; i < m.targets.size(); ++i) {
+    m.node_targets[i].node = m.targets[i].node;
+    m.node_targets[i].position_m = m.targets[i].position_m;
+    m.node_targets[i].axes = fem::kAllAxes;
+  }
+  const auto status = m.stepper.set_targets(
+      m.keypoint_set, std::span<const fem::NodeTarget>(m.node_targets.data(), m.targets.size()));
+  if (status != fem::TargetStatus::ok) {
+    s.outcome = FrameOutcome::kHeld;
+    ++health_.held;
+    return s;
+  }
+  // Step until settled (residual small and the free nodes nearly still) or the frame's budget is spent.
+  int steps = 0;
+  while (steps < m.config.max_steps_per_frame) {
+    const int n = std::min(m.config.steps_per_check, m.config.max_steps_per_frame - steps);
+    if (!m.stepper.step_n(n)) break;
+    steps += n;
+    const fem::StepStats& st = m.stepper.stats();
+    const double speed = m.total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / m.total_mass_kg) : 0.0;
+    if (steps >= m.config.min_steps_per_frame && st.residual <= m.config.settle_residual &&
+        speed <= m.config.settle_max_speed_m_per_s) {
+      s.settled = true;
+      break;
+    }
+  }
+  const fem::StepStats& st = m.stepper.stats();
+  s.fem_steps = steps;
+  s.residual = st.residual;
+  s.max_displacement_m = st.max_displacement_m;
+  s.fem_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - t2).count();
+  if (!st.valid) {
+    s.outcome = FrameOutcome::kFemInvalid;
+    ++health_.fem_invalid;
+    m.needs_reset = true;
+    return s;
+  }
+  s.outcome = FrameOutcome::kTracked;
+  ++health_.tracked;
+  if (!s.settled) ++health_.unsettled;
+  return s;
+}
+
+std::span<const Eigen::Vector3f> Tracker::positions_m() const noexcept { return impl_->stepper.positions_m(); }
+const correspondence::TargetList& Tracker::last_targets() const noexcept { return impl_->targets; }
+const pose::PoseResult& Tracker::last_pose() const noexcept { return impl_->last_pose; }
+const pose::PoseHealth& Tracker::pose_health() const noexcept { return impl_->pose.health(); }
+const correspondence::Health& Tracker::match_health() const noexcept { return impl_->matcher.health(); }
+std::string Tracker::describe_invalid() const { return impl_->stepper.describe_invalid(); }
+
+}  // namespace tt::tracking
