@@ -16,7 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "index_ring.hpp"
+#include "tissuetrack/rt/spsc_queue.hpp"
 #include "tissuetrack/topics/topics.hpp"
 
 namespace tt::publish {
@@ -54,10 +54,13 @@ struct Counters {
 
 // Preallocated slots of one topic and the two index rings between its producer and the publisher
 // thread: `free_` (publisher -> producer) and `full_` (producer -> publisher).
+constexpr std::size_t kMaxQueueDepth = 64;  // ceiling of publish.queue_depth
+
 template <class Slot>
 class Channel {
  public:
-  explicit Channel(std::uint32_t depth) : slots_(depth), free_(depth), full_(depth) {
+  // Only `depth` indices circulate, so neither ring can be full when pushed to.
+  explicit Channel(std::uint32_t depth) : slots_(depth) {
     for (std::uint32_t i = 0; i < depth; ++i) (void)free_.try_push(i);
   }
   std::vector<Slot>& slots() { return slots_; }
@@ -81,8 +84,8 @@ class Channel {
 
  private:
   std::vector<Slot> slots_;
-  detail::IndexRing free_;
-  detail::IndexRing full_;
+  rt::SpscQueue<std::uint32_t, kMaxQueueDepth> free_;
+  rt::SpscQueue<std::uint32_t, kMaxQueueDepth> full_;
 };
 
 struct SurfaceSlot {
