@@ -3,12 +3,15 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <iostream>
 #include <optional>
 #include <string>
 
 #include "command.hpp"
+#include "tissuetrack/libcamera/libcamera_source.hpp"
 #include "tissuetrack/recorder/recorder.hpp"
 #include "tissuetrack/sources/sources.hpp"
+#include "tissuetrack/v4l2/discovery.hpp"
 
 namespace tt::app {
 namespace {
@@ -23,12 +26,26 @@ struct RecordArgs {
   bool live = false;
   double sync_interval_s = 1.0;
   double stall_timeout_s = 5.0;
+  bool list_devices = false;
 };
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
+int list_cameras() {
+  std::cout << "V4L2 devices:\n";
+  v4l2::print_devices(std::cout, v4l2::list_devices());
+  std::cout << "libcamera cameras:\n";
+  libcamera::print_cameras(std::cout, libcamera::list_cameras());
+  return kExitOk;
+}
+
 int run_record(const RecordArgs& a) {
+  if (a.list_devices) return list_cameras();
+  if (a.source.empty() || a.out.empty()) {
+    std::fprintf(stderr, "tissuetrack record: --source and --out are required (or --list-devices)\n");
+    return kExitUsage;
+  }
   sources::SourceOptions so;
   so.live = a.live;
   so.seed = a.seed;
@@ -112,8 +129,9 @@ void register_record(CLI::App& root, Action& action) {
   std::string kinds;
   for (const auto& k : sources::source_kinds()) kinds += std::string("\n  ") + k.usage;
   auto* cmd = root.add_subcommand("record", "record a frame source into a TUM RGB-D recording (docs/recording-format.md)");
-  cmd->add_option("--source", args->source, "the source:" + kinds)->required();
-  cmd->add_option("--out", args->out, "output directory (created; must be new or empty)")->required();
+  cmd->add_option("--source", args->source, "the source:" + kinds);
+  cmd->add_option("--out", args->out, "output directory (created; must be new or empty)");
+  cmd->add_flag("--list-devices", args->list_devices, "list V4L2 devices and libcamera cameras with their formats, and exit");
   cmd->add_option("--frames", args->frames, "stop after this many frames");
   cmd->add_option("--duration", args->duration_s, "stop after this many seconds of source time")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", args->seed, "seed of the simulated camera's noise")->capture_default_str();

@@ -1,7 +1,8 @@
 # open_source("kind:argument"): the one factory for every FrameSource driver.
 tt_add_library(sources
   SOURCES src/sources.cpp
-  PUBLIC_LIBS tissuetrack::frame tissuetrack::replay)
+  PUBLIC_LIBS tissuetrack::frame tissuetrack::replay
+  PRIVATE_LIBS tissuetrack::v4l2 tissuetrack::libcamera)
 
 tt_add_test(sources_test
   SOURCES tests/sources_test.cpp

@@ -1,6 +1,8 @@
 #include "tissuetrack/sources/sources.hpp"
 
+#include "tissuetrack/libcamera/libcamera_source.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
+#include "tissuetrack/v4l2/spec.hpp"
 
 namespace tt::sources {
 namespace {
@@ -15,12 +17,20 @@ std::unique_ptr<frame::FrameSource> make_replay(const std::string& dir, const So
   return std::make_unique<replay::ReplaySource>(std::move(r));
 }
 
+std::unique_ptr<frame::FrameSource> make_v4l2(const std::string& argument, const SourceOptions& o) {
+  return v4l2::make_source(argument, o.camera_file);
+}
+
+std::unique_ptr<frame::FrameSource> make_libcamera(const std::string& argument, const SourceOptions& o) {
+  return libcamera::make_source(argument, o.camera_file);
+}
+
 // Adding a driver: include its header above and add one line here.
 constexpr SourceKind kKinds[] = {
     {"replay", "replay:DIR        a recording in the TUM RGB-D layout (docs/recording-format.md)", &make_replay},
     {"sim", "sim:SCENE         the simulated RGB-D camera, config/scenes/SCENE.yaml", nullptr},
-    {"v4l2", "v4l2:DEVICE       a V4L2 RGB-D camera, e.g. v4l2:/dev/video0", nullptr},
-    {"libcamera", "libcamera:ID      a libcamera camera by id", nullptr},
+    {"v4l2", "v4l2:DEVICE       a V4L2 RGB-D camera, e.g. v4l2:/dev/video0", &make_v4l2},
+    {"libcamera", "libcamera:ID      a libcamera camera by id", &make_libcamera},
 };
 
 std::string usage() {

@@ -24,6 +24,12 @@ TEST(Sources, ReplayIsBuiltFromItsSpec) {
             std::string::npos);
 }
 
+TEST(Sources, CameraDriversAreRegisteredAndNameAMissingDevice) {
+  const std::string e = error_of([] { (void)open_source("v4l2:/dev/tissuetrack-no-such-video", {}); });
+  EXPECT_NE(e.find("/dev/tissuetrack-no-such-video"), std::string::npos) << e;
+  EXPECT_EQ(e.find("not part of this build"), std::string::npos) << e;
+}
+
 TEST(Sources, BadSpecsListTheValidForms) {
   std::string e = error_of([] { (void)make_source("webcam:0", {}); });
   EXPECT_NE(e.find("unknown kind"), std::string::npos) << e;
