@@ -20,7 +20,13 @@ configure_and_build() {  # dir, extra cmake args...
 case "$mode" in
   demo)
     configure_and_build build
-    exec build/bin/tissuetrack check-system
+    # The most complete job this build runs end to end: what the machine allows for real-time work,
+    # the kidney phantom meshed into a tracker model, and the FEM stepper's figures on it.
+    mkdir -p build/demo
+    build/bin/tissuetrack check-system
+    build/bin/tissuetrack prepare config/phantoms/kidney.off --material kidney \
+      --out build/demo/kidney.ttm --vtu build/demo/kidney.vtu
+    exec build/bin/tissuetrack fem bench --no-large --seconds 0.3
     ;;
   test)
     start=$(date +%s)
