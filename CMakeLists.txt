@@ -84,6 +84,9 @@ function(tt_add_test name)
   file(WRITE ${_tt_labels_file}
     "foreach(_t IN LISTS ${name}_TESTS)\n  set_tests_properties(\"\${_t}\" PROPERTIES LABELS \"${ARG_LABELS}\")\nendforeach()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_tt_labels_file})
+  foreach(label IN LISTS ARG_LABELS)
+    set_property(GLOBAL APPEND PROPERTY TT_TEST_TARGETS_${label} ${name})
+  endforeach()
 endfunction()
 
 # tt_add_bench(NAME SOURCES ... [LIBS ...]): a Google Benchmark executable (prints figures, asserts nothing).
@@ -118,3 +121,14 @@ foreach(layer components platform)
 endforeach()
 add_subdirectory(deploy)
 add_subdirectory(tests)
+
+# tests_<label>: builds just the test executables of one label (the sanitizer builds use these).
+if(TT_BUILD_TESTS)
+  foreach(label unit integration timing validation rt)
+    get_property(_tt_label_targets GLOBAL PROPERTY TT_TEST_TARGETS_${label})
+    add_custom_target(tests_${label})
+    if(_tt_label_targets)
+      add_dependencies(tests_${label} ${_tt_label_targets})
+    endif()
+  endforeach()
+endif()

@@ -11,15 +11,15 @@ jobs=$(nproc)
 
 "$here/deploy/install-deps.sh"
 
-configure_and_build() {  # dir, extra cmake args...
-  local dir=$1; shift
+configure_and_build() {  # dir, build target ('all' or tests_<label>), extra cmake args...
+  local dir=$1 target=$2; shift 2
   cmake -S "$here" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
-  cmake --build "$dir" --parallel "$jobs"
+  cmake --build "$dir" --parallel "$jobs" --target "$target"
 }
 
 case "$mode" in
   demo)
-    configure_and_build build
+    configure_and_build build all
     # The most complete job this build runs end to end: what the machine allows for real-time work,
     # the kidney phantom meshed into a tracker model, and the FEM stepper's figures on it.
     mkdir -p build/demo
@@ -30,14 +30,15 @@ case "$mode" in
     ;;
   test)
     start=$(date +%s)
-    configure_and_build build
+    configure_and_build build all
     # Timing-deadline tests measure wall-clock behaviour, so they run alone after the rest.
     (cd build && ctest --output-on-failure --no-tests=error -j "$jobs" -LE timing)
     (cd build && ctest --output-on-failure --no-tests=ignore -L timing)
-    # Sanitizer builds: unit tests under address+undefined, real-time core under thread.
-    configure_and_build build-asan "-DSANITIZER=address;undefined" -DTT_BUILD_BENCH=OFF
+    # Sanitizer builds (only the test executables they run): unit tests under address+undefined,
+    # the real-time core's tests under thread.
+    configure_and_build build-asan tests_unit "-DSANITIZER=address;undefined" -DTT_BUILD_BENCH=OFF
     (cd build-asan && ctest --output-on-failure --no-tests=error -j "$jobs" -L unit)
-    configure_and_build build-tsan -DSANITIZER=thread -DTT_BUILD_BENCH=OFF
+    configure_and_build build-tsan tests_rt -DSANITIZER=thread -DTT_BUILD_BENCH=OFF
     (cd build-tsan && ctest --output-on-failure --no-tests=error -j "$jobs" -L rt)
     echo "quickstart test: all suites passed in $(( $(date +%s) - start )) s"
     ;;
