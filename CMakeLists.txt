@@ -26,9 +26,7 @@ if(TT_BUILD_TESTS)
   include(GoogleTest)
   enable_testing()
 endif()
-if(TT_BUILD_BENCH)
-  find_package(benchmark REQUIRED)
-endif()
+find_package(benchmark REQUIRED)
 
 # The one place where standard, warnings and sanitizers are applied; every target of ours goes through it.
 function(tt_apply_defaults target)
@@ -89,16 +87,17 @@ function(tt_add_test name)
   endforeach()
 endfunction()
 
-# tt_add_bench(NAME SOURCES ... [LIBS ...]): a Google Benchmark executable (prints figures, asserts nothing).
+# tt_add_bench(NAME SOURCES ... [LIBS ...]): a benchmark executable (prints figures, asserts nothing).
+# With TT_BUILD_BENCH=OFF the target still exists (callers may add properties) but is not built by default.
 function(tt_add_bench name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
-  if(NOT TT_BUILD_BENCH)
-    return()
-  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark Threads::Threads)
   tt_apply_defaults(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  if(NOT TT_BUILD_BENCH)
+    set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+  endif()
 endfunction()
 
 set(TT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
