@@ -24,3 +24,13 @@ correspondence:
   rest_targets: true            # send OBB-test-1 keypoints as anchors at their rest position
   octree_resolution_m: 0        # m, 0: twice the OBB half width
   test2_outward_m: 0            # m, 0: OBB test 2 starts at the top of OBB test 1
+
+tracking:
+  support_set: fixed            # model node set held at rest (the supporting plane)
+  min_steps_per_frame: 50       # FEM steps per frame at least ...
+  max_steps_per_frame: 4000     # ... and at most (a frame that hits this is reported unsettled)
+  steps_per_check: 50           # steps between settle checks
+  settle_residual: 0.002        # stepper residual (relative) below which a frame is settled
+  settle_max_speed_m_per_s: 0.001  # m/s, and the free nodes this still: sqrt(2 KE / mass)
+  ramp_steps: 50                # new targets blend in over this many steps
+  fem_threads: 2                # stepper threads including the caller

@@ -7,6 +7,9 @@
 #include <vector>
 
 #include "command.hpp"
+#include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/evaluation/label_frames.hpp"
+#include "tissuetrack/fem/model_file.hpp"
 #include "tissuetrack/labelling/frames_csv.hpp"
 #include "tissuetrack/labelling/label_model.hpp"
 #include "tissuetrack/labelling/trainer.hpp"
@@ -19,28 +22,68 @@ namespace tl = tt::labelling;
 struct SourceArgs {
   std::vector<std::string> recordings;
   std::vector<std::string> frames;
+  std::string tissue_model;   // tracker model file; empty: the phantom of the tissue, prepared now
+  std::string vision_config;  // empty: the shipped config/vision.yaml
+  std::string pose_source;
+  std::string export_frames;  // directory for the frames tables of the recordings
 };
 
 void add_source_options(CLI::App* cmd, SourceArgs& a) {
-  cmd->add_option("--recordings", a.recordings, "recordings with truth/ (run through the offline tracker)");
+  cmd->add_option("--recordings", a.recordings, "recordings with truth/ (run through the offline tracker)")
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--frames", a.frames, "frames tables (CSV of tracked FEM quantities and true force)")->check(CLI::ExistingFile);
+  cmd->add_option("--tissue-model", a.tissue_model,
+                  "with --recordings: the tracker's model file (default: config/phantoms/TISSUE.off prepared with "
+                  "config/prepare.yaml, as the simulator does)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--config", a.vision_config, "with --recordings: vision configuration (default: config/vision.yaml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--pose-source", a.pose_source, "with --recordings: override the configured pose source")
+      ->check(CLI::IsMember({"markers", "groundtruth"}));
+  cmd->add_option("--export-frames", a.export_frames,
+                  "with --recordings: also write each recording's frames table (CSV) into this directory");
 }
 
 // The sequences to train or evaluate on; nullptr (after a message) when none can be made.
-std::unique_ptr<tl::FeatureSource> make_source(const SourceArgs& a, const char* verb) {
+std::unique_ptr<tl::FeatureSource> make_source(const SourceArgs& a, const char* verb, const std::string& tissue) {
   if (a.recordings.empty() == a.frames.empty()) {
     std::fprintf(stderr, "tissuetrack labels %s: give either --recordings DIR... or --frames FILE...\n", verb);
     return nullptr;
   }
-  if (!a.recordings.empty()) {
-    std::fprintf(stderr,
-                 "tissuetrack labels %s: reading recordings needs the offline tracker, which is not part of this "
-                 "build; export frames tables and use --frames\n",
-                 verb);
-    return nullptr;
+  if (a.recordings.empty()) {
+    std::vector<std::filesystem::path> files(a.frames.begin(), a.frames.end());
+    return std::make_unique<tl::FramesCsvSource>(std::move(files));
   }
-  std::vector<std::filesystem::path> files(a.frames.begin(), a.frames.end());
-  return std::make_unique<tl::FramesCsvSource>(std::move(files));
+  evaluation::TrackOptions o;
+  o.tracker = tracking::load_tracker_config(a.vision_config.empty() ? config::default_config_dir() / "vision.yaml"
+                                                                    : std::filesystem::path(a.vision_config));
+  if (!a.pose_source.empty()) {
+    o.tracker.pose.source = a.pose_source == "groundtruth" ? pose::PoseSource::kGroundTruth : pose::PoseSource::kMarkers;
+  }
+  std::shared_ptr<const fem::Model> model;
+  if (!a.tissue_model.empty()) {
+    model = std::make_shared<const fem::Model>(fem::load_model(a.tissue_model));
+  } else {
+    std::fprintf(stderr, "preparing the %s phantom's tracker model ...\n", tissue.c_str());
+    model = std::make_shared<const fem::Model>(evaluation::prepare_phantom_model(tissue, config::default_config_dir()));
+  }
+  std::fprintf(stderr, "running the tracker on %zu recordings ...\n", a.recordings.size());
+  std::vector<std::filesystem::path> dirs(a.recordings.begin(), a.recordings.end());
+  return std::make_unique<evaluation::RecordingFeatureSource>(model, std::move(dirs), o, true);
+}
+
+// Loads the sequences, writing their frames tables when asked.
+std::vector<tl::Sequence> load_sequences(tl::FeatureSource& source, const SourceArgs& a) {
+  auto sequences = source.load();
+  if (!a.export_frames.empty() && !a.recordings.empty()) {
+    std::filesystem::create_directories(a.export_frames);
+    for (std::size_t i = 0; i < sequences.size(); ++i) {
+      const auto file = std::filesystem::path(a.export_frames) /
+                        (std::filesystem::weakly_canonical(a.recordings[i]).filename().string() + ".csv");
+      tl::write_frames_csv(sequences[i], file);
+    }
+  }
+  return sequences;
 }
 
 struct TrainArgs {
@@ -57,7 +100,7 @@ struct TrainArgs {
 };
 
 int run_train(const TrainArgs& a) {
-  auto source = make_source(a.source, "train");
+  auto source = make_source(a.source, "train", a.tissue);
   if (!source) return kExitUsage;
   const auto tissues = a.tissues_file.empty() ? tl::default_tissues_file() : std::filesystem::path(a.tissues_file);
   const tl::TissueEntry tissue = tl::load_tissue(tissues, a.tissue);
@@ -73,7 +116,7 @@ int run_train(const TrainArgs& a) {
   o.em.components = a.components;
   o.em.seed = a.seed;
   o.em.restarts = a.restarts;
-  const auto sequences = source->load();
+  const auto sequences = load_sequences(*source, a.source);
   const tl::LabelModel model = tl::train_label_model(a.tissue, tissue.thresholds, sequences, o);
   tl::save_label_model(model, a.out);
   const auto& t = model.training;
@@ -97,12 +140,12 @@ struct EvaluateArgs {
 };
 
 int run_evaluate(const EvaluateArgs& a) {
-  auto source = make_source(a.source, "evaluate");
-  if (!source) return kExitUsage;
   const tl::LabelModel model = a.tissue.empty() ? tl::load_label_model(a.model) : tl::load_label_model(a.model, a.tissue);
+  auto source = make_source(a.source, "evaluate", model.tissue);
+  if (!source) return kExitUsage;
   tl::LabellerOptions lo;
   lo.hysteresis_frames = a.hysteresis_frames;
-  const auto sequences = source->load();
+  const auto sequences = load_sequences(*source, a.source);
   const tl::Evaluation e = tl::evaluate(model, lo, sequences);
   std::printf("model: %s (tissue %s, %d components, features %s), %zu recordings\n", a.model.c_str(), model.tissue.c_str(),
               model.mixture.components(), model.features.to_string().c_str(), sequences.size());

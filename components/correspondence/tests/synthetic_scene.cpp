@@ -1,5 +1,8 @@
 #include "synthetic_scene.hpp"
 
+#include "tissuetrack/fem/boundary.hpp"
+#include "tissuetrack/fem/structured_mesh.hpp"
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -33,6 +36,30 @@ fem::Model make_slab_model(const Scene& s, double spacing_m, const fem::ObbSizes
   m.obb = obb;
   return m;
 }
+
+fem::Model slab_fem_model(const Scene& s) {
+  fem::TetMesh mesh = fem::box_mesh(Eigen::Vector3d(2 * s.half_x_m, 2 * s.half_y_m, s.top_m), kSlabNx, kSlabNy, kSlabNz);
+  for (auto& p : mesh.nodes_m) p -= Eigen::Vector3d(s.half_x_m, s.half_y_m, 0.0);
+  fem::Material kidney;
+  kidney.name = "kidney";
+  kidney.density_kg_m3 = 1000.0;
+  kidney.youngs_modulus_pa = 1500.0;
+  kidney.poisson_ratio = 0.45;
+  fem::Model m = fem::build_model("slab", mesh, kidney, fem::BuildOptions{});
+  m.surface = fem::extract_surface(m.mesh);
+  fem::NodeSet fixed{"fixed", {}};
+  for (int j = 0; j <= kSlabNy; ++j)
+    for (int i = 0; i <= kSlabNx; ++i) fixed.nodes.push_back(slab_node(i, j, 0));
+  m.node_sets.push_back(fixed);
+  for (int j = 1; j < kSlabNy; ++j)
+    for (int i = 1; i < kSlabNx; ++i) m.keypoints.push_back({slab_node(i, j, kSlabNz), Eigen::Vector3d::UnitZ()});
+  m.obb.half_width_m = 0.003;
+  m.obb.test1_half_height_m = 0.002;
+  m.obb.test2_depth_m = 0.025;
+  return m;
+}
+
+std::int32_t slab_node(int i, int j, int k) { return fem::box_node(i, j, k, kSlabNx, kSlabNy); }
 
 namespace {
 

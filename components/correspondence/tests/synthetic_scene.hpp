@@ -28,6 +28,13 @@ struct Scene {
 // Keypoints on the top face every `spacing_m`, normal +z; OBB sizes given; bounds of the slab.
 fem::Model make_slab_model(const Scene& scene, double spacing_m, const fem::ObbSizes& obb);
 
+// The slab as a real FEM model (box mesh 10 x 8 x 3 cells, kidney material): surface extracted,
+// bottom face as node set "fixed", keypoints on the inner top nodes (10 mm grid), OBB sizes set.
+fem::Model slab_fem_model(const Scene& scene);
+// Mesh node (i, j, k) of slab_fem_model's box mesh, and its cell counts.
+inline constexpr int kSlabNx = 10, kSlabNy = 8, kSlabNz = 3;
+std::int32_t slab_node(int i, int j, int k);
+
 // Depth frame of `scene` seen from T_model_camera, Gaussian depth noise (m), NaN where nothing is hit.
 frame::RgbdFrame render_depth(const Scene& scene, const frame::CameraIntrinsics& intr,
                               const Eigen::Isometry3d& T_model_camera, double noise_sigma_m, std::uint64_t seed);

@@ -8,6 +8,7 @@
 #include <regex>
 #include <string>
 
+#include "cli_run.hpp"
 #include "synthetic_presses.hpp"
 #include "tissuetrack/labelling/frames_csv.hpp"
 #include "tissuetrack/labelling/label_model.hpp"
@@ -17,22 +18,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int rc = -1;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = std::string(TT_TISSUETRACK_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p) != nullptr) r.out += buf.data();
-  const int status = pclose(p);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using tt::testing::CliRun;
+tt::testing::CliRun run(const std::string& args) { return tt::testing::run_tissuetrack(args); }
 
 std::string tables(const fs::path& dir, const std::string& prefix, std::uint64_t seed0, int n) {
   std::string list;

@@ -17,6 +17,29 @@ const char* to_string(FrameOutcome o) noexcept {
   return "unknown";
 }
 
+void parse_tracking_section(config::Section s, TrackerConfig& c) {
+  c.support_set = s.text("support_set", c.support_set);
+  c.min_steps_per_frame = static_cast<int>(s.integer_in_range("min_steps_per_frame", c.min_steps_per_frame, 0, 1000000, "steps"));
+  c.max_steps_per_frame = static_cast<int>(s.integer_in_range("max_steps_per_frame", c.max_steps_per_frame, 1, 1000000, "steps"));
+  if (c.max_steps_per_frame < c.min_steps_per_frame) throw s.error("max_steps_per_frame", "must not be smaller than min_steps_per_frame");
+  c.steps_per_check = static_cast<int>(s.integer_in_range("steps_per_check", c.steps_per_check, 1, 100000, "steps"));
+  c.settle_residual = s.positive("settle_residual", c.settle_residual, "");
+  c.settle_max_speed_m_per_s = s.positive("settle_max_speed_m_per_s", c.settle_max_speed_m_per_s, "m/s");
+  c.stepper.threads = static_cast<int>(s.integer_in_range("fem_threads", c.stepper.threads, 1, 8, "threads"));
+  c.stepper.ramp_steps = static_cast<int>(s.integer_in_range("ramp_steps", c.stepper.ramp_steps, 0, 100000, "steps"));
+  s.finish();
+}
+
+TrackerConfig load_tracker_config(const std::filesystem::path& vision_yaml) {
+  config::Section root = config::load_file(vision_yaml);
+  TrackerConfig c;
+  c.pose = pose::parse_pose_config(root.section("pose"));
+  c.matcher = correspondence::parse_matcher_config(root.section("correspondence"));
+  parse_tracking_section(root.section("tracking"), c);
+  root.finish();
+  return c;
+}
+
 struct Tracker::Impl {
   TrackerConfig config;
   pose::PoseEstimator pose;
@@ -24,6 +47,8 @@ struct Tracker::Impl {
   fem::Stepper stepper;
   correspondence::TargetList targets;
   std::vector<fem::NodeTarget> node_targets;
+  std::vector<std::int32_t> target_nodes;
+  std::size_t target_node_count = 0;
   pose::PoseResult last_pose;
   int keypoint_set = -1;
   double total_mass_kg = 0.0;
@@ -47,6 +72,7 @@ void Tracker::configure(const fem::Model& model, const pose::BoardSpec& board,
   m.matcher.configure(model, board.T_board_model, intrinsics, config.matcher);
   m.targets = m.matcher.make_target_list();
   m.node_targets.resize(m.matcher.keypoint_count());
+  m.target_nodes.resize(m.matcher.keypoint_count());
 
   fem::StepperConfig sc = config.stepper;
   sc.sets.clear();
@@ -86,6 +112,11 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   s.match_status = match.status;
   s.targets = static_cast<std::uint32_t>(m.targets.size());
   s.deformed_targets = match.keypoints.deformed;
+  s.keypoints = match.keypoints;
+  s.match_timings = match.timings;
+  s.cloud_points = match.cloud_points;
+  m.target_node_count = m.targets.size();
+  for (std::size_t i = 0; i < m.targets.size(); ++i) m.target_nodes[i] = m.targets[i].node;
   const auto t2 = clock::now();
   s.pose_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
   s.match_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t2 - t1).count();
@@ -150,5 +181,10 @@ const pose::PoseResult& Tracker::last_pose() const noexcept { return impl_->last
 const pose::PoseHealth& Tracker::pose_health() const noexcept { return impl_->pose.health(); }
 const correspondence::Health& Tracker::match_health() const noexcept { return impl_->matcher.health(); }
 std::string Tracker::describe_invalid() const { return impl_->stepper.describe_invalid(); }
+const fem::Stepper& Tracker::stepper() const noexcept { return impl_->stepper; }
+int Tracker::keypoint_set() const noexcept { return impl_->keypoint_set; }
+std::span<const std::int32_t> Tracker::target_nodes() const noexcept {
+  return {impl_->target_nodes.data(), impl_->target_node_count};
+}
 
 }  // namespace tt::tracking

@@ -12,30 +12,9 @@ namespace {
 
 using correspondence::testing::Scene;
 
-constexpr int kNx = 10, kNy = 8, kNz = 3;
-
-// The synthetic slab as a real FEM model: kidney material, keypoints on the inner top nodes,
-// the bottom held.
-fem::Model slab_model(const Scene& s) {
-  fem::TetMesh mesh = fem::box_mesh(Eigen::Vector3d(2 * s.half_x_m, 2 * s.half_y_m, s.top_m), kNx, kNy, kNz);
-  for (auto& p : mesh.nodes_m) p -= Eigen::Vector3d(s.half_x_m, s.half_y_m, 0.0);
-  fem::Material kidney;
-  kidney.name = "kidney";
-  kidney.density_kg_m3 = 1000.0;
-  kidney.youngs_modulus_pa = 1500.0;
-  kidney.poisson_ratio = 0.45;
-  fem::Model m = fem::build_model("slab", mesh, kidney, fem::BuildOptions{});
-  fem::NodeSet fixed{"fixed", {}};
-  for (int j = 0; j <= kNy; ++j)
-    for (int i = 0; i <= kNx; ++i) fixed.nodes.push_back(fem::box_node(i, j, 0, kNx, kNy));
-  m.node_sets.push_back(fixed);
-  for (int j = 1; j < kNy; ++j)
-    for (int i = 1; i < kNx; ++i) m.keypoints.push_back({fem::box_node(i, j, kNz, kNx, kNy), Eigen::Vector3d::UnitZ()});
-  m.obb.half_width_m = 0.003;
-  m.obb.test1_half_height_m = 0.002;
-  m.obb.test2_depth_m = 0.025;
-  return m;
-}
+constexpr int kNx = correspondence::testing::kSlabNx, kNy = correspondence::testing::kSlabNy,
+              kNz = correspondence::testing::kSlabNz;
+fem::Model slab_model(const Scene& s) { return correspondence::testing::slab_fem_model(s); }
 
 struct Rig {
   Scene scene;

@@ -7,12 +7,14 @@
 // buffers of its own; the pose detector (OpenCV) and the correspondence octree (PCL) allocate
 // inside (docs/decisions/0452-vision-stage-allocation.md), so it runs on the vision stage.
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <span>
 #include <string>
 
 #include <Eigen/Core>
 
+#include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
 #include "tissuetrack/fem/model.hpp"
 #include "tissuetrack/fem/stepper.hpp"
@@ -53,6 +55,9 @@ struct FrameSummary {
   double max_displacement_m = 0.0;
   std::int64_t pose_ns = 0, match_ns = 0, fem_ns = 0;
   std::int64_t now_ns = 0;  // as passed in
+  correspondence::KeypointCounts keypoints;  // why each keypoint was or was not used
+  correspondence::Timings match_timings;     // crop, octree and matching parts of match_ns
+  std::uint32_t cloud_points = 0;            // depth points kept after the crop
 };
 
 struct TrackerHealth {
@@ -62,6 +67,13 @@ struct TrackerHealth {
   std::uint64_t fem_invalid = 0;
   std::uint64_t unsettled = 0;  // tracked frames that hit max_steps_per_frame
 };
+
+// Reads the `tracking` section of config/vision.yaml (FEM stepping per frame); finish() is called.
+// The stepper's thread count comes from `fem_threads`.
+void parse_tracking_section(config::Section section, TrackerConfig& config);
+// The whole tracker configuration from a vision.yaml (sections pose, correspondence, tracking).
+// Throws config::ConfigError naming file:line and key.
+TrackerConfig load_tracker_config(const std::filesystem::path& vision_yaml);
 
 class Tracker {
  public:
@@ -85,6 +97,13 @@ class Tracker {
   [[nodiscard]] const pose::PoseHealth& pose_health() const noexcept;
   [[nodiscard]] const correspondence::Health& match_health() const noexcept;
   [[nodiscard]] std::string describe_invalid() const;
+  // The FEM state behind positions_m(), for quantities derived from it (force features, stresses),
+  // and the index of the constraint set that holds the keypoint targets (its reaction is the
+  // force the measured surface exerts on the model).
+  [[nodiscard]] const fem::Stepper& stepper() const noexcept;
+  [[nodiscard]] int keypoint_set() const noexcept;
+  // Mesh nodes of last_targets(), in the same order (the nodes the FEM was driven at).
+  [[nodiscard]] std::span<const std::int32_t> target_nodes() const noexcept;
 
  private:
   struct Impl;
