@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/fem/benchmark.hpp"
 #include "tissuetrack/fem/inp.hpp"
 #include "tissuetrack/fem/static_solve.hpp"
@@ -159,8 +160,12 @@ void register_fem(CLI::App& root, Action& action) {
   bench->add_option("--seconds", bopt->seconds_per_case, "measuring time per case")->capture_default_str();
   auto no_large = std::make_shared<bool>(false);
   bench->add_flag("--no-large", *no_large, "skip the ~100k-element mesh");
-  bench->callback([&action, bopt, no_large] {
+  auto config_dir = std::make_shared<std::string>();
+  bench->add_option("--config-dir", *config_dir, "configuration directory with phantoms/kidney.off "
+                                                 "(default: the shipped config)");
+  bench->callback([&action, bopt, no_large, config_dir] {
     bopt->large = !*no_large;
+    bopt->config_dir = config_dir->empty() ? tt::config::default_config_dir() : std::filesystem::path(*config_dir);
     action = [bopt] {
       tt::fem::run_benchmark(std::cout, *bopt);
       return kExitOk;

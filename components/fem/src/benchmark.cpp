@@ -1,11 +1,19 @@
 #include "tissuetrack/fem/benchmark.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
 #include <iomanip>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
 
+#include "tissuetrack/fem/material_library.hpp"
+#include "tissuetrack/fem/prepare.hpp"
 #include "tissuetrack/fem/reference_stepper.hpp"
+#include "tissuetrack/fem/static_solve.hpp"
 #include "tissuetrack/fem/stepper.hpp"
 #include "tissuetrack/fem/structured_mesh.hpp"
 
@@ -25,134 +33,254 @@ double process_cpu_s() {
 }
 
 struct Timing {
-  double wall_ns = 0.0;  // per element-step
-  double cpu_ns = 0.0;   // per element-step, all threads' CPU time
+  double best_ns = 0.0;    // per element-step, fastest batch (least disturbed by other load)
+  double median_ns = 0.0;  // per element-step, median batch
+  double cpu_ns = 0.0;     // per element-step, CPU time of all threads over all batches
 };
 
-// Times `run(k)` (k steps) until `seconds` of wall time have passed.
+// Times `run(k)` in batches of about 2 ms until `seconds` of wall time have passed. On a shared
+// machine the fastest batch is the figure that describes the code; the median shows the load.
 template <class Run>
 Timing time_steps(Run&& run, std::size_t elements, double seconds) {
   run(5);  // warm caches and threads
-  int k = 1;
-  double w0 = now_s(), c0 = process_cpu_s();
+  const double t0 = now_s();
+  run(5);
+  const double per_step = std::max(1e-7, (now_s() - t0) / 5.0);
+  const int k = static_cast<int>(std::clamp(2e-3 / per_step, 1.0, 1000.0));
+  std::vector<double> batches;
+  const double w0 = now_s(), c0 = process_cpu_s();
   std::int64_t steps = 0;
-  while (now_s() - w0 < seconds) {
+  while (now_s() - w0 < seconds || batches.size() < 5) {
+    const double b0 = now_s();
     run(k);
+    batches.push_back((now_s() - b0) / k);
     steps += k;
-    if (k < 64) k *= 2;
   }
-  const double w = now_s() - w0, c = process_cpu_s() - c0;
-  const double denom = static_cast<double>(steps) * static_cast<double>(elements);
-  return {1e9 * w / denom, 1e9 * c / denom};
+  const double c = process_cpu_s() - c0;
+  std::sort(batches.begin(), batches.end());
+  const double ne = static_cast<double>(elements);
+  return {1e9 * batches.front() / ne, 1e9 * batches[batches.size() / 2] / ne,
+          1e9 * c / (static_cast<double>(steps) * ne)};
 }
 
-void fix_bottom(const Model& m, Stepper& s, int set) {
+std::vector<std::int32_t> lowest_nodes(const Model& m) {
+  if (const NodeSet* f = m.find_set("fixed"); f != nullptr && !f->nodes.empty()) return f->nodes;
   std::vector<std::int32_t> bottom;
   const double z0 = m.bounds_m.min().z();
   for (std::size_t i = 0; i < m.mesh.nodes_m.size(); ++i) {
     if (m.mesh.nodes_m[i].z() < z0 + 1e-9) bottom.push_back(static_cast<std::int32_t>(i));
   }
-  (void)s.fix_at_rest(set, bottom, kAllAxes);
+  return bottom;
+}
+
+struct Case {
+  std::string name;
+  Model model;
+};
+
+// Kidney phantom meshes when the shipped phantom is there, structured boxes otherwise.
+std::vector<Case> benchmark_meshes(const BenchmarkOptions& options, std::ostream& out) {
+  std::vector<Case> cases;
+  const auto phantom = options.config_dir / "phantoms" / "kidney.off";
+  if (!options.config_dir.empty() && std::filesystem::exists(phantom)) {
+    PrepareOptions o = load_prepare_options(options.config_dir);
+    o.material = load_material("kidney", options.config_dir);
+    // Surface kept (the shipped default); max tet volume in m^3 (0: the default ~6k elements), giving
+    // about 6k, 20k, 52k and 110k elements.
+    std::vector<std::pair<const char*, double>> sizes = {{"kidney default", 0.0}, {"kidney 1.2e-8", 1.2e-8},
+                                                         {"kidney 4e-9", 4e-9}};
+    if (options.large) sizes.push_back({"kidney 1.8e-9", 1.8e-9});
+    for (const auto& [name, volume] : sizes) {
+      o.meshing.max_tet_volume_m3 = volume;
+      try {
+        cases.push_back({name, prepare_model(phantom, o)});
+      } catch (const std::exception& e) {
+        out << "  (" << name << ": preparation failed: " << e.what() << ")\n";
+      }
+    }
+    return cases;
+  }
+  std::vector<int> sizes = {9, 15, 20};
+  if (options.large) sizes.push_back(26);
+  for (const int n : sizes) {
+    cases.push_back({"box " + std::to_string(n) + "^3",
+                     build_model("box", box_mesh({0.05, 0.05, 0.05}, n, n, n), kKidney, {})});
+  }
+  return cases;
+}
+
+void print_speed(std::ostream& out, const std::vector<Case>& cases, double seconds) {
+  out << "ns per element-step: best batch (median batch), 2 ms batches; cpu = CPU time of all threads\n";
+  out << std::setw(14) << "mesh" << std::setw(9) << "elements" << std::setw(17) << "1 thread"
+      << std::setw(17) << "2 threads" << std::setw(17) << "scalar AoS" << std::setw(10) << "AoS/2thr"
+      << std::setw(10) << "AoS/1thr" << std::setw(10) << "cpu 1thr" << std::setw(10) << "cpu 2thr" << "\n";
+  for (const auto& c : cases) {
+    const Model& m = c.model;
+    const std::size_t ne = m.mesh.tets.size();
+    const auto bottom = lowest_nodes(m);
+    Timing t[2];
+    for (int threads = 1; threads <= 2; ++threads) {
+      StepperConfig cfg;
+      cfg.threads = threads;
+      cfg.sets = {{"support", bottom.size()}};
+      Stepper s;
+      s.configure(m, cfg);
+      (void)s.fix_at_rest(0, bottom, kAllAxes);
+      s.add_velocity(static_cast<std::int32_t>(m.mesh.nodes_m.size() / 2), Eigen::Vector3f(0.01f, 0, 0));
+      t[threads - 1] = time_steps([&](int k) { (void)s.step_n(k); }, ne, seconds);
+    }
+    ReferenceStepper<float> ref(m, m.time_step_s, 0.0);
+    for (auto n : bottom) ref.prescribe(n, kAllAxes, Eigen::Vector3f::Zero());
+    const Timing r = time_steps(
+        [&](int k) {
+          for (int i = 0; i < k; ++i) ref.step();
+        },
+        ne, seconds);
+    auto cell = [&](const Timing& x) {
+      std::ostringstream os;
+      os << std::fixed << std::setprecision(2) << x.best_ns << " (" << x.median_ns << ")";
+      return os.str();
+    };
+    out << std::setw(14) << c.name << std::setw(9) << ne << std::setw(17) << cell(t[0]) << std::setw(17)
+        << cell(t[1]) << std::setw(17) << cell(r) << std::setprecision(2) << std::setw(9)
+        << r.best_ns / t[1].best_ns << "x" << std::setw(9) << r.best_ns / t[0].best_ns << "x"
+        << std::setw(10) << t[0].cpu_ns << std::setw(10) << t[1].cpu_ns << "\n";
+    out.flush();
+  }
+}
+
+// A round indenter of radius 15 mm pressed 4 mm into the top of the body: the surface nodes of the
+// top cap within the radius follow its paraboloid profile, depth (1 - (r/R)^2), in z.
+struct Tool {
+  std::vector<std::int32_t> nodes;
+  std::vector<double> depth_m;
+};
+
+Tool indenter(const Model& m, double depth_m) {
+  const double radius_m = 0.015;
+  const auto& X = m.mesh.nodes_m;
+  std::vector<std::int32_t> cand = m.surface.nodes;
+  std::vector<Eigen::Vector3d> normal = m.surface.node_normals;
+  if (cand.empty()) {
+    for (std::size_t i = 0; i < X.size(); ++i) cand.push_back(static_cast<std::int32_t>(i));
+    normal.assign(cand.size(), Eigen::Vector3d::UnitZ());
+  }
+  std::size_t top = 0;
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    if (X[cand[i]].z() > X[cand[top]].z()) top = i;
+  }
+  Tool t;
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    const double r = (X[cand[i]] - X[cand[top]]).head<2>().norm();
+    if (r < radius_m && normal[i].z() > 0.3) {
+      t.nodes.push_back(cand[i]);
+      t.depth_m.push_back(depth_m * (1.0 - (r / radius_m) * (r / radius_m)));
+    }
+  }
+  return t;
+}
+
+void print_settle(std::ostream& out, const Model& k, const std::string& what) {
+  const auto bottom = lowest_nodes(k);
+  const double depth_m = 0.004;
+  const Tool tool = indenter(k, depth_m);
+  auto make = [&](Stepper& s, int ramp) {
+    StepperConfig cfg;
+    cfg.threads = 2;
+    cfg.ramp_steps = ramp;
+    cfg.sets = {{"support", bottom.size()}, {"tool", tool.nodes.size()}};
+    s.configure(k, cfg);
+    (void)s.fix_at_rest(0, bottom, kAllAxes);
+    std::vector<NodeTarget> t;
+    for (std::size_t i = 0; i < tool.nodes.size(); ++i) {
+      const auto n = tool.nodes[i];
+      t.push_back({n, (k.mesh.nodes_m[n] - Eigen::Vector3d(0, 0, tool.depth_m[i])).cast<float>(), kAxisZ});
+    }
+    (void)s.set_targets(1, t);
+  };
+  Stepper probe;
+  make(probe, 1);
+  const double dt = probe.time_step_s();
+  const int ramp = default_ramp_steps(probe.damping_per_s(), dt);
+  out << "\nsettle: " << what << ", " << k.mesh.tets.size() << " elements, " << k.mesh.nodes_m.size()
+      << " nodes; round indenter (R 15 mm, " << tool.nodes.size()
+      << " surface nodes) pressed 4 mm into the top, base fixed, 2 threads\n";
+  out << std::setprecision(4) << "  time step " << dt * 1e6 << " us, damping " << probe.damping_per_s()
+      << " 1/s, ramp " << ramp << " steps (" << ramp * dt * 1e3 << " ms simulated)\n";
+
+  // Reference: the same problem settled far below the thresholds reported.
+  Stepper ref;
+  make(ref, ramp);
+  const std::int64_t cap = 200000;
+  while (ref.stats().step < cap && (ref.stats().step <= ramp || ref.stats().residual > 1e-6)) {
+    if (!ref.step_n(100)) break;
+  }
+  if (!ref.stats().valid) {
+    out << "  reference run became invalid: " << ref.describe_invalid() << "\n";
+    return;
+  }
+  const std::vector<Eigen::Vector3f> u_ref(ref.displacements_m().begin(), ref.displacements_m().end());
+  float u_max = 0.0f;
+  for (const auto& u : u_ref) u_max = std::max(u_max, u.norm());
+  out << std::scientific << std::setprecision(2) << "  reference: residual " << ref.stats().residual
+      << std::fixed << " after " << ref.stats().step << " steps, largest displacement " << u_max * 1e3
+      << " mm, tool force " << std::setprecision(4) << ref.reaction_n(1).z() * 1e3 << " mN\n";
+
+  // Timed run: wall time of stepping only (the error check against the reference is not timed).
+  Stepper s;
+  make(s, ramp);
+  const double thresholds[] = {1e-3, 1e-4, 1e-5};
+  std::optional<std::pair<std::int64_t, double>> at_residual[3], at_error;
+  double stepping_s = 0.0;
+  const int chunk = 10;
+  while (s.stats().step < ref.stats().step && !(at_error && at_residual[2])) {
+    const double w0 = now_s();
+    const bool ok = s.step_n(chunk);
+    stepping_s += now_s() - w0;
+    if (!ok) break;
+    if (s.stats().step <= ramp) continue;
+    for (int i = 0; i < 3; ++i) {
+      if (!at_residual[i] && s.stats().residual <= thresholds[i]) at_residual[i] = {{s.stats().step, stepping_s}};
+    }
+    if (!at_error) {
+      float err = 0.0f;
+      const auto d = s.displacements_m();
+      for (std::size_t i = 0; i < d.size(); ++i) err = std::max(err, (d[i] - u_ref[i]).norm());
+      if (err <= 1e-3f * u_max) at_error = {{s.stats().step, stepping_s}};
+    }
+  }
+  auto line = [&](const std::string& label, const auto& r) {
+    out << "  " << std::left << std::setw(44) << label << std::right;
+    if (!r) {
+      out << "not reached in " << s.stats().step << " steps\n";
+    } else {
+      out << std::setw(7) << r->first << " steps = " << std::setprecision(1) << std::setw(6)
+          << static_cast<double>(r->first) * dt * 1e3 << " ms simulated, " << std::setw(7)
+          << r->second * 1e3 << " ms wall\n";
+    }
+  };
+  line("within 0.1% of the largest displacement:", at_error);
+  line("settle residual 1e-3:", at_residual[0]);
+  line("settle residual 1e-4:", at_residual[1]);
+  line("settle residual 1e-5 (fem solve default):", at_residual[2]);
 }
 
 }  // namespace
 
 void run_benchmark(std::ostream& out, const BenchmarkOptions& options) {
   out << std::fixed;
-  out << "tissuetrack fem bench: TLED Saint-Venant-Kirchhoff, kidney material, structured box meshes\n";
-  out << "ns per element-step (wall; cpu = CPU time of all threads per element-step)\n";
-  out << std::setw(9) << "elements" << std::setw(12) << "1 thread" << std::setw(12) << "2 threads"
-      << std::setw(12) << "scalar AoS" << std::setw(14) << "AoS/2thr" << std::setw(12) << "cpu 1thr"
-      << std::setw(12) << "cpu 2thr" << "\n";
-  std::vector<int> sizes = {9, 15};
-  if (options.large) sizes.push_back(26);
-  for (const int n : sizes) {
-    const Model m = build_model("box", box_mesh({0.05, 0.05, 0.05}, n, n, n), kKidney, {});
-    const std::size_t ne = m.mesh.tets.size();
-    Timing t[2];
-    for (int threads = 1; threads <= 2; ++threads) {
-      StepperConfig cfg;
-      cfg.threads = threads;
-      cfg.sets = {{"support", m.mesh.nodes_m.size()}};
-      Stepper s;
-      s.configure(m, cfg);
-      fix_bottom(m, s, 0);
-      s.add_velocity(static_cast<std::int32_t>(m.mesh.nodes_m.size() - 1), Eigen::Vector3f(0.01f, 0, 0));
-      t[threads - 1] = time_steps([&](int k) { (void)s.step_n(k); }, ne, options.seconds_per_case);
-    }
-    ReferenceStepper<float> ref(m, m.time_step_s, 0.0);
-    ref.prescribe(0, kAllAxes, Eigen::Vector3f::Zero());
-    const Timing r = time_steps(
-        [&](int k) {
-          for (int i = 0; i < k; ++i) ref.step();
-        },
-        ne, options.seconds_per_case);
-    out << std::setw(9) << ne << std::setprecision(2) << std::setw(12) << t[0].wall_ns
-        << std::setw(12) << t[1].wall_ns << std::setw(12) << r.wall_ns << std::setw(13)
-        << r.wall_ns / t[1].wall_ns << "x" << std::setw(12) << t[0].cpu_ns << std::setw(12)
-        << t[1].cpu_ns << "\n";
-    out.flush();
-  }
-
-  // Settling: a kidney-sized ellipsoid (110 x 60 x 40 mm) on its flattened bottom, indented 4 mm.
-  const Model k = build_model("kidney", ellipsoid_mesh({0.055, 0.03, 0.02}, 14), kKidney, {});
-  std::vector<std::int32_t> bottom, tool;
-  const double z0 = k.bounds_m.min().z(), z1 = k.bounds_m.max().z();
-  for (std::size_t i = 0; i < k.mesh.nodes_m.size(); ++i) {
-    const auto& x = k.mesh.nodes_m[i];
-    if (x.z() < z0 + 1e-9) bottom.push_back(static_cast<std::int32_t>(i));
-    if (x.z() > z1 - 1e-9 && std::hypot(x.x(), x.y()) < 0.008) tool.push_back(static_cast<std::int32_t>(i));
-  }
-  auto make = [&](Stepper& s, int ramp) {
-    StepperConfig cfg;
-    cfg.threads = 2;
-    cfg.ramp_steps = ramp;
-    cfg.sets = {{"support", bottom.size()}, {"tool", tool.size()}};
-    s.configure(k, cfg);
-    (void)s.fix_at_rest(0, bottom, kAllAxes);
-    std::vector<NodeTarget> t;
-    for (auto n : tool) t.push_back({n, (k.mesh.nodes_m[n] - Eigen::Vector3d(0, 0, 0.004)).cast<float>(), kAxisZ});
-    (void)s.set_targets(1, t);
-  };
-  Stepper probe;
-  make(probe, 1);
-  const double dt = probe.time_step_s();
-  const int ramp = static_cast<int>(std::max(50.0, 4.0 * M_PI / probe.damping_per_s() / dt));
-  Stepper ref;
-  make(ref, ramp);
-  while (ref.stats().step < 400000 && (ref.stats().step < ramp || ref.stats().residual > 2e-6)) {
-    if (!ref.step_n(100)) break;
-  }
-  std::vector<Eigen::Vector3f> u_ref(ref.displacements_m().begin(), ref.displacements_m().end());
-  float u_max = 0.0f;
-  for (const auto& u : u_ref) u_max = std::max(u_max, u.norm());
-  Stepper s;
-  make(s, ramp);
-  const double w0 = now_s();
-  std::int64_t settled_at = -1;
-  while (s.stats().step < ref.stats().step) {
-    if (!s.step_n(10)) break;
-    float err = 0.0f;
-    const auto d = s.displacements_m();
-    for (std::size_t i = 0; i < d.size(); ++i) err = std::max(err, (d[i] - u_ref[i]).norm());
-    if (err <= 1e-3f * u_max) {
-      settled_at = s.stats().step;
-      break;
-    }
-  }
-  const double wall = now_s() - w0;
-  out << "\nsettle: kidney-sized ellipsoid 110x60x40 mm, " << k.mesh.tets.size() << " elements, "
-      << k.mesh.nodes_m.size() << " nodes, 4 mm indentation, 2 threads\n";
-  out << std::setprecision(3) << "  time step " << dt * 1e3 << " ms, damping " << s.damping_per_s()
-      << " 1/s, ramp " << ramp << " steps; reference settled to residual " << std::scientific
-      << ref.stats().residual << std::fixed << " after " << ref.stats().step << " steps\n";
-  if (settled_at < 0) {
-    out << "  did not reach 0.1% of the largest displacement (" << u_max * 1e3 << " mm)\n";
+  out << "tissuetrack fem bench: TLED Saint-Venant-Kirchhoff, kidney material (E 1500 Pa, nu 0.45)\n";
+  const auto cases = benchmark_meshes(options, out);
+  print_speed(out, cases, options.seconds_per_case);
+  if (!cases.empty() && cases.front().name.rfind("kidney", 0) == 0) {
+    // The tracker-sized default mesh of the phantom, as `tissuetrack prepare` makes it.
+    PrepareOptions o = load_prepare_options(options.config_dir);
+    o.material = load_material("kidney", options.config_dir);
+    print_settle(out, prepare_model(options.config_dir / "phantoms" / "kidney.off", o),
+                 "kidney phantom (default prepare)");
   } else {
-    out << "  within 0.1% of the largest displacement (" << u_max * 1e3 << " mm) after " << settled_at
-        << " steps = " << static_cast<double>(settled_at) * dt << " s simulated, " << wall * 1e3
-        << " ms wall (including the per-10-step error check), tool force "
-        << s.reaction_n(1).z() * 1e3 << " mN\n";
+    print_settle(out, build_model("kidney", ellipsoid_mesh({0.055, 0.03, 0.02}, 14), kKidney, {}),
+                 "kidney-sized ellipsoid 110x60x40 mm");
   }
 }
 

@@ -9,6 +9,10 @@
 
 #include "stepper_kernels.hpp"
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 namespace tt::fem {
 
 const char* to_string(InvalidReason reason) noexcept {
@@ -45,18 +49,32 @@ inline void cpu_relax() noexcept {
 #endif
 }
 
+// Denormal floats are flushed to zero on every thread that steps: a decaying motion would otherwise
+// reach subnormal velocities and slow each step down by orders of magnitude (a real-time hazard).
+// All stepping threads use the same mode, so results stay identical for any thread count.
+class FlushDenormals {
+ public:
+  FlushDenormals() noexcept {
+#if defined(__SSE__)
+    saved_ = _mm_getcsr();
+    _mm_setcsr(saved_ | 0x8040u);  // FTZ | DAZ
+#endif
+  }
+  ~FlushDenormals() {
+#if defined(__SSE__)
+    _mm_setcsr(saved_);
+#endif
+  }
+  FlushDenormals(const FlushDenormals&) = delete;
+  FlushDenormals& operator=(const FlushDenormals&) = delete;
+
+ private:
+  unsigned saved_ = 0;
+};
+
 // Per-thread arrival counters padded to their own cache lines: a barrier without read-modify-write.
 struct alignas(64) Arrival {
   std::atomic<std::uint64_t> count{0};
-};
-
-struct NodeBlockSums {
-  double kinetic = 0.0;
-  double work = 0.0;  // |work| of prescribed components in this step
-  float max_free_force = 0.0f;
-  float max_fixed_force = 0.0f;
-  float max_disp2 = 0.0f;
-  bool finite = true;
 };
 
 struct SetEntry {
@@ -69,7 +87,6 @@ struct SetState {
   std::vector<SetEntry> entries;  // capacity reserved in configure
   std::size_t count = 0;
   std::int64_t ramp_step = 0;     // steps since the targets were set
-  float alpha = 1.0f;             // ramp fraction for the step being taken
   Eigen::Vector3d reaction = Eigen::Vector3d::Zero();
 };
 
@@ -87,8 +104,8 @@ struct Stepper::Impl {
   std::vector<float> rest[3];
   std::vector<float> inv_mass;
   std::vector<float> mass;
-  std::vector<std::int32_t> inc_offset;  // node -> corners [offset[n], offset[n+1])
-  std::vector<std::int32_t> inc_corner;  // a * n_padded + e, ascending per node
+  std::vector<std::int32_t> gather_offset;  // sliced-ELL incidence (detail::NodeArrays)
+  std::vector<std::int32_t> gather;
   double dt = 0.0;
   float dtf = 0.0f;
 
@@ -96,18 +113,21 @@ struct Stepper::Impl {
   std::vector<float> u[3];
   std::vector<float> v[3];
   std::vector<float> f[3];      // assembled internal (restoring) node forces
-  std::vector<float> corner[3]; // per corner forces
+  std::vector<float> corner;    // per corner forces, tile-interleaved (detail::corner_offset)
   std::vector<float> det_f;
   std::vector<float> von_mises;
   std::vector<Eigen::Vector3f> positions;
   std::vector<Eigen::Vector3f> displacements;
 
   // ---- constraints ----
-  std::vector<std::int16_t> owner;  // per node*3 + axis: set index or -1
-  std::vector<float> from;          // per node*3 + axis: displacement at the start of the ramp
-  std::vector<float> to;            // per node*3 + axis: target displacement
-  std::vector<float> last_move;     // per node*3 + axis: |du| of the previous step (prescribed)
+  // Per axis, per node:
+  std::vector<std::int16_t> owner[3];  // set index or -1
+  std::vector<float> from[3];          // displacement at the start of the ramp
+  std::vector<float> to[3];            // target displacement
+  std::vector<float> last_move[3];     // |du| of the previous step (prescribed)
   std::vector<SetState> sets;
+  std::vector<float> alpha;            // ramp fraction of each set for the step being taken, at set + 1
+  detail::NodeArrays nodes{};
   int ramp_steps = 0;
 
   // ---- damping ----
@@ -121,7 +141,7 @@ struct Stepper::Impl {
   std::int32_t n_element_blocks = 0;
   std::int32_t n_node_blocks = 0;
   std::vector<detail::BlockSums> element_sums;
-  std::vector<NodeBlockSums> node_sums;
+  std::vector<detail::NodeSums> node_sums;
 
   // ---- validity and energy ----
   StepStats stats;
@@ -171,8 +191,7 @@ struct Stepper::Impl {
   }
 
   void element_phase(int tid) noexcept {
-    const detail::ElementOutputs out{{corner[0].data(), corner[1].data(), corner[2].data()},
-                                     det_f.data(), von_mises.data()};
+    const detail::ElementOutputs out{corner.data(), det_f.data(), von_mises.data()};
     const std::int32_t b0 = part_begin(n_element_blocks, tid, n_threads);
     const std::int32_t b1 = part_begin(n_element_blocks, tid + 1, n_threads);
     for (std::int32_t b = b0; b < b1; ++b) {
@@ -189,62 +208,13 @@ struct Stepper::Impl {
   void node_phase(int tid) noexcept {
     const std::int32_t b0 = part_begin(n_node_blocks, tid, n_threads);
     const std::int32_t b1 = part_begin(n_node_blocks, tid + 1, n_threads);
-    const float dtl = dtf;
-    const float inv_dt = 1.0f / dtf;
-    const bool reset_damping = damping == DampingKind::kinetic_energy_reset;
-    const float keep = reset_damping ? 1.0f : damp_keep;
-    const float gain = reset_damping ? 1.0f : damp_gain;
-    const float* __restrict c[3] = {corner[0].data(), corner[1].data(), corner[2].data()};
     for (std::int32_t b = b0; b < b1; ++b) {
-      NodeBlockSums s;
-      const std::int32_t n_end = std::min(n_nodes, (b + 1) * kNodeBlock);
-      float ke = 0.0f;
-      float work = 0.0f;
-      for (std::int32_t n = b * kNodeBlock; n < n_end; ++n) {
-        float fs[3] = {0.0f, 0.0f, 0.0f};
-        for (std::int32_t i = inc_offset[n]; i < inc_offset[n + 1]; ++i) {
-          const std::int32_t k = inc_corner[i];
-          fs[0] += c[0][k];
-          fs[1] += c[1][k];
-          fs[2] += c[2][k];
-        }
-        float disp2 = 0.0f;
-        for (int a = 0; a < 3; ++a) {
-          const std::size_t dof = static_cast<std::size_t>(n) * 3 + a;
-          f[a][n] = fs[a];
-          const std::int16_t o = owner[dof];
-          float un;
-          if (o < 0) {
-            const float vn = keep * v[a][n] + gain * dtl * fs[a] * inv_mass[n];
-            v[a][n] = vn;
-            un = u[a][n] + dtl * vn;
-            ke += mass[n] * vn * vn;
-            s.max_free_force = std::max(s.max_free_force, std::fabs(fs[a]));
-          } else {
-            const float target = from[dof] + (to[dof] - from[dof]) * sets[o].alpha;
-            const float du = target - u[a][n];
-            v[a][n] = du * inv_dt;
-            un = target;
-            // The constraint applies -f while moving by du: f (at the start of this step) times the
-            // mean of this and the previous move bounds the work of a jump and of a smooth ramp.
-            work += std::fabs(fs[a]) * 0.5f * (std::fabs(du) + last_move[dof]);
-            last_move[dof] = std::fabs(du);
-            s.max_fixed_force = std::max(s.max_fixed_force, std::fabs(fs[a]));
-          }
-          u[a][n] = un;
-          disp2 += un * un;
-        }
-        s.max_disp2 = std::max(s.max_disp2, disp2);
-      }
-      s.kinetic = 0.5 * static_cast<double>(ke);
-      s.work = static_cast<double>(work);
-      s.finite = std::isfinite(ke) && std::isfinite(work) && std::isfinite(s.max_free_force) &&
-                 std::isfinite(s.max_fixed_force) && std::isfinite(s.max_disp2);
-      node_sums[b] = s;
+      node_sums[b] = detail::node_block(nodes, b * kNodeBlock, std::min(n_nodes, (b + 1) * kNodeBlock));
     }
   }
 
   void worker_main(int tid) noexcept {
+    const FlushDenormals ftz;
     std::uint64_t seen = 0;
     for (;;) {
       job_seq.wait(seen, std::memory_order_acquire);
@@ -267,11 +237,11 @@ struct Stepper::Impl {
   void release(int set) noexcept {
     SetState& st = sets[set];
     for (std::size_t i = 0; i < st.count; ++i) {
+      const std::int32_t n = st.entries[i].node;
       for (int a = 0; a < 3; ++a) {
-        const std::size_t dof = static_cast<std::size_t>(st.entries[i].node) * 3 + a;
-        if (owner[dof] == set) {
-          owner[dof] = -1;
-          last_move[dof] = 0.0f;
+        if (owner[a][n] == set) {
+          owner[a][n] = -1;
+          last_move[a][n] = 0.0f;
         }
       }
     }
@@ -297,19 +267,20 @@ struct Stepper::Impl {
     float max_free = 0.0f, max_fixed = 0.0f, max_disp2 = 0.0f;
     for (std::int32_t b = 0; b < n_node_blocks; ++b) {
       const auto& s = node_sums[b];
-      kinetic += s.kinetic;
-      work += s.work;
+      kinetic += 0.5 * static_cast<double>(s.mass_v2);
+      work += static_cast<double>(s.work);
       max_free = std::max(max_free, s.max_free_force);
       max_fixed = std::max(max_fixed, s.max_fixed_force);
       max_disp2 = std::max(max_disp2, s.max_disp2);
-      finite = finite && s.finite;
+      finite = finite && std::isfinite(s.probe) && std::isfinite(s.mass_v2) && std::isfinite(s.work);
     }
     ++stats.step;
-    for (auto& s : sets) {
+    for (std::size_t i = 0; i < sets.size(); ++i) {
+      auto& s = sets[i];
       ++s.ramp_step;
-      s.alpha = ramp_steps <= 0 ? 1.0f
-                                : static_cast<float>(std::min<std::int64_t>(s.ramp_step + 1, ramp_steps)) /
-                                      static_cast<float>(ramp_steps);
+      alpha[i + 1] = ramp_steps <= 0 ? 1.0f
+                                     : static_cast<float>(std::min<std::int64_t>(s.ramp_step + 1, ramp_steps)) /
+                                           static_cast<float>(ramp_steps);
     }
     work_in += work;
     stats.strain_energy_j = energy;
@@ -339,7 +310,7 @@ struct Stepper::Impl {
       if (kinetic < previous_kinetic) {
         for (int a = 0; a < 3; ++a) {
           for (std::int32_t n = 0; n < n_nodes; ++n) {
-            if (owner[static_cast<std::size_t>(n) * 3 + a] < 0) v[a][n] = 0.0f;
+            if (owner[a][n] < 0) v[a][n] = 0.0f;
           }
         }
         kinetic = 0.0;
@@ -386,6 +357,7 @@ struct Stepper::Impl {
 
   bool run(int n) noexcept {
     if (!stats.valid || n <= 0) return stats.valid;
+    const FlushDenormals ftz;  // the caller's mode is restored on return
     job_steps = n;
     stop = false;
     if (n_threads > 1) {
@@ -477,15 +449,36 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   s.el.mu = static_cast<float>(model.material.lame_mu_pa());
   s.el.count = s.n_padded;
 
-  // Node -> corner incidence, ascending corner index per node: a fixed summation order.
-  s.inc_offset.assign(n_nodes + 1, 0);
-  for (std::size_t n = 0; n < n_nodes; ++n) s.inc_offset[n + 1] = s.inc_offset[n] + degree[n];
-  s.inc_corner.assign(static_cast<std::size_t>(s.inc_offset[n_nodes]), 0);
-  std::vector<std::int32_t> fill(s.inc_offset.begin(), s.inc_offset.end() - 1);
-  for (int a = 0; a < 4; ++a) {
+  // Node -> corner incidence (ascending element per node: a fixed summation order), then sliced
+  // ELL per group of kTile nodes, padded with the zero corner past the last element.
+  {
+    std::vector<std::int32_t> offset(n_nodes + 1, 0);
+    for (std::size_t n = 0; n < n_nodes; ++n) offset[n + 1] = offset[n] + degree[n];
+    std::vector<std::int32_t> corners(static_cast<std::size_t>(offset[n_nodes]));
+    std::vector<std::int32_t> fill(offset.begin(), offset.end() - 1);
     for (std::int32_t e = 0; e < s.n_elements; ++e) {
-      const std::int32_t n = s.node_index[a][e];
-      s.inc_corner[fill[n]++] = a * s.n_padded + e;
+      for (int a = 0; a < 4; ++a) {
+        const std::int32_t n = s.node_index[a][e];
+        corners[fill[n]++] = detail::corner_offset(a, e);
+      }
+    }
+    const std::int32_t zero_corner = 12 * s.n_padded;
+    const std::int32_t groups = (s.n_nodes + detail::kTile - 1) / detail::kTile;
+    s.gather_offset.assign(static_cast<std::size_t>(groups) + 1, 0);
+    for (std::int32_t g = 0; g < groups; ++g) {
+      std::int32_t width = 0;
+      for (std::int32_t l = 0; l < detail::kTile; ++l) {
+        const std::int32_t n = g * detail::kTile + l;
+        if (n < s.n_nodes) width = std::max(width, degree[n]);
+      }
+      s.gather_offset[g + 1] = s.gather_offset[g] + width * detail::kTile;
+    }
+    s.gather.assign(static_cast<std::size_t>(s.gather_offset[groups]), zero_corner);
+    for (std::int32_t n = 0; n < s.n_nodes; ++n) {
+      const std::int32_t g = n / detail::kTile, l = n % detail::kTile;
+      for (std::int32_t j = 0; j < degree[n]; ++j) {
+        s.gather[s.gather_offset[g] + j * detail::kTile + l] = corners[offset[n] + j];
+      }
     }
   }
 
@@ -504,9 +497,9 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   for (int a = 0; a < 3; ++a) {
     s.u[a].assign(n_nodes, 0.0f);
     s.v[a].assign(n_nodes, 0.0f);
-    s.f[a].assign(n_nodes, 0.0f);
-    s.corner[a].assign(4 * np, 0.0f);
+    s.f[a].assign((n_nodes + detail::kTile - 1) / detail::kTile * detail::kTile, 0.0f);
   }
+  s.corner.assign(12 * np + 3 * detail::kTile, 0.0f);  // + the zero corner for padding
   s.det_f.assign(np, 1.0f);
   s.von_mises.assign(np, 0.0f);
   s.positions.resize(n_nodes);
@@ -514,11 +507,14 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   for (std::size_t n = 0; n < n_nodes; ++n) {
     s.positions[n] = model.mesh.nodes_m[n].cast<float>();
   }
-  s.owner.assign(3 * n_nodes, -1);
-  s.from.assign(3 * n_nodes, 0.0f);
-  s.to.assign(3 * n_nodes, 0.0f);
-  s.last_move.assign(3 * n_nodes, 0.0f);
+  for (int a = 0; a < 3; ++a) {
+    s.owner[a].assign(n_nodes, -1);
+    s.from[a].assign(n_nodes, 0.0f);
+    s.to[a].assign(n_nodes, 0.0f);
+    s.last_move[a].assign(n_nodes, 0.0f);
+  }
   s.sets.resize(config.sets.size());
+  s.alpha.assign(config.sets.size() + 1, 1.0f);
   for (std::size_t i = 0; i < config.sets.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (config.sets[j].name == config.sets[i].name) {
@@ -544,7 +540,28 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   s.damp_gain = static_cast<float>(1.0 / (1.0 + half));
   s.energy_growth_factor = config.energy_growth_factor;
   s.element_sums.assign(static_cast<std::size_t>(s.n_element_blocks), detail::BlockSums{0.0f, 1.0f});
-  s.node_sums.assign(static_cast<std::size_t>(s.n_node_blocks), NodeBlockSums{});
+  s.node_sums.assign(static_cast<std::size_t>(s.n_node_blocks), detail::NodeSums{});
+  auto& nd = s.nodes;
+  nd.gather_offset = s.gather_offset.data();
+  nd.gather = s.gather.data();
+  nd.corner = s.corner.data();
+  for (int a = 0; a < 3; ++a) {
+    nd.f[a] = s.f[a].data();
+    nd.u[a] = s.u[a].data();
+    nd.v[a] = s.v[a].data();
+    nd.owner[a] = s.owner[a].data();
+    nd.from[a] = s.from[a].data();
+    nd.to[a] = s.to[a].data();
+    nd.last_move[a] = s.last_move[a].data();
+  }
+  nd.mass = s.mass.data();
+  nd.inv_mass = s.inv_mass.data();
+  nd.alpha = s.alpha.data();
+  const bool reset_damping = s.damping == DampingKind::kinetic_energy_reset;
+  nd.keep = reset_damping ? 1.0f : s.damp_keep;
+  nd.gain = reset_damping ? 1.0f : s.damp_gain;
+  nd.dt = s.dtf;
+  nd.inv_dt = 1.0f / s.dtf;
   s.stats = StepStats{};
   s.stats.valid = true;
   s.stats.reason = InvalidReason::none;
@@ -581,7 +598,7 @@ TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) 
     if (t.node < 0 || t.node >= s.n_nodes) return TargetStatus::bad_node;
     if (!t.position_m.allFinite()) return TargetStatus::not_finite;
     for (int a = 0; a < 3; ++a) {
-      const std::int16_t o = s.owner[static_cast<std::size_t>(t.node) * 3 + a];
+      const std::int16_t o = s.owner[a][t.node];
       if ((t.axes & (1u << a)) && o >= 0 && o != me) return TargetStatus::conflict;
     }
   }
@@ -590,15 +607,14 @@ TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) 
     const std::uint8_t axes = t.axes & kAllAxes;
     for (int a = 0; a < 3; ++a) {
       if (!(axes & (1u << a))) continue;
-      const std::size_t dof = static_cast<std::size_t>(t.node) * 3 + a;
-      s.owner[dof] = me;
-      s.from[dof] = s.u[a][t.node];
-      s.to[dof] = t.position_m[a] - s.rest[a][t.node];
+      s.owner[a][t.node] = me;
+      s.from[a][t.node] = s.u[a][t.node];
+      s.to[a][t.node] = t.position_m[a] - s.rest[a][t.node];
     }
     st.entries[st.count++] = SetEntry{t.node, axes};
   }
   st.ramp_step = 0;
-  st.alpha = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  s.alpha[set + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
   return TargetStatus::ok;
 }
 
@@ -613,7 +629,7 @@ TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
   }
   for (const auto n : nodes) {
     for (int a = 0; a < 3; ++a) {
-      const std::int16_t o = s.owner[static_cast<std::size_t>(n) * 3 + a];
+      const std::int16_t o = s.owner[a][n];
       if ((axes & (1u << a)) && o >= 0 && o != set) return TargetStatus::conflict;
     }
   }
@@ -623,15 +639,14 @@ TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
     const std::uint8_t m = axes & kAllAxes;
     for (int a = 0; a < 3; ++a) {
       if (!(m & (1u << a))) continue;
-      const std::size_t dof = static_cast<std::size_t>(n) * 3 + a;
-      s.owner[dof] = static_cast<std::int16_t>(set);
-      s.from[dof] = s.u[a][n];
-      s.to[dof] = 0.0f;
+      s.owner[a][n] = static_cast<std::int16_t>(set);
+      s.from[a][n] = s.u[a][n];
+      s.to[a][n] = 0.0f;
     }
     st.entries[st.count++] = SetEntry{n, m};
   }
   st.ramp_step = 0;
-  st.alpha = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  s.alpha[set + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
   return TargetStatus::ok;
 }
 
@@ -644,13 +659,13 @@ void Stepper::reset() noexcept {
     std::fill(s.u[a].begin(), s.u[a].end(), 0.0f);
     std::fill(s.v[a].begin(), s.v[a].end(), 0.0f);
     std::fill(s.f[a].begin(), s.f[a].end(), 0.0f);
+    std::fill(s.from[a].begin(), s.from[a].end(), 0.0f);
+    std::fill(s.last_move[a].begin(), s.last_move[a].end(), 0.0f);
   }
-  std::fill(s.from.begin(), s.from.end(), 0.0f);
-  std::fill(s.last_move.begin(), s.last_move.end(), 0.0f);
-  for (auto& st : s.sets) {
-    st.ramp_step = 0;
-    st.alpha = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
-    st.reaction.setZero();
+  for (std::size_t i = 0; i < s.sets.size(); ++i) {
+    s.sets[i].ramp_step = 0;
+    s.alpha[i + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+    s.sets[i].reaction.setZero();
   }
   std::fill(s.det_f.begin(), s.det_f.end(), 1.0f);
   std::fill(s.von_mises.begin(), s.von_mises.end(), 0.0f);

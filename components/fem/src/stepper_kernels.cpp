@@ -2,7 +2,9 @@
 // -ffp-contract=fast; each clone's results are deterministic for a given CPU.
 #include "stepper_kernels.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(TT_FEM_NO_CLONES)
 #define TT_FEM_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
@@ -12,6 +14,10 @@
 
 namespace tt::fem::detail {
 namespace {
+
+// One float per lane of a tile (GCC/Clang vector extension; split into narrower registers where the
+// instruction set has none this wide).
+typedef float VecT __attribute__((vector_size(kTile * sizeof(float))));
 
 template <bool kStress>
 [[gnu::always_inline]] inline BlockSums element_body(const ElementArrays& el, const float* __restrict ux,
@@ -32,19 +38,21 @@ template <bool kStress>
   const float* __restrict g3y = el.grad[7];
   const float* __restrict g3z = el.grad[8];
   const float* __restrict vol = el.volume;
-  const std::int32_t ne = el.count;
-  float* __restrict fx = out.force[0];
-  float* __restrict fy = out.force[1];
-  float* __restrict fz = out.force[2];
+  float* __restrict cf = out.corner;
   float* __restrict detf = out.det_f;
   float* __restrict vm = out.von_mises;
   const float lam = el.lambda;
   const float mu = el.mu;
 
-  float energy = 0.0f;
-  float min_det = 3.0e38f;
-#pragma omp simd reduction(+ : energy) reduction(min : min_det)
-  for (std::int32_t e = begin; e < end; ++e) {
+  // Per-lane accumulators: the loop body is one tile wide, reduced once per block.
+  float energy_l[kTile] = {};
+  float min_l[kTile];
+  for (auto& m : min_l) m = 3.0e38f;
+  for (std::int32_t t = begin / kTile; t < end / kTile; ++t) {
+  float* __restrict c = cf + t * (12 * kTile);
+#pragma omp simd
+  for (std::int32_t l = 0; l < kTile; ++l) {
+    const std::int32_t e = t * kTile + l;
     const std::int32_t i0 = n0[e], i1 = n1[e], i2 = n2[e], i3 = n3[e];
     const float u0x = ux[i0], u0y = uy[i0], u0z = uz[i0];
     const float d1x = ux[i1] - u0x, d1y = uy[i1] - u0y, d1z = uz[i1] - u0z;
@@ -100,24 +108,24 @@ template <bool kStress>
     const float f3x = -v * (p00 * a3x + p01 * a3y + p02 * a3z);
     const float f3y = -v * (p10 * a3x + p11 * a3y + p12 * a3z);
     const float f3z = -v * (p20 * a3x + p21 * a3y + p22 * a3z);
-    fx[e] = -(f1x + f2x + f3x);
-    fy[e] = -(f1y + f2y + f3y);
-    fz[e] = -(f1z + f2z + f3z);
-    fx[ne + e] = f1x;
-    fy[ne + e] = f1y;
-    fz[ne + e] = f1z;
-    fx[2 * ne + e] = f2x;
-    fy[2 * ne + e] = f2y;
-    fz[2 * ne + e] = f2z;
-    fx[3 * ne + e] = f3x;
-    fy[3 * ne + e] = f3y;
-    fz[3 * ne + e] = f3z;
+    c[l] = -(f1x + f2x + f3x);
+    c[kTile + l] = -(f1y + f2y + f3y);
+    c[2 * kTile + l] = -(f1z + f2z + f3z);
+    c[3 * kTile + l] = f1x;
+    c[4 * kTile + l] = f1y;
+    c[5 * kTile + l] = f1z;
+    c[6 * kTile + l] = f2x;
+    c[7 * kTile + l] = f2y;
+    c[8 * kTile + l] = f2z;
+    c[9 * kTile + l] = f3x;
+    c[10 * kTile + l] = f3y;
+    c[11 * kTile + l] = f3z;
     const float det = f00 * (f11 * f22 - h12 * h21) - h01 * (h10 * f22 - h12 * h20) +
                       h02 * (h10 * h21 - f11 * h20);
     detf[e] = det;
-    min_det = det < min_det ? det : min_det;
+    min_l[l] = det < min_l[l] ? det : min_l[l];
     const float ee = e00 * e00 + e11 * e11 + e22 * e22 + 2.0f * (e01 * e01 + e02 * e02 + e12 * e12);
-    energy += v * (0.5f * lam * tr * tr + mu * ee);
+    energy_l[l] += v * (0.5f * lam * tr * tr + mu * ee);
     if constexpr (kStress) {
       // Cauchy sigma = P F^T / J.
       const float inv_j = 1.0f / det;
@@ -133,10 +141,96 @@ template <bool kStress>
       vm[e] = std::sqrt(q);
     }
   }
+  }
+  float energy = 0.0f;
+  float min_det = 3.0e38f;
+  for (std::int32_t l = 0; l < kTile; ++l) {
+    energy += energy_l[l];
+    // NaN must win: a NaN det F marks the block as not finite.
+    if (!(min_l[l] >= min_det)) min_det = min_l[l];
+  }
   return BlockSums{energy, min_det};
 }
 
+[[gnu::always_inline]] inline NodeSums node_body(const NodeArrays& nd, std::int32_t begin,
+                                                 std::int32_t end) {
+  const std::int32_t* __restrict off = nd.gather_offset;
+  const float* __restrict c = nd.corner;
+  // Gather: a fixed summation order per node (slot order), independent of threads and blocks.
+  for (std::int32_t g = begin / kTile; g < (end + kTile - 1) / kTile; ++g) {
+    const std::int32_t* __restrict idx = nd.gather + off[g];
+    const std::int32_t width = (off[g + 1] - off[g]) / kTile;
+    // Accumulators in vector registers (one lane per node); loads are per lane.
+    VecT sx = {}, sy = {}, sz = {};
+    for (std::int32_t j = 0; j < width; ++j) {
+      const std::int32_t* __restrict id = idx + j * kTile;
+      static_assert(kTile == 8, "the lane loads below are written out for 8 lanes");
+      const float* __restrict x = c;
+      const float* __restrict y = c + kTile;
+      const float* __restrict z = c + 2 * kTile;
+      sx += VecT{x[id[0]], x[id[1]], x[id[2]], x[id[3]], x[id[4]], x[id[5]], x[id[6]], x[id[7]]};
+      sy += VecT{y[id[0]], y[id[1]], y[id[2]], y[id[3]], y[id[4]], y[id[5]], y[id[6]], y[id[7]]};
+      sz += VecT{z[id[0]], z[id[1]], z[id[2]], z[id[3]], z[id[4]], z[id[5]], z[id[6]], z[id[7]]};
+    }
+    std::memcpy(nd.f[0] + g * kTile, &sx, sizeof sx);
+    std::memcpy(nd.f[1] + g * kTile, &sy, sizeof sy);
+    std::memcpy(nd.f[2] + g * kTile, &sz, sizeof sz);
+  }
+
+  // Update, vectorised over nodes: free and prescribed components are both computed and selected.
+  const float* __restrict mass = nd.mass;
+  const float* __restrict inv_mass = nd.inv_mass;
+  const float* __restrict alpha = nd.alpha;
+  const float keep = nd.keep, gain_dt = nd.gain * nd.dt, dt = nd.dt, inv_dt = nd.inv_dt;
+  float d2[kNodeBlock] = {};
+  float mv2 = 0.0f, work = 0.0f, max_free = 0.0f, max_fixed = 0.0f, probe = 0.0f;
+  const std::int32_t count = end - begin;
+  for (int a = 0; a < 3; ++a) {
+    const float* __restrict fa = nd.f[a] + begin;
+    float* __restrict ua = nd.u[a] + begin;
+    float* __restrict va = nd.v[a] + begin;
+    const std::int16_t* __restrict own = nd.owner[a] + begin;
+    const float* __restrict from = nd.from[a] + begin;
+    const float* __restrict to = nd.to[a] + begin;
+    float* __restrict last = nd.last_move[a] + begin;
+    const float* __restrict m = mass + begin;
+    const float* __restrict im = inv_mass + begin;
+#pragma omp simd reduction(+ : mv2, work, probe) reduction(max : max_free, max_fixed)
+    for (std::int32_t i = 0; i < count; ++i) {
+      const float fs = fa[i];
+      const float af = std::fabs(fs);
+      const bool is_free = own[i] < 0;
+      const float vf = keep * va[i] + gain_dt * fs * im[i];
+      const float uf = ua[i] + dt * vf;
+      const float target = from[i] + (to[i] - from[i]) * alpha[own[i] + 1];
+      const float du = target - ua[i];
+      const float adu = std::fabs(du);
+      const float un = is_free ? uf : target;
+      va[i] = is_free ? vf : du * inv_dt;
+      ua[i] = un;
+      mv2 += is_free ? m[i] * vf * vf : 0.0f;
+      max_free = std::max(max_free, is_free ? af : 0.0f);
+      // The constraint applies -f while moving by du: f (at the start of this step) times the mean
+      // of this and the previous move bounds the work of a jump and of a smooth ramp.
+      work += is_free ? 0.0f : af * 0.5f * (adu + last[i]);
+      max_fixed = std::max(max_fixed, is_free ? 0.0f : af);
+      last[i] = is_free ? last[i] : adu;
+      probe += 0.0f * fs + 0.0f * un;  // Inf * 0 and NaN stay NaN
+      d2[i] += un * un;
+    }
+  }
+  float max_d2 = 0.0f;
+#pragma omp simd reduction(max : max_d2)
+  for (std::int32_t i = 0; i < count; ++i) max_d2 = std::max(max_d2, d2[i]);
+  return NodeSums{mv2, work, max_free, max_fixed, max_d2, probe};
+}
+
 }  // namespace
+
+TT_FEM_CLONES
+NodeSums node_block(const NodeArrays& nd, std::int32_t begin, std::int32_t end) noexcept {
+  return node_body(nd, begin, end);
+}
 
 TT_FEM_CLONES
 BlockSums element_block(const ElementArrays& el, const float* ux, const float* uy, const float* uz,

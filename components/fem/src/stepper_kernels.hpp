@@ -5,6 +5,18 @@
 
 namespace tt::fem::detail {
 
+// Elements are processed in tiles of kTile (one SIMD vector of floats on AVX2). Corner forces are
+// stored tile-interleaved: for element e and corner a the x, y, z components sit at
+// corner_offset(a, e) + 0, + kTile, + 2 kTile, so the node gather touches one or two cache lines per
+// corner instead of three separate arrays, and the element loop still writes whole vectors.
+inline constexpr std::int32_t kTile = 8;
+inline constexpr std::int32_t kElementBlock = 256;  // multiple of kTile
+inline constexpr std::int32_t kNodeBlock = 256;
+
+[[nodiscard]] constexpr std::int32_t corner_offset(std::int32_t a, std::int32_t e) noexcept {
+  return (e / kTile) * (12 * kTile) + a * (3 * kTile) + e % kTile;
+}
+
 // Structure-of-arrays element data, padded to a multiple of kElementBlock with inert elements.
 struct ElementArrays {
   const std::int32_t* node[4];
@@ -12,29 +24,65 @@ struct ElementArrays {
   const float* volume;
   float lambda;
   float mu;
-  std::int32_t count;  // padded count; corner force (a, e) is at index a * count + e
+  std::int32_t count;  // padded count
 };
 
 struct ElementOutputs {
-  float* force[3];  // per corner, components x y z
-  float* det_f;     // per element
-  float* von_mises; // per element, written only by the stress variant
+  float* corner;     // 12 floats per element, laid out by corner_offset
+  float* det_f;      // per element
+  float* von_mises;  // per element, written only by the stress variant
 };
-
-inline constexpr std::int32_t kElementBlock = 256;
-inline constexpr std::int32_t kNodeBlock = 256;
 
 struct BlockSums {
   float strain_energy;
   float min_det_f;
 };
 
-// Elements [begin, end) (within one block): corner forces f_a = -V0 P dN_a/dX, det F, energy.
+// Elements [begin, end) (one block, multiples of kTile): corner forces f_a = -V0 P dN_a/dX, det F,
+// strain energy.
 BlockSums element_block(const ElementArrays& el, const float* ux, const float* uy, const float* uz,
                         std::int32_t begin, std::int32_t end, const ElementOutputs& out) noexcept;
 // The same, also writing von Mises stress.
 BlockSums element_block_stress(const ElementArrays& el, const float* ux, const float* uy,
                                const float* uz, std::int32_t begin, std::int32_t end,
                                const ElementOutputs& out) noexcept;
+
+// Node data for the gather and the time update. Constraint data is per axis (structure of arrays).
+struct NodeArrays {
+  // Incident corners in sliced-ELL form: group g of kTile consecutive nodes owns
+  // gather[gather_offset[g] .. gather_offset[g+1]), slot-major (slot j of lane l at j * kTile + l),
+  // each entry the corner_offset of one incident corner in a fixed order, padded with an offset
+  // whose forces are zero. The gather is then a vector loop over the nodes of a group.
+  const std::int32_t* gather_offset;
+  const std::int32_t* gather;
+  const float* corner;
+  float* f[3];  // padded to whole groups
+  float* u[3];
+  float* v[3];
+  const std::int16_t* owner[3];  // constraint set per component, -1 free
+  const float* from[3];
+  const float* to[3];
+  float* last_move[3];
+  const float* mass;
+  const float* inv_mass;
+  const float* alpha;  // ramp fraction per set, indexed by owner + 1
+  float keep;          // velocity kept per step (damping)
+  float gain;          // force gain per step (damping)
+  float dt;
+  float inv_dt;
+};
+
+struct NodeSums {
+  float mass_v2;        // sum m v^2 over free components
+  float work;           // |work| of prescribed components in this step
+  float max_free_force;
+  float max_fixed_force;
+  float max_disp2;
+  float probe;          // 0 unless some force or displacement is NaN or Inf
+};
+
+// Nodes [begin, end) (at most kNodeBlock): gathers the corner forces into f, advances free
+// components (semi-implicit Euler with damping) and moves prescribed ones along their ramp.
+NodeSums node_block(const NodeArrays& nd, std::int32_t begin, std::int32_t end) noexcept;
 
 }  // namespace tt::fem::detail
