@@ -23,9 +23,12 @@
 # per group the budgets fit: summed budgets normalised to the group's fastest period must not exceed
 # that period, and the tasks due on one tick must fit before the group's next release.
 #
-# This table: base tick 300 Hz (3.333 ms). The camera delivers 30 Hz, so everything per frame has
-# divisor 10, staggered by offset so each stage sees the previous stage's output of the same frame.
-# The FEM stepper runs every tick (300 Hz; it integrates several explicit TLED sub-steps per run).
+# This table: base tick 300 Hz (3.333 ms). The camera delivers 30 Hz. Capture polls the camera every
+# tick (a frame waits at most one tick); pose and correspondence run once per frame period, one tick
+# after the tick on which the node expects the frame. The FEM stepper runs every tick (a fixed budget
+# of explicit TLED steps, relaxing toward the newest targets). Labelling checks every tick and labels
+# a frame as soon as the FEM has settled on its targets (deploy/edge-node/README.md,
+# docs/decisions/0600-edge-node-frame-flow.md).
 
 base_tick:
   rate_hz: 300
@@ -56,10 +59,9 @@ tasks:
 
   - name: capture
     group: capture
-    rate_hz: 30
-    offset: 0
-    budget_ns: 2000000      # 2 ms: dequeue, copy into a pool frame, queue its index
-    deadline_ns: 3000000
+    rate_hz: 300            # polls the camera every tick; returns at once when nothing is new
+    budget_ns: 1500000      # 1.5 ms: copy a 640x480 RGB-D frame into a pool frame, hand over its index
+    deadline_ns: 3333333
 
   - name: pose
     group: vision
@@ -76,9 +78,8 @@ tasks:
 
   - name: labelling
     group: labelling
-    rate_hz: 30
-    offset: 9               # the last tick of the frame period, after vision and FEM steps
-    budget_ns: 2000000      # 2 ms: force from the mesh state, GMM risk level
+    rate_hz: 300            # every tick: labels a frame once the FEM has settled on its targets
+    budget_ns: 1000000      # 1 ms: force from the mesh state, GMM risk level, hand-off to DDS
     deadline_ns: 3333333
 
   - name: health

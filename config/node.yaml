@@ -1,0 +1,35 @@
+# The real-time edge node (tissuetrack run). Relative paths are relative to this file; every value
+# has a unit and a default; unknown keys are errors. Described in deploy/edge-node/README.md.
+node:
+  tissue: auto              # auto: the recording's scene (truth/truth.yaml), else kidney
+  model: ""                 # prepared model file (.ttm); "": phantoms/<tissue>.off prepared once into the cache
+  label_model: ""           # "": labels/<tissue>.yaml; missing file: labels UNKNOWN ("no label model")
+  board: ""                 # "": the recording's board.yaml, else board.yaml
+  tasks: tasks.yaml         # task table: base tick, rate groups, budgets
+  vision: vision.yaml       # pose and correspondence settings
+  publish: publish.yaml     # DDS domain, sizes, QoS timing
+  dds: true                 # publish over DDS on a non-real-time thread
+  demo:
+    scene: kidney           # `tissuetrack run` without arguments: this simulated scene, recorded once
+    duration_s: 20          # s, in live mode
+  fem:
+    threads: 1              # stepper threads incl. the fem_step thread; 1 leaves a core to vision
+    steps_per_tick: 8       # explicit TLED steps per fem_step run (300 Hz): the budget per period
+    ramp_steps: 50          # steps over which new targets blend in from the current state
+    min_steps_per_frame: 24 # steps on a frame's targets before it may count as settled
+    settle_residual: 0.002  # out-of-balance force / driving force below which a frame is settled
+    settle_max_speed_m_per_s: 0.001  # m/s, and the free nodes nearly still
+    max_relax_ticks: 4      # ticks; a frame is labelled at the latest this long after its targets
+    support_set: fixed      # node set of the model held at rest
+  health:
+    camera_lost_s: 0.5      # s without a frame: camera lost, SAFE (label UNKNOWN)
+    camera_lost_stop_s: 0   # s without a frame before the node stops with a failure (0: never)
+    degraded_window_s: 1.0  # s; a deadline miss, lost pose or unsettled FEM this recent: DEGRADED
+    frame_deadline_s: 0.0333333  # s, capture to hand-off for publishing (one frame at 30 Hz)
+  output:
+    overlay_every_n_frames: 30   # overlay PNG every N processed frames (0: none)
+    plot: true              # plot.png: force, level and latency over time
+    timeline: true          # timeline.csv: one line per published frame
+  labelling:
+    hysteresis_frames: 0    # frames a lower level must persist before it is shown (0: off)
+    immediate_escalation: true

@@ -1,0 +1,1077 @@
+#include "tissuetrack/edge_node/node.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdarg>
+#include <thread>
+#include <cstdlib>
+#include <numeric>
+#include <stdexcept>
+
+#include "internal.hpp"
+#include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/fem/material_library.hpp"
+#include "tissuetrack/fem/model_file.hpp"
+#include "tissuetrack/fem/prepare.hpp"
+#include "tissuetrack/fem/stepper.hpp"
+#include "tissuetrack/labelling/fem_features.hpp"
+#include "tissuetrack/labelling/label_model.hpp"
+#include "tissuetrack/labelling/labeller.hpp"
+#include "tissuetrack/pose/board.hpp"
+#include "tissuetrack/pose/pose_estimator.hpp"
+#include "tissuetrack/publish/publisher.hpp"
+#include "tissuetrack/recording/truth.hpp"
+#include "tissuetrack/replay/replay_source.hpp"
+#include "tissuetrack/rt/clock.hpp"
+#include "tissuetrack/rt/fixed_pool.hpp"
+#include "tissuetrack/rt/process_setup.hpp"
+#include "tissuetrack/rt/scheduler.hpp"
+#include "tissuetrack/rt/spsc_queue.hpp"
+#include "tissuetrack/sources/sources.hpp"
+
+namespace tt::edge_node {
+
+const char* to_string(HealthState s) noexcept {
+  switch (s) {
+    case HealthState::kRunning: return "RUNNING";
+    case HealthState::kDegraded: return "DEGRADED";
+    case HealthState::kSafe: return "SAFE";
+  }
+  return "?";
+}
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+constexpr std::uint32_t kNone = ~0U;
+constexpr std::uint64_t kNoSeq = ~0ULL;
+constexpr std::size_t kFrames = 4;      // capture spare + pending + vision + one in the source copy
+constexpr std::size_t kPackets = 3;     // vision writing + latest + FEM reading
+constexpr std::size_t kSnapshots = 4;   // FEM writing + latest + labelling holding + spare
+constexpr std::size_t kRecords = 64;    // labelling -> observer
+
+using labelling::Level;
+
+// vision -> fem_step
+struct TargetPacket {
+  std::uint64_t seq = 0;
+  double stamp_s = 0.0;
+  std::int64_t capture_ns = 0;
+  bool pose_valid = false;
+  bool usable = false;
+  Eigen::Isometry3d T_board_camera = Eigen::Isometry3d::Identity();
+  std::uint32_t count = 0;
+  std::vector<fem::NodeTarget> targets;  // capacity: keypoints
+};
+
+// fem_step -> labelling
+struct FemSnapshot {
+  bool has_frame = false;
+  std::uint64_t seq = 0;
+  double stamp_s = 0.0;
+  std::int64_t capture_ns = 0;
+  bool pose_valid = false;
+  bool usable = false;
+  std::uint32_t targets = 0;
+  Eigen::Isometry3d T_board_camera = Eigen::Isometry3d::Identity();
+  int ticks_since_targets = 0;
+  std::int64_t steps_since_targets = 0;
+  bool valid = false;
+  bool settled = false;
+  labelling::FemQuantities q;
+  std::vector<float> positions_m;      // 3 per surface vertex
+  std::vector<float> displacement_m;   // per surface vertex
+};
+
+std::filesystem::path cache_dir() {
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "tissuetrack";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "tissuetrack";
+  return std::filesystem::temp_directory_path() / "tissuetrack-cache";
+}
+
+// The recording directory behind a source spec, if it is one.
+std::filesystem::path recording_dir_of(const std::string& spec) {
+  if (spec.rfind("replay:", 0) == 0) return spec.substr(7);
+  if (spec.find(':') == std::string::npos && std::filesystem::is_directory(spec)) return spec;
+  return {};
+}
+
+publish::ForceLevelCode to_code(Level l) {
+  switch (l) {
+    case Level::risk_free: return publish::ForceLevelCode::kRiskFree;
+    case Level::minimal_risk: return publish::ForceLevelCode::kMinimalRisk;
+    case Level::potential_risk: return publish::ForceLevelCode::kPotentialRisk;
+    case Level::risk: return publish::ForceLevelCode::kRisk;
+    case Level::unknown: break;
+  }
+  return publish::ForceLevelCode::kUnknown;
+}
+
+publish::NodeState to_node_state(HealthState s) {
+  switch (s) {
+    case HealthState::kRunning: return publish::NodeState::kRunning;
+    case HealthState::kDegraded: return publish::NodeState::kDegraded;
+    case HealthState::kSafe: return publish::NodeState::kSafe;
+  }
+  return publish::NodeState::kSafe;
+}
+
+double ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
+
+class Node {
+ public:
+  explicit Node(RunOptions& o) : opt_(o), cfg_(o.config) {}
+  RunReport run();
+
+ private:
+  void log(const char* fmt, ...) const __attribute__((format(printf, 2, 3)));
+  void configure();
+  void load_model();
+  void open_source();
+  void bind_tasks();
+  void wrap(const char* name, void (Node::*fn)(const rt::TickContext&) noexcept);
+
+  // Tasks (real-time safe after warm-up, except pose/correspondence: decision 0452).
+  void capture_task(const rt::TickContext& c) noexcept;
+  void pose_task(const rt::TickContext& c) noexcept;
+  void correspondence_task(const rt::TickContext& c) noexcept;
+  void fem_task(const rt::TickContext& c) noexcept;
+  void labelling_task(const rt::TickContext& c) noexcept;
+  void health_task(const rt::TickContext& c) noexcept;
+  void publish_frame(const FemSnapshot& s, HealthState state, const char* safe_reason, std::int64_t now, bool new_frame) noexcept;
+  HealthState evaluate_state(const FemSnapshot* s, std::int64_t now, const char*& reason) noexcept;
+  void observer_main() noexcept;
+  void drain_observer();
+
+  RunOptions& opt_;
+  NodeConfig cfg_;
+  RunReport rep_;
+
+  // configuration products
+  std::string tissue_;
+  std::filesystem::path rec_dir_;
+  fem::Model model_;
+  pose::BoardSpec board_;
+  frame::CameraIntrinsics intr_;
+  pose::PoseConfig pose_cfg_;
+  correspondence::MatcherConfig match_cfg_;
+  std::unique_ptr<rt::Clock> clock_;
+  rt::ManualClock* manual_ = nullptr;
+  std::unique_ptr<rt::Scheduler> sched_;
+  std::unique_ptr<frame::FrameSource> source_;
+  std::unique_ptr<publish::Publisher> pub_;
+  pose::PoseEstimator pose_;
+  correspondence::Matcher matcher_;
+  correspondence::TargetList target_list_;
+  fem::Stepper stepper_;
+  labelling::Labeller labeller_;
+  bool labels_ = false;
+  std::vector<std::int32_t> surface_nodes_;
+  std::vector<std::uint32_t> surface_triangles_;
+  std::vector<float> surface_rest_;
+  int kp_set_ = -1;
+  double total_mass_kg_ = 0.0;
+  std::int64_t frame_period_ns_ = 33'333'333;
+  std::int64_t start_ns_ = 0;
+
+  // pools and hand-offs
+  std::unique_ptr<rt::FixedPool<frame::RgbdFrame, kFrames>> frames_;
+  std::atomic<std::uint32_t> pending_frame_{kNone};
+  std::uint32_t capture_spare_ = kNone;
+  std::unique_ptr<rt::FixedPool<TargetPacket, kPackets>> packets_;
+  std::atomic<std::uint32_t> latest_packet_{kNone};
+  std::unique_ptr<rt::FixedPool<FemSnapshot, kSnapshots>> snaps_;
+  std::atomic<std::uint32_t> latest_snap_{kNone};
+  std::unique_ptr<rt::FixedPool<detail::FrameRecord, kRecords>> records_;
+  std::unique_ptr<rt::SpscQueue<std::uint32_t, kRecords>> record_queue_;
+  std::array<detail::ImageSlot, 2> images_;
+
+  // capture state (capture thread)
+  std::atomic<std::int64_t> last_frame_ns_{0};
+  std::atomic<bool> camera_lost_{false};
+  std::atomic<bool> source_failed_{false};
+  std::atomic<bool> end_of_stream_{false};
+  std::atomic<std::int64_t> last_drop_ns_{INT64_MIN / 2};
+  std::atomic<std::uint64_t> frames_in_{0}, frames_dropped_{0}, source_drops_{0}, camera_lost_events_{0};
+
+  // vision state (vision thread)
+  std::uint32_t vision_frame_ = kNone;
+  pose::PoseResult last_pose_;
+  std::atomic<std::uint64_t> superseded_{0}, pose_valid_{0}, pose_invalid_{0};
+  std::uint64_t vision_frames_ = 0;
+
+  // fem state (fem thread)
+  FemSnapshot cur_;  // meta of the frame the FEM relaxes toward (vectors unused)
+  std::vector<std::int32_t> driven_nodes_;
+  std::size_t driven_count_ = 0;
+  bool needs_reset_ = false;
+  std::atomic<std::uint64_t> fem_resets_{0}, fem_invalid_{0};
+
+  // labelling state (labelling thread)
+  std::uint32_t held_snap_ = kNone;
+  std::uint64_t last_seq_ = kNoSeq;
+  std::uint64_t force_seq_ = 0;
+  std::atomic<std::int64_t> last_publish_ns_{0};
+  std::int64_t last_miss_ns_ = INT64_MIN / 2, last_no_pose_ns_ = INT64_MIN / 2, last_unsettled_ns_ = INT64_MIN / 2;
+  bool fem_latch_ = false;
+  HealthState state_ = HealthState::kRunning;
+  std::atomic<std::uint8_t> shared_state_{0};
+  std::atomic<const char*> shared_reason_{""};
+  std::atomic<std::uint64_t> processed_{0}, late_{0}, held_{0}, unsettled_{0}, unknown_{0}, safe_unknown_{0};
+  std::atomic<std::uint64_t> safe_entries_{0}, degraded_entries_{0}, recoveries_{0}, record_overflow_{0};
+  std::array<std::atomic<std::uint64_t>, 5> levels_{};
+  detail::Digest digest_;
+  std::uint64_t published_ = 0;
+  std::atomic<std::uint64_t> digest_value_{0};
+
+  // health state (health thread)
+  std::atomic<std::int64_t> last_task_miss_ns_{INT64_MIN / 2};
+  std::uint64_t task_misses_seen_ = 0;
+  std::vector<std::string> task_names_;
+  std::vector<publish::TaskStatisticsView> task_views_;
+  publish::RtCapabilitiesView rt_caps_;
+
+  // observer
+  std::unique_ptr<detail::Observer> observer_;
+  std::thread observer_thread_;
+  std::atomic<bool> observer_stop_{false};
+
+  // task wrappers (bound by std::ref; must outlive the scheduler)
+  struct Bound {
+    Node* node;
+    void (Node::*fn)(const rt::TickContext&) noexcept;
+    void operator()(const rt::TickContext& c) noexcept {
+      if (node->opt_.probe) node->opt_.probe->before(c.task_index, c.tick);
+      (node->*fn)(c);
+      if (node->opt_.probe) node->opt_.probe->after(c.task_index, c.tick);
+    }
+  };
+  std::vector<std::unique_ptr<Bound>> bound_;
+};
+
+void Node::log(const char* fmt, ...) const {
+  if (!opt_.log) return;
+  va_list ap;
+  va_start(ap, fmt);
+  std::vfprintf(opt_.log, fmt, ap);
+  va_end(ap);
+  std::fflush(opt_.log);
+}
+
+void Node::load_model() {
+  if (!cfg_.model.empty()) {
+    model_ = fem::load_model(cfg_.model);
+    return;
+  }
+  // Prepared once per tissue and material, then cached: meshing takes seconds, loading milliseconds.
+  const std::filesystem::path surface = cfg_.config_dir / "phantoms" / (tissue_ + ".off");
+  if (!std::filesystem::exists(surface)) {
+    throw config::ConfigError(cfg_.file.string() + ": key 'node.model': empty and there is no phantom " +
+                              surface.string() + " to prepare for tissue '" + tissue_ + "'");
+  }
+  const std::filesystem::path cached = cache_dir() / "models" / (tissue_ + ".ttm");
+  if (std::filesystem::exists(cached) &&
+      std::filesystem::last_write_time(cached) >= std::filesystem::last_write_time(surface)) {
+    try {
+      model_ = fem::load_model(cached);
+      log("model: %s (cached)\n", cached.string().c_str());
+      return;
+    } catch (const std::exception& e) {
+      log("model: cached %s unreadable (%s); preparing again\n", cached.string().c_str(), e.what());
+    }
+  }
+  log("model: preparing %s once into %s ...\n", surface.string().c_str(), cached.string().c_str());
+  fem::PrepareOptions po = fem::load_prepare_options(cfg_.config_dir);
+  po.material = fem::load_material(tissue_, cfg_.config_dir);
+  po.id = tissue_;
+  model_ = fem::prepare_model(surface, po);
+  std::filesystem::create_directories(cached.parent_path());
+  const std::filesystem::path tmp = cached.string() + ".tmp";
+  fem::save_model(tmp, model_);
+  std::filesystem::rename(tmp, cached);
+}
+
+void Node::open_source() {
+  const std::string& spec = opt_.source;
+  if (opt_.make_source) {
+    source_ = opt_.make_source(*clock_, opt_.fast, opt_.loop);
+  } else if (!rec_dir_.empty()) {
+    source_ = make_replay_source(rec_dir_, *clock_, opt_.fast, opt_.loop);
+  } else {
+    sources::SourceOptions so;
+    so.clock = clock_.get();
+    so.live = true;
+    so.loop = opt_.loop;
+    so.config_dir = cfg_.config_dir;
+    source_ = sources::make_source(spec, so);
+  }
+  source_->open();
+  intr_ = source_->intrinsics();
+}
+
+void Node::configure() {
+  rep_.source = opt_.source;
+  rep_.mode = opt_.fast ? "fast" : "live";
+  rec_dir_ = recording_dir_of(opt_.source);
+  if (opt_.fast) {
+    auto m = std::make_unique<rt::ManualClock>(1'000'000'000LL);
+    manual_ = m.get();
+    clock_ = std::move(m);
+  } else {
+    clock_ = std::make_unique<rt::MonotonicClock>();
+  }
+
+  // Tissue: the recording's scene when it says, else the configuration.
+  tissue_ = cfg_.tissue;
+  if (tissue_ == "auto") {
+    tissue_ = "kidney";
+    if (!rec_dir_.empty() && recording::TruthReader::present(rec_dir_)) {
+      recording::TruthReader tr(rec_dir_);
+      if (!tr.info().scene.empty()) tissue_ = tr.info().scene;
+    }
+  }
+  load_model();
+  rep_.model_id = model_.id;
+  rep_.model_elements = model_.mesh.tets.size();
+  rep_.model_nodes = model_.mesh.nodes_m.size();
+
+  board_ = pose::load_board(pose::resolve_board_file(rec_dir_, cfg_.board));
+  {
+    config::Section vision = config::load_file(cfg_.vision);
+    pose_cfg_ = pose::parse_pose_config(vision.section("pose"));
+    match_cfg_ = correspondence::parse_matcher_config(vision.section("correspondence"));
+  }
+  rt::TaskTable table = rt::TaskTable::load_file(cfg_.tasks);
+  for (const auto& t : table.tasks) {
+    if (t.name == "pose") frame_period_ns_ = table.task_period_ns(t);
+  }
+
+  open_source();
+  pose::Trajectory traj;
+  if (pose_cfg_.source == pose::PoseSource::kGroundTruth) {
+    traj = pose::Trajectory::load(rec_dir_ / "groundtruth.txt");
+  }
+  pose_.configure(board_, pose_cfg_, intr_, std::move(traj));
+  matcher_.configure(model_, board_.T_board_model, intr_, match_cfg_);
+  target_list_ = matcher_.make_target_list();
+
+  // FEM: keypoints driven, the support held at rest.
+  fem::StepperConfig sc;
+  sc.threads = opt_.fem_threads > 0 ? opt_.fem_threads : cfg_.fem.threads;
+  sc.ramp_steps = cfg_.fem.ramp_steps;
+  sc.sets.push_back({"keypoints", std::max<std::size_t>(1, matcher_.keypoint_count())});
+  const fem::NodeSet* support = cfg_.fem.support_set.empty() ? nullptr : model_.find_set(cfg_.fem.support_set);
+  if (support) sc.sets.push_back({"support", support->nodes.size()});
+  stepper_.configure(model_, sc);
+  kp_set_ = stepper_.set_index("keypoints");
+  if (support) {
+    const auto st = stepper_.fix_at_rest(stepper_.set_index("support"), support->nodes, fem::kAllAxes);
+    if (st != fem::TargetStatus::ok) throw std::runtime_error("cannot hold node set '" + cfg_.fem.support_set + "': " + fem::to_string(st));
+  }
+  rep_.fem_threads = stepper_.threads();
+  rep_.steps_per_tick = cfg_.fem.steps_per_tick;
+  total_mass_kg_ = std::accumulate(model_.node_mass_kg.begin(), model_.node_mass_kg.end(), 0.0);
+
+  // Published surface: the model's surface nodes, triangles re-indexed over them.
+  surface_nodes_ = model_.surface.nodes;
+  std::vector<std::int32_t> local(model_.mesh.nodes_m.size(), -1);
+  for (std::size_t i = 0; i < surface_nodes_.size(); ++i) local[static_cast<std::size_t>(surface_nodes_[i])] = static_cast<std::int32_t>(i);
+  std::vector<std::array<std::int32_t, 3>> tris;
+  for (const auto& t : model_.surface.triangles) {
+    std::array<std::int32_t, 3> l{local[t[0]], local[t[1]], local[t[2]]};
+    if (l[0] < 0 || l[1] < 0 || l[2] < 0) continue;
+    tris.push_back(l);
+    for (auto v : l) surface_triangles_.push_back(static_cast<std::uint32_t>(v));
+  }
+  for (auto n : surface_nodes_) {
+    const auto& p = model_.mesh.nodes_m[static_cast<std::size_t>(n)];
+    surface_rest_.push_back(static_cast<float>(p.x()));
+    surface_rest_.push_back(static_cast<float>(p.y()));
+    surface_rest_.push_back(static_cast<float>(p.z()));
+  }
+  rep_.surface_vertices = surface_nodes_.size();
+
+  // Label model: a missing one is not fatal; the labels say why they are UNKNOWN.
+  const std::filesystem::path lm = cfg_.label_model.empty() ? cfg_.config_dir / "labels" / (tissue_ + ".yaml") : cfg_.label_model;
+  if (std::filesystem::exists(lm)) {
+    labeller_.configure(labelling::load_label_model(lm, tissue_), cfg_.labeller);
+    labels_ = true;
+    rep_.label_model = lm.string();
+  } else {
+    log("labels: no label model %s; levels are UNKNOWN (\"no label model\"), the force is the raw FEM reaction\n",
+        lm.string().c_str());
+  }
+  std::optional<labelling::ForceThresholds> thresholds;
+  try {
+    thresholds = labelling::load_tissue(labelling::default_tissues_file(), tissue_).thresholds;
+  } catch (const std::exception& e) {
+    log("labels: no force thresholds for '%s' (%s); labelling error not measured\n", tissue_.c_str(), e.what());
+  }
+
+  // Pools, sized now so the tasks never allocate.
+  const int w = intr_.width_px, h = intr_.height_px;
+  frames_ = std::make_unique<rt::FixedPool<frame::RgbdFrame, kFrames>>([&](frame::RgbdFrame& f, std::uint32_t) { f.allocate(w, h); });
+  const std::size_t kp = std::max<std::size_t>(1, matcher_.keypoint_count());
+  packets_ = std::make_unique<rt::FixedPool<TargetPacket, kPackets>>([&](TargetPacket& p, std::uint32_t) { p.targets.resize(kp); });
+  const std::size_t sv = surface_nodes_.size();
+  snaps_ = std::make_unique<rt::FixedPool<FemSnapshot, kSnapshots>>([&](FemSnapshot& s, std::uint32_t) {
+    s.positions_m.assign(3 * sv, 0.0F);
+    s.displacement_m.assign(sv, 0.0F);
+  });
+  records_ = std::make_unique<rt::FixedPool<detail::FrameRecord, kRecords>>([&](detail::FrameRecord& r, std::uint32_t) {
+    r.positions_m.assign(3 * sv, 0.0F);
+    r.displacement_m.assign(sv, 0.0F);
+  });
+  record_queue_ = std::make_unique<rt::SpscQueue<std::uint32_t, kRecords>>();
+  for (auto& im : images_) im.bgr.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0);
+  driven_nodes_.assign(kp, 0);
+  capture_spare_ = frames_->acquire();
+
+  // DDS on its own thread; a node without DDS still runs and reports.
+  if (cfg_.dds) {
+    try {
+      publish::PublishConfig pc = publish::load_publish_config(cfg_.publish);
+      if (opt_.domain_id >= 0) pc.domain_id = static_cast<std::uint32_t>(opt_.domain_id);
+      pc.max_vertices = std::max<std::uint32_t>(pc.max_vertices, static_cast<std::uint32_t>(sv));
+      pc.max_triangles = std::max<std::uint32_t>(pc.max_triangles, static_cast<std::uint32_t>(tris.size()));
+      pc.frame_period_ns = frame_period_ns_;
+      pub_ = std::make_unique<publish::Publisher>(pc);
+      publish::SurfaceModelView smv;
+      smv.model_id = 1;
+      smv.name = model_.id;
+      smv.rest_positions_m = surface_rest_;
+      smv.triangles = surface_triangles_;
+      pub_->publish_surface_model(smv);
+      pub_->start();
+      rep_.dds = true;
+      log("dds: publishing on domain %u\n", pc.domain_id);
+    } catch (const std::exception& e) {
+      log("dds: not publishing (%s)\n", e.what());
+      pub_.reset();
+    }
+  }
+
+  sched_ = std::make_unique<rt::Scheduler>(table, *clock_);
+  bind_tasks();
+  for (const auto& t : sched_->table().tasks) task_names_.push_back(t.name);
+  task_views_.resize(task_names_.size());
+
+  detail::ObserverSetup os;
+  os.model = &model_;
+  os.surface_nodes = surface_nodes_;
+  os.triangles = tris;
+  os.T_board_model = board_.T_board_model;
+  os.intrinsics = intr_;
+  os.recording_dir = rec_dir_;
+  os.thresholds = thresholds;
+  os.out_dir = opt_.out_dir;
+  os.overlay_every_n = opt_.out_dir.empty() ? 0 : cfg_.output.overlay_every_n_frames;
+  os.timeline = cfg_.output.timeline && !opt_.out_dir.empty();
+  os.frame_deadline_s = cfg_.health.frame_deadline_s;
+  os.images = &images_;
+  observer_ = std::make_unique<detail::Observer>(std::move(os));
+}
+
+void Node::wrap(const char* name, void (Node::*fn)(const rt::TickContext&) noexcept) {
+  bound_.push_back(std::make_unique<Bound>(Bound{this, fn}));
+  sched_->bind(name, std::ref(*bound_.back()));
+}
+
+void Node::bind_tasks() {
+  wrap("capture", &Node::capture_task);
+  wrap("pose", &Node::pose_task);
+  wrap("correspondence", &Node::correspondence_task);
+  wrap("fem_step", &Node::fem_task);
+  wrap("labelling", &Node::labelling_task);
+  wrap("health", &Node::health_task);
+}
+
+// ---- capture: every base tick, never blocks (the source's read timeout is 0 in live mode) ----
+void Node::capture_task(const rt::TickContext& c) noexcept {
+  if (end_of_stream_.load(std::memory_order_relaxed)) return;
+  if (capture_spare_ == kNone) capture_spare_ = frames_->acquire();
+  if (capture_spare_ == kNone) return;  // cannot happen with kFrames slots; counted by the pool
+  const std::int64_t now = clock_->now_ns();
+  const frame::ReadStatus st = source_->read((*frames_)[capture_spare_]);
+  switch (st) {
+    case frame::ReadStatus::kFrame: {
+      frames_in_.fetch_add(1, std::memory_order_relaxed);
+      last_frame_ns_.store(now, std::memory_order_relaxed);
+      if (camera_lost_.load(std::memory_order_relaxed)) camera_lost_.store(false, std::memory_order_relaxed);
+      const std::uint32_t old = pending_frame_.exchange(capture_spare_, std::memory_order_acq_rel);
+      capture_spare_ = kNone;
+      if (old != kNone) {  // vision has not taken the previous frame: it is dropped, never queued
+        frames_->release(old);
+        frames_dropped_.fetch_add(1, std::memory_order_relaxed);
+        last_drop_ns_.store(now, std::memory_order_relaxed);
+      }
+      return;
+    }
+    case frame::ReadStatus::kDropped:
+      source_drops_.fetch_add(1, std::memory_order_relaxed);
+      last_drop_ns_.store(now, std::memory_order_relaxed);
+      break;
+    case frame::ReadStatus::kEndOfStream:
+      end_of_stream_.store(true, std::memory_order_relaxed);
+      return;
+    case frame::ReadStatus::kFailed:
+      if (!source_failed_.exchange(true)) camera_lost_events_.fetch_add(1, std::memory_order_relaxed);
+      camera_lost_.store(true, std::memory_order_relaxed);
+      return;
+    case frame::ReadStatus::kNotReady: break;
+  }
+  (void)c;
+  const auto lost_ns = static_cast<std::int64_t>(cfg_.health.camera_lost_s * 1e9);
+  if (now - last_frame_ns_.load(std::memory_order_relaxed) > lost_ns && !camera_lost_.load(std::memory_order_relaxed)) {
+    camera_lost_.store(true, std::memory_order_relaxed);
+    camera_lost_events_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+// ---- vision: pose, then correspondences, for the newest frame ----
+void Node::pose_task(const rt::TickContext&) noexcept {
+  vision_frame_ = pending_frame_.exchange(kNone, std::memory_order_acq_rel);
+  if (vision_frame_ == kNone) return;
+  const frame::RgbdFrame& f = (*frames_)[vision_frame_];
+  try {
+    last_pose_ = pose_.estimate(f);
+  } catch (...) {  // OpenCV reports failures by exception; a frame never stops the node
+    last_pose_ = pose::PoseResult{};
+    last_pose_.status = pose::PoseStatus::kBadImage;
+  }
+  (last_pose_.valid() ? pose_valid_ : pose_invalid_).fetch_add(1, std::memory_order_relaxed);
+  if (pub_) {
+    publish::CameraPoseView v;
+    v.frame_seq = f.sequence;
+    v.capture_ns = f.capture_time_ns;
+    v.valid = last_pose_.valid();
+    const Eigen::Vector3d t = last_pose_.T_board_camera.translation();
+    const Eigen::Quaterniond q(last_pose_.T_board_camera.rotation());
+    v.translation_m = {t.x(), t.y(), t.z()};
+    v.rotation_xyzw = {q.x(), q.y(), q.z(), q.w()};
+    v.markers_seen = static_cast<std::uint16_t>(last_pose_.markers_used);
+    v.reprojection_error_px = static_cast<float>(last_pose_.reprojection_rms_px);
+    (void)pub_->try_submit(v);
+  }
+}
+
+void Node::correspondence_task(const rt::TickContext&) noexcept {
+  if (vision_frame_ == kNone) return;
+  const frame::RgbdFrame& f = (*frames_)[vision_frame_];
+  const std::uint32_t pi = packets_->acquire();
+  if (pi != kNone) {
+    TargetPacket& p = (*packets_)[pi];
+    const correspondence::FrameResult r = matcher_.process(f, last_pose_.T_board_camera, last_pose_.valid(), target_list_);
+    p.seq = f.sequence;
+    p.stamp_s = f.stamp_s;
+    p.capture_ns = f.capture_time_ns;
+    p.pose_valid = last_pose_.valid();
+    p.T_board_camera = last_pose_.T_board_camera;
+    p.count = 0;
+    p.usable = r.status == correspondence::FrameStatus::kOk && target_list_.size() > 0;
+    if (p.usable) {
+      for (const auto& t : target_list_) {
+        if (p.count >= p.targets.size()) break;
+        p.targets[p.count++] = fem::NodeTarget{t.node, t.position_m, fem::kAllAxes};
+      }
+    }
+    // Colour frame kept for an overlay every N frames (ring of two, tagged by sequence).
+    const int n = cfg_.output.overlay_every_n_frames;
+    if (n > 0 && !opt_.out_dir.empty() && vision_frames_ % static_cast<std::uint64_t>(n) == 0) {
+      detail::ImageSlot& im = images_[(vision_frames_ / static_cast<std::uint64_t>(n)) % images_.size()];
+      im.seq.store(kNoSeq, std::memory_order_release);
+      if (im.bgr.size() == f.bgr.size()) std::copy(f.bgr.begin(), f.bgr.end(), im.bgr.begin());
+      im.seq.store(f.sequence, std::memory_order_release);
+    }
+    ++vision_frames_;
+    const std::uint32_t old = latest_packet_.exchange(pi, std::memory_order_acq_rel);
+    if (old != kNone) {  // the FEM never took the previous frame's targets (it always takes the newest)
+      packets_->release(old);
+      superseded_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  frames_->release(vision_frame_);
+  vision_frame_ = kNone;
+}
+
+// ---- fem_step: every tick, a fixed budget of steps toward the newest targets ----
+void Node::fem_task(const rt::TickContext&) noexcept {
+  const std::uint32_t pi = latest_packet_.exchange(kNone, std::memory_order_acq_rel);
+  if (pi != kNone) {
+    TargetPacket& p = (*packets_)[pi];
+    cur_.has_frame = true;
+    cur_.seq = p.seq;
+    cur_.stamp_s = p.stamp_s;
+    cur_.capture_ns = p.capture_ns;
+    cur_.pose_valid = p.pose_valid;
+    cur_.T_board_camera = p.T_board_camera;
+    cur_.usable = p.usable;
+    cur_.targets = p.count;
+    if (p.usable) {
+      if (stepper_.set_targets(kp_set_, std::span<const fem::NodeTarget>(p.targets.data(), p.count)) == fem::TargetStatus::ok) {
+        driven_count_ = p.count;
+        for (std::size_t i = 0; i < p.count; ++i) driven_nodes_[i] = p.targets[i].node;
+      } else {
+        cur_.usable = false;
+      }
+    }
+    // Held frames (no usable correspondences) keep the previous targets: the tissue keeps its shape.
+    cur_.ticks_since_targets = 0;
+    cur_.steps_since_targets = 0;
+    packets_->release(pi);
+  }
+  if (needs_reset_) {
+    stepper_.reset();
+    needs_reset_ = false;
+    fem_resets_.fetch_add(1, std::memory_order_relaxed);
+  }
+  const bool valid = stepper_.step_n(cfg_.fem.steps_per_tick);
+  cur_.steps_since_targets += cfg_.fem.steps_per_tick;
+  ++cur_.ticks_since_targets;
+  if (valid) {
+    if (pub_) pub_->assert_liveliness();
+  } else {
+    needs_reset_ = true;  // reported now (SAFE), back to rest on the next tick
+    fem_invalid_.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  const std::uint32_t si = snaps_->acquire();
+  if (si == kNone) return;
+  FemSnapshot& s = (*snaps_)[si];
+  const fem::StepStats& st = stepper_.stats();
+  s.has_frame = cur_.has_frame;
+  s.seq = cur_.seq;
+  s.stamp_s = cur_.stamp_s;
+  s.capture_ns = cur_.capture_ns;
+  s.pose_valid = cur_.pose_valid;
+  s.usable = cur_.usable;
+  s.targets = cur_.targets;
+  s.T_board_camera = cur_.T_board_camera;
+  s.ticks_since_targets = cur_.ticks_since_targets;
+  s.steps_since_targets = cur_.steps_since_targets;
+  s.valid = st.valid;
+  const double speed = total_mass_kg_ > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg_) : 0.0;
+  s.settled = st.valid && cur_.steps_since_targets >= cfg_.fem.min_steps_per_frame &&
+              st.residual <= cfg_.fem.settle_residual && speed <= cfg_.fem.settle_max_speed_m_per_s;
+  s.q = labelling::fem_quantities(stepper_, kp_set_, std::span<const std::int32_t>(driven_nodes_.data(), driven_count_));
+  const auto pos = stepper_.positions_m();
+  const auto disp = stepper_.displacements_m();
+  if (!pos.empty() && !disp.empty()) {
+    for (std::size_t i = 0; i < surface_nodes_.size(); ++i) {
+      const auto n = static_cast<std::size_t>(surface_nodes_[i]);
+      s.positions_m[3 * i] = pos[n].x();
+      s.positions_m[3 * i + 1] = pos[n].y();
+      s.positions_m[3 * i + 2] = pos[n].z();
+      s.displacement_m[i] = disp[n].norm();
+    }
+  } else {
+    std::fill(s.positions_m.begin(), s.positions_m.end(), 0.0F);
+    std::fill(s.displacement_m.begin(), s.displacement_m.end(), 0.0F);
+  }
+  const std::uint32_t old = latest_snap_.exchange(si, std::memory_order_acq_rel);
+  if (old != kNone) snaps_->release(old);
+}
+
+HealthState Node::evaluate_state(const FemSnapshot* s, std::int64_t now, const char*& reason) noexcept {
+  const auto window = static_cast<std::int64_t>(cfg_.health.degraded_window_s * 1e9);
+  if (s && !s->valid) fem_latch_ = true;
+  if (camera_lost_.load(std::memory_order_relaxed)) {
+    reason = source_failed_.load(std::memory_order_relaxed) ? "safe: camera failed" : "safe: camera lost";
+    return HealthState::kSafe;
+  }
+  if (fem_latch_) {
+    reason = "safe: FEM invalid";
+    return HealthState::kSafe;
+  }
+  const std::int64_t miss = std::max({last_miss_ns_, last_task_miss_ns_.load(std::memory_order_relaxed),
+                                      last_drop_ns_.load(std::memory_order_relaxed)});
+  if (now - miss < window) {
+    reason = "degraded: deadline misses";
+    return HealthState::kDegraded;
+  }
+  if (now - last_no_pose_ns_ < window) {
+    reason = "degraded: no pose";
+    return HealthState::kDegraded;
+  }
+  if (now - last_unsettled_ns_ < window) {
+    reason = "degraded: FEM unsettled";
+    return HealthState::kDegraded;
+  }
+  reason = "";
+  return HealthState::kRunning;
+}
+
+// ---- labelling: every tick; labels a frame once the FEM has settled on it ----
+void Node::labelling_task(const rt::TickContext&) noexcept {
+  const std::uint32_t si = latest_snap_.exchange(kNone, std::memory_order_acq_rel);
+  if (si != kNone) {
+    if (held_snap_ != kNone) snaps_->release(held_snap_);
+    held_snap_ = si;
+  }
+  const std::int64_t now = clock_->now_ns();
+  const FemSnapshot* s = held_snap_ != kNone ? &(*snaps_)[held_snap_] : nullptr;
+  const char* reason = "";
+  HealthState st = evaluate_state(s, now, reason);
+  if (s && s->has_frame && s->seq != last_seq_ &&
+      (s->settled || !s->usable || !s->valid || s->ticks_since_targets >= cfg_.fem.max_relax_ticks)) {
+    if (!s->pose_valid) last_no_pose_ns_ = now;
+    if (s->usable && s->valid && !s->settled) {
+      last_unsettled_ns_ = now;
+      unsettled_.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (!s->usable) held_.fetch_add(1, std::memory_order_relaxed);
+    if (s->valid && s->settled) fem_latch_ = false;  // recovered: a settled, valid state on new targets
+    st = evaluate_state(s, now, reason);
+    publish_frame(*s, st, reason, now, true);
+    last_seq_ = s->seq;
+  } else if (st == HealthState::kSafe && s && now - last_publish_ns_.load(std::memory_order_relaxed) >= frame_period_ns_) {
+    // In SAFE the console keeps receiving UNKNOWN at the frame rate, never the last colour.
+    publish_frame(*s, st, reason, now, false);
+    safe_unknown_.fetch_add(1, std::memory_order_relaxed);
+  }
+  if (st != state_) {
+    if (st == HealthState::kSafe) safe_entries_.fetch_add(1, std::memory_order_relaxed);
+    if (st == HealthState::kDegraded && state_ == HealthState::kRunning) degraded_entries_.fetch_add(1, std::memory_order_relaxed);
+    if (st == HealthState::kRunning) recoveries_.fetch_add(1, std::memory_order_relaxed);
+    state_ = st;
+    shared_state_.store(static_cast<std::uint8_t>(st), std::memory_order_relaxed);
+  }
+  shared_reason_.store(reason, std::memory_order_relaxed);
+}
+
+void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* state_reason, std::int64_t now,
+                         bool new_frame) noexcept {
+  labelling::LabelOutput out;
+  out.level = Level::unknown;
+  const char* reason = "";
+  if (state == HealthState::kSafe) {
+    reason = state_reason;  // the label is UNKNOWN until the cause clears
+  } else if (!labels_) {
+    reason = "no label model";
+  } else {
+    labelling::LabelInput in;
+    in.timestamp_ns = s.capture_ns;
+    in.pose_valid = s.pose_valid;
+    in.fem_valid = s.valid;
+    in.fem_settled = s.settled;
+    in.correspondences = static_cast<std::int32_t>(s.targets);
+    in.fem = s.q;
+    out = labeller_.label(in);
+    reason = out.level == Level::unknown ? labelling::reason_text(out.reason) : "";
+  }
+  const bool force_valid = state != HealthState::kSafe && s.valid && (labels_ ? out.force_valid : s.usable);
+  const float force = force_valid ? static_cast<float>(labels_ ? out.force_n : s.q.force_n) : 0.0F;
+  const bool surface_valid = s.valid && state != HealthState::kSafe;
+
+  const std::int64_t handoff = clock_->now_ns();
+  if (pub_) {
+    publish::DeformedSurfaceView d;
+    d.frame_seq = s.seq;
+    d.capture_ns = s.capture_ns;
+    d.model_id = 1;
+    d.valid = surface_valid;
+    d.positions_m = s.positions_m;
+    d.displacement_m = s.displacement_m;
+    (void)pub_->try_submit(d);
+    publish::ForceLevelView f;
+    f.seq = force_seq_;
+    f.frame_seq = s.seq;
+    f.capture_ns = s.capture_ns;
+    f.level = to_code(out.level);
+    for (std::size_t i = 0; i < 4; ++i) f.probabilities[i] = static_cast<float>(out.level_probability[i]);
+    f.force_n = force;
+    f.confidence = static_cast<float>(out.confidence);
+    f.reason = reason;
+    (void)pub_->try_submit(f);
+  }
+  ++force_seq_;
+  last_publish_ns_.store(now, std::memory_order_relaxed);
+
+  // The digest covers what was handed off, in order: bit-identical runs give identical digests.
+  digest_.add_value(s.seq);
+  digest_.add_value(static_cast<std::uint8_t>(out.level));
+  digest_.add_value(static_cast<std::uint8_t>(state));
+  digest_.add_value(force);
+  digest_.add_value(surface_valid);
+  for (double p : out.level_probability) digest_.add_value(static_cast<float>(p));
+  digest_.add(s.positions_m.data(), s.positions_m.size() * sizeof(float));
+  ++published_;
+  digest_value_.store(digest_.h, std::memory_order_relaxed);
+
+  if (!new_frame) return;  // a repeated SAFE sample: published, not a new frame
+  processed_.fetch_add(1, std::memory_order_relaxed);
+  levels_[labelling::level_index(out.level)].fetch_add(1, std::memory_order_relaxed);
+  if (out.level == Level::unknown) unknown_.fetch_add(1, std::memory_order_relaxed);
+  const std::int64_t latency = handoff - s.capture_ns;
+  if (latency > static_cast<std::int64_t>(cfg_.health.frame_deadline_s * 1e9)) {
+    late_.fetch_add(1, std::memory_order_relaxed);
+    last_miss_ns_ = now;
+  }
+  const std::uint32_t ri = records_->acquire();
+  if (ri == kNone) {
+    record_overflow_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  detail::FrameRecord& r = (*records_)[ri];
+  r.seq = s.seq;
+  r.stamp_s = s.stamp_s;
+  r.capture_ns = s.capture_ns;
+  r.handoff_ns = handoff;
+  r.run_ns = handoff - start_ns_;
+  r.state = state;
+  r.level = out.level;
+  r.reason = reason;
+  r.force_n = force;
+  r.force_valid = force_valid;
+  r.confidence = static_cast<float>(out.confidence);
+  r.pose_valid = s.pose_valid;
+  r.usable = s.usable;
+  r.fem_valid = s.valid;
+  r.settled = s.settled;
+  r.targets = s.targets;
+  r.fem_steps = s.steps_since_targets;
+  r.T_board_camera = s.T_board_camera;
+  std::copy(s.positions_m.begin(), s.positions_m.end(), r.positions_m.begin());
+  std::copy(s.displacement_m.begin(), s.displacement_m.end(), r.displacement_m.begin());
+  if (!record_queue_->try_push(ri)) {
+    records_->release(ri);
+    record_overflow_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+// ---- health: 1 Hz, NodeHealth with the per-task statistics ----
+void Node::health_task(const rt::TickContext& c) noexcept {
+  std::uint64_t misses = 0;
+  for (std::size_t i = 0; i < task_names_.size(); ++i) {
+    const rt::TaskStats ts = sched_->task_stats(i);
+    misses += ts.deadline_misses;
+    auto& v = task_views_[i];
+    v.name = task_names_[i];
+    v.runs = ts.runs;
+    v.overruns = ts.overruns;
+    v.deadline_misses = ts.deadline_misses;
+    v.exec_p50_ns = ts.execution.p50_ns;
+    v.exec_p99_ns = ts.execution.p99_ns;
+    v.exec_max_ns = ts.execution.max_ns;
+    v.wakeup_p99_ns = ts.wakeup.p99_ns;
+    v.wakeup_max_ns = ts.wakeup.max_ns;
+  }
+  const std::int64_t now = clock_->now_ns();
+  if (misses > task_misses_seen_) last_task_miss_ns_.store(now, std::memory_order_relaxed);
+  task_misses_seen_ = misses;
+  if (!pub_) return;
+  publish::NodeHealthView h;
+  h.timestamp_ns = now;
+  h.uptime_ns = c.release_ns - start_ns_;
+  h.state = to_node_state(static_cast<HealthState>(shared_state_.load(std::memory_order_relaxed)));
+  h.reason = shared_reason_.load(std::memory_order_relaxed);
+  h.rt = rt_caps_;
+  h.frames_in = frames_in_.load(std::memory_order_relaxed);
+  h.frames_processed = processed_.load(std::memory_order_relaxed);
+  h.frames_dropped = frames_dropped_.load(std::memory_order_relaxed) + superseded_.load(std::memory_order_relaxed);
+  h.tasks = task_views_;
+  (void)pub_->try_submit(h);
+}
+
+void Node::observer_main() noexcept {
+  while (true) {
+    std::uint32_t ri = kNone;
+    if (record_queue_->try_pop(ri)) {
+      try {
+        observer_->consume((*records_)[ri]);
+      } catch (const std::exception& e) {
+        log("observer: %s\n", e.what());
+      }
+      records_->release(ri);
+      continue;
+    }
+    if (observer_stop_.load(std::memory_order_acquire)) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+RunReport Node::run() {
+  const auto wall0 = std::chrono::steady_clock::now();
+  configure();
+  log("node: %s, model '%s' %zu tetrahedra / %zu surface vertices, %s mode, FEM %d thread(s) x %d steps per tick\n",
+      opt_.source.c_str(), model_.id.c_str(), rep_.model_elements, rep_.surface_vertices, rep_.mode.c_str(),
+      rep_.fem_threads, rep_.steps_per_tick);
+
+  const std::int64_t duration_ns = opt_.duration_s > 0 ? static_cast<std::int64_t>(opt_.duration_s * 1e9) : 0;
+  observer_thread_ = std::thread([this] { observer_main(); });
+  std::string stop_reason = "end of stream";
+  int exit_code = 0;
+  const auto stop_lost_ns = static_cast<std::int64_t>(cfg_.health.camera_lost_stop_s * 1e9);
+  auto check_stop = [&](std::int64_t now) {
+    if (g_stop) { stop_reason = "signal"; return true; }
+    if (end_of_stream_.load()) {
+      // Let the last frame through the pipeline before stopping.
+      return pending_frame_.load() == kNone && latest_packet_.load() == kNone && (now - last_publish_ns_.load() > 4 * frame_period_ns_);
+    }
+    if (duration_ns > 0 && now - start_ns_ >= duration_ns) { stop_reason = "duration"; return true; }
+    if (stop_lost_ns > 0 && camera_lost_.load() && now - last_frame_ns_.load() > stop_lost_ns) {
+      stop_reason = source_failed_.load() ? "camera failed" : "camera lost";
+      exit_code = 1;
+      return true;
+    }
+    return false;
+  };
+
+  if (opt_.fast) {
+    source_->start();
+    sched_->start_stepping();
+    start_ns_ = sched_->epoch_ns();
+    last_frame_ns_ = start_ns_;
+    last_publish_ns_ = start_ns_;
+    while (true) {
+      sched_->step_tick();
+      if (sched_->next_tick() % 10 == 0 && check_stop(clock_->now_ns())) break;
+    }
+  } else {
+    if (opt_.realtime_setup) {
+      rt::SetupReport sr = rt::setup_process({});
+      for (const auto& s : sr.steps) {
+        rep_.rt_setup.push_back((s.ok ? "ok: " : "refused: ") + s.what + (s.detail.empty() ? "" : " (" + s.detail + ")"));
+        if (s.what.rfind("mlockall", 0) == 0) rt_caps_.memory_locked = s.ok;
+        if (s.what.find("prefault") != std::string::npos) rt_caps_.heap_prefaulted = s.ok;
+      }
+    }
+    // The camera's frame phase is fixed to the ticks: frame k is due 1 ms before capture tick 10k.
+    source_->start();
+    const std::int64_t source_start = clock_->now_ns();
+    rt::ThreadOptions to;
+    to.apply_priority = opt_.realtime_setup;
+    to.apply_affinity = opt_.realtime_setup;
+    std::int64_t delay = source_start + 1'000'000 - clock_->now_ns();
+    while (delay < 20'000'000) delay += frame_period_ns_;
+    to.start_delay_ns = delay;
+    last_frame_ns_ = source_start + delay;
+    last_publish_ns_ = last_frame_ns_.load();
+    start_ns_ = last_frame_ns_;
+    rt::SetupReport tr = sched_->start_threads(to);
+    start_ns_ = sched_->epoch_ns();
+    bool all_prio = true, all_aff = true;
+    for (const auto& s : tr.steps) {
+      rep_.rt_setup.push_back((s.ok ? "ok: " : "refused: ") + s.what + (s.detail.empty() ? "" : " (" + s.detail + ")"));
+      if (s.what.find("SCHED_FIFO") != std::string::npos && !s.ok) all_prio = false;
+      if (s.what.find("CPU") != std::string::npos && !s.ok) all_aff = false;
+    }
+    rt_caps_.realtime_scheduling = opt_.realtime_setup && all_prio;
+    rt_caps_.cpu_affinity = opt_.realtime_setup && all_aff;
+    if (opt_.probe == nullptr) {
+      for (const auto& l : rep_.rt_setup) {
+        if (l.rfind("refused", 0) == 0) { log("rt: %s\n", l.c_str()); }
+      }
+    }
+    std::int64_t next_note = start_ns_ + 5'000'000'000LL;
+    while (true) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      const std::int64_t now = clock_->now_ns();
+      if (check_stop(now)) break;
+      if (now >= next_note && opt_.log) {
+        log("  %5.1f s  frames %llu in, %llu processed, %llu dropped  state %s\n", ms(now - start_ns_) / 1000.0,
+            static_cast<unsigned long long>(frames_in_.load()), static_cast<unsigned long long>(processed_.load()),
+            static_cast<unsigned long long>(frames_dropped_.load() + superseded_.load()),
+            to_string(static_cast<HealthState>(shared_state_.load())));
+        next_note += 5'000'000'000LL;
+      }
+    }
+    sched_->stop();
+  }
+  const std::int64_t end_ns = clock_->now_ns();
+  source_->stop();
+  if (pub_) pub_->stop();
+  observer_stop_.store(true, std::memory_order_release);
+  observer_thread_.join();
+
+  // Figures.
+  rep_.stop_reason = stop_reason;
+  rep_.exit_code = exit_code;
+  rep_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  rep_.run_s = ms(end_ns - start_ns_) / 1000.0;
+  rep_.frames_in = frames_in_.load();
+  rep_.frames_processed = processed_.load();
+  rep_.frames_dropped = frames_dropped_.load();
+  rep_.frames_superseded = superseded_.load();
+  const frame::SourceHealth sh = source_->health();
+  rep_.source_dropped = std::max<std::uint64_t>(sh.dropped, source_drops_.load());
+  rep_.source_late = sh.late;
+  rep_.frames_late = late_.load();
+  rep_.deadline_miss_fraction =
+      rep_.frames_in ? static_cast<double>(rep_.frames_late + rep_.frames_dropped + rep_.frames_superseded) / static_cast<double>(rep_.frames_in) : 0.0;
+  rep_.pose_valid = pose_valid_.load();
+  rep_.pose_invalid = pose_invalid_.load();
+  rep_.held_frames = held_.load();
+  rep_.unsettled = unsettled_.load();
+  rep_.fem_invalid = fem_invalid_.load();
+  rep_.fem_resets = fem_resets_.load();
+  rep_.camera_lost_events = camera_lost_events_.load();
+  rep_.safe_entries = safe_entries_.load();
+  rep_.degraded_entries = degraded_entries_.load();
+  rep_.recoveries = recoveries_.load();
+  rep_.unknown_labels = unknown_.load();
+  rep_.safe_unknown_published = safe_unknown_.load();
+  for (std::size_t i = 0; i < 5; ++i) rep_.level_counts[i] = levels_[i].load();
+  rep_.digest = digest_value_.load();
+  rep_.published_outputs = published_;
+  for (std::size_t i = 0; i < sched_->task_count(); ++i) {
+    const rt::TaskStats ts = sched_->task_stats(i);
+    TaskFigures t;
+    t.name = task_names_[i];
+    t.runs = ts.runs;
+    t.overruns = ts.overruns;
+    t.deadline_misses = ts.deadline_misses;
+    t.skipped = ts.skipped;
+    t.exec_p50_ms = ms(ts.execution.p50_ns);
+    t.exec_p99_ms = ms(ts.execution.p99_ns);
+    t.exec_max_ms = ms(ts.execution.max_ns);
+    rep_.tasks.push_back(t);
+  }
+  if (pub_) {
+    const publish::PublisherStatus ps = pub_->status();
+    for (const auto& w : ps.writers) {
+      rep_.dds_written += w.written;
+      rep_.dds_dropped += w.dropped();
+    }
+  }
+  if (record_overflow_.load() > 0) log("observer: %llu frame records not kept (observer behind)\n", static_cast<unsigned long long>(record_overflow_.load()));
+  observer_->finish(rep_, cfg_.output.plot && !opt_.out_dir.empty());
+  rep_.fps = rep_.wall_s > 0 ? static_cast<double>(rep_.frames_processed) / rep_.wall_s : 0.0;
+  if (!opt_.out_dir.empty()) {
+    const auto file = opt_.out_dir / "report.json";
+    write_report_json(rep_, file);
+    rep_.outputs.insert(rep_.outputs.begin(), file.string());
+  }
+  return rep_;
+}
+
+}  // namespace
+
+std::unique_ptr<frame::FrameSource> make_replay_source(const std::filesystem::path& dir, const rt::Clock& clock,
+                                                       bool fast, bool loop) {
+  replay::ReplayOptions ro;
+  ro.dir = dir;
+  ro.pacing = replay::Pacing::kRecordedTimestamps;
+  ro.clock = &clock;
+  ro.loop = loop;
+  // Fast mode waits for the decoder (a frame is never "not ready" because decoding was slow, so a
+  // run repeats exactly); live mode never waits, the camera decides.
+  ro.read_timeout_ns = fast ? 10'000'000'000LL : 0;
+  ro.read_ahead = 6;
+  return std::make_unique<replay::ReplaySource>(ro);
+}
+
+void request_stop() noexcept { g_stop = 1; }
+void clear_stop_request() noexcept { g_stop = 0; }
+
+RunReport run_node(RunOptions& options) {
+  if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+  Node node(options);
+  return node.run();
+}
+
+}  // namespace tt::edge_node

@@ -1,0 +1,284 @@
+// The node's non-real-time observer: latencies, timeline, accuracy against the truth, overlays, plot.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "internal.hpp"
+#include "tissuetrack/recording/truth.hpp"
+
+namespace tt::edge_node::detail {
+namespace {
+
+// BGR of the four levels as the console shows them; grey for unknown.
+cv::Scalar level_bgr(labelling::Level l) {
+  switch (l) {
+    case labelling::Level::risk_free: return {60, 180, 60};
+    case labelling::Level::minimal_risk: return {40, 220, 240};
+    case labelling::Level::potential_risk: return {30, 140, 250};
+    case labelling::Level::risk: return {40, 40, 220};
+    case labelling::Level::unknown: break;
+  }
+  return {150, 150, 150};
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t j = std::min(i + 1, v.size() - 1);
+  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
+}
+
+}  // namespace
+
+Observer::Observer(ObserverSetup setup) : s_(std::move(setup)) {
+  if (!s_.recording_dir.empty() && recording::TruthReader::present(s_.recording_dir)) {
+    truth_ = std::make_unique<recording::TruthReader>(s_.recording_dir);
+    if (truth_->size() > 0) {
+      // Published vertex -> nearest truth vertex at rest (truth frame 0, before the first press).
+      recording::TruthFrame f0;
+      truth_->load(0, f0);
+      truth_vertex_of_.assign(s_.surface_nodes.size(), -1);
+      double sum = 0.0;
+      for (std::size_t i = 0; i < s_.surface_nodes.size(); ++i) {
+        const Eigen::Vector3d p = s_.T_board_model * s_.model->mesh.nodes_m[static_cast<std::size_t>(s_.surface_nodes[i])];
+        double best = std::numeric_limits<double>::max();
+        for (std::size_t k = 0; k < f0.surface_m.size(); ++k) {
+          const auto& t = f0.surface_m[k];
+          const double d = (p - Eigen::Vector3d(t[0], t[1], t[2])).squaredNorm();
+          if (d < best) {
+            best = d;
+            truth_vertex_of_[i] = static_cast<std::int32_t>(k);
+          }
+        }
+        sum += std::sqrt(best);
+      }
+      rest_mapping_mm_ = s_.surface_nodes.empty() ? 0.0 : 1e3 * sum / static_cast<double>(s_.surface_nodes.size());
+    }
+  }
+  if (s_.timeline && !s_.out_dir.empty()) {
+    const auto file = s_.out_dir / "timeline.csv";
+    timeline_ = std::fopen(file.c_str(), "w");
+    if (timeline_) {
+      std::fprintf(timeline_, "seq,stamp_s,run_s,latency_ms,state,level,force_n,force_valid,confidence,pose_valid,targets,fem_valid,settled,fem_steps,reason\n");
+      files_.push_back(file.string());
+    }
+  }
+  if (s_.overlay_every_n > 0 && !s_.out_dir.empty()) std::filesystem::create_directories(s_.out_dir / "overlays");
+}
+
+Observer::~Observer() {
+  if (timeline_) std::fclose(timeline_);
+}
+
+void Observer::consume(const FrameRecord& r) {
+  const double latency_ms = static_cast<double>(r.handoff_ns - r.capture_ns) * 1e-6;
+  latencies_ms_.push_back(latency_ms);
+  const int level = r.level == labelling::Level::unknown ? -1 : static_cast<int>(labelling::level_index(r.level));
+  points_.push_back({static_cast<double>(r.run_ns) * 1e-9, static_cast<double>(r.force_n), latency_ms, level, r.force_valid});
+  if (timeline_) {
+    std::fprintf(timeline_, "%llu,%.6f,%.6f,%.3f,%s,%s,%.5f,%d,%.4f,%d,%u,%d,%d,%lld,%s\n",
+                 static_cast<unsigned long long>(r.seq), r.stamp_s, static_cast<double>(r.run_ns) * 1e-9, latency_ms,
+                 to_string(r.state), labelling::level_name(r.level), static_cast<double>(r.force_n), r.force_valid ? 1 : 0,
+                 static_cast<double>(r.confidence), r.pose_valid ? 1 : 0, r.targets, r.fem_valid ? 1 : 0, r.settled ? 1 : 0,
+                 static_cast<long long>(r.fem_steps), r.reason);
+  }
+  accuracy(r);
+  if (s_.overlay_every_n > 0 && processed_ % static_cast<std::uint64_t>(s_.overlay_every_n) == 0) overlay(r);
+  ++processed_;
+}
+
+void Observer::accuracy(const FrameRecord& r) {
+  if (!truth_ || truth_vertex_of_.empty()) return;
+  const auto idx = truth_->find(r.stamp_s, 1e-3);
+  if (!idx) return;
+  recording::TruthFrame t;
+  truth_->load(*idx, t);
+  if (r.fem_valid) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < truth_vertex_of_.size(); ++i) {
+      const auto k = static_cast<std::size_t>(truth_vertex_of_[i]);
+      if (k >= t.surface_m.size()) continue;
+      const Eigen::Vector3d p = s_.T_board_model * Eigen::Vector3d(r.positions_m[3 * i], r.positions_m[3 * i + 1], r.positions_m[3 * i + 2]);
+      const double e = 1e3 * (p - Eigen::Vector3d(t.surface_m[k][0], t.surface_m[k][1], t.surface_m[k][2])).norm();
+      sum += e;
+      err_max_mm_ = std::max(err_max_mm_, e);
+      ++err_vertices_;
+    }
+    err_sum_mm_ += sum;
+    ++err_frames_;
+  }
+  const double true_force = Eigen::Vector3d(t.tool_force_n[0], t.tool_force_n[1], t.tool_force_n[2]).norm();
+  if (r.force_valid) {
+    force_sq_ += (static_cast<double>(r.force_n) - true_force) * (static_cast<double>(r.force_n) - true_force);
+    ++force_frames_;
+  }
+  if (s_.thresholds && r.level != labelling::Level::unknown) {
+    ++label_frames_;
+    if (s_.thresholds->level_of(true_force) != r.level) ++label_wrong_;
+  }
+}
+
+void Observer::overlay(const FrameRecord& r) {
+  if (!s_.images) return;
+  const ImageSlot* slot = nullptr;
+  for (const auto& im : *s_.images) {
+    if (im.seq.load(std::memory_order_acquire) == r.seq) slot = &im;
+  }
+  if (!slot) return;
+  const int w = s_.intrinsics.width_px, h = s_.intrinsics.height_px;
+  cv::Mat img(h, w, CV_8UC3);
+  std::memcpy(img.data, slot->bgr.data(), std::min(slot->bgr.size(), static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3));
+  if (slot->seq.load(std::memory_order_acquire) != r.seq) return;  // overwritten while copying
+
+  if (r.fem_valid && r.pose_valid) {
+    // Surface projected into the colour frame, triangles coloured by displacement (0..10 mm, jet).
+    const Eigen::Isometry3d T_cam_model = r.T_board_camera.inverse() * s_.T_board_model;
+    const auto& in = s_.intrinsics;
+    std::vector<cv::Point> px(s_.surface_nodes.size());
+    std::vector<double> depth(s_.surface_nodes.size());
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      const Eigen::Vector3d p = T_cam_model * Eigen::Vector3d(r.positions_m[3 * i], r.positions_m[3 * i + 1], r.positions_m[3 * i + 2]);
+      depth[i] = p.z();
+      px[i] = p.z() > 1e-3 ? cv::Point(static_cast<int>(in.fx_px * p.x() / p.z() + in.cx_px), static_cast<int>(in.fy_px * p.y() / p.z() + in.cy_px))
+                           : cv::Point(-1, -1);
+    }
+    // Painter's order: far triangles first.
+    std::vector<std::pair<double, std::size_t>> order;
+    for (std::size_t t = 0; t < s_.triangles.size(); ++t) {
+      const auto& tr = s_.triangles[t];
+      order.emplace_back(-(depth[tr[0]] + depth[tr[1]] + depth[tr[2]]), t);
+    }
+    std::sort(order.begin(), order.end());
+    cv::Mat layer = img.clone();
+    cv::Mat lut(1, 256, CV_8UC1);
+    for (int i = 0; i < 256; ++i) lut.at<std::uint8_t>(i) = static_cast<std::uint8_t>(i);
+    cv::Mat jet;
+    cv::applyColorMap(lut, jet, cv::COLORMAP_JET);
+    for (const auto& o : order) {
+      const auto& tr = s_.triangles[o.second];
+      if (depth[tr[0]] <= 1e-3 || depth[tr[1]] <= 1e-3 || depth[tr[2]] <= 1e-3) continue;
+      const cv::Point pts[3] = {px[tr[0]], px[tr[1]], px[tr[2]]};
+      // Back faces (seen from behind) are skipped.
+      const int cross = (pts[1].x - pts[0].x) * (pts[2].y - pts[0].y) - (pts[1].y - pts[0].y) * (pts[2].x - pts[0].x);
+      if (cross > 0) continue;
+      const double u = (r.displacement_m[tr[0]] + r.displacement_m[tr[1]] + r.displacement_m[tr[2]]) / 3.0;
+      const int k = std::clamp(static_cast<int>(u / 0.010 * 255.0), 0, 255);
+      const cv::Vec3b c = jet.at<cv::Vec3b>(0, k);
+      cv::fillConvexPoly(layer, pts, 3, cv::Scalar(c[0], c[1], c[2]), cv::LINE_AA);
+    }
+    cv::addWeighted(layer, 0.6, img, 0.4, 0.0, img);
+  }
+
+  // Four-colour force bar (top right): the thresholds' scale, a marker at the current force.
+  const int bx = w - 190, by = 12, bw = 170, bh = 16;
+  const double f_max = s_.thresholds ? s_.thresholds->risk_n * 1.5 : 5.0;
+  const double edges[5] = {0.0, s_.thresholds ? s_.thresholds->minimal_risk_n : f_max * 0.25,
+                           s_.thresholds ? s_.thresholds->potential_risk_n : f_max * 0.5,
+                           s_.thresholds ? s_.thresholds->risk_n : f_max * 0.75, f_max};
+  for (int i = 0; i < 4; ++i) {
+    const int x0 = bx + static_cast<int>(bw * edges[i] / f_max), x1 = bx + static_cast<int>(bw * edges[i + 1] / f_max);
+    cv::rectangle(img, {x0, by}, {x1, by + bh}, level_bgr(static_cast<labelling::Level>(i)), cv::FILLED);
+  }
+  cv::rectangle(img, {bx, by}, {bx + bw, by + bh}, {255, 255, 255}, 1);
+  if (r.force_valid) {
+    const int x = bx + static_cast<int>(bw * std::clamp(static_cast<double>(r.force_n), 0.0, f_max) / f_max);
+    cv::line(img, {x, by - 4}, {x, by + bh + 4}, {255, 255, 255}, 2);
+  }
+  char text[160];
+  std::snprintf(text, sizeof text, "%s  %.2f N  %s", labelling::level_name(r.level), static_cast<double>(r.force_n),
+                to_string(r.state));
+  cv::putText(img, text, {bx - 60, by + bh + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, level_bgr(r.level), 1, cv::LINE_AA);
+  std::snprintf(text, sizeof text, "frame %llu  latency %.1f ms", static_cast<unsigned long long>(r.seq),
+                static_cast<double>(r.handoff_ns - r.capture_ns) * 1e-6);
+  cv::putText(img, text, {10, h - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
+  char name[64];
+  std::snprintf(name, sizeof name, "overlay_%06llu.png", static_cast<unsigned long long>(r.seq));
+  const auto file = s_.out_dir / "overlays" / name;
+  if (cv::imwrite(file.string(), img)) {
+    ++overlays_;
+    if (overlays_ == 1) files_.push_back((s_.out_dir / "overlays").string() + "/");
+  }
+}
+
+void Observer::finish(RunReport& rep, bool plot) {
+  if (timeline_) {
+    std::fclose(timeline_);
+    timeline_ = nullptr;
+  }
+  rep.latency_p50_ms = percentile(latencies_ms_, 0.50);
+  rep.latency_p99_ms = percentile(latencies_ms_, 0.99);
+  rep.latency_max_ms = latencies_ms_.empty() ? 0.0 : *std::max_element(latencies_ms_.begin(), latencies_ms_.end());
+  if (truth_) {
+    Accuracy& a = rep.accuracy;
+    a.present = true;
+    a.frames = err_frames_;
+    a.mean_vertex_error_mm = err_vertices_ ? err_sum_mm_ / static_cast<double>(err_vertices_) : 0.0;
+    a.max_vertex_error_mm = err_max_mm_;
+    a.rest_mapping_mm = rest_mapping_mm_;
+    a.labelled_frames = label_frames_;
+    a.labelling_error = label_frames_ ? static_cast<double>(label_wrong_) / static_cast<double>(label_frames_) : 0.0;
+    a.force_frames = force_frames_;
+    a.force_rms_n = force_frames_ ? std::sqrt(force_sq_ / static_cast<double>(force_frames_)) : 0.0;
+  }
+  if (plot && !points_.empty()) {
+    // Three panels over time: force (N), level, end-to-end latency (ms, with the deadline).
+    const int W = 1000, H = 720, L = 70, R = 20, ph = 200, gap = 35;
+    cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+    const double t0 = points_.front().t_s, t1 = std::max(points_.back().t_s, t0 + 1e-3);
+    double fmax = 0.1, lmax = s_.frame_deadline_s * 1e3 * 1.2;
+    for (const auto& p : points_) {
+      fmax = std::max(fmax, p.force_n);
+      lmax = std::max(lmax, p.latency_ms);
+    }
+    auto X = [&](double t) { return L + static_cast<int>((t - t0) / (t1 - t0) * (W - L - R)); };
+    const char* titles[3] = {"force (N)", "level", "end-to-end latency (ms)"};
+    const double top[3] = {fmax * 1.1, 3.5, lmax * 1.05};
+    const double bottom[3] = {0.0, -1.5, 0.0};
+    for (int k = 0; k < 3; ++k) {
+      const int y0 = 20 + k * (ph + gap);
+      auto Y = [&](double v) { return y0 + ph - static_cast<int>((v - bottom[k]) / (top[k] - bottom[k]) * ph); };
+      cv::rectangle(img, {L, y0}, {W - R, y0 + ph}, {0, 0, 0}, 1);
+      cv::putText(img, titles[k], {L + 5, y0 + 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+      char lab[32];
+      std::snprintf(lab, sizeof lab, "%.3g", top[k]);
+      cv::putText(img, lab, {5, y0 + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+      std::snprintf(lab, sizeof lab, "%.3g", bottom[k]);
+      cv::putText(img, lab, {5, y0 + ph}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+      if (k == 2) {
+        const int yd = Y(s_.frame_deadline_s * 1e3);
+        cv::line(img, {L, yd}, {W - R, yd}, {0, 0, 255}, 1);
+        cv::putText(img, "deadline", {W - R - 70, yd - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 255}, 1, cv::LINE_AA);
+      }
+      if (k == 1) {
+        const char* names[5] = {"unknown", "risk-free", "minimal", "potential", "risk"};
+        for (int l = -1; l <= 3; ++l) cv::putText(img, names[l + 1], {L + 5, Y(l) + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.35, {90, 90, 90}, 1);
+      }
+      for (std::size_t i = 1; i < points_.size(); ++i) {
+        const auto& a = points_[i - 1];
+        const auto& b = points_[i];
+        if (k == 0) {
+          if (a.force_valid && b.force_valid) cv::line(img, {X(a.t_s), Y(a.force_n)}, {X(b.t_s), Y(b.force_n)}, {120, 60, 0}, 1, cv::LINE_AA);
+        } else if (k == 1) {
+          cv::circle(img, {X(b.t_s), Y(b.level)}, 2, level_bgr(b.level < 0 ? labelling::Level::unknown : static_cast<labelling::Level>(b.level)), cv::FILLED);
+        } else {
+          cv::line(img, {X(a.t_s), Y(a.latency_ms)}, {X(b.t_s), Y(b.latency_ms)}, {0, 120, 0}, 1, cv::LINE_AA);
+        }
+      }
+    }
+    char lab[64];
+    std::snprintf(lab, sizeof lab, "time (s): %.1f .. %.1f", t0, t1);
+    cv::putText(img, lab, {L, H - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+    const auto file = s_.out_dir / "plot.png";
+    if (cv::imwrite(file.string(), img)) files_.push_back(file.string());
+  }
+  for (auto& f : files_) rep.outputs.push_back(f);
+}
+
+}  // namespace tt::edge_node::detail

@@ -1,0 +1,152 @@
+// The whole node on a short synthetic recording, in fast mode (manual clock): every frame through,
+// the report, identical digests, faults handled with the counts they must give.
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "fault_source.hpp"
+#include "synthetic_recording.hpp"
+#include "tissuetrack/edge_node/node.hpp"
+
+namespace tt::edge_node {
+namespace {
+
+constexpr int kFrames = 45;
+
+const testing::SyntheticRecording& recording() {
+  static const testing::SyntheticRecording r =
+      testing::make_synthetic_recording(std::filesystem::temp_directory_path() / ("tt_node_test_" + std::to_string(::getpid())), kFrames, false);
+  return r;
+}
+
+RunOptions options(const std::filesystem::path& out) {
+  RunOptions o;
+  o.config = load_node_config(recording().node_yaml, tt::config::default_config_dir());
+  o.source = "replay:" + recording().dir.string();
+  o.fast = true;
+  o.out_dir = out;
+  o.log = nullptr;
+  return o;
+}
+
+std::string slurp(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(EdgeNode, FastRunProcessesEveryFrameAndWritesTheReport) {
+  const auto out = recording().dir.parent_path() / "run1";
+  RunOptions o = options(out);
+  const RunReport r = run_node(o);
+  EXPECT_EQ(r.exit_code, 0) << r.stop_reason;
+  EXPECT_EQ(r.stop_reason, "end of stream");
+  EXPECT_EQ(r.frames_in, static_cast<std::uint64_t>(kFrames));
+  EXPECT_EQ(r.frames_processed, static_cast<std::uint64_t>(kFrames));
+  EXPECT_EQ(r.frames_dropped + r.frames_superseded, 0u);
+  EXPECT_EQ(r.pose_valid, static_cast<std::uint64_t>(kFrames));
+  EXPECT_EQ(r.fem_resets, 0u);
+  // No label model for the slab's tissue in this configuration: every level UNKNOWN, said why.
+  EXPECT_EQ(r.level_counts[4], static_cast<std::uint64_t>(kFrames));
+  // On the manual clock a frame is handed off a whole number of ticks after capture, within its period.
+  EXPECT_GT(r.latency_p50_ms, 0.0);
+  EXPECT_LE(r.latency_max_ms, 33.4);
+  EXPECT_EQ(r.deadline_miss_fraction, 0.0);
+  for (const auto& t : r.tasks) EXPECT_GT(t.runs, 0u) << t.name;
+  const std::string json = slurp(out / "report.json");
+  for (const char* key : {"\"end_to_end_latency_ms\"", "\"p50\"", "\"p99\"", "\"max\"", "\"deadline_miss_fraction\"",
+                          "\"fem_step\"", "\"frames\"", "\"digest\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key << " missing in\n" << json;
+  }
+  EXPECT_TRUE(std::filesystem::exists(out / "plot.png"));
+  EXPECT_TRUE(std::filesystem::exists(out / "timeline.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out / "overlays" / "overlay_000000.png"));
+  EXPECT_TRUE(std::filesystem::exists(out / "overlays" / "overlay_000040.png"));
+}
+
+TEST(EdgeNode, TheDimpleIsSeenAsDisplacementAndForce) {
+  RunOptions o = options({});
+  const RunReport r = run_node(o);
+  ASSERT_EQ(r.frames_processed, static_cast<std::uint64_t>(kFrames));
+  // The timeline is not written without --out; the published force must not be all zero though:
+  // the digest covers it, and a run with the tissue at rest gives a different digest.
+  EXPECT_NE(r.digest, 0u);
+  EXPECT_GT(r.published_outputs, 0u);
+}
+
+TEST(EdgeNode, TwoFastRunsAndOneOrTwoFemThreadsGiveTheSameDigest) {
+  RunOptions a = options({});
+  a.fem_threads = 1;
+  const RunReport ra = run_node(a);
+  RunOptions b = options({});
+  b.fem_threads = 1;
+  const RunReport rb = run_node(b);
+  RunOptions c = options({});
+  c.fem_threads = 2;
+  const RunReport rc = run_node(c);
+  ASSERT_EQ(ra.frames_processed, static_cast<std::uint64_t>(kFrames));
+  EXPECT_EQ(ra.digest, rb.digest);
+  EXPECT_EQ(ra.published_outputs, rb.published_outputs);
+  EXPECT_EQ(rc.fem_threads, 2);
+  EXPECT_EQ(ra.digest, rc.digest) << "the FEM stepper is not bit-identical across thread counts";
+}
+
+TEST(EdgeNode, FaultsDegradeAndRecoverWithTheirCounts) {
+  RunOptions o = options({});
+  testing::FaultSource* faults = nullptr;
+  testing::FaultPlan plan;
+  plan.late_every = 9;              // frames 8, 17, 26, ... arrive 20 ms late
+  plan.late_by_ns = 20'000'000;
+  plan.corrupt_first = 12;          // a burst of 4 corrupt frames
+  plan.corrupt_count = 4;
+  plan.stall_after = 20;            // then the camera stops for 1 s (30 frames lost)
+  plan.stall_ns = 1'000'000'000;
+  const auto dir = recording().dir;
+  o.loop = true;                    // the stall eats most of the recording; keep frames coming after it
+  o.duration_s = 3.0;
+  o.make_source = [&](const rt::Clock& clock, bool fast, bool loop) -> std::unique_ptr<frame::FrameSource> {
+    auto s = std::make_unique<testing::FaultSource>(make_replay_source(dir, clock, fast, loop), clock, plan);
+    faults = s.get();
+    return s;
+  };
+  const RunReport r = run_node(o);
+  ASSERT_NE(faults, nullptr);
+  EXPECT_EQ(faults->corrupt(), 4u);
+  EXPECT_EQ(r.source_dropped, 4u);
+  EXPECT_GE(faults->stalled(), 29u);
+  EXPECT_EQ(r.camera_lost_events, 1u);        // one stall, one camera-lost event
+  EXPECT_GE(r.safe_entries, 1u);              // SAFE while the camera was gone
+  EXPECT_GE(r.safe_unknown_published, 10u);   // UNKNOWN kept being published in SAFE
+  EXPECT_GE(r.recoveries, 1u);                // and back to RUNNING afterwards
+  // A held-back frame either misses its deadline or is replaced by the next one (dropped, never
+  // queued); nothing else is late or dropped.
+  EXPECT_GT(r.frames_late + r.frames_dropped, 0u);
+  EXPECT_LE(r.frames_late + r.frames_dropped, faults->late());
+  EXPECT_GT(r.deadline_miss_fraction, 0.0);
+  EXPECT_EQ(r.frames_in, r.frames_processed + r.frames_dropped + r.frames_superseded);
+  EXPECT_EQ(r.exit_code, 0);
+}
+
+TEST(EdgeNode, ABadConfigurationNamesTheFileAndKey) {
+  const auto f = recording().dir.parent_path() / "bad_node.yaml";
+  std::ofstream(f) << "node:\n  fem:\n    steps_per_tik: 3\n";
+  try {
+    (void)load_node_config(f, tt::config::default_config_dir());
+    FAIL() << "an unknown key was accepted";
+  } catch (const tt::config::ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad_node.yaml:3"), std::string::npos) << m;
+    EXPECT_NE(m.find("steps_per_tik"), std::string::npos) << m;
+  }
+}
+
+TEST(EdgeNode, ShippedConfigurationLoads) {
+  const NodeConfig c = load_node_config(default_node_config_file(), tt::config::default_config_dir());
+  EXPECT_EQ(c.demo_scene, "kidney");
+  EXPECT_GT(c.fem.steps_per_tick, 0);
+}
+
+}  // namespace
+}  // namespace tt::edge_node

@@ -1,0 +1,18 @@
+#pragma once
+// A short recording made at test time: a slab of tissue on the board, a dimple pressed in and
+// released, rendered as depth, with the camera pose in groundtruth.txt and a node configuration
+// (model, board, vision with the ground-truth pose) next to it. Small: a few dozen frames.
+#include <filesystem>
+
+namespace tt::edge_node::testing {
+
+struct SyntheticRecording {
+  std::filesystem::path dir;         // the recording (replay:DIR)
+  std::filesystem::path node_yaml;   // node configuration for it
+  int frames = 0;
+};
+
+// Writes everything under `root` (created). `dds` goes into the node configuration.
+SyntheticRecording make_synthetic_recording(const std::filesystem::path& root, int frames, bool dds);
+
+}  // namespace tt::edge_node::testing
