@@ -9,3 +9,30 @@ tt_add_test(edge_node_test
   LIBS ${_tt_node_libs}
   LABELS integration
   TIMEOUT 300)
+
+if(NOT SANITIZER)
+  tt_add_test(edge_node_alloc_test
+    SOURCES alloc_test.cpp ${_tt_node_fixture}
+    LIBS ${_tt_node_libs} tissuetrack::alloc_guard
+    LABELS integration rt
+    TIMEOUT 300)
+endif()
+
+# Timing-deadline tests: one ctest entry per scene and kind, on the simulated recordings.
+if(TT_BUILD_TESTS)
+  add_executable(edge_node_timing_test timing_test.cpp)
+  target_link_libraries(edge_node_timing_test PRIVATE ${_tt_node_libs} GTest::gtest GTest::gtest_main Threads::Threads)
+  tt_apply_defaults(edge_node_timing_test)
+  foreach(scene kidney sponge brain)
+    add_test(NAME edge_node_timing_live_${scene}
+             COMMAND edge_node_timing_test --gtest_filter=Timing.LiveReplayKeepsTheFrameDeadline)
+    set_tests_properties(edge_node_timing_live_${scene} PROPERTIES LABELS timing TIMEOUT 180
+      FIXTURES_REQUIRED sim_recordings
+      ENVIRONMENT "TT_RECORDING=${CMAKE_BINARY_DIR}/recordings/${scene};TT_SCENE=${scene}")
+  endforeach()
+  add_test(NAME edge_node_timing_faults_kidney COMMAND edge_node_timing_test --gtest_filter=Timing.FaultsDegradeAndRecover)
+  add_test(NAME edge_node_determinism_kidney COMMAND edge_node_timing_test --gtest_filter=Timing.FastReplaysAreBitIdenticalAlsoAcrossFemThreads)
+  set_tests_properties(edge_node_timing_faults_kidney edge_node_determinism_kidney PROPERTIES LABELS timing TIMEOUT 300
+    FIXTURES_REQUIRED sim_recordings
+    ENVIRONMENT "TT_RECORDING=${CMAKE_BINARY_DIR}/recordings/kidney;TT_SCENE=kidney")
+endif()

@@ -1,0 +1,125 @@
+// Timing-deadline tests: the simulated recordings through the whole node (DDS included) in live
+// mode at 30 fps on CLOCK_MONOTONIC, the fault run, and the determinism run on the same recordings.
+//
+// Environment: TT_RECORDING (recording directory of the sim_recordings fixture), TT_SCENE.
+//
+// Pass band. The requirement is end-to-end p99 <= 33 ms and deadline misses <= 0.5 % of frames on
+// this CI machine. It is asserted as stated, with one tolerance: latency is measured against the
+// frame deadline of one period (33.3 ms), and a frame counts as a miss when it is handed off after
+// that or is dropped/superseded. The CI machine is a shared 2-core box without SCHED_FIFO: the
+// figures include scheduling noise from other processes, which is why the test prints them either
+// way and why the fault and determinism runs assert counts and digests, never times.
+#include <cstdlib>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "fault_source.hpp"
+#include "tissuetrack/edge_node/node.hpp"
+
+namespace tt::edge_node {
+namespace {
+
+constexpr double kP99LimitMs = 33.0;
+constexpr double kMissLimit = 0.005;
+
+std::string env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? v : "";
+}
+
+bool recording_present(std::string& dir) {
+  dir = env("TT_RECORDING");
+  return !dir.empty() && std::filesystem::exists(std::filesystem::path(dir) / "rgb.txt");
+}
+
+RunOptions options(const std::string& dir, const std::string& out_name) {
+  RunOptions o;
+  o.config = load_node_config(default_node_config_file(), tt::config::default_config_dir());
+  o.source = "replay:" + dir;
+  o.out_dir = std::filesystem::temp_directory_path() / ("tt_timing_" + env("TT_SCENE") + "_" + out_name + "_" + std::to_string(::getpid()));
+  o.domain_id = 200 + ::getpid() % 30;
+  o.log = stdout;
+  return o;
+}
+
+TEST(Timing, LiveReplayKeepsTheFrameDeadline) {
+  std::string dir;
+  if (!recording_present(dir)) GTEST_SKIP() << "no simulated recording at TT_RECORDING='" << dir << "' (sim_recordings fixture)";
+  RunOptions o = options(dir, "live");
+  o.loop = true;
+  o.duration_s = 20.0;
+  const RunReport r = run_node(o);
+  print_summary(r, stdout);
+  std::printf("TIMING %s: p50 %.2f ms, p99 %.2f ms, max %.2f ms, misses %.3f %% of %llu frames (limits: p99 %.1f ms, %.1f %%)\n",
+              env("TT_SCENE").c_str(), r.latency_p50_ms, r.latency_p99_ms, r.latency_max_ms, 100 * r.deadline_miss_fraction,
+              static_cast<unsigned long long>(r.frames_in), kP99LimitMs, 100 * kMissLimit);
+  ASSERT_EQ(r.exit_code, 0) << r.stop_reason;
+  ASSERT_GT(r.frames_in, 500u);  // 20 s at 30 fps
+  EXPECT_LE(r.latency_p99_ms, kP99LimitMs);
+  EXPECT_LE(r.deadline_miss_fraction, kMissLimit);
+  EXPECT_EQ(r.fem_resets, 0u);
+}
+
+TEST(Timing, FaultsDegradeAndRecover) {
+  std::string dir;
+  if (!recording_present(dir)) GTEST_SKIP() << "no simulated recording at TT_RECORDING='" << dir << "' (sim_recordings fixture)";
+  RunOptions o = options(dir, "faults");
+  o.loop = true;
+  o.duration_s = 8.0;
+  testing::FaultPlan plan;
+  plan.late_every = 15;            // every 15th frame 25 ms late
+  plan.late_by_ns = 25'000'000;
+  plan.corrupt_first = 40;         // a burst of 10 corrupt frames
+  plan.corrupt_count = 10;
+  plan.stall_after = 90;           // the camera stops for 2 s at frame 90
+  plan.stall_ns = 2'000'000'000;
+  testing::FaultSource* faults = nullptr;
+  o.make_source = [&](const rt::Clock& clock, bool fast, bool loop) -> std::unique_ptr<frame::FrameSource> {
+    auto s = std::make_unique<testing::FaultSource>(make_replay_source(dir, clock, fast, loop), clock, plan);
+    faults = s.get();
+    return s;
+  };
+  const RunReport r = run_node(o);
+  print_summary(r, stdout);
+  ASSERT_NE(faults, nullptr);
+  EXPECT_EQ(faults->corrupt(), 10u);
+  EXPECT_EQ(r.source_dropped, 10u);
+  EXPECT_GE(faults->stalled(), 55u);           // ~60 frames due in 2 s never delivered
+  EXPECT_EQ(r.camera_lost_events, 1u);
+  EXPECT_GE(r.safe_entries, 1u);
+  EXPECT_GE(r.safe_unknown_published, 30u);    // UNKNOWN at the frame rate for ~1.5 s of SAFE
+  EXPECT_GE(r.recoveries, 1u);
+  EXPECT_GE(r.frames_late + r.frames_dropped + r.frames_superseded, faults->late() / 2);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_GT(r.frames_processed, 100u);         // and it kept working after the faults
+}
+
+TEST(Timing, FastReplaysAreBitIdenticalAlsoAcrossFemThreads) {
+  std::string dir;
+  if (!recording_present(dir)) GTEST_SKIP() << "no simulated recording at TT_RECORDING='" << dir << "' (sim_recordings fixture)";
+  std::uint64_t digests[3] = {};
+  std::uint64_t outputs[3] = {};
+  const int threads[3] = {1, 1, 2};
+  for (int i = 0; i < 3; ++i) {
+    RunOptions o = options(dir, "fast" + std::to_string(i));
+    o.fast = true;
+    o.fem_threads = threads[i];
+    o.config.dds = false;
+    o.out_dir.clear();
+    o.log = nullptr;
+    const RunReport r = run_node(o);
+    ASSERT_EQ(r.exit_code, 0);
+    digests[i] = r.digest;
+    outputs[i] = r.published_outputs;
+    std::printf("fast run %d (%d FEM threads): %llu outputs, digest %016llx, %.1f frames/s\n", i, threads[i],
+                static_cast<unsigned long long>(r.published_outputs), static_cast<unsigned long long>(r.digest), r.fps);
+  }
+  EXPECT_EQ(digests[0], digests[1]);
+  EXPECT_EQ(outputs[0], outputs[1]);
+  EXPECT_EQ(digests[0], digests[2]) << "1 and 2 FEM threads differ";
+}
+
+}  // namespace
+}  // namespace tt::edge_node
