@@ -196,6 +196,7 @@ class Node {
   std::atomic<bool> source_failed_{false};
   std::atomic<bool> end_of_stream_{false};
   std::atomic<std::int64_t> last_drop_ns_{INT64_MIN / 2};
+  std::atomic<std::uint64_t> startup_skipped_{0};
   std::atomic<std::uint64_t> frames_in_{0}, frames_dropped_{0}, source_drops_{0}, camera_lost_events_{0};
 
   // vision state (vision thread)
@@ -499,6 +500,12 @@ void Node::capture_task(const rt::TickContext& c) noexcept {
   const frame::ReadStatus st = source_->read((*frames_)[capture_spare_]);
   switch (st) {
     case frame::ReadStatus::kFrame: {
+      if ((*frames_)[capture_spare_].capture_time_ns < start_ns_ - frame_period_ns_ / 2) {
+        // Captured before the node's first tick (the camera started first): not a frame the node
+        // could have processed in time; counted apart, never processed late.
+        startup_skipped_.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
       frames_in_.fetch_add(1, std::memory_order_relaxed);
       last_frame_ns_.store(now, std::memory_order_relaxed);
       if (camera_lost_.load(std::memory_order_relaxed)) camera_lost_.store(false, std::memory_order_relaxed);
@@ -947,13 +954,12 @@ RunReport Node::run() {
     to.apply_priority = opt_.realtime_setup;
     to.apply_affinity = opt_.realtime_setup;
     std::int64_t delay = source_start + 1'000'000 - clock_->now_ns();
-    while (delay < 20'000'000) delay += frame_period_ns_;
+    while (delay < 150'000'000) delay += frame_period_ns_;  // the source gets a head start to fill its read-ahead
     to.start_delay_ns = delay;
     last_frame_ns_ = source_start + delay;
     last_publish_ns_ = last_frame_ns_.load();
     start_ns_ = last_frame_ns_;
-    rt::SetupReport tr = sched_->start_threads(to);
-    start_ns_ = sched_->epoch_ns();
+    rt::SetupReport tr = sched_->start_threads(to);  // start_ns_ stays as set: the threads read it
     bool all_prio = true, all_aff = true;
     for (const auto& s : tr.steps) {
       rep_.rt_setup.push_back((s.ok ? "ok: " : "refused: ") + s.what + (s.detail.empty() ? "" : " (" + s.detail + ")"));
@@ -997,6 +1003,7 @@ RunReport Node::run() {
   rep_.frames_processed = processed_.load();
   rep_.frames_dropped = frames_dropped_.load();
   rep_.frames_superseded = superseded_.load();
+  rep_.startup_skipped = startup_skipped_.load();
   const frame::SourceHealth sh = source_->health();
   rep_.source_dropped = std::max<std::uint64_t>(sh.dropped, source_drops_.load());
   rep_.source_late = sh.late;

@@ -96,7 +96,15 @@ void Observer::consume(const FrameRecord& r) {
 
 void Observer::accuracy(const FrameRecord& r) {
   if (!truth_ || truth_vertex_of_.empty()) return;
-  const auto idx = truth_->find(r.stamp_s, 1e-3);
+  // A looped replay keeps its timestamps increasing by one recording length per pass.
+  double stamp = r.stamp_s;
+  const std::size_t n = truth_->size();
+  const double first = truth_->stamp_s(0), last = truth_->stamp_s(n - 1);
+  if (n > 1 && stamp > last + 1e-3) {
+    const double pass = (last - first) * (1.0 + 1.0 / static_cast<double>(n - 1));
+    stamp = first + std::fmod(stamp - first, pass);
+  }
+  const auto idx = truth_->find(stamp, 1e-3);
   if (!idx) return;
   recording::TruthFrame t;
   truth_->load(*idx, t);

@@ -39,9 +39,10 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
   std::fprintf(f,
                "  \"frames\": {\"in\": %" PRIu64 ", \"processed\": %" PRIu64 ", \"dropped\": %" PRIu64
                ", \"superseded\": %" PRIu64 ", \"late\": %" PRIu64 ", \"source_dropped\": %" PRIu64
-               ", \"source_late\": %" PRIu64 ", \"held\": %" PRIu64 ", \"unsettled\": %" PRIu64 "},\n",
+               ", \"source_late\": %" PRIu64 ", \"held\": %" PRIu64 ", \"unsettled\": %" PRIu64
+               ", \"startup_skipped\": %" PRIu64 "},\n",
                r.frames_in, r.frames_processed, r.frames_dropped, r.frames_superseded, r.frames_late, r.source_dropped,
-               r.source_late, r.held_frames, r.unsettled);
+               r.source_late, r.held_frames, r.unsettled, r.startup_skipped);
   std::fprintf(f, "  \"pose\": {\"valid\": %" PRIu64 ", \"invalid\": %" PRIu64 "},\n", r.pose_valid, r.pose_invalid);
   std::fprintf(f,
                "  \"health\": {\"camera_lost_events\": %" PRIu64 ", \"safe_entries\": %" PRIu64

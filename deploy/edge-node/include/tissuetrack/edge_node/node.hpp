@@ -90,6 +90,7 @@ struct RunReport {
   std::uint64_t frames_processed = 0;    // labelled and handed off for publishing
   std::uint64_t frames_dropped = 0;      // replaced before vision took them (not queued)
   std::uint64_t frames_superseded = 0;   // targets replaced before the FEM took them
+  std::uint64_t startup_skipped = 0;     // captured before the node's first tick (not counted in)
   std::uint64_t source_dropped = 0;      // lost or corrupt frames the source reported
   std::uint64_t source_late = 0;
   std::uint64_t frames_late = 0;         // handed off after capture + frame deadline
