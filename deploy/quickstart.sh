@@ -20,13 +20,13 @@ configure_and_build() {  # dir, build target ('all' or tests_<label>), extra cma
 case "$mode" in
   demo)
     configure_and_build build all
-    # The most complete job this build runs end to end: what the machine allows for real-time work,
-    # the kidney phantom meshed into a tracker model, and the FEM stepper's figures on it.
+    # The main job: what the machine allows for real-time work, then the edge node's built-in demo
+    # (`tissuetrack run` without arguments): the simulated kidney scene, recorded once into the
+    # cache, replayed live for about 20 s through the whole node; the kidney model is prepared once
+    # on first use. It ends with the summary; report.json, overlays and plot.png go to build/demo/run.
     mkdir -p build/demo
     build/bin/tissuetrack check-system
-    build/bin/tissuetrack prepare config/phantoms/kidney.off --material kidney \
-      --out build/demo/kidney.ttm --vtu build/demo/kidney.vtu
-    exec build/bin/tissuetrack fem bench --no-large --seconds 0.3
+    exec build/bin/tissuetrack run --out build/demo/run
     ;;
   test)
     start=$(date +%s)

@@ -687,25 +687,25 @@ HealthState Node::evaluate_state(const FemSnapshot* s, std::int64_t now, const c
   const auto window = static_cast<std::int64_t>(cfg_.health.degraded_window_s * 1e9);
   if (s && !s->valid) fem_latch_ = true;
   if (camera_lost_.load(std::memory_order_relaxed)) {
-    reason = source_failed_.load(std::memory_order_relaxed) ? "safe: camera failed" : "safe: camera lost";
+    reason = source_failed_.load(std::memory_order_relaxed) ? "camera failed" : "camera lost";
     return HealthState::kSafe;
   }
   if (fem_latch_) {
-    reason = "safe: FEM invalid";
+    reason = "FEM invalid";
     return HealthState::kSafe;
   }
   const std::int64_t miss = std::max({last_miss_ns_, last_task_miss_ns_.load(std::memory_order_relaxed),
                                       last_drop_ns_.load(std::memory_order_relaxed)});
   if (now - miss < window) {
-    reason = "degraded: deadline misses";
+    reason = "deadline misses";
     return HealthState::kDegraded;
   }
   if (now - last_no_pose_ns_ < window) {
-    reason = "degraded: no pose";
+    reason = "no pose";
     return HealthState::kDegraded;
   }
   if (now - last_unsettled_ns_ < window) {
-    reason = "degraded: FEM unsettled";
+    reason = "FEM unsettled";
     return HealthState::kDegraded;
   }
   reason = "";

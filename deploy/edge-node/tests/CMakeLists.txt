@@ -36,3 +36,14 @@ if(TT_BUILD_TESTS)
     FIXTURES_REQUIRED sim_recordings
     ENVIRONMENT "TT_RECORDING=${CMAKE_BINARY_DIR}/recordings/kidney;TT_SCENE=kidney")
 endif()
+
+# Node and console in two processes over DDS (loopback, own domain).
+tt_add_test(edge_node_console_test
+  SOURCES node_console_test.cpp ${_tt_node_fixture}
+  LIBS ${_tt_node_libs}
+  LABELS integration
+  TIMEOUT 120)
+if(TARGET edge_node_console_test)
+  target_compile_definitions(edge_node_console_test PRIVATE TT_TISSUETRACK_BIN="$<TARGET_FILE:tissuetrack>")
+  add_dependencies(edge_node_console_test tissuetrack)
+endif()
