@@ -10,3 +10,8 @@ tt_add_library(edge_node
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)
 endif()
+
+tt_add_bench(edge_node_bench
+  SOURCES bench/edge_node_bench.cpp
+  LIBS tissuetrack::edge_node tissuetrack::fem)
+target_compile_definitions(edge_node_bench PRIVATE TT_DEFAULT_RECORDING="${CMAKE_BINARY_DIR}/recordings/kidney")

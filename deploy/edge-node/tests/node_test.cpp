@@ -129,6 +129,21 @@ TEST(EdgeNode, FaultsDegradeAndRecoverWithTheirCounts) {
   EXPECT_EQ(r.exit_code, 0);
 }
 
+TEST(EdgeNode, ADivergingFemIsReportedResetAndTheLabelIsUnknownMeanwhile) {
+  RunOptions o = options(recording().dir.parent_path() / "diverging");
+  o.config.model = recording().dir.parent_path() / "slab_unstable.ttm";
+  const RunReport r = run_node(o);
+  EXPECT_EQ(r.exit_code, 0) << r.stop_reason;         // reported, the node keeps running
+  EXPECT_GT(r.fem_invalid, 0u);
+  EXPECT_GT(r.fem_resets, 0u);                        // back to rest after each invalid step
+  EXPECT_GE(r.safe_entries, 1u);
+  EXPECT_EQ(r.frames_processed, static_cast<std::uint64_t>(kFrames));
+  EXPECT_EQ(r.level_counts[4], static_cast<std::uint64_t>(kFrames));
+  const std::string timeline = slurp(recording().dir.parent_path() / "diverging" / "timeline.csv");
+  EXPECT_NE(timeline.find("SAFE,unknown"), std::string::npos);
+  EXPECT_NE(timeline.find("FEM invalid"), std::string::npos);
+}
+
 TEST(EdgeNode, ABadConfigurationNamesTheFileAndKey) {
   const auto f = recording().dir.parent_path() / "bad_node.yaml";
   std::ofstream(f) << "node:\n  fem:\n    steps_per_tik: 3\n";

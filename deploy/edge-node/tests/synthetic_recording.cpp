@@ -52,6 +52,10 @@ SyntheticRecording make_synthetic_recording(const std::filesystem::path& root, i
   scene.dimple_sigma_m = 0.015;
   const fem::Model model = slab_model(scene);
   fem::save_model(root / "slab.ttm", model);
+  // The same slab with four times its critical time step: the explicit integration diverges.
+  fem::Model unstable = model;
+  unstable.time_step_s = 4.0 * unstable.critical_time_step_s;
+  fem::save_model(root / "slab_unstable.ttm", unstable);
 
   frame::CameraIntrinsics intr;
   const Eigen::Isometry3d T_board_camera = correspondence::testing::camera_above(scene, 0.5, 15);

@@ -12,7 +12,8 @@ struct SyntheticRecording {
   int frames = 0;
 };
 
-// Writes everything under `root` (created). `dds` goes into the node configuration.
+// Writes everything under `root` (created); root/slab_unstable.ttm is the model with a time step
+// the explicit integration cannot survive (for divergence tests). `dds` goes into the node configuration.
 SyntheticRecording make_synthetic_recording(const std::filesystem::path& root, int frames, bool dds);
 
 }  // namespace tt::edge_node::testing
