@@ -21,6 +21,7 @@ struct RunArgs {
   double duration_s = -1.0;
   bool fast = false;
   bool loop = false;
+  bool preload = false;
   std::string out;
   int fem_threads = 0;
   int domain = -1;
@@ -75,6 +76,7 @@ int run(const RunArgs& a) {
   if (a.no_dds) o.config.dds = false;
   o.fast = a.fast;
   o.loop = a.loop;
+  o.preload = a.preload;
   o.fem_threads = a.fem_threads;
   o.domain_id = a.domain;
   o.realtime_setup = !a.no_rt;
@@ -111,6 +113,7 @@ void register_run(CLI::App& root, Action& action) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--fast", args->fast, "manual clock, as fast as the machine allows; bit-identical outputs (digest)");
   cmd->add_flag("--loop", args->loop, "replay: start again at the end");
+  cmd->add_flag("--preload", args->preload, "replay: decode the recording into memory first (raw frames like a camera driver)");
   cmd->add_option("--out", args->out, "directory for report.json, timeline.csv, overlays/ and plot.png (default: tissuetrack-run)");
   cmd->add_option("--fem-threads", args->fem_threads, "FEM stepper threads (default: node.fem.threads)")->check(CLI::Range(1, 8));
   cmd->add_option("--domain", args->domain, "DDS domain id (default: publish.domain_id)")->check(CLI::Range(0, 230));

@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
       o.source = "replay:" + rec;
       o.fast = live == 0;
       o.loop = live == 1;
+      o.preload = true;  // raw frames from memory, as from a camera driver
       o.duration_s = live ? live_s : 0.0;
       o.log = nullptr;
       const edge_node::RunReport r = edge_node::run_node(o);

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "internal.hpp"
+#include "tissuetrack/edge_node/preloaded_source.hpp"
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
 #include "tissuetrack/fem/material_library.hpp"
@@ -300,6 +301,8 @@ void Node::open_source() {
   const std::string& spec = opt_.source;
   if (opt_.make_source) {
     source_ = opt_.make_source(*clock_, opt_.fast, opt_.loop);
+  } else if (!rec_dir_.empty() && opt_.preload) {
+    source_ = std::make_unique<PreloadedSource>(rec_dir_, *clock_, opt_.loop);
   } else if (!rec_dir_.empty()) {
     source_ = make_replay_source(rec_dir_, *clock_, opt_.fast, opt_.loop);
   } else {

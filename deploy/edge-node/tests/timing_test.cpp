@@ -8,7 +8,9 @@
 // frame deadline of one period (33.3 ms), and a frame counts as a miss when it is handed off after
 // that or is dropped/superseded. The CI machine is a shared 2-core box without SCHED_FIFO: the
 // figures include scheduling noise from other processes, which is why the test prints them either
-// way and why the fault and determinism runs assert counts and digests, never times.
+// way and why the fault and determinism runs assert counts and digests, never times. The live and
+// fault runs replay the recording from memory (PreloadedSource): a camera driver hands over raw
+// frames, PNG decoding of a recording is not work the node does in the operating room.
 #include <cstdlib>
 #include <string>
 
@@ -17,6 +19,7 @@
 
 #include "fault_source.hpp"
 #include "tissuetrack/edge_node/node.hpp"
+#include "tissuetrack/edge_node/preloaded_source.hpp"
 
 namespace tt::edge_node {
 namespace {
@@ -49,6 +52,7 @@ TEST(Timing, LiveReplayKeepsTheFrameDeadline) {
   if (!recording_present(dir)) GTEST_SKIP() << "no simulated recording at TT_RECORDING='" << dir << "' (sim_recordings fixture)";
   RunOptions o = options(dir, "live");
   o.loop = true;
+  o.preload = true;  // frames arrive raw, as from a camera driver: PNG decoding is not the node's work
   o.duration_s = 20.0;
   const RunReport r = run_node(o);
   print_summary(r, stdout);
@@ -77,7 +81,8 @@ TEST(Timing, FaultsDegradeAndRecover) {
   plan.stall_ns = 2'000'000'000;
   testing::FaultSource* faults = nullptr;
   o.make_source = [&](const rt::Clock& clock, bool fast, bool loop) -> std::unique_ptr<frame::FrameSource> {
-    auto s = std::make_unique<testing::FaultSource>(make_replay_source(dir, clock, fast, loop), clock, plan);
+    (void)fast;
+    auto s = std::make_unique<testing::FaultSource>(std::make_unique<PreloadedSource>(dir, clock, loop), clock, plan);
     faults = s.get();
     return s;
   };

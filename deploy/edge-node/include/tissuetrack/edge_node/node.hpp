@@ -48,6 +48,7 @@ struct RunOptions {
   double duration_s = 0.0;         // 0: until the source ends
   bool fast = false;               // manual clock, stepped, as fast as possible, bit-identical
   bool loop = false;               // replay: start again at the end (timestamps keep increasing)
+  bool preload = false;            // replay: decode the recording into memory first (PreloadedSource)
   std::filesystem::path out_dir;   // report.json, timeline.csv, overlays/, plot.png ("" : none)
   int fem_threads = 0;             // > 0 overrides config.fem.threads
   int domain_id = -1;              // >= 0 overrides the DDS domain of publish.yaml
