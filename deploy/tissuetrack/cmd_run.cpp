@@ -88,6 +88,7 @@ int run(const RunArgs& a) {
       o.duration_s = o.config.demo_duration_s;
       o.loop = true;  // the recorded scene is shorter than the demo
     }
+    o.preload = true;  // the recording stands in for the camera: raw frames, no PNG decoding on the way
   }
   o.out_dir = a.out.empty() ? std::filesystem::path("tissuetrack-run") : std::filesystem::path(a.out);
 

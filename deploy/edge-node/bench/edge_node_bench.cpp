@@ -33,14 +33,16 @@ int main(int argc, char** argv) {
     double fast_fps, p50, p99, max, miss, fem_p99;
   };
   std::vector<Row> rows;
-  // TetGen with the shipped quality bound gives about 2.4 elements per (volume / max volume).
-  for (const double target : {5000.0, 20000.0, 50000.0}) {
+  // TetGen with the shipped quality bound gives 2.6 (coarse) to 1.55 (fine) elements per
+  // (volume / max volume) on the kidney phantom; the divisors below aim at about 5k, 20k and 50k.
+  const std::pair<double, double> sizes[] = {{5000.0, 1900.0}, {20000.0, 11400.0}, {50000.0, 32300.0}};
+  for (const auto& [target, divisor] : sizes) {
     const fs::path model_file = work / ("kidney_" + std::to_string(static_cast<int>(target)) + ".ttm");
     if (!fs::exists(model_file)) {
       fem::PrepareOptions po = fem::load_prepare_options(cfg);
       po.material = fem::load_material("kidney", cfg);
       po.id = "kidney";
-      po.auto_volume_divisor = target / 2.4;
+      po.auto_volume_divisor = divisor;
       fem::save_model(model_file, fem::prepare_model(cfg / "phantoms" / "kidney.off", po));
     }
     Row row{};
