@@ -73,7 +73,8 @@ int run_track_command(const TrackArgs& a) {
     if (!out_dir.empty()) {
       frames_csv.open(out_dir / "frames.csv");
       frames_csv << "index,timestamp,outcome,pose_status,match_status,targets,deformed_targets,fem_steps,settled,residual,"
-                    "vertex_mean_mm,vertex_max_mm,true_force_n,pose_ms,crop_ms,octree_ms,matching_ms,fem_ms\n";
+                    "vertex_mean_mm,vertex_max_mm,true_force_n,pose_ms,crop_ms,octree_ms,matching_ms,fem_ms,"
+                    "kp_facing_away,kp_outside_image,kp_hidden,kp_rest,kp_deformed,kp_unmatched\n";
     }
     std::vector<std::pair<double, std::string>> meshes;
     std::vector<Eigen::Vector3d> nodes;
@@ -83,13 +84,17 @@ int run_track_command(const TrackArgs& a) {
       if (out_dir.empty()) return;
       const auto& s = v.summary;
       char line[512];
-      std::snprintf(line, sizeof line, "%zu,%.6f,%s,%s,%s,%u,%u,%d,%d,%.4g,%s,%s,%.6g,%.3f,%.3f,%.3f,%.3f,%.3f\n", v.index,
+      std::snprintf(line, sizeof line, "%zu,%.6f,%s,%s,%s,%u,%u,%d,%d,%.4g,%s,%s,%.6g,%.3f,%.3f,%.3f,%.3f,%.3f", v.index,
                     v.frame.stamp_s, tracking::to_string(s.outcome), pose::to_string(s.pose_status),
                     correspondence::to_string(s.match_status), s.targets, s.deformed_targets, s.fem_steps, s.settled ? 1 : 0,
                     s.residual, v.errors.evaluated ? std::to_string(v.errors.vertex_mean_m * 1e3).c_str() : "",
                     v.errors.evaluated ? std::to_string(v.errors.vertex_max_m * 1e3).c_str() : "",
                     v.truth ? v.errors.true_force_n : 0.0, s.pose_ns * 1e-6, s.match_timings.crop_ns * 1e-6,
                     s.match_timings.octree_ns * 1e-6, s.match_timings.match_ns * 1e-6, s.fem_ns * 1e-6);
+      frames_csv << line;
+      const auto& k = s.keypoints;
+      std::snprintf(line, sizeof line, ",%u,%u,%u,%u,%u,%u\n", k.facing_away, k.outside_image, k.hidden, k.rest, k.deformed,
+                    k.unmatched);
       frames_csv << line;
       const auto pos = v.tracker.positions_m();
       if (pos.size() != model.mesh.nodes_m.size() || a.vtu_every <= 0 || v.index % static_cast<std::size_t>(a.vtu_every) != 0) return;

@@ -43,6 +43,7 @@ MatcherConfig parse_matcher_config(config::Section s) {
   c.octree_resolution_m = s.in_range("octree_resolution_m", c.octree_resolution_m, 0.0, 1.0, "m");
   c.plane_band_m = s.in_range("plane_band_m", c.plane_band_m, 0.0, 0.1, "m");
   c.test2_outward_m = s.in_range("test2_outward_m", c.test2_outward_m, 0.0, 1.0, "m");
+  c.deepest_first = s.boolean("deepest_first", c.deepest_first);
   s.finish();
   return c;
 }
@@ -156,6 +157,9 @@ bool fit_axis_height(const Eigen::Vector3f* pts, std::size_t n, float ceiling, f
   if (ldlt.info() != Eigen::Success || !(std::abs(A.determinant()) > 1e-30)) return false;
   const Eigen::Vector3d x = ldlt.solve(b);
   if (!x.allFinite()) return false;
+  // Steeper than 60 degrees from the keypoint's plane is not a tissue surface but a wall (the
+  // tool's side seen obliquely): the plane would extrapolate nonsense onto the axis.
+  if (x[1] * x[1] + x[2] * x[2] > 3.0) return false;
   height = static_cast<float>(x[0]);
   return true;
 }
@@ -297,25 +301,36 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
       Target target;
       target.node = m.kp_node[i];
       target.keypoint = m.kp_index[i];
-      if (m.search.any_inside(test1_box(p, nrm, m.half_width, m.test1_half_height))) {
+      const OrientedBox box1 = test1_box(p, nrm, m.half_width, m.test1_half_height);
+      const auto rest = [&] {
         ++r.keypoints.rest;
         if (m.config.rest_targets) {
           target.position_m = p;
           target.kind = TargetKind::kRest;
           (void)out.push(target);
         }
+      };
+      // The seed's order is OBB test 1, then test 2. With deepest_first, test 2 goes first and a
+      // surface clearly below the small box wins, so the tool's side wall standing in the small box
+      // cannot make a pressed keypoint look at rest (decision 0455).
+      if (!m.config.deepest_first && m.search.any_inside(box1)) {
+        rest();
         continue;
       }
       const std::size_t found = m.search.points_inside(
           test2_box(p, nrm, m.half_width, m.test2_depth, m.test2_outward), m.box_points.data(), m.box_points.size());
-      if (found == 0) {
-        ++r.keypoints.unmatched;
+      if (found == 0 || (m.config.deepest_first && found < k)) {
+        if (m.config.deepest_first && m.search.any_inside(box1)) {
+          rest();
+        } else {
+          ++r.keypoints.unmatched;
+        }
         continue;
       }
       // The deepest surface: the median of the k deepest points (one noisy reading cannot set the
       // target alone), refined by a plane through the points within `band` of it, evaluated on the
       // keypoint's axis: on a sloped dimple the deepest point lies off-axis and would overshoot.
-      float deepest[32];
+      float deepest[32] = {};
       std::size_t kk = 0;
       for (std::size_t j = 0; j < found; ++j) keep_lowest(deepest, kk, k, m.box_points[j].z());
       float h_box = deepest[kk / 2];
@@ -326,6 +341,15 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
         h_box = fitted;
       }
       const float h = h_box + box2_offset;
+      if (m.config.deepest_first && !(h < -m.test1_half_height)) {
+        // Nothing clearly below the small box: OBB test 1 decides.
+        if (m.search.any_inside(box1)) {
+          rest();
+        } else {
+          ++r.keypoints.unmatched;
+        }
+        continue;
+      }
       ++r.keypoints.deformed;
       target.position_m = p + h * nrm;
       target.kind = TargetKind::kDeformed;

@@ -115,6 +115,45 @@ TEST(Matcher, KeypointsUnderTheToolAreHiddenNotInvented) {
   }
 }
 
+TEST(Matcher, ToolWallNextToAPressedKeypointIsNotTakenForRestTissue) {
+  // Oblique views: the tool's side wall stands in the small boxes of the keypoints around it. In
+  // the seed's order (test 1 first) those pressed keypoints are anchored at rest; with the deepest
+  // surface looked for first they follow the dimple.
+  Scene s;
+  s.dimple_depth_m = 0.008;
+  s.tool = true;
+  s.tool_radius_m = 0.004;
+  MatcherConfig seed_order;
+  seed_order.deepest_first = false;
+  Rig first(s), seed(s, seed_order);
+  int deep_rest_first = 0, deep_rest_seed = 0;
+  for (int view = 0; view < 4; ++view) {
+    const auto T = testing::camera_above(s, 0.5, 20.0 + 8.0 * view);
+    for (Rig* rig : {&first, &seed}) {
+      const FrameResult r = rig->frame(T, 0.0005, 30 + view);
+      ASSERT_EQ(r.status, FrameStatus::kOk);
+      for (const Target& t : rig->targets) {
+        const Eigen::Vector3d rest = rig->model.mesh.nodes_m[static_cast<std::size_t>(t.node)];
+        const double truth_z = s.surface_z(rest.x(), rest.y());
+        if (t.kind == TargetKind::kRest) {
+          if (rest.z() - truth_z > 0.5 * s.dimple_depth_m) ++(rig == &first ? deep_rest_first : deep_rest_seed);
+          continue;
+        }
+        // Keypoints inside the tool's footprint whose ray meets the wall within the occlusion
+        // tolerance of their rest position are not recognised as hidden: their target is the wall's
+        // lowest visible point (decision 0455); outside the footprint the target is the tissue.
+        if (rig == &first && Eigen::Vector2d(rest.x(), rest.y()).norm() > s.tool_radius_m) {
+          EXPECT_LT(std::abs(t.position_m.z() - truth_z), 0.002) << "at " << rest.transpose();
+        }
+      }
+    }
+  }
+  std::printf("rest anchors on keypoints pressed more than half the dimple: seed order %d, deepest first %d\n",
+              deep_rest_seed, deep_rest_first);
+  EXPECT_GT(deep_rest_seed, 0);  // the failure this guards against exists in this scene
+  EXPECT_EQ(deep_rest_first, 0);
+}
+
 TEST(Matcher, GrazingViewDropsKeypointsFacingAway) {
   MatcherConfig c;
   c.max_view_angle_deg = 60.0;

@@ -112,6 +112,10 @@ struct MatcherConfig {
   bool rest_targets = true;              // send rest keypoints as anchors (decision 0453)
   double octree_resolution_m = 0.0;      // 0: from the OBB sizes
   double test2_outward_m = 0.0;          // 0: test 2 starts where test 1 ends (inward only)
+  // OBB test 2 before test 1: a keypoint whose tall box holds a surface clearly below the small
+  // box (deeper than its half height) is deformed even if the small box holds points too (the
+  // tool's side wall next to a pressed keypoint). False: the seed's order (decision 0455).
+  bool deepest_first = true;
 };
 // Reads the `correspondence` section of config/vision.yaml; finish() is called on it.
 MatcherConfig parse_matcher_config(config::Section section);
