@@ -18,3 +18,22 @@ tt_add_test(fem_stepper_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/stepper_test.cpp
   LIBS tissuetrack::fem
   LABELS unit rt)
+
+tt_add_test(fem_inp_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/inp_test.cpp
+  LIBS tissuetrack::fem
+  LABELS unit)
+
+tt_add_test(fem_modes_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/modes_test.cpp
+  LIBS tissuetrack::fem
+  LABELS unit)
+
+# Zero allocations in the real-time calls, with rt's counting allocator (absent in sanitizer builds,
+# which interpose the allocator themselves).
+if(NOT SANITIZER)
+  tt_add_test(fem_alloc_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/alloc_test.cpp
+    LIBS tissuetrack::fem tissuetrack::alloc_guard
+    LABELS unit rt)
+endif()

@@ -26,6 +26,7 @@ struct SolveArgs {
   double tolerance = 1e-5;
   int threads = 2;
   std::int64_t max_steps = 4'000'000;
+  double damping_per_s = 0.0;
 };
 
 std::string json_escape(const std::string& s) {
@@ -74,6 +75,7 @@ int run_solve(const SolveArgs& a) {
   opt.tolerance = a.tolerance;
   opt.threads = a.threads;
   opt.max_steps = a.max_steps;
+  opt.damping_per_s = a.damping_per_s;
   const StaticSolveResult r = solve_deck(deck, model, opt);
 
   std::ostringstream js;
@@ -88,6 +90,7 @@ int run_solve(const SolveArgs& a) {
   js << "  \"min_det_f\": " << r.min_det_f << ",\n";
   js << "  \"time_step_s\": " << r.time_step_s << ",\n";
   js << "  \"damping_per_s\": " << r.damping_per_s << ",\n";
+  js << "  \"slowest_mode_rad_s\": " << r.slowest_mode_rad_s << ",\n";
   js << "  \"ramp_steps\": " << r.ramp_steps << ",\n";
   js << "  \"threads\": " << a.threads << ",\n";
   js << "  \"nodes\": " << model.mesh.nodes_m.size() << ",\n";
@@ -153,6 +156,9 @@ void register_fem(CLI::App& root, Action& action) {
       ->capture_default_str();
   solve->add_option("--threads", args->threads, "stepper threads")->check(CLI::Range(1, 8))->capture_default_str();
   solve->add_option("--max-steps", args->max_steps, "give up after this many steps")->capture_default_str();
+  solve->add_option("--damping", args->damping_per_s,
+                    "mass-proportional damping, 1/s (default: critical damping of the slowest mode)")
+      ->check(CLI::NonNegativeNumber);
   solve->callback([&action, args] { action = [args] { return run_solve(*args); }; });
 
   auto bopt = std::make_shared<tt::fem::BenchmarkOptions>();

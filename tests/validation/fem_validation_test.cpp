@@ -89,7 +89,13 @@ int run(const std::string& cmd) {
 struct Solution {
   std::map<long, Eigen::Vector3d> u;
   Eigen::Vector3d tool_force = Eigen::Vector3d::Zero();
+  std::string report;  // our JSON report
 };
+
+double json_number(const std::string& js, const std::string& key) {
+  const auto at = js.find("\"" + key + "\": ");
+  return at == std::string::npos ? NAN : std::atof(js.c_str() + at + key.size() + 4);
+}
 
 Solution read_ccx(const fs::path& dat) {
   std::ifstream in(dat);
@@ -140,6 +146,7 @@ Solution read_ours(const fs::path& csv, const fs::path& report) {
   std::stringstream all;
   all << rj.rdbuf();
   const std::string js = all.str();
+  s.report = js;
   EXPECT_NE(js.find("\"converged\": true"), std::string::npos) << js;
   const auto at = js.find("{\"set\": \"TOOL\"");
   EXPECT_NE(at, std::string::npos) << js;
@@ -175,12 +182,17 @@ void compare_with_ccx(const std::string& name, const Problem& p, double toleranc
   }
   const double force_err = (ours.tool_force - ref.tool_force).norm() / ref.tool_force.norm();
   std::printf("[ figures  ] %s: %zu elements, max |u| %.4g mm, max nodal error %.4f%% of it, tool force "
-              "ccx %.6g N ours %.6g N (error %.4f%%)\n",
+              "ccx %.6g N ours %.6g N (error %.4f%%); %.0f steps, %.3f s, damping %.4g 1/s from the slowest "
+              "mode %.4g rad/s\n",
               name.c_str(), p.mesh.tets.size(), umax * 1e3, 100.0 * err / umax, ref.tool_force.norm(),
-              ours.tool_force.norm(), 100.0 * force_err);
+              ours.tool_force.norm(), 100.0 * force_err, json_number(ours.report, "steps"),
+              json_number(ours.report, "wall_time_s"), json_number(ours.report, "damping_per_s"),
+              json_number(ours.report, "slowest_mode_rad_s"));
+  // Pass criteria: max nodal error <= 0.5% of the largest displacement, reaction force within 1%.
   EXPECT_GT(umax, 0.0);
   EXPECT_LE(err, 0.005 * umax);
   EXPECT_LE(force_err, 0.01);
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);  // keep the files of a failure to look at
 }
 
 std::vector<std::int32_t> select(const TetMesh& m, auto pred) {
@@ -204,9 +216,9 @@ TEST(CalculiX, IndentedBlock) {
   compare_with_ccx("indented_block", p, 1e-6);
 }
 
-// Disabled: with the default shear-mode damping this slender bar is overdamped in bending and does not
-// settle to the tolerance within the validation time budget yet.
-TEST(CalculiX, DISABLED_CantileverLargeTipDisplacement) {
+// A slender bar: its bending mode is far below a shear-wave estimate, so this checks that the damping
+// follows the slowest mode (decision 0201) as well as large-rotation accuracy.
+TEST(CalculiX, CantileverLargeTipDisplacement) {
   Problem p;
   p.mesh = box_mesh({0.06, 0.01, 0.01}, 12, 2, 2);
   p.material = kSponge;
@@ -214,11 +226,14 @@ TEST(CalculiX, DISABLED_CantileverLargeTipDisplacement) {
   p.tool = select(p.mesh, [](const Eigen::Vector3d& x) { return x.x() > 0.06 - 1e-9; });
   p.tool_u = {0, 0, 0.012};  // 20% of the length: clearly geometrically nonlinear
   p.tool_axes = kAxisZ;
-  compare_with_ccx("cantilever", p, 1e-5);
+  // Settle tolerance 5e-5: in float32 the tip displacement (12 mm) is quantised to ~1e-9 m, which
+  // moves the out-of-balance force of this stiff bar by ~1.5e-5 of the tip force: the floor of the
+  // residual. The accuracy criteria below are the full ones.
+  compare_with_ccx("cantilever", p, 5e-5);
 }
 
-// Disabled until its settle time is measured within the validation time budget.
-TEST(CalculiX, DISABLED_IndentedOrganShape) {
+// An organ-like ellipsoid on its flattened base, indented at the top.
+TEST(CalculiX, IndentedOrganShape) {
   Problem p;
   p.mesh = ellipsoid_mesh({0.04, 0.025, 0.018}, 10);
   p.material = kKidney;

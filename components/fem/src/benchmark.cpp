@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "tissuetrack/fem/material_library.hpp"
+#include "tissuetrack/fem/modes.hpp"
 #include "tissuetrack/fem/prepare.hpp"
 #include "tissuetrack/fem/reference_stepper.hpp"
 #include "tissuetrack/fem/static_solve.hpp"
@@ -184,10 +185,11 @@ void print_settle(std::ostream& out, const Model& k, const std::string& what) {
   const auto bottom = lowest_nodes(k);
   const double depth_m = 0.004;
   const Tool tool = indenter(k, depth_m);
-  auto make = [&](Stepper& s, int ramp) {
+  auto make = [&](Stepper& s, int ramp, double damping_per_s) {
     StepperConfig cfg;
     cfg.threads = 2;
     cfg.ramp_steps = ramp;
+    cfg.damping.mass_coefficient_per_s = damping_per_s;
     cfg.sets = {{"support", bottom.size()}, {"tool", tool.nodes.size()}};
     s.configure(k, cfg);
     (void)s.fix_at_rest(0, bottom, kAllAxes);
@@ -198,21 +200,28 @@ void print_settle(std::ostream& out, const Model& k, const std::string& what) {
     }
     (void)s.set_targets(1, t);
   };
+  // The slowest mode with the support held and the tool holding z (as fem solve estimates it).
+  std::vector<std::int32_t> held = bottom;
+  std::vector<std::uint8_t> axes(bottom.size(), kAllAxes);
+  held.insert(held.end(), tool.nodes.begin(), tool.nodes.end());
+  axes.insert(axes.end(), tool.nodes.size(), kAxisZ);
+  const ModeEstimate mode = lowest_mode(k, held, axes);
   Stepper probe;
-  make(probe, 1);
+  make(probe, 1, 0.0);
   const double dt = probe.time_step_s();
-  const int ramp = default_ramp_steps(probe.damping_per_s(), dt);
   out << "\nsettle: " << what << ", " << k.mesh.tets.size() << " elements, " << k.mesh.nodes_m.size()
       << " nodes; round indenter (R 15 mm, " << tool.nodes.size()
       << " surface nodes) pressed 4 mm into the top, base fixed, 2 threads\n";
-  out << std::setprecision(4) << "  time step " << dt * 1e6 << " us, damping " << probe.damping_per_s()
-      << " 1/s, ramp " << ramp << " steps (" << ramp * dt * 1e3 << " ms simulated)\n";
+  out << std::setprecision(4) << "  time step " << dt * 1e6 << " us; slowest mode (Rayleigh, static "
+      << "deflection) " << mode.omega_rad_s << " rad/s = " << mode.omega_rad_s / (2 * M_PI) << " Hz\n";
 
+  const double damping_slowest = critical_damping_per_s(mode);
+  const int ramp_ref = default_ramp_steps(damping_slowest > 0 ? damping_slowest : probe.damping_per_s(), dt);
   // Reference: the same problem settled far below the thresholds reported.
   Stepper ref;
-  make(ref, ramp);
+  make(ref, ramp_ref, damping_slowest);
   const std::int64_t cap = 200000;
-  while (ref.stats().step < cap && (ref.stats().step <= ramp || ref.stats().residual > 1e-6)) {
+  while (ref.stats().step < cap && (ref.stats().step <= ramp_ref || ref.stats().residual > 1e-6)) {
     if (!ref.step_n(100)) break;
   }
   if (!ref.stats().valid) {
@@ -226,43 +235,52 @@ void print_settle(std::ostream& out, const Model& k, const std::string& what) {
       << std::fixed << " after " << ref.stats().step << " steps, largest displacement " << u_max * 1e3
       << " mm, tool force " << std::setprecision(4) << ref.reaction_n(1).z() * 1e3 << " mN\n";
 
-  // Timed run: wall time of stepping only (the error check against the reference is not timed).
-  Stepper s;
-  make(s, ramp);
-  const double thresholds[] = {1e-3, 1e-4, 1e-5};
-  std::optional<std::pair<std::int64_t, double>> at_residual[3], at_error;
-  double stepping_s = 0.0;
-  const int chunk = 10;
-  while (s.stats().step < ref.stats().step && !(at_error && at_residual[2])) {
-    const double w0 = now_s();
-    const bool ok = s.step_n(chunk);
-    stepping_s += now_s() - w0;
-    if (!ok) break;
-    if (s.stats().step <= ramp) continue;
-    for (int i = 0; i < 3; ++i) {
-      if (!at_residual[i] && s.stats().residual <= thresholds[i]) at_residual[i] = {{s.stats().step, stepping_s}};
+  const std::pair<const char*, double> choices[] = {
+      {"stepper default damping (pi c_shear / L_max)", 0.0},
+      {"critical damping of the slowest mode (fem solve)", damping_slowest}};
+  for (const auto& [label, damping] : choices) {
+    // Timed run: wall time of stepping only (the error check against the reference is not timed).
+    Stepper s;
+    make(s, 1, damping);
+    const int ramp = default_ramp_steps(s.damping_per_s(), dt);
+    make(s, ramp, damping);
+    out << "  " << label << ": " << std::setprecision(2) << s.damping_per_s() << " 1/s, ramp " << ramp
+        << " steps (" << std::setprecision(1) << ramp * dt * 1e3 << " ms simulated)\n";
+    const double thresholds[] = {1e-3, 1e-4, 1e-5};
+    std::optional<std::pair<std::int64_t, double>> at_residual[3], at_error;
+    double stepping_s = 0.0;
+    const int chunk = 10;
+    while (s.stats().step < cap && !(at_error && at_residual[2])) {
+      const double w0 = now_s();
+      const bool ok = s.step_n(chunk);
+      stepping_s += now_s() - w0;
+      if (!ok) break;
+      if (s.stats().step <= ramp) continue;
+      for (int i = 0; i < 3; ++i) {
+        if (!at_residual[i] && s.stats().residual <= thresholds[i]) at_residual[i] = {{s.stats().step, stepping_s}};
+      }
+      if (!at_error) {
+        float err = 0.0f;
+        const auto d = s.displacements_m();
+        for (std::size_t i = 0; i < d.size(); ++i) err = std::max(err, (d[i] - u_ref[i]).norm());
+        if (err <= 1e-3f * u_max) at_error = {{s.stats().step, stepping_s}};
+      }
     }
-    if (!at_error) {
-      float err = 0.0f;
-      const auto d = s.displacements_m();
-      for (std::size_t i = 0; i < d.size(); ++i) err = std::max(err, (d[i] - u_ref[i]).norm());
-      if (err <= 1e-3f * u_max) at_error = {{s.stats().step, stepping_s}};
-    }
+    auto line = [&](const std::string& name, const auto& r) {
+      out << "    " << std::left << std::setw(44) << name << std::right;
+      if (!r) {
+        out << (s.stats().valid ? "not reached in " : "invalid after ") << s.stats().step << " steps\n";
+      } else {
+        out << std::setw(7) << r->first << " steps = " << std::setprecision(1) << std::setw(6)
+            << static_cast<double>(r->first) * dt * 1e3 << " ms simulated, " << std::setw(7)
+            << r->second * 1e3 << " ms wall\n";
+      }
+    };
+    line("within 0.1% of the largest displacement:", at_error);
+    line("settle residual 1e-3:", at_residual[0]);
+    line("settle residual 1e-4:", at_residual[1]);
+    line("settle residual 1e-5 (fem solve default):", at_residual[2]);
   }
-  auto line = [&](const std::string& label, const auto& r) {
-    out << "  " << std::left << std::setw(44) << label << std::right;
-    if (!r) {
-      out << "not reached in " << s.stats().step << " steps\n";
-    } else {
-      out << std::setw(7) << r->first << " steps = " << std::setprecision(1) << std::setw(6)
-          << static_cast<double>(r->first) * dt * 1e3 << " ms simulated, " << std::setw(7)
-          << r->second * 1e3 << " ms wall\n";
-    }
-  };
-  line("within 0.1% of the largest displacement:", at_error);
-  line("settle residual 1e-3:", at_residual[0]);
-  line("settle residual 1e-4:", at_residual[1]);
-  line("settle residual 1e-5 (fem solve default):", at_residual[2]);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "tissuetrack/fem/modes.hpp"
+
 namespace tt::fem {
 
 int default_ramp_steps(double damping_per_s, double time_step_s) {
@@ -19,6 +21,19 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
   cfg.threads = options.threads;
   cfg.damping.kind = DampingKind::mass_proportional;
   for (const auto& c : deck.constraints) cfg.sets.push_back({c.name, c.nodes.size()});
+  if (options.damping_per_s > 0.0) {
+    cfg.damping.mass_coefficient_per_s = options.damping_per_s;
+  } else {
+    std::vector<std::int32_t> held;
+    std::vector<std::uint8_t> axes;
+    for (const auto& c : deck.constraints) {
+      held.insert(held.end(), c.nodes.begin(), c.nodes.end());
+      axes.insert(axes.end(), c.axes.begin(), c.axes.end());
+    }
+    const ModeEstimate mode = lowest_mode(model, held, axes);
+    r.slowest_mode_rad_s = mode.omega_rad_s;
+    cfg.damping.mass_coefficient_per_s = critical_damping_per_s(mode);  // 0: the stepper's own estimate
+  }
   // Probe the damping the stepper picks to size the ramp, then configure for real.
   {
     Stepper probe;

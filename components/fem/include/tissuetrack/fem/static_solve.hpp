@@ -20,6 +20,9 @@ struct StaticSolveOptions {
   int threads = 2;
   int ramp_steps = 0;               // 0: about one period of the slowest mode
   int check_every = 50;             // steps between residual checks
+  // Mass-proportional damping, 1/s. 0: critical damping of the slowest mode of the deck's
+  // structure with every constrained node held (lowest_mode in modes.hpp, decision 0201).
+  double damping_per_s = 0.0;
 };
 
 struct SetReaction {
@@ -37,6 +40,7 @@ struct StaticSolveResult {
   double min_det_f = 1.0;
   double time_step_s = 0.0;
   double damping_per_s = 0.0;
+  double slowest_mode_rad_s = 0.0;  // estimate the damping was chosen from (0 if given)
   int ramp_steps = 0;
   std::vector<SetReaction> reactions;
   std::vector<Eigen::Vector3d> displacements_m;  // per model node
