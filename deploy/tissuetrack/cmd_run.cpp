@@ -31,12 +31,6 @@ struct RunArgs {
 
 void on_signal(int) { edge_node::request_stop(); }
 
-std::filesystem::path cache_root() {
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "tissuetrack";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "tissuetrack";
-  return std::filesystem::temp_directory_path() / "tissuetrack-cache";
-}
-
 std::string shell_quote(const std::string& s) {
   std::string o = "'";
   for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -45,7 +39,7 @@ std::string shell_quote(const std::string& s) {
 
 // The demo recording: made once from the simulated scene with `tissuetrack record`, then reused.
 std::string demo_recording(const std::string& scene) {
-  const std::filesystem::path dir = cache_root() / "recordings" / scene;
+  const std::filesystem::path dir = edge_node::cache_dir() / "recordings" / scene;
   if (std::filesystem::exists(dir / "rgb.txt") && std::filesystem::exists(dir / "camera.yaml")) return dir.string();
   const std::filesystem::path tmp = dir.string() + ".partial";
   std::filesystem::remove_all(tmp);

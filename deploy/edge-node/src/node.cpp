@@ -88,12 +88,6 @@ struct FemSnapshot {
   std::vector<float> displacement_m;   // per surface vertex
 };
 
-std::filesystem::path cache_dir() {
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "tissuetrack";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "tissuetrack";
-  return std::filesystem::temp_directory_path() / "tissuetrack-cache";
-}
-
 // The recording directory behind a source spec, if it is one.
 std::filesystem::path recording_dir_of(const std::string& spec) {
   if (spec.rfind("replay:", 0) == 0) return spec.substr(7);
@@ -1073,6 +1067,12 @@ std::unique_ptr<frame::FrameSource> make_replay_source(const std::filesystem::pa
   ro.read_timeout_ns = fast ? 10'000'000'000LL : 0;
   ro.read_ahead = 6;
   return std::make_unique<replay::ReplaySource>(ro);
+}
+
+std::filesystem::path cache_dir() {
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "tissuetrack";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "tissuetrack";
+  return std::filesystem::temp_directory_path() / "tissuetrack-cache";
 }
 
 void request_stop() noexcept { g_stop = 1; }

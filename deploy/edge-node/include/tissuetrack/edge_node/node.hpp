@@ -121,6 +121,10 @@ struct RunReport {
 // found before the run starts; faults during the run are in the report (exit_code != 0).
 RunReport run_node(RunOptions& options);
 
+// Where prepared models and the demo recording are cached: $XDG_CACHE_HOME/tissuetrack, else
+// ~/.cache/tissuetrack, else a directory under the system's temporary directory.
+std::filesystem::path cache_dir();
+
 // Async-signal-safe: asks a running node to stop cleanly (report and outputs are written).
 void request_stop() noexcept;
 // Clears a previous request (tests running several nodes in one process).
