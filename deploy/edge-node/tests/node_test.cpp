@@ -144,6 +144,32 @@ TEST(EdgeNode, ADivergingFemIsReportedResetAndTheLabelIsUnknownMeanwhile) {
   EXPECT_NE(timeline.find("FEM invalid"), std::string::npos);
 }
 
+// Stands in for SIGINT/SIGTERM: the handler of `tissuetrack run` calls request_stop(), which is
+// async-signal-safe; here a task calls it on tick 400 of an endless (looped) replay.
+class StopAtTick final : public TaskProbe {
+ public:
+  void before(std::uint32_t, std::uint64_t tick) noexcept override {
+    if (tick == 400) request_stop();
+  }
+  void after(std::uint32_t, std::uint64_t) noexcept override {}
+};
+
+TEST(EdgeNode, AStopRequestEndsTheRunCleanlyWithTheReport) {
+  const auto out = recording().dir.parent_path() / "stopped";
+  RunOptions o = options(out);
+  o.loop = true;  // never ends by itself
+  StopAtTick probe;
+  o.probe = &probe;
+  clear_stop_request();
+  const RunReport r = run_node(o);
+  clear_stop_request();
+  EXPECT_EQ(r.stop_reason, "signal");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_GE(r.frames_processed, 38u);  // 400 ticks = 40 frame periods
+  EXPECT_TRUE(std::filesystem::exists(out / "report.json"));
+  EXPECT_NE(slurp(out / "report.json").find("\"stop_reason\": \"signal\""), std::string::npos);
+}
+
 TEST(EdgeNode, ABadConfigurationNamesTheFileAndKey) {
   const auto f = recording().dir.parent_path() / "bad_node.yaml";
   std::ofstream(f) << "node:\n  fem:\n    steps_per_tik: 3\n";
