@@ -494,15 +494,18 @@ void Node::capture_task(const rt::TickContext& c) noexcept {
   if (capture_spare_ == kNone) capture_spare_ = frames_->acquire();
   if (capture_spare_ == kNone) return;  // cannot happen with kFrames slots; counted by the pool
   const std::int64_t now = clock_->now_ns();
-  const frame::ReadStatus st = source_->read((*frames_)[capture_spare_]);
+  frame::ReadStatus st = source_->read((*frames_)[capture_spare_]);
+  // Frames captured before the node's first tick (the camera started first) could never have been
+  // processed in time: counted apart and passed over (a bounded number per tick), never processed late.
+  for (int i = 0; i < 16 && st == frame::ReadStatus::kFrame &&
+                  (*frames_)[capture_spare_].capture_time_ns < start_ns_ - frame_period_ns_ / 2;
+       ++i) {
+    startup_skipped_.fetch_add(1, std::memory_order_relaxed);
+    st = source_->read((*frames_)[capture_spare_]);
+  }
   switch (st) {
     case frame::ReadStatus::kFrame: {
-      if ((*frames_)[capture_spare_].capture_time_ns < start_ns_ - frame_period_ns_ / 2) {
-        // Captured before the node's first tick (the camera started first): not a frame the node
-        // could have processed in time; counted apart, never processed late.
-        startup_skipped_.fetch_add(1, std::memory_order_relaxed);
-        return;
-      }
+      if ((*frames_)[capture_spare_].capture_time_ns < start_ns_ - frame_period_ns_ / 2) return;
       frames_in_.fetch_add(1, std::memory_order_relaxed);
       last_frame_ns_.store(now, std::memory_order_relaxed);
       if (camera_lost_.load(std::memory_order_relaxed)) camera_lost_.store(false, std::memory_order_relaxed);
