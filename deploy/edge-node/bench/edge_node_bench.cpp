@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   // (volume / max volume) on the kidney phantom; the divisors below aim at about 5k, 20k and 50k.
   const std::pair<double, double> sizes[] = {{5000.0, 1900.0}, {20000.0, 11400.0}, {50000.0, 32300.0}};
   for (const auto& [target, divisor] : sizes) {
-    const fs::path model_file = work / ("kidney_" + std::to_string(static_cast<int>(target)) + ".ttm");
+    const fs::path model_file = work / ("kidney_d" + std::to_string(static_cast<int>(divisor)) + ".ttm");
     if (!fs::exists(model_file)) {
       fem::PrepareOptions po = fem::load_prepare_options(cfg);
       po.material = fem::load_material("kidney", cfg);
