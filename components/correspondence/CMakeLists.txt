@@ -14,4 +14,4 @@ tt_add_test(correspondence_test
   LABELS unit)
 tt_add_bench(correspondence_bench
   SOURCES bench/correspondence_bench.cpp tests/synthetic_scene.cpp ../pose/tests/synthetic_board.cpp
-  LIBS tissuetrack::correspondence tissuetrack::pose opencv_imgproc)
+  LIBS tissuetrack::correspondence tissuetrack::pose tissuetrack::replay opencv_imgproc)

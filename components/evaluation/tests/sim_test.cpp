@@ -1,0 +1,103 @@
+// The vision chain on the simulated recordings (fixture sim_recordings, directory from
+// TT_RECORDINGS_DIR): pose against the simulated camera truth, the tracker's error table and
+// correspondence accuracy against the true FEM surface, and a short label train-and-evaluate run.
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/evaluation/label_frames.hpp"
+#include "tissuetrack/evaluation/recording_run.hpp"
+#include "tissuetrack/labelling/levels.hpp"
+#include "tissuetrack/labelling/trainer.hpp"
+
+namespace tt::evaluation {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Enough frames for the first press of every scene (approach, down, hold, up).
+constexpr std::size_t kFrames = 90;
+
+fs::path recording(const std::string& name) {
+  const char* dir = std::getenv("TT_RECORDINGS_DIR");
+  return dir ? fs::path(dir) / name : fs::path();
+}
+
+#define REQUIRE_RECORDING(path)                                                                 \
+  if ((path).empty() || !fs::exists((path) / "rgb.txt")) {                                      \
+    GTEST_SKIP() << "simulated recording " << (path) << " not available (fixture sim_recordings)"; \
+  }
+
+TrackOptions options() {
+  TrackOptions o;
+  o.tracker = tracking::load_tracker_config(config::default_config_dir() / "vision.yaml");
+  o.max_frames = kFrames;
+  return o;
+}
+
+class SimScene : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SimScene, PoseMeetsTheAccuracyTarget) {
+  const fs::path dir = recording(GetParam());
+  REQUIRE_RECORDING(dir);
+  PoseRunOptions o;
+  o.config = options().tracker.pose;
+  o.max_frames = kFrames;
+  const PoseReport r = run_pose(dir, o);
+  std::printf("%s", format_pose_report(r).c_str());
+  ASSERT_TRUE(r.has_groundtruth);
+  ASSERT_GT(r.translation_m.size(), r.counts.frames / 2);
+  EXPECT_LE(r.translation_m.summary(1e3).median, 1.0);
+  EXPECT_LE(r.rotation_deg.summary().median, 0.2);
+}
+
+TEST_P(SimScene, TrackErrorTableAndCorrespondenceAccuracy) {
+  const fs::path dir = recording(GetParam());
+  REQUIRE_RECORDING(dir);
+  const fem::Model model = prepare_phantom_model(GetParam(), config::default_config_dir());
+  const TrackReport r = run_tracker(model, dir, options());
+  std::printf("%s", format_track_report({r}).c_str());
+  ASSERT_TRUE(r.has_truth);
+  EXPECT_EQ(r.counts.frames, kFrames);
+  EXPECT_EQ(r.evaluated_frames, r.counts.frames - r.fem_invalid);
+  EXPECT_EQ(r.fem_invalid, 0u);
+  EXPECT_GT(r.tracked, r.counts.frames * 9 / 10);
+  const ErrorSummary v = r.vertex_m.summary(1e3);
+  EXPECT_EQ(v.count, r.evaluated_frames * model.surface.nodes.size());
+  EXPECT_LE(v.mean, 0.5);
+  EXPECT_LE(v.max, 3.0);
+  // The press is seen: OBB test 2 produced targets, and they lie on the true surface.
+  const ErrorSummary t = r.target_m.summary(1e3);
+  EXPECT_GT(t.count, 20u);
+  EXPECT_LE(t.median, 1.0);
+  EXPECT_GT(r.still_targets, 1000u);
+  EXPECT_LE(r.false_deformed_rate(), 0.02);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, SimScene, ::testing::Values("kidney", "sponge", "brain"));
+
+TEST(SimLabels, TrainOnOneRecordingEvaluateOnHeldOut) {
+  const fs::path train = recording("kidney"), heldout = recording("kidney_heldout");
+  REQUIRE_RECORDING(train);
+  REQUIRE_RECORDING(heldout);
+  auto model = std::make_shared<const fem::Model>(prepare_phantom_model("kidney", config::default_config_dir()));
+  TrackOptions o = options();
+  o.max_frames = 0;
+  RecordingFeatureSource train_src(model, {train}, o), eval_src(model, {heldout}, o);
+  const labelling::TissueEntry tissue = labelling::load_tissue(labelling::default_tissues_file(), "kidney");
+  labelling::TrainOptions to;
+  to.em.components = 8;
+  const labelling::LabelModel lm = labelling::train_label_model("kidney", tissue.thresholds, train_src.load(), to);
+  const labelling::Evaluation e = labelling::evaluate(lm, labelling::LabellerOptions{}, eval_src.load());
+  std::printf("%s", labelling::format_evaluation(e, tissue.thresholds).c_str());
+  ASSERT_GT(e.frames, 100u);
+  EXPECT_GT(e.peak_true_force_n, tissue.thresholds.minimal_risk_n);  // the presses reach beyond risk-free
+  EXPECT_LE(e.labelling_error(), 0.05);
+  EXPECT_LE(e.force_rms_fraction_of_peak(), 0.10);
+}
+
+}  // namespace
+}  // namespace tt::evaluation
