@@ -4,10 +4,11 @@ tt_add_test(fem_model_test
   LIBS tissuetrack::fem
   LABELS unit)
 
-# The element loop is vectorised over elements (omp simd, no OpenMP runtime) and may use FMA.
+# The element loop is vectorised over elements (omp simd, no OpenMP runtime) and may use FMA. Without
+# errno from sqrt (never read) the von Mises variant vectorises too, instead of running scalar.
 target_compile_options(tt_fem PRIVATE -fopenmp-simd)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/stepper_kernels.cpp
-  PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast;-fno-math-errno")
 if(SANITIZER)
   # ifunc resolvers run before the sanitizer runtimes are initialised: use the portable loop there.
   set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/stepper_kernels.cpp APPEND PROPERTY

@@ -6,6 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include "tissuetrack/fem/reference_stepper.hpp"
 #include "tissuetrack/fem/structured_mesh.hpp"
 
@@ -333,6 +337,26 @@ TEST(StepperValidity, TwiceTheCriticalStepIsReportedUnstable) {
     EXPECT_TRUE(ok.step_n(2000)) << ok.describe_invalid();
   }
 }
+
+#if defined(__SSE__)
+// Steps run with denormals flushed (a decaying motion would otherwise run at subnormal speed; only
+// timing shows that, see fem_step_bench), but the caller's floating-point mode is left as it was.
+TEST(Stepper, StepsRestoreTheCallersFloatingPointMode) {
+  const Indent ind;
+  for (int threads = 1; threads <= 2; ++threads) {
+    Stepper s;
+    s.configure(ind.model, ind.config(threads));
+    ind.apply(s, 0.002f);
+    const unsigned before = _mm_getcsr();
+    ASSERT_TRUE(s.step_n(20));
+    EXPECT_EQ(_mm_getcsr(), before);
+    _mm_setcsr(before | 0x8040u);  // a caller that flushes itself keeps flushing
+    ASSERT_TRUE(s.step_n(5));
+    EXPECT_EQ(_mm_getcsr(), before | 0x8040u);
+    _mm_setcsr(before);
+  }
+}
+#endif
 
 TEST(Stepper, ConfigureRejectsBadInput) {
   const Indent ind;
