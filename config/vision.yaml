@@ -24,7 +24,7 @@ correspondence:
   rest_targets: true            # send OBB-test-1 keypoints as anchors at their rest position
   octree_resolution_m: 0        # m, 0: twice the OBB half width
   test2_outward_m: 0            # m, 0: OBB test 2 starts at the top of OBB test 1
-  deepest_first: true           # OBB test 2 before test 1, so the tool wall cannot pass for rest tissue (decision 0455)
+  deepest_first: false          # true: OBB test 2 before test 1, so the tool wall cannot pass for rest tissue (decision 0455)
 
 tracking:
   support_set: fixed            # model node set held at rest (the supporting plane)

@@ -123,9 +123,10 @@ TEST(Matcher, ToolWallNextToAPressedKeypointIsNotTakenForRestTissue) {
   s.dimple_depth_m = 0.008;
   s.tool = true;
   s.tool_radius_m = 0.004;
-  MatcherConfig seed_order;
+  MatcherConfig seed_order, deepest;
   seed_order.deepest_first = false;
-  Rig first(s), seed(s, seed_order);
+  deepest.deepest_first = true;
+  Rig first(s, deepest), seed(s, seed_order);
   int deep_rest_first = 0, deep_rest_seed = 0;
   for (int view = 0; view < 4; ++view) {
     const auto T = testing::camera_above(s, 0.5, 20.0 + 8.0 * view);

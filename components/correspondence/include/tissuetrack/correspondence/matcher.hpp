@@ -114,8 +114,9 @@ struct MatcherConfig {
   double test2_outward_m = 0.0;          // 0: test 2 starts where test 1 ends (inward only)
   // OBB test 2 before test 1: a keypoint whose tall box holds a surface clearly below the small
   // box (deeper than its half height) is deformed even if the small box holds points too (the
-  // tool's side wall next to a pressed keypoint). False: the seed's order (decision 0455).
-  bool deepest_first = true;
+  // tool's side wall next to a pressed keypoint). False (default): the seed's order; see decision
+  // 0455 for why it is not on yet.
+  bool deepest_first = false;
 };
 // Reads the `correspondence` section of config/vision.yaml; finish() is called on it.
 MatcherConfig parse_matcher_config(config::Section section);
