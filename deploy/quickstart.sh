@@ -40,6 +40,8 @@ case "$mode" in
     (cd build-asan && ctest --output-on-failure --no-tests=error -j "$jobs" -L unit)
     configure_and_build build-tsan tests_rt -DSANITIZER=thread -DTT_BUILD_BENCH=OFF
     (cd build-tsan && ctest --output-on-failure --no-tests=error -j "$jobs" -L rt)
+    # The recording parsers under libFuzzer for 60 s (clang-14, its own build dir); a finding fails CI.
+    FUZZ_BUILD_DIR="$here/build-fuzz" "$here/tests/fuzz/run.sh" 60
     echo "quickstart test: all suites passed in $(( $(date +%s) - start )) s"
     ;;
   *)

@@ -59,13 +59,33 @@ int run_record(const RecordArgs& a) {
   }
   recording::CameraFile camera;
   camera.intrinsics = src->intrinsics();
-  recorder::Recorder rec({.dir = a.out, .sync_interval_s = a.sync_interval_s, .png_compression = 1}, camera);
+  std::optional<recorder::Recorder> rec_storage;
+  // A source that knows its ground truth (the simulated camera) also writes truth/ and the board
+  // file it rendered, so the recording describes itself.
+  const auto* truth = dynamic_cast<const recording::TruthProvider*>(src.get());
+  try {
+    rec_storage.emplace(recorder::RecorderOptions{.dir = a.out, .sync_interval_s = a.sync_interval_s, .png_compression = 1},
+                        camera);
+    if (truth != nullptr) {
+      rec_storage->enable_truth(truth->truth_info());
+      rec_storage->copy_in(truth->board_file(), "board.yaml");
+    }
+  } catch (const recording::RecordingError& e) {
+    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
+    return kExitFailure;
+  }
+  recorder::Recorder& rec = *rec_storage;
 
   frame::RgbdFrame f;
   f.allocate(camera.intrinsics.width_px, camera.intrinsics.height_px);
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
-  src->start();
+  try {
+    src->start();
+  } catch (const frame::SourceError& e) {
+    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
+    return kExitFailure;
+  }
   std::optional<double> first_stamp;
   auto last_progress = std::chrono::steady_clock::now();
   std::uint64_t dropped = 0;
@@ -100,7 +120,7 @@ int run_record(const RecordArgs& a) {
       if (!first_stamp) first_stamp = f.stamp_s;
       // --duration counts the source's own time, so a simulated or replayed recording is reproducible.
       if (a.duration_s && f.stamp_s - *first_stamp >= *a.duration_s) break;
-      if (!rec.write(f)) ++dropped;
+      if (!rec.write(f, truth != nullptr ? &truth->last_truth() : nullptr)) ++dropped;
     }
     rec.close();
   } catch (const recording::RecordingError& e) {
@@ -134,7 +154,7 @@ void register_record(CLI::App& root, Action& action) {
   cmd->add_flag("--list-devices", args->list_devices, "list V4L2 devices and libcamera cameras with their formats, and exit");
   cmd->add_option("--frames", args->frames, "stop after this many frames");
   cmd->add_option("--duration", args->duration_s, "stop after this many seconds of source time")->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", args->seed, "seed of the simulated camera's noise")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "seed of the simulated camera: sensor noise and, for scenes with press_jitter, the press trajectory")->capture_default_str();
   cmd->add_option("--camera", args->camera, "camera.yaml to use for a replayed recording that has none");
   cmd->add_flag("--live", args->live, "pace recorded or simulated sources at their timestamps");
   cmd->add_option("--sync-interval", args->sync_interval_s, "seconds between syncs to disk (0: every frame)")

@@ -2,6 +2,7 @@
 
 #include "tissuetrack/libcamera/libcamera_source.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
+#include "tissuetrack/sim/sim_source.hpp"
 #include "tissuetrack/v4l2/spec.hpp"
 
 namespace tt::sources {
@@ -17,6 +18,16 @@ std::unique_ptr<frame::FrameSource> make_replay(const std::string& dir, const So
   return std::make_unique<replay::ReplaySource>(std::move(r));
 }
 
+std::unique_ptr<frame::FrameSource> make_sim(const std::string& scene, const SourceOptions& o) {
+  sim::SimOptions s;
+  s.scene = scene;
+  s.config_dir = o.config_dir;
+  s.seed = o.seed;
+  s.live = o.live;
+  s.clock = o.clock;
+  return std::make_unique<sim::SimSource>(std::move(s));
+}
+
 std::unique_ptr<frame::FrameSource> make_v4l2(const std::string& argument, const SourceOptions& o) {
   return v4l2::make_source(argument, o.camera_file);
 }
@@ -28,7 +39,7 @@ std::unique_ptr<frame::FrameSource> make_libcamera(const std::string& argument, 
 // Adding a driver: include its header above and add one line here.
 constexpr SourceKind kKinds[] = {
     {"replay", "replay:DIR        a recording in the TUM RGB-D layout (docs/recording-format.md)", &make_replay},
-    {"sim", "sim:SCENE         the simulated RGB-D camera, config/scenes/SCENE.yaml", nullptr},
+    {"sim", "sim:SCENE         the simulated RGB-D camera, config/scenes/SCENE.yaml (or a scene .yaml path)", &make_sim},
     {"v4l2", "v4l2:DEVICE       a V4L2 RGB-D camera, e.g. v4l2:/dev/video0", &make_v4l2},
     {"libcamera", "libcamera:ID      a libcamera camera by id", &make_libcamera},
 };

@@ -1,0 +1,33 @@
+# Simulated scene: the calf brain phantom on the marker board, pressed by the 15 mm indenter.
+# Lengths in m, times in s, angles in deg.
+name: brain
+phantom:
+  surface: phantoms/brain.off
+  material: brain
+  truth_refinement: 4
+board: board.yaml
+tool:
+  diameter: 0.015                  # m (seed: 15 mm tool)
+  head_length: 0.03
+  shaft_diameter: 0.006
+  shaft_length: 0.15
+  edge_radius: 0.0015              # m, rounded rim of the flat tip
+  approach: 0.002                  # m above the surface between presses
+presses:
+  - {start: 0.2, down: 1.0, hold: 0.4, up: 1.0, depth: 0.004, position: [0.0, 0.0]}
+  - {start: 2.9, down: 1.0, hold: 0.4, up: 1.0, depth: 0.005, position: [0.018, 0.010], tilt: 12, tilt_azimuth: 90}
+  - {start: 5.6, down: 1.0, hold: 0.4, up: 1.0, depth: 0.003, position: [-0.020, -0.008]}
+press_jitter:                      # seeded variation (--seed): different seeds, different presses
+  position: 0.003                  # m, up to +-3 mm in x and y
+  depth: 0.2                       # depth scaled by 1 +- 0.2
+  speed: 0.3                       # down/up speed scaled by 1 +- 0.3
+  tilt: 4                          # deg added to the tilt, up to +-4
+camera:
+  intrinsics: camera.yaml
+  fps: 30
+  distance: 0.65
+  elevation: 65
+  azimuth: -80
+  orbit: 0.0
+appearance:
+  tissue: [0.62, 0.66, 0.80]       # BGR: pale pink-grey

@@ -1,0 +1,41 @@
+# Simulated scene: the sponge block (60 x 40 x 20 mm) on the marker board, pressed three times by
+# the 15 mm flat indenter. Lengths in m, times in s, angles in deg. Format: platform/sim/README.md.
+name: sponge
+phantom:
+  surface: phantoms/sponge.off     # relative to the configuration directory
+  material: sponge                 # config/materials.yaml
+  truth_refinement: 4              # truth FEM mesh: at least 4x the tracker model's elements
+board: board.yaml                  # marker board and where the model lies on it
+tool:
+  diameter: 0.008                  # m, flat cylindrical indenter (seed: 8 mm tool)
+  head_length: 0.03                # m
+  shaft_diameter: 0.005            # m
+  shaft_length: 0.15               # m
+  edge_radius: 0.0015              # m, rounded rim of the flat tip
+  approach: 0.002                  # m above the surface between presses
+presses:
+  - {start: 0.2, down: 1.0, hold: 0.4, up: 1.0, depth: 0.004, position: [0.0, 0.0]}
+  - {start: 2.9, down: 1.0, hold: 0.4, up: 1.0, depth: 0.003, position: [-0.014, 0.006], tilt: 10, tilt_azimuth: 180}
+  - {start: 5.6, down: 1.0, hold: 0.4, up: 1.0, depth: 0.005, position: [0.014, -0.005]}
+press_jitter:                      # seeded variation (--seed): different seeds, different presses
+  position: 0.003                  # m, up to +-3 mm in x and y
+  depth: 0.2                       # depth scaled by 1 +- 0.2
+  speed: 0.3                       # down/up speed scaled by 1 +- 0.3
+  tilt: 4                          # deg added to the tilt, up to +-4
+camera:
+  intrinsics: camera.yaml          # 640x480, no distortion
+  fps: 30
+  distance: 0.50                   # m from the target
+  elevation: 60                    # deg above the board plane
+  azimuth: -90                     # deg about the board normal (from board +x)
+  orbit: 0.0                       # deg/s; non-zero: the camera moves slowly around the target
+noise:
+  axial_base: 0.0                  # m
+  axial_per_m2: 1.5e-3             # 1/m: sigma_z = 1.5e-3 z^2 (Kinect-class, Khoshelham & Elberink 2012)
+  grazing_max: 78                  # deg
+  edge_jump: 0.01                  # m
+  edge_px: 1
+  dropout: 0.005
+  colour_sigma: 1.5
+appearance:
+  tissue: [0.45, 0.75, 0.85]       # BGR 0..1: a yellow sponge

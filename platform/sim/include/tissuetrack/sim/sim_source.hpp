@@ -1,0 +1,68 @@
+#pragma once
+// The simulated RGB-D camera with ground truth, as a FrameSource ("sim:SCENE").
+//
+// open() loads the scene, prepares two FEM models of the phantom from the same surface -- a
+// tracker-sized one (only to count its elements) and the truth mesh with at least
+// scene.truth_refinement times as many elements and a refined surface -- and configures the TLED
+// stepper on the truth mesh. Each read() advances the stepper by one frame period with the
+// indenter's whole contact footprint imposed as prescribed displacements (surface nodes under the
+// tool disc moved onto its bottom plane, support fixed), renders the deformed surface, the tool and
+// the board with a z-buffer, applies the depth-noise model, and keeps the frame's truth (surface,
+// tool pose, reaction force, camera pose) for last_truth().
+//
+// read() does the whole simulation of one frame on the calling thread (tens of ms): it allocates
+// nothing after open() and is deterministic for a seed, but it is not meant for a real-time thread.
+// Use recordings of it for timing tests.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "tissuetrack/frame/frame_source.hpp"
+#include "tissuetrack/recording/truth.hpp"
+#include "tissuetrack/rt/clock.hpp"
+#include "tissuetrack/sim/scene.hpp"
+
+namespace tt::sim {
+
+struct SimOptions {
+  std::string scene;                      // name (config/scenes/<name>.yaml) or a .yaml path
+  std::filesystem::path config_dir;       // empty: tt::config::default_config_dir()
+  std::uint64_t seed = 1;
+  bool live = false;                      // deliver frames at their simulated time on `clock`
+  const rt::Clock* clock = nullptr;        // nullptr: CLOCK_MONOTONIC (live only)
+  int fem_threads = 1;
+  double start_stamp_s = 1000.0;          // timestamp of frame 0
+};
+
+class SimSource final : public frame::FrameSource, public recording::TruthProvider {
+ public:
+  explicit SimSource(SimOptions options);
+  ~SimSource() override;
+
+  void open() override;
+  [[nodiscard]] frame::CameraIntrinsics intrinsics() const override;
+  void start() override;
+  [[nodiscard]] frame::ReadStatus read(frame::RgbdFrame& frame) noexcept override;
+  void stop() noexcept override;
+  [[nodiscard]] frame::SourceHealth health() const noexcept override;
+  [[nodiscard]] std::string describe() const override;
+
+  [[nodiscard]] recording::TruthInfo truth_info() const override;
+  [[nodiscard]] const recording::TruthFrame& last_truth() const override;
+  [[nodiscard]] std::filesystem::path board_file() const override;
+
+  [[nodiscard]] const Scene& scene() const;
+  [[nodiscard]] int frame_count() const;
+  // FEM steps taken so far, and frames whose truth hit the step budget before settling.
+  [[nodiscard]] std::uint64_t fem_steps() const;
+  [[nodiscard]] std::uint64_t unsettled_frames() const;
+  // The clean (noise-free) z-depth of the last frame, for noise statistics.
+  [[nodiscard]] std::span<const float> clean_depth_m() const;
+
+ private:
+  struct Impl;
+  SimOptions opt_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tt::sim
