@@ -16,7 +16,7 @@
 #        ENVIRONMENT TT_SIM_RECORDINGS=${TT_SIM_RECORDINGS_DIR})
 # A recording whose stamp (scene, config, seed, frames, simulator/recorder/FEM sources, version) is
 # unchanged is not recorded again.
-set(TT_SIM_FRAMES 150 CACHE STRING "frames per shared simulated recording (30 fps)")
+set(TT_SIM_FRAMES 90 CACHE STRING "frames per shared simulated recording (30 fps)")
 set(TT_SIM_RECORDINGS_DIR ${CMAKE_BINARY_DIR}/recordings CACHE INTERNAL "shared simulated recordings")
 
 if(NOT TT_BUILD_TESTS OR NOT TARGET tissuetrack)

@@ -75,7 +75,7 @@ struct Scene {
   double settle_residual = 0.05;
   double settle_speed_m_per_s = 2e-4;
   int fem_steps_per_check = 25;
-  int fem_max_steps_per_frame = 800;   // frames that reach it are counted as unsettled
+  int fem_max_steps_per_frame = 400;   // frames that reach it are counted as unsettled
   std::filesystem::path board_file;
   pose::BoardSpec board;
   ToolSpec tool;
