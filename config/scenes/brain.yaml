@@ -14,8 +14,8 @@ tool:
   edge_radius: 0.0015              # m, rounded rim of the flat tip
   approach: 0.002                  # m above the surface between presses
 presses:
-  - {start: 0.2, down: 1.0, hold: 0.4, up: 1.0, depth: 0.003, position: [0.0, 0.0]}
-  - {start: 2.9, down: 1.0, hold: 0.4, up: 1.0, depth: 0.0025, position: [0.018, 0.010], tilt: 12, tilt_azimuth: 90}
+  - {start: 0.2, down: 1.0, hold: 0.4, up: 1.0, depth: 0.0025, position: [0.0, 0.0]}
+  - {start: 2.9, down: 1.0, hold: 0.4, up: 1.0, depth: 0.002, position: [0.018, 0.010], tilt: 12, tilt_azimuth: 90}
   - {start: 5.6, down: 1.0, hold: 0.4, up: 1.0, depth: 0.002, position: [-0.020, -0.008]}
 press_jitter:                      # seeded variation (--seed): different seeds, different presses
   position: 0.003                  # m, up to +-3 mm in x and y

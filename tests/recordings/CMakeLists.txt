@@ -14,6 +14,8 @@
 #
 # Use: set_tests_properties(<t> PROPERTIES FIXTURES_REQUIRED sim_recordings
 #        ENVIRONMENT TT_SIM_RECORDINGS=${TT_SIM_RECORDINGS_DIR})
+# A recording the simulator had to stop early (its truth FEM became invalid under a press) is kept
+# when it has at least half the frames; the fixture's output then says WARNING with the reason.
 # A recording whose stamp (scene, config, seed, frames, simulator/recorder/FEM sources, version) is
 # unchanged is not recorded again.
 set(TT_SIM_FRAMES 90 CACHE STRING "frames per shared simulated recording (30 fps)")

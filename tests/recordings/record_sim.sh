@@ -33,9 +33,16 @@ record_one() {  # name scene seed frames
   local t0=$SECONDS
   if ! "$exe" record --source "sim:$scene" --frames "$frames" --seed "$seed" --out "$dir.partial" \
       > "$out/$name.log" 2>&1; then
-    echo "$name: recording failed:" >&2
-    cat "$out/$name.log" >&2
-    return 1
+    # A recording stopped by the source (e.g. the truth FEM became invalid under a deep press) is
+    # still a valid, shorter recording; keep it when it has at least half the frames, and say so.
+    local got=0
+    [[ -f "$dir.partial/rgb.txt" ]] && got=$(grep -vc '^#' "$dir.partial/rgb.txt" || true)
+    if (( got * 2 < frames )); then
+      echo "$name: recording failed after $got of $frames frames:" >&2
+      cat "$out/$name.log" >&2
+      return 1
+    fi
+    echo "$name: WARNING: only $got of $frames frames: $(grep 'last source error' "$out/$name.log" || true)"
   fi
   mv "$dir.partial" "$dir"
   echo "$stamp" > "$dir/.stamp"
