@@ -590,7 +590,10 @@ void Node::correspondence_task(const rt::TickContext&) noexcept {
     const int n = cfg_.output.overlay_every_n_frames;
     if (n > 0 && !opt_.out_dir.empty() && vision_frames_ % static_cast<std::uint64_t>(n) == 0) {
       detail::ImageSlot& im = images_[(vision_frames_ / static_cast<std::uint64_t>(n)) % images_.size()];
-      im.seq.store(kNoSeq, std::memory_order_release);
+      // Seqlock write: the invalid tag must be visible before any byte of the new image, hence
+      // the release fence after it (a release store alone does not order the later copy).
+      im.seq.store(kNoSeq, std::memory_order_relaxed);
+      std::atomic_thread_fence(std::memory_order_release);
       if (im.bgr.size() == f.bgr.size()) std::copy(f.bgr.begin(), f.bgr.end(), im.bgr.begin());
       im.seq.store(f.sequence, std::memory_order_release);
     }

@@ -143,7 +143,10 @@ void Observer::overlay(const FrameRecord& r) {
   const int w = s_.intrinsics.width_px, h = s_.intrinsics.height_px;
   cv::Mat img(h, w, CV_8UC3);
   std::memcpy(img.data, slot->bgr.data(), std::min(slot->bgr.size(), static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3));
-  if (slot->seq.load(std::memory_order_acquire) != r.seq) return;  // overwritten while copying
+  // Seqlock read: the fence keeps the copy before the second tag load; a changed tag means the
+  // vision task overwrote the slot while we copied, and the torn image is dropped.
+  std::atomic_thread_fence(std::memory_order_acquire);
+  if (slot->seq.load(std::memory_order_relaxed) != r.seq) return;
 
   if (r.fem_valid && r.pose_valid) {
     // Surface projected into the colour frame, triangles coloured by displacement (0..10 mm, jet).
