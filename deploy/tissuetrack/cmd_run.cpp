@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <unistd.h>
@@ -37,6 +38,17 @@ std::string shell_quote(const std::string& s) {
   return o + "'";
 }
 
+constexpr std::size_t kMinDemoFrames = 30;
+
+std::size_t recorded_frames(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "rgb.txt");
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] != '#') ++n;
+  }
+  return n;
+}
+
 // The demo recording: made once from the simulated scene with `tissuetrack record`, then reused.
 std::string demo_recording(const std::string& scene) {
   const std::filesystem::path dir = edge_node::cache_dir() / "recordings" / scene;
@@ -54,8 +66,14 @@ std::string demo_recording(const std::string& scene) {
   const std::string cmd = shell_quote(self) + " record --source " + shell_quote("sim:" + scene) + " --out " + shell_quote(tmp.string());
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
-    throw std::runtime_error("demo: recording the simulated scene failed (" + cmd +
-                             "); run `tissuetrack run --source replay:DIR` on an existing recording instead");
+    // The simulator stops rather than write truth it does not trust (an inverted truth element);
+    // what it wrote before is a valid, shorter recording. One second of it is enough to loop.
+    const std::size_t frames = recorded_frames(tmp);
+    if (frames < kMinDemoFrames) {
+      throw std::runtime_error("demo: recording the simulated scene failed after " + std::to_string(frames) +
+                               " frames (" + cmd + "); run `tissuetrack run --source replay:DIR` on an existing recording instead");
+    }
+    std::printf("demo: WARNING: the simulator stopped after %zu frames (reason above); the demo loops those\n", frames);
   }
   std::filesystem::remove_all(dir);
   std::filesystem::rename(tmp, dir);
