@@ -9,7 +9,7 @@ seconds=${1:-${FUZZ_SECONDS:-60}}
 build=${FUZZ_BUILD_DIR:-$root/build-fuzz}
 mkdir -p "$build"
 CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DTT_BUILD_FUZZ=ON -DTT_BUILD_TESTS=OFF -DTT_BUILD_BENCH=OFF \
+  -DTT_BUILD_FUZZ=ON -DTT_BUILD_BENCH=OFF \
   "-DSANITIZER=address;undefined;fuzzer-no-link" > "$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }
 ninja -C "$build" -j2 fuzz_recording_parsers
