@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <unistd.h>
@@ -12,6 +11,7 @@
 #include "command.hpp"
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/edge_node/node.hpp"
+#include "tissuetrack/recording/index_file.hpp"
 
 namespace tt::app {
 namespace {
@@ -40,13 +40,13 @@ std::string shell_quote(const std::string& s) {
 
 constexpr std::size_t kMinDemoFrames = 30;
 
+// Frames the recorder had written (0 when it wrote no index at all).
 std::size_t recorded_frames(const std::filesystem::path& dir) {
-  std::ifstream in(dir / "rgb.txt");
-  std::size_t n = 0;
-  for (std::string line; std::getline(in, line);) {
-    if (!line.empty() && line[0] != '#') ++n;
+  try {
+    return tt::recording::read_index(dir / "rgb.txt").entries.size();
+  } catch (const std::exception&) {
+    return 0;
   }
-  return n;
 }
 
 // The demo recording: made once from the simulated scene with `tissuetrack record`, then reused.

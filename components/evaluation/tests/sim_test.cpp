@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -14,6 +13,7 @@
 #include "tissuetrack/evaluation/recording_run.hpp"
 #include "tissuetrack/labelling/levels.hpp"
 #include "tissuetrack/labelling/trainer.hpp"
+#include "tissuetrack/recording/index_file.hpp"
 
 namespace tt::evaluation {
 namespace {
@@ -43,12 +43,7 @@ TrackOptions options() {
 // Colour frames listed in the recording (the simulator may stop a recording early when its truth
 // FEM inverts; the shared fixture keeps it when at least half the frames were written).
 std::size_t recorded_frames(const fs::path& dir) {
-  std::ifstream in(dir / "rgb.txt");
-  std::size_t n = 0;
-  for (std::string line; std::getline(in, line);) {
-    if (!line.empty() && line[0] != '#') ++n;
-  }
-  return std::min(n, kFrames);
+  return std::min(recording::read_index(dir / "rgb.txt").entries.size(), kFrames);
 }
 
 // Brain: the sub-pixel corner refinement leaves a steady 1.6 mm bias on this scene; the
