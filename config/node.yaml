@@ -19,6 +19,7 @@ node:
     min_steps_per_frame: 24 # steps on a frame's targets before it may count as settled
     settle_residual: 0.002  # out-of-balance force / driving force below which a frame is settled
     settle_max_speed_m_per_s: 0.001  # m/s, and the free nodes nearly still
+    settle_rest_displacement_m: 1.0e-6  # m; no node displaced more than this: at rest, settled
     max_relax_ticks: 4      # ticks; a frame is labelled at the latest this long after its targets
     support_set: fixed      # node set of the model held at rest
   health:

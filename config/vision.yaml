@@ -33,5 +33,6 @@ tracking:
   steps_per_check: 50           # steps between settle checks
   settle_residual: 0.002        # stepper residual (relative) below which a frame is settled
   settle_max_speed_m_per_s: 0.001  # m/s, and the free nodes this still: sqrt(2 KE / mass)
+  settle_rest_displacement_m: 1.0e-6  # m; no node displaced more than this: at rest, settled
   ramp_steps: 50                # new targets blend in over this many steps
   fem_threads: 2                # stepper threads including the caller

@@ -25,6 +25,7 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
   c.steps_per_check = static_cast<int>(s.integer_in_range("steps_per_check", c.steps_per_check, 1, 100000, "steps"));
   c.settle_residual = s.positive("settle_residual", c.settle_residual, "");
   c.settle_max_speed_m_per_s = s.positive("settle_max_speed_m_per_s", c.settle_max_speed_m_per_s, "m/s");
+  c.settle_rest_displacement_m = s.positive("settle_rest_displacement_m", c.settle_rest_displacement_m, "m");
   c.stepper.threads = static_cast<int>(s.integer_in_range("fem_threads", c.stepper.threads, 1, 8, "threads"));
   c.stepper.ramp_steps = static_cast<int>(s.integer_in_range("ramp_steps", c.stepper.ramp_steps, 0, 100000, "steps"));
   s.finish();
@@ -152,8 +153,9 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
     steps += n;
     const fem::StepStats& st = m.stepper.stats();
     const double speed = m.total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / m.total_mass_kg) : 0.0;
-    if (steps >= m.config.min_steps_per_frame && st.residual <= m.config.settle_residual &&
-        speed <= m.config.settle_max_speed_m_per_s) {
+    const bool balanced = st.residual <= m.config.settle_residual ||
+                          st.max_displacement_m <= m.config.settle_rest_displacement_m;
+    if (steps >= m.config.min_steps_per_frame && balanced && speed <= m.config.settle_max_speed_m_per_s) {
       s.settled = true;
       break;
     }

@@ -81,6 +81,23 @@ TEST(Tracker, DimpleIsTrackedAndTheTopSurfaceMatchesTheTruth) {
   EXPECT_LT(pos[below].z() - rig.model.mesh.nodes_m[below].z(), -0.001);
 }
 
+// After a press the tissue is released: every keypoint back at rest. The model returns to rest and
+// the frame counts as settled, although its residual (a ratio of two vanishing forces) never drops.
+TEST(Tracker, ReleasedTissueReturnsToRestAndCountsAsSettled) {
+  Rig rig;
+  ASSERT_EQ(rig.tracker.process_frame(rig.frame(1.0, 0.0), 0).outcome, FrameOutcome::kTracked);
+  ASSERT_GT(rig.tracker.stepper().stats().max_displacement_m, 0.002);
+  rig.scene.dimple_depth_m = 0.0;
+  const FrameSummary s = rig.tracker.process_frame(rig.frame(2.0, 0.0), 1);
+  ASSERT_EQ(s.outcome, FrameOutcome::kTracked) << to_string(s.outcome) << ", pose " << static_cast<int>(s.pose_status)
+                                               << ", match " << static_cast<int>(s.match_status) << ", targets " << s.targets;
+  EXPECT_EQ(s.deformed_targets, 0u);
+  EXPECT_TRUE(s.settled) << "residual " << s.residual << " after " << s.fem_steps << " steps, max displacement "
+                         << s.max_displacement_m << " m";
+  EXPECT_LE(s.max_displacement_m, TrackerConfig{}.settle_rest_displacement_m);
+  EXPECT_EQ(rig.tracker.health().unsettled, 0u);
+}
+
 TEST(Tracker, FramesWithoutPoseOrDepthHoldTheStateAndSaySo) {
   Rig rig;
   ASSERT_EQ(rig.tracker.process_frame(rig.frame(1.0, 0.0), 0).outcome, FrameOutcome::kTracked);

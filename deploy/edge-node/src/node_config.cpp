@@ -41,6 +41,7 @@ NodeConfig load_node_config(const std::filesystem::path& file, const std::filesy
   c.fem.min_steps_per_frame = static_cast<int>(f.integer_in_range("min_steps_per_frame", 24, 0, 1000000, "steps"));
   c.fem.settle_residual = f.positive("settle_residual", 2e-3, "");
   c.fem.settle_max_speed_m_per_s = f.positive("settle_max_speed_m_per_s", 1e-3, "m/s");
+  c.fem.settle_rest_displacement_m = f.positive("settle_rest_displacement_m", 1e-6, "m");
   c.fem.max_relax_ticks = static_cast<int>(f.integer_in_range("max_relax_ticks", 4, 1, 1000, "ticks"));
   c.fem.support_set = f.text("support_set", "fixed");
   f.finish();

@@ -34,6 +34,9 @@ struct TrackerConfig {
   int steps_per_check = 50;
   double settle_residual = 2e-3;        // stepper residual below which the frame is settled
   double settle_max_speed_m_per_s = 1e-3;  // and kinetic energy small: sqrt(2 KE / mass)
+  // A model displaced nowhere more than this is at rest and settled: its residual is then a ratio of
+  // two vanishing forces and says nothing.
+  double settle_rest_displacement_m = 1e-6;
 };
 
 enum class FrameOutcome : std::uint8_t {

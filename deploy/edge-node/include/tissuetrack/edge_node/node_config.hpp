@@ -18,6 +18,7 @@ struct FemTaskConfig {
   int min_steps_per_frame = 24;           // a frame is never "settled" before this many steps
   double settle_residual = 2e-3;          // stepper residual below which a frame is settled
   double settle_max_speed_m_per_s = 1e-3; // and the free nodes nearly still
+  double settle_rest_displacement_m = 1e-6; // no node displaced more: at rest, settled whatever the residual
   int max_relax_ticks = 4;                // label a frame at the latest this many ticks after its targets
   std::string support_set = "fixed";      // model node set held at rest
 };
