@@ -1,8 +1,9 @@
 # Vision front end: camera pose from the marker board, and keypoint correspondences.
 pose:
   source: markers               # markers (ArUco board in the colour image) or groundtruth (groundtruth.txt)
-  corner_refinement: subpix     # none | subpix | contour | apriltag (decision 0451)
-  subpix_window_px: 3           # px, half window of the sub-pixel corner search
+  corner_refinement: edges      # none | subpix | contour | apriltag | edges (decisions 0451, 0456)
+  subpix_window_px: 3           # px, half window of the sub-pixel corner search (also the start of edges)
+  edge_half_profile_px: 2.5     # px, edges: search this far either side of each marker edge
   threshold_window_min_px: 7    # px, adaptive-threshold windows tried by the detector
   threshold_window_max_px: 7
   threshold_window_step_px: 10
@@ -25,6 +26,8 @@ correspondence:
   octree_resolution_m: 0        # m, 0: twice the OBB half width
   test2_outward_m: 0            # m, 0: OBB test 2 starts at the top of OBB test 1
   deepest_first: false          # true: OBB test 2 before test 1, so the tool wall cannot pass for rest tissue (decision 0455)
+  rest_conflict_slope: 0.5      # drop rest anchors a deformed target at distance d is deeper than test-1 half height + this x d (0: off; decision 0458)
+  search: grid                  # grid (preallocated, no allocation per frame) | octree (PCL; decision 0457)
 
 tracking:
   support_set: fixed            # model node set held at rest (the supporting plane)
@@ -35,4 +38,5 @@ tracking:
   settle_max_speed_m_per_s: 0.001  # m/s, and the free nodes this still: sqrt(2 KE / mass)
   settle_rest_displacement_m: 1.0e-6  # m; no node displaced more than this: at rest, settled
   ramp_steps: 50                # new targets blend in over this many steps
+  damping: slowest_mode         # model (stepper's size/wave-speed estimate) | slowest_mode (critical damping of the lowest mode on the support)
   fem_threads: 2                # stepper threads including the caller

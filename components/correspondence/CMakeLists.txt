@@ -15,3 +15,12 @@ tt_add_test(correspondence_test
 tt_add_bench(correspondence_bench
   SOURCES bench/correspondence_bench.cpp tests/synthetic_scene.cpp ../pose/tests/synthetic_board.cpp
   LIBS tissuetrack::correspondence tissuetrack::pose tissuetrack::replay opencv_imgproc)
+
+# Zero allocations per frame with the grid index, with rt's counting allocator (absent in
+# sanitizer builds, which interpose the allocator themselves).
+if(NOT SANITIZER)
+  tt_add_test(correspondence_alloc_test
+    SOURCES tests/alloc_test.cpp tests/synthetic_scene.cpp
+    LIBS tissuetrack::correspondence tissuetrack::alloc_guard
+    LABELS unit rt)
+endif()

@@ -1,5 +1,5 @@
-// Vision front end per 640x480 frame on one core: pose, cloud crop, octree build, matching, and the
-// sum; plus heap allocations per frame inside Matcher::process (prints figures, asserts nothing).
+// Vision front end per 640x480 frame on one core: pose, cloud crop, index build (grid, then PCL's
+// octree), matching, and the sum; plus operator new calls per frame (prints figures, asserts nothing).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -70,8 +70,9 @@ static std::vector<frame::RgbdFrame> recorded_frames(const std::filesystem::path
   return out;
 }
 
-static int measure(const pose::BoardSpec& board, const frame::CameraIntrinsics& intr, const fem::Model& model,
-                   const std::vector<frame::RgbdFrame>& views, const char* what) {
+static int measure_with(const pose::BoardSpec& board, const frame::CameraIntrinsics& intr, const fem::Model& model,
+                        const std::vector<frame::RgbdFrame>& views, const char* what,
+                        correspondence::SearchBackend backend) {
   const int frames = static_cast<int>(views.size());
   if (frames == 0) {
     std::fprintf(stderr, "no frames\n");
@@ -80,13 +81,16 @@ static int measure(const pose::BoardSpec& board, const frame::CameraIntrinsics& 
   pose::PoseEstimator estimator;
   estimator.configure(board, pose_config(), intr);
   correspondence::Matcher matcher;
-  matcher.configure(model, board.T_board_model, intr, matcher_config());
+  correspondence::MatcherConfig mc = matcher_config();
+  mc.search = backend;
+  matcher.configure(model, board.T_board_model, intr, mc);
   correspondence::TargetList targets = matcher.make_target_list();
 
-  std::vector<double> pose_ms, crop_ms, octree_ms, match_ms, total_ms, allocs;
+  std::vector<double> pose_ms, crop_ms, octree_ms, match_ms, total_ms, allocs, pose_allocs;
   std::size_t points = 0, valid = 0, deformed = 0;
   for (int pass = 0; pass < 2; ++pass) {  // first pass warms caches and the octree's pools
     for (int i = 0; i < frames; ++i) {
+      const long p0 = g_allocations.load();
       const auto t0 = std::chrono::steady_clock::now();
       const pose::PoseResult pr = estimator.estimate(views[static_cast<std::size_t>(i)]);
       const double p_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -104,18 +108,30 @@ static int measure(const pose::BoardSpec& board, const frame::CameraIntrinsics& 
       match_ms.push_back(r.timings.match_ns * 1e-6);
       total_ms.push_back(p_ms + (r.timings.crop_ns + r.timings.octree_ns + r.timings.match_ns) * 1e-6);
       allocs.push_back(static_cast<double>(a1 - a0));
+      pose_allocs.push_back(static_cast<double>(a0 - p0));
     }
   }
-  std::printf("vision front end (%s), %dx%d, %d frames, %zu keypoints, %.0f cropped points/frame, %zu/%d valid poses, "
+  const char* index = backend == correspondence::SearchBackend::kGrid ? "grid index" : "PCL octree index";
+  std::printf("vision front end (%s, %s), %dx%d, %d frames, %zu keypoints, %.0f cropped points/frame, %zu/%d valid poses, "
               "%.1f deformed keypoints/frame\n",
-              what, intr.width_px, intr.height_px, frames, matcher.keypoint_count(), static_cast<double>(points) / frames, valid, frames,
+              what, index, intr.width_px, intr.height_px, frames, matcher.keypoint_count(), static_cast<double>(points) / frames, valid, frames,
               static_cast<double>(deformed) / frames);
-  std::printf("median ms/frame: pose %.3f  crop %.3f  octree %.3f  matching %.3f  sum %.3f (target <= 5)\n",
+  std::printf("median ms/frame: pose %.3f  crop %.3f  index build %.3f  matching %.3f  sum %.3f (target <= 5)\n",
               median(pose_ms), median(crop_ms), median(octree_ms), median(match_ms), median(total_ms));
   std::printf("correspondence stage without pose: %.3f ms; share of pose in the sum: %.0f %%\n",
               median(crop_ms) + median(octree_ms) + median(match_ms), 100.0 * median(pose_ms) / median(total_ms));
-  std::printf("heap allocations per Matcher::process after warm-up: median %.0f, max %.0f (PCL octree nodes)\n",
-              median(allocs), *std::max_element(allocs.begin(), allocs.end()));
+  std::printf("operator new calls per frame after warm-up: Matcher::process median %.0f, max %.0f; "
+              "PoseEstimator::estimate median %.0f\n",
+              median(allocs), *std::max_element(allocs.begin(), allocs.end()), median(pose_allocs));
+  return 0;
+}
+
+// The shipped grid index, then PCL's octree for comparison.
+static int measure(const pose::BoardSpec& board, const frame::CameraIntrinsics& intr, const fem::Model& model,
+                   const std::vector<frame::RgbdFrame>& views, const char* what) {
+  for (const auto backend : {correspondence::SearchBackend::kGrid, correspondence::SearchBackend::kOctree}) {
+    if (const int rc = measure_with(board, intr, model, views, what, backend)) return rc;
+  }
   return 0;
 }
 

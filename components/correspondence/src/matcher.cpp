@@ -44,6 +44,8 @@ MatcherConfig parse_matcher_config(config::Section s) {
   c.plane_band_m = s.in_range("plane_band_m", c.plane_band_m, 0.0, 0.1, "m");
   c.test2_outward_m = s.in_range("test2_outward_m", c.test2_outward_m, 0.0, 1.0, "m");
   c.deepest_first = s.boolean("deepest_first", c.deepest_first);
+  c.rest_conflict_slope = s.in_range("rest_conflict_slope", c.rest_conflict_slope, 0.0, 100.0, "");
+  c.search = s.choice("search", "grid", {"grid", "octree"}) == "octree" ? SearchBackend::kOctree : SearchBackend::kGrid;
   s.finish();
   return c;
 }
@@ -61,6 +63,9 @@ struct Matcher::Impl {
   BoxSearch search;
   bool searchable = false;
   std::vector<Eigen::Vector3f> box_points;  // OBB test 2 scratch, box coordinates
+  // This frame's deformed keypoints: rest position and depth below it (rest-conflict test).
+  std::vector<Eigen::Vector3f> deformed_rest;
+  std::vector<float> deformed_depth;
 };
 
 Matcher::Matcher() : impl_(std::make_unique<Impl>()) {}
@@ -116,8 +121,10 @@ void Matcher::configure(const fem::Model& model, const Eigen::Isometry3d& T_boar
     const std::size_t stride = static_cast<std::size_t>(config.pixel_stride);
     const std::size_t capacity = (static_cast<std::size_t>(intr.width_px) / stride + 1) *
                                  (static_cast<std::size_t>(intr.height_px) / stride + 1);
-    m.search.configure(m.crop_box, static_cast<float>(resolution), capacity);
+    m.search.configure(m.crop_box, static_cast<float>(resolution), capacity, config.search);
     m.box_points.resize(kMaxBoxPoints);
+    m.deformed_rest.resize(m.kp_position.size());
+    m.deformed_depth.resize(m.kp_position.size());
     m.searchable = true;
   }
   health_ = Health{};
@@ -262,6 +269,7 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
     const float box2_offset = 0.5f * (m.test2_outward - m.test2_depth);  // box centre above the keypoint
     const auto band = static_cast<float>(m.config.plane_band_m);
     std::uint32_t visible = 0;
+    std::size_t deformed_count = 0;
     for (std::size_t i = 0; i < m.kp_position.size(); ++i) {
       const Eigen::Vector3f& p = m.kp_position[i];
       const Eigen::Vector3f& nrm = m.kp_normal[i];
@@ -351,9 +359,26 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
         continue;
       }
       ++r.keypoints.deformed;
+      m.deformed_rest[deformed_count] = p;
+      m.deformed_depth[deformed_count++] = -h;
       target.position_m = p + h * nrm;
       target.kind = TargetKind::kDeformed;
       (void)out.push(target);
+    }
+    // Rest anchors that contradict a nearby deformed target (decision 0458).
+    const auto slope = static_cast<float>(m.config.rest_conflict_slope);
+    if (slope > 0.0f && deformed_count > 0) {
+      out.keep_if([&](const Target& t) {
+        if (t.kind != TargetKind::kRest) return true;
+        for (std::size_t j = 0; j < deformed_count; ++j) {
+          const float d = (t.position_m - m.deformed_rest[j]).norm();
+          if (m.deformed_depth[j] - m.test1_half_height > slope * d) {
+            ++r.keypoints.rest_conflicting;
+            return false;
+          }
+        }
+        return true;
+      });
     }
     r.timings.match_ns = since_ns(t_match);
     return visible == 0 ? FrameStatus::kNoVisibleKeypoints : FrameStatus::kOk;

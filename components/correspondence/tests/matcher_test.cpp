@@ -115,17 +115,24 @@ TEST(Matcher, KeypointsUnderTheToolAreHiddenNotInvented) {
   }
 }
 
-TEST(Matcher, ToolWallNextToAPressedKeypointIsNotTakenForRestTissue) {
-  // Oblique views: the tool's side wall stands in the small boxes of the keypoints around it. In
-  // the seed's order (test 1 first) those pressed keypoints are anchored at rest; with the deepest
-  // surface looked for first they follow the dimple.
+// An 8 mm dimple with the 4 mm tool standing in it.
+Scene tool_press() {
   Scene s;
   s.dimple_depth_m = 0.008;
   s.tool = true;
   s.tool_radius_m = 0.004;
+  return s;
+}
+
+TEST(Matcher, ToolWallNextToAPressedKeypointIsNotTakenForRestTissue) {
+  // Oblique views: the tool's side wall stands in the small boxes of the keypoints around it. In
+  // the seed's order (test 1 first) those pressed keypoints are anchored at rest; with the deepest
+  // surface looked for first they follow the dimple.
+  const Scene s = tool_press();
   MatcherConfig seed_order, deepest;
   seed_order.deepest_first = false;
   deepest.deepest_first = true;
+  seed_order.rest_conflict_slope = deepest.rest_conflict_slope = 0.0;  // the orders alone
   Rig first(s, deepest), seed(s, seed_order);
   int deep_rest_first = 0, deep_rest_seed = 0;
   for (int view = 0; view < 4; ++view) {
@@ -153,6 +160,42 @@ TEST(Matcher, ToolWallNextToAPressedKeypointIsNotTakenForRestTissue) {
               deep_rest_seed, deep_rest_first);
   EXPECT_GT(deep_rest_seed, 0);  // the failure this guards against exists in this scene
   EXPECT_EQ(deep_rest_first, 0);
+}
+
+// In the seed's order, the rest anchors the tool's wall produces next to deep targets contradict
+// them (no tissue surface drops that steeply) and are dropped; anchors on tissue that is really at
+// rest are kept (decision 0458).
+TEST(Matcher, RestAnchorsContradictingDeepTargetsAreDropped) {
+  const Scene s = tool_press();
+  MatcherConfig off, on;
+  off.rest_conflict_slope = 0.0;
+  ASSERT_GT(on.rest_conflict_slope, 0.0);
+  Rig plain(s, off), filtered(s, on);
+  int deep_plain = 0, deep_filtered = 0, still_plain = 0, still_filtered = 0, dropped = 0;
+  for (int view = 0; view < 4; ++view) {
+    const auto T = testing::camera_above(s, 0.5, 20.0 + 8.0 * view);
+    for (Rig* rig : {&plain, &filtered}) {
+      const FrameResult r = rig->frame(T, 0.0005, 30 + view);
+      ASSERT_EQ(r.status, FrameStatus::kOk);
+      if (rig == &filtered) dropped += static_cast<int>(r.keypoints.rest_conflicting);
+      std::uint32_t rest_targets = 0;
+      for (const Target& t : rig->targets) {
+        if (t.kind != TargetKind::kRest) continue;
+        ++rest_targets;
+        const Eigen::Vector3d rest = rig->model.mesh.nodes_m[static_cast<std::size_t>(t.node)];
+        const double pressed = rest.z() - s.surface_z(rest.x(), rest.y());
+        if (pressed > 0.5 * s.dimple_depth_m) ++(rig == &plain ? deep_plain : deep_filtered);
+        if (pressed < 0.0005) ++(rig == &plain ? still_plain : still_filtered);
+      }
+      EXPECT_EQ(rest_targets, r.keypoints.rest - r.keypoints.rest_conflicting);
+    }
+  }
+  std::printf("rest anchors on keypoints pressed more than half the dimple: %d without the test, %d with it; "
+              "anchors on still tissue %d / %d; %d dropped\n",
+              deep_plain, deep_filtered, still_plain, still_filtered, dropped);
+  EXPECT_GT(deep_plain, 0);
+  EXPECT_EQ(deep_filtered, 0);
+  EXPECT_GE(still_filtered * 100, still_plain * 97);  // rest tissue keeps its anchors
 }
 
 TEST(Matcher, GrazingViewDropsKeypointsFacingAway) {

@@ -46,11 +46,6 @@ std::size_t recorded_frames(const fs::path& dir) {
   return std::min(recording::read_index(dir / "rgb.txt").entries.size(), kFrames);
 }
 
-// Brain: the sub-pixel corner refinement leaves a steady 1.6 mm bias on this scene; the
-// accurate AprilTag refinement costs about 0.35 s per frame (decision 0451). The 1 mm target is
-// not met there yet; the bound below guards against getting worse.
-double pose_median_bound_mm(const std::string& scene) { return scene == "brain" ? 2.0 : 1.0; }
-
 class SimScene : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SimScene, PoseMeetsTheAccuracyTarget) {
@@ -63,7 +58,7 @@ TEST_P(SimScene, PoseMeetsTheAccuracyTarget) {
   std::printf("%s", format_pose_report(r).c_str());
   ASSERT_TRUE(r.has_groundtruth);
   ASSERT_GT(r.translation_m.size(), r.counts.frames / 2);
-  EXPECT_LE(r.translation_m.summary(1e3).median, pose_median_bound_mm(GetParam()));
+  EXPECT_LE(r.translation_m.summary(1e3).median, 1.0);
   EXPECT_LE(r.rotation_deg.summary().median, 0.2);
 }
 

@@ -1,6 +1,7 @@
 #include "tissuetrack/pose/pose_estimator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "edge_lines.hpp"
 #include "tissuetrack/pose/board_cv.hpp"
 
 namespace tt::pose {
@@ -33,12 +35,15 @@ PoseConfig parse_pose_config(config::Section s) {
   c.source = s.choice("source", "markers", {"markers", "groundtruth"}) == "groundtruth"
                  ? PoseSource::kGroundTruth
                  : PoseSource::kMarkers;
-  const std::string r = s.choice("corner_refinement", "subpix", {"none", "subpix", "contour", "apriltag"});
+  const std::string r =
+      s.choice("corner_refinement", "edges", {"none", "subpix", "contour", "apriltag", "edges"});
   c.refinement = r == "none"      ? CornerRefinement::kNone
                  : r == "subpix"  ? CornerRefinement::kSubpix
                  : r == "contour" ? CornerRefinement::kContour
+                 : r == "edges"   ? CornerRefinement::kEdgeLines
                                   : CornerRefinement::kAprilTag;
   c.subpix_window_px = static_cast<int>(s.integer_in_range("subpix_window_px", c.subpix_window_px, 1, 20, "px"));
+  c.edge_half_profile_px = s.in_range("edge_half_profile_px", c.edge_half_profile_px, 1.0, 10.0, "px");
   c.min_markers = static_cast<int>(s.integer_in_range("min_markers", c.min_markers, 1, 1000, "markers"));
   c.max_reprojection_px = s.positive("max_reprojection_px", c.max_reprojection_px, "px");
   c.refine_detected = s.boolean("refine_detected", c.refine_detected);
@@ -135,6 +140,8 @@ struct PoseEstimator::Impl {
   std::vector<cv::Point3f> object_points;
   std::vector<cv::Point2f> image_points, projected;
   cv::Mat charuco_corners, charuco_ids;
+  EdgeLineOptions edge_options;
+  EdgeLineScratch edge_scratch;
 };
 
 PoseEstimator::PoseEstimator() : impl_(std::make_unique<Impl>()) {}
@@ -156,6 +163,8 @@ void PoseEstimator::configure(const BoardSpec& board, const PoseConfig& config,
   switch (config.refinement) {
     case CornerRefinement::kNone: m.params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE; break;
     case CornerRefinement::kSubpix: m.params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX; break;
+    // Sub-pixel corners as the start; the edge-line fit below replaces them (decision 0456).
+    case CornerRefinement::kEdgeLines: m.params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX; break;
     case CornerRefinement::kContour: m.params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_CONTOUR; break;
     case CornerRefinement::kAprilTag: m.params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_APRILTAG; break;
   }
@@ -165,6 +174,8 @@ void PoseEstimator::configure(const BoardSpec& board, const PoseConfig& config,
   m.params->adaptiveThreshWinSizeStep = config.threshold_window_step_px;
   m.params->cornerRefinementMaxIterations = 50;
   m.params->cornerRefinementMinAccuracy = 0.01;
+  m.edge_options.half_profile_px = static_cast<float>(config.edge_half_profile_px);
+  m.edge_scratch.points.reserve(256);
   m.K = cv::Matx33d(intr.fx_px, 0, intr.cx_px, 0, intr.fy_px, intr.cy_px, 0, 0, 1);
   m.distortion = cv::Mat(1, 5, CV_64F);
   for (int i = 0; i < 5; ++i) m.distortion.at<double>(0, i) = intr.distortion[static_cast<std::size_t>(i)];
@@ -205,6 +216,13 @@ PoseResult PoseEstimator::estimate(const frame::RgbdFrame& frame) {
       const auto it = std::find(m.board->ids.begin(), m.board->ids.end(), m.ids[i]);
       if (it == m.board->ids.end()) continue;
       ++markers;
+      if (m.config.refinement == CornerRefinement::kEdgeLines) {
+        auto& c = m.corners[i];
+        std::array<cv::Point2f, 4> quad{c[0], c[1], c[2], c[3]};
+        if (refine_quad_by_edge_lines(m.gray, quad, m.edge_options, m.edge_scratch)) {
+          for (std::size_t k = 0; k < 4; ++k) c[k] = quad[k];
+        }
+      }
       if (!m.charuco) {
         const auto& obj = m.board->objPoints[static_cast<std::size_t>(it - m.board->ids.begin())];
         for (int c = 0; c < 4; ++c) {

@@ -61,6 +61,38 @@ TEST(PoseEstimator, MeetsAccuracyTargetOnSyntheticViews) {
   EXPECT_EQ(est.health().valid, static_cast<std::uint64_t>(valid));
 }
 
+// Point-sampled views (hard, aliased edges, as the simulated camera renders them): sub-pixel
+// corners keep a pose-dependent bias of about a pixel's quantisation; the edge-line fit averages
+// dozens of edge samples per side and must be several times more accurate (decision 0456).
+TEST(PoseEstimator, EdgeLinesBeatSubpixOnAliasedViews) {
+  Fixture f;
+  PoseConfig edges, subpix;
+  subpix.refinement = CornerRefinement::kSubpix;
+  ASSERT_EQ(edges.refinement, CornerRefinement::kEdgeLines);
+  PoseEstimator est_edges, est_subpix;
+  est_edges.configure(f.spec, edges, f.intr);
+  est_subpix.configure(f.spec, subpix, f.intr);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> dist(0.45, 0.7), tilt(10.0, 35.0), az(0.0, 360.0), roll(-20.0, 20.0);
+  std::vector<double> te, ts;
+  for (int i = 0; i < 12; ++i) {
+    const Eigen::Isometry3d truth = look_at_board(f.centre, dist(rng), tilt(rng), az(rng), roll(rng));
+    RenderOptions o;
+    o.supersample = 1;
+    o.seed = static_cast<std::uint64_t>(i + 30);
+    const frame::RgbdFrame fr = testing::to_frame(render_view(f.tex, f.intr, truth.inverse(), o), f.intr, i * 0.033);
+    const PoseResult re = est_edges.estimate(fr), rs = est_subpix.estimate(fr);
+    ASSERT_TRUE(re.valid()) << to_string(re.status);
+    ASSERT_TRUE(rs.valid()) << to_string(rs.status);
+    te.push_back(testing::translation_error_m(re.T_board_camera, truth));
+    ts.push_back(testing::translation_error_m(rs.T_board_camera, truth));
+  }
+  const double me = median(te), ms = median(ts);
+  std::printf("aliased views: median translation error edges %.3f mm, subpix %.3f mm\n", me * 1e3, ms * 1e3);
+  EXPECT_LE(me, 0.25e-3);
+  EXPECT_LE(me, 0.5 * ms);
+}
+
 TEST(PoseEstimator, NoBoardInViewIsInvalidAndNotTheLastPose) {
   Fixture f;
   PoseEstimator est;
@@ -189,7 +221,7 @@ namespace {
 TEST(PoseConfig, ShippedVisionFileParsesAndBadValuesAreErrors) {
   auto root = config::load_file(config::default_config_dir() / "vision.yaml");
   const PoseConfig c = parse_pose_config(root.section("pose", true));
-  EXPECT_EQ(c.refinement, CornerRefinement::kSubpix);
+  EXPECT_EQ(c.refinement, CornerRefinement::kEdgeLines);
   EXPECT_EQ(c.source, PoseSource::kMarkers);
   auto bad = config::load_text("pose:\n  corner_refinement: best\n", "v.yaml");
   EXPECT_THROW(parse_pose_config(bad.section("pose", true)), config::ConfigError);

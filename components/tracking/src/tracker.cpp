@@ -1,5 +1,7 @@
 #include "tissuetrack/tracking/tracker.hpp"
 
+#include "tissuetrack/fem/modes.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,6 +30,9 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
   c.settle_rest_displacement_m = s.positive("settle_rest_displacement_m", c.settle_rest_displacement_m, "m");
   c.stepper.threads = static_cast<int>(s.integer_in_range("fem_threads", c.stepper.threads, 1, 8, "threads"));
   c.stepper.ramp_steps = static_cast<int>(s.integer_in_range("ramp_steps", c.stepper.ramp_steps, 0, 100000, "steps"));
+  c.damping = s.choice("damping", "model", {"model", "slowest_mode"}) == "slowest_mode"
+                  ? TrackerConfig::Damping::kSlowestMode
+                  : TrackerConfig::Damping::kModel;
   s.finish();
 }
 
@@ -80,6 +85,10 @@ void Tracker::configure(const fem::Model& model, const pose::BoardSpec& board,
   sc.sets.push_back({"keypoints", std::max<std::size_t>(1, m.matcher.keypoint_count())});
   const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
   if (support) sc.sets.push_back({"support", support->nodes.size()});
+  if (config.damping == TrackerConfig::Damping::kSlowestMode && support) {
+    const fem::ModeEstimate mode = fem::lowest_mode(model, support->nodes);
+    if (mode.omega_rad_s > 0) sc.damping.mass_coefficient_per_s = fem::critical_damping_per_s(mode);
+  }
   m.stepper.configure(model, sc);
   m.keypoint_set = m.stepper.set_index("keypoints");
   if (support) {

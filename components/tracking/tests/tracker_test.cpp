@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -24,7 +26,8 @@ struct Rig {
   Eigen::Isometry3d T_board_camera;
   Tracker tracker;
 
-  Rig() : model((scene.dimple_depth_m = 0.005, scene.dimple_sigma_m = 0.015, slab_model(scene))) {
+  explicit Rig(TrackerConfig::Damping damping = TrackerConfig::Damping::kModel)
+      : model((scene.dimple_depth_m = 0.005, scene.dimple_sigma_m = 0.015, slab_model(scene))) {
     T_board_camera = correspondence::testing::camera_above(scene, 0.5, 15);
     pose::Trajectory traj;
     traj.add(1.0, T_board_camera);
@@ -32,6 +35,7 @@ struct Rig {
     TrackerConfig c;
     c.pose.source = pose::PoseSource::kGroundTruth;
     c.stepper.threads = 1;
+    c.damping = damping;
     tracker.configure(model, board, intr, c, traj);
   }
   frame::RgbdFrame frame(double stamp, double noise_m) const {
@@ -96,6 +100,43 @@ TEST(Tracker, ReleasedTissueReturnsToRestAndCountsAsSettled) {
                          << s.max_displacement_m << " m";
   EXPECT_LE(s.max_displacement_m, TrackerConfig{}.settle_rest_displacement_m);
   EXPECT_EQ(rig.tracker.health().unsettled, 0u);
+}
+
+// Top-surface vertex error (mean, max) of the rig's current state against the scene's truth.
+std::pair<double, double> surface_error_m(const Rig& rig) {
+  const auto pos = rig.tracker.positions_m();
+  double sum = 0, worst = 0;
+  int n = 0;
+  for (int j = 0; j <= kNy; ++j) {
+    for (int i = 0; i <= kNx; ++i) {
+      const auto node = static_cast<std::size_t>(fem::box_node(i, j, kNz, kNx, kNy));
+      const double e = std::abs(static_cast<double>(pos[node].z()) - rig.scene.surface_z(rig.model.mesh.nodes_m[node].x(), rig.model.mesh.nodes_m[node].y()));
+      sum += e;
+      worst = std::max(worst, e);
+      ++n;
+    }
+  }
+  return {sum / n, worst};
+}
+
+// The two damping choices on the same frame: steps to settle and the accuracy reached (figures
+// for the choice in config/vision.yaml), and both must settle to the same shape.
+TEST(Tracker, DampingChoicesSettleToTheSameShape) {
+  Rig model_damped(TrackerConfig::Damping::kModel), mode_damped(TrackerConfig::Damping::kSlowestMode);
+  const FrameSummary a = model_damped.tracker.process_frame(model_damped.frame(1.0, 0.0005), 0);
+  const FrameSummary b = mode_damped.tracker.process_frame(mode_damped.frame(1.0, 0.0005), 0);
+  ASSERT_EQ(a.outcome, FrameOutcome::kTracked);
+  ASSERT_EQ(b.outcome, FrameOutcome::kTracked);
+  EXPECT_TRUE(a.settled);
+  EXPECT_TRUE(b.settled);
+  const auto ea = surface_error_m(model_damped), eb = surface_error_m(mode_damped);
+  std::printf("damping model: %.2f 1/s, %d steps, error mean %.3f max %.3f mm; slowest mode: %.2f 1/s, %d steps, "
+              "error mean %.3f max %.3f mm\n",
+              model_damped.tracker.stepper().damping_per_s(), a.fem_steps, ea.first * 1e3, ea.second * 1e3,
+              mode_damped.tracker.stepper().damping_per_s(), b.fem_steps, eb.first * 1e3, eb.second * 1e3);
+  EXPECT_NE(model_damped.tracker.stepper().damping_per_s(), mode_damped.tracker.stepper().damping_per_s());
+  EXPECT_NEAR(ea.first, eb.first, 0.1e-3);
+  EXPECT_NEAR(ea.second, eb.second, 0.3e-3);
 }
 
 TEST(Tracker, FramesWithoutPoseOrDepthHoldTheStateAndSaySo) {

@@ -5,6 +5,7 @@
 // enclosing axis-aligned box (conservative) and the candidates are then filtered by the exact
 // oriented test, so no point inside the oriented box is missed (decision 0452).
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 
 #include <Eigen/Core>
@@ -52,7 +53,15 @@ inline void keep_lowest(float* lowest, std::size_t& count, std::size_t k, float 
   lowest[pos] = value;
 }
 
-// An octree over one frame's points (model frame), rebuilt per frame into reused storage.
+// The spatial index behind the box queries. Both give the same answers (the same points pass the
+// exact oriented test); they differ in what a rebuild costs (decision 0457):
+//   kGrid:   a uniform grid over the bounds, cells filled by a counting sort into storage sized at
+//            configure(); rebuild and queries allocate nothing.
+//   kOctree: PCL's OctreePointCloudSearch (the seed's structure); every rebuild frees and
+//            allocates its nodes (thousands of allocations per frame).
+enum class SearchBackend : std::uint8_t { kGrid, kOctree };
+
+// A spatial index over one frame's points (model frame), rebuilt per frame into reused storage.
 class BoxSearch {
  public:
   BoxSearch();
@@ -60,8 +69,12 @@ class BoxSearch {
   BoxSearch(const BoxSearch&) = delete;
   BoxSearch& operator=(const BoxSearch&) = delete;
 
-  // `bounds` holds every point later inserted; capacity is the most points per frame.
-  void configure(const Eigen::AlignedBox3f& bounds, float resolution_m, std::size_t capacity);
+  // `bounds` holds every point later inserted; capacity is the most points per frame; cells (grid)
+  // or leaves (octree) of about `resolution_m` (the grid coarsens it if the bounds would need more
+  // than kMaxGridCells cells).
+  void configure(const Eigen::AlignedBox3f& bounds, float resolution_m, std::size_t capacity,
+                 SearchBackend backend = SearchBackend::kGrid);
+  static constexpr std::size_t kMaxGridCells = std::size_t{1} << 21;
 
   // Replaces the points and rebuilds the octree. Points beyond capacity or outside bounds are
   // dropped (returns the number kept).
@@ -82,6 +95,7 @@ class BoxSearch {
 
   [[nodiscard]] std::size_t size() const noexcept;
   [[nodiscard]] std::size_t capacity() const noexcept;
+  [[nodiscard]] SearchBackend backend() const noexcept;
 
   struct Impl;  // defined in box_search.cpp only (keeps PCL out of this header)
 

@@ -4,10 +4,9 @@
 // test 1 (a point near the rest position: no deformation) and OBB test 2 (the deepest points along
 // the inward normal: the keypoint's target). PCL stays behind the pimpl so this header is cheap.
 //
-// Real-time: process() is noexcept, works in buffers sized by configure() and never throws; the
-// PCL octree it rebuilds each frame allocates its nodes internally
-// (docs/decisions/0452-vision-stage-allocation.md), so it belongs on the vision stage, not on a
-// hard real-time thread.
+// Real-time: process() is noexcept, works in buffers sized by configure() and never throws. With
+// the default grid index it allocates nothing after configure(); with `search: octree` PCL's
+// octree rebuild allocates its nodes every frame (decisions 0452, 0457).
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -15,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/correspondence/box_search.hpp"
 #include "tissuetrack/fem/model.hpp"
 #include "tissuetrack/frame/rgbd_frame.hpp"
 
@@ -61,6 +61,15 @@ class TargetList {
   [[nodiscard]] const Target& operator[](std::size_t i) const noexcept { return items_[i]; }
   [[nodiscard]] const Target* begin() const noexcept { return items_.data(); }
   [[nodiscard]] const Target* end() const noexcept { return items_.data() + size_; }
+  // Drops the targets for which keep(target) is false, keeping the order of the others.
+  template <typename Keep>
+  void keep_if(Keep&& keep) noexcept {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < size_; ++i) {
+      if (keep(items_[i])) items_[n++] = items_[i];
+    }
+    size_ = n;
+  }
 
  private:
   std::vector<Target> items_;
@@ -74,7 +83,8 @@ struct KeypointCounts {
   std::uint32_t facing_away = 0;  // normal beyond max_view_angle_deg from the direction to the camera
   std::uint32_t outside_image = 0;
   std::uint32_t hidden = 0;       // measured depth nearer than the keypoint: something in front
-  std::uint32_t rest = 0;         // OBB test 1 hit
+  std::uint32_t rest = 0;         // OBB test 1 hit (including rest_conflicting)
+  std::uint32_t rest_conflicting = 0;  // rest hits dropped: a deformed target nearby is too deep
   std::uint32_t deformed = 0;     // OBB test 2 hit
   std::uint32_t unmatched = 0;    // visible, but neither box holds a point (a hole in the depth)
 };
@@ -117,6 +127,13 @@ struct MatcherConfig {
   // tool's side wall next to a pressed keypoint). False (default): the seed's order; see decision
   // 0455 for why it is not on yet.
   bool deepest_first = false;
+  // A rest anchor is dropped (no target) when a deformed target at distance d is deeper than the
+  // small box's half height plus this slope times d: no tissue surface drops that steeply next
+  // to rest tissue, so the anchor's points are the tool's wall (decision 0458). 0: off.
+  double rest_conflict_slope = 0.5;
+  // The index behind the box queries: kGrid allocates nothing per frame, kOctree is PCL's octree
+  // (same answers; decision 0457).
+  SearchBackend search = SearchBackend::kGrid;
 };
 // Reads the `correspondence` section of config/vision.yaml; finish() is called on it.
 MatcherConfig parse_matcher_config(config::Section section);

@@ -32,12 +32,15 @@ const char* to_string(PoseStatus s) noexcept;
 inline constexpr int kPoseStatusCount = 8;
 
 enum class PoseSource : std::uint8_t { kMarkers, kGroundTruth };
-enum class CornerRefinement : std::uint8_t { kNone, kSubpix, kContour, kAprilTag };
+// kEdgeLines: sub-pixel corners, then lines fitted to each marker's four edges and intersected
+// (decision 0456); the others are OpenCV's methods.
+enum class CornerRefinement : std::uint8_t { kNone, kSubpix, kContour, kAprilTag, kEdgeLines };
 
 struct PoseConfig {
   PoseSource source = PoseSource::kMarkers;
-  CornerRefinement refinement = CornerRefinement::kSubpix;
+  CornerRefinement refinement = CornerRefinement::kEdgeLines;
   int subpix_window_px = 3;          // half window; 5 biases corners of markers under ~40 px
+  double edge_half_profile_px = 2.5; // edge lines: search +- this far across each marker edge
   int min_markers = 4;
   double max_reprojection_px = 1.5;  // RMS over all used corners
   bool refine_detected = true;       // cv::aruco::refineDetectedMarkers (finds missed markers)

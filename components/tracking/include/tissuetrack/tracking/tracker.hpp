@@ -37,6 +37,11 @@ struct TrackerConfig {
   // A model displaced nowhere more than this is at rest and settled: its residual is then a ratio of
   // two vanishing forces and says nothing.
   double settle_rest_displacement_m = 1e-6;
+  // Mass-proportional damping: kModel keeps the stepper's estimate from the model's size and
+  // wave speed (or stepper.damping if set); kSlowestMode critically damps the slowest mode of the
+  // model held on the support set (fem::lowest_mode), computed once at configure().
+  enum class Damping : std::uint8_t { kModel, kSlowestMode };
+  Damping damping = Damping::kModel;
 };
 
 enum class FrameOutcome : std::uint8_t {
