@@ -37,6 +37,6 @@ tracking:
   settle_residual: 0.002        # stepper residual (relative) below which a frame is settled
   settle_max_speed_m_per_s: 0.001  # m/s, and the free nodes this still: sqrt(2 KE / mass)
   settle_rest_displacement_m: 1.0e-6  # m; no node displaced more than this: at rest, settled
-  ramp_steps: 50                # new targets blend in over this many steps
+  ramp_steps: 400               # new targets blend in over this many steps (50 inverted the kidney on a 4.5 mm press)
   damping: slowest_mode         # model (stepper's size/wave-speed estimate) | slowest_mode (critical damping of the lowest mode on the support)
   fem_threads: 2                # stepper threads including the caller

@@ -88,7 +88,8 @@ TEST_P(SimScene, TrackErrorTableAndCorrespondenceAccuracy) {
 
 // The press must be seen: OBB test 2 produces enough deformed targets. Disabled while the
 // simulated presses are limited to 2-3 mm (deeper ones invert the truth mesh, see
-// docs/decisions/0303-quasi-static-truth.md): they yield 0-9 deformed targets per recording.
+// docs/decisions/0303-quasi-static-truth.md): the kidney's recording then yields only 3 deformed
+// targets (sponge 0, brain 45), most of the pressed keypoints being hidden by the tool.
 TEST_P(SimScene, DISABLED_PressesDriveDeformedTargets) {
   const fs::path dir = recording(GetParam());
   REQUIRE_RECORDING(dir);
