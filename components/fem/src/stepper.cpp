@@ -114,7 +114,10 @@ struct Stepper::Impl {
   std::vector<float> v[3];
   std::vector<float> f[3];      // assembled internal (restoring) node forces
   std::vector<float> corner;    // per corner forces, tile-interleaved (detail::corner_offset)
-  std::vector<float> det_f;
+  // det F per element, double-buffered by step parity: the driver reads the buffer of step i
+  // (minimum, inverted element) while the other threads already compute step i + 1.
+  std::vector<float> det_f[2];
+  int det_parity = 0;  // buffer of the last step taken
   std::vector<float> von_mises;
   std::vector<Eigen::Vector3f> positions;
   std::vector<Eigen::Vector3f> displacements;
@@ -140,7 +143,7 @@ struct Stepper::Impl {
   // ---- reductions (fixed blocks: independent of the thread count) ----
   std::int32_t n_element_blocks = 0;
   std::int32_t n_node_blocks = 0;
-  std::vector<detail::BlockSums> element_sums;
+  std::vector<detail::BlockSums> element_sums[2];  // by step parity, as det_f
   std::vector<detail::NodeSums> node_sums;
 
   // ---- validity and energy ----
@@ -154,10 +157,12 @@ struct Stepper::Impl {
   std::vector<std::thread> workers;
   std::unique_ptr<Arrival[]> arrivals;
   std::atomic<std::uint64_t> job_seq{0};
+  std::atomic<int> sleepers{0};  // workers blocked in job_seq.wait (the driver wakes only those)
   std::atomic<bool> quit{false};
   int job_steps = 0;     // written by the driver before job_seq is bumped
-  bool stop = false;     // written by the driver between barriers
-  bool stress_step = false;
+  int job_parity = 0;    // parity of the job's first step, likewise
+  // Written by the driver before it arrives at a step's first barrier, read by the workers after it.
+  std::atomic<bool> stop{false};
 
   ~Impl() { stop_workers(); }
 
@@ -170,9 +175,13 @@ struct Stepper::Impl {
     workers.clear();
   }
 
+  // Every thread bumps its own counter and waits for the others to reach the same count: no
+  // read-modify-write on a shared line. Spins briefly (the partner is normally a few hundred ns
+  // away), then yields, so an oversubscribed machine still makes progress.
   void barrier(int tid) noexcept {
     if (n_threads == 1) return;
-    const std::uint64_t mine = arrivals[tid].count.fetch_add(1, std::memory_order_acq_rel) + 1;
+    const std::uint64_t mine = arrivals[tid].count.load(std::memory_order_relaxed) + 1;
+    arrivals[tid].count.store(mine, std::memory_order_release);
     for (int t = 0; t < n_threads; ++t) {
       if (t == tid) continue;
       int spins = 0;
@@ -180,7 +189,7 @@ struct Stepper::Impl {
         if (++spins < 256) {
           cpu_relax();
         } else {
-          std::this_thread::yield();  // oversubscribed machine: let the other thread run
+          std::this_thread::yield();
         }
       }
     }
@@ -190,18 +199,18 @@ struct Stepper::Impl {
     return static_cast<std::int32_t>(static_cast<std::int64_t>(blocks) * tid / threads);
   }
 
-  void element_phase(int tid) noexcept {
-    const detail::ElementOutputs out{corner.data(), det_f.data(), von_mises.data()};
+  void element_phase(int tid, int parity, bool stress) noexcept {
+    const detail::ElementOutputs out{corner.data(), det_f[parity].data(), von_mises.data()};
+    detail::BlockSums* sums = element_sums[parity].data();
     const std::int32_t b0 = part_begin(n_element_blocks, tid, n_threads);
     const std::int32_t b1 = part_begin(n_element_blocks, tid + 1, n_threads);
     for (std::int32_t b = b0; b < b1; ++b) {
       const std::int32_t begin = b * kElementBlock;
       const std::int32_t end = begin + kElementBlock;
-      element_sums[b] = stress_step
-                            ? detail::element_block_stress(el, u[0].data(), u[1].data(), u[2].data(),
-                                                           begin, end, out)
-                            : detail::element_block(el, u[0].data(), u[1].data(), u[2].data(), begin,
-                                                    end, out);
+      sums[b] = stress ? detail::element_block_stress(el, u[0].data(), u[1].data(), u[2].data(), begin,
+                                                      end, out)
+                       : detail::element_block(el, u[0].data(), u[1].data(), u[2].data(), begin, end,
+                                               out);
     }
   }
 
@@ -213,22 +222,51 @@ struct Stepper::Impl {
     }
   }
 
+  // One job of n steps, run by every thread with its own tid. Two barriers per step:
+  //   A: all corner forces of step i are written (the node gather may start), and the driver's
+  //      bookkeeping of step i - 1 (validity, ramps, velocity resets) is done;
+  //   B: all nodes are advanced (the element loop of step i + 1 may read them).
+  // The driver's serial bookkeeping of step i runs after B, overlapped with the workers' element
+  // loop of step i + 1: it touches only what that loop does not read (velocities, ramps, the sums
+  // and det F of step i, which are double-buffered). When the bookkeeping stops the job, the workers
+  // see the flag at A and drop the step they computed ahead.
+  void job(int tid, int n, int parity0) noexcept {
+    for (int i = 0; i < n; ++i) {
+      const int parity = (parity0 + i) & 1;
+      if (tid == 0) {
+        if (i > 0) finish_step((parity0 + i - 1) & 1);
+        stop.store(!stats.valid, std::memory_order_relaxed);
+      }
+      const bool stopping = tid == 0 && !stats.valid;
+      if (!stopping) element_phase(tid, parity, i == n - 1);
+      barrier(tid);  // A
+      if (stop.load(std::memory_order_relaxed)) return;
+      node_phase(tid);
+      barrier(tid);  // B
+    }
+    if (tid == 0 && n > 0) finish_step((parity0 + n - 1) & 1);
+  }
+
   void worker_main(int tid) noexcept {
     const FlushDenormals ftz;
     std::uint64_t seen = 0;
     for (;;) {
-      job_seq.wait(seen, std::memory_order_acquire);
-      seen = job_seq.load(std::memory_order_acquire);
-      if (quit.load(std::memory_order_acquire)) return;
-      const int n = job_steps;
-      for (int i = 0; i < n; ++i) {
-        barrier(tid);  // B1: the driver has prepared the step
-        if (stop) break;
-        element_phase(tid);
-        barrier(tid);  // B2: all corner forces written
-        node_phase(tid);
-        barrier(tid);  // B3: all nodes advanced
+      // Back-to-back step_n calls (a solve, a benchmark) find the next job while spinning; an idle
+      // stepper sleeps in the kernel and costs nothing.
+      std::uint64_t now = job_seq.load(std::memory_order_acquire);
+      for (int spins = 0; now == seen && spins < 256; ++spins) {
+        cpu_relax();
+        now = job_seq.load(std::memory_order_acquire);
       }
+      while (now == seen) {
+        sleepers.fetch_add(1, std::memory_order_seq_cst);
+        job_seq.wait(seen, std::memory_order_seq_cst);
+        sleepers.fetch_sub(1, std::memory_order_relaxed);
+        now = job_seq.load(std::memory_order_acquire);
+      }
+      seen = now;
+      if (quit.load(std::memory_order_acquire)) return;
+      job(tid, job_steps, job_parity);
       barrier(tid);  // end of job: the driver may change shared flags again
     }
   }
@@ -254,14 +292,17 @@ struct Stepper::Impl {
     stats.reason_element = element;
   }
 
-  // Serial part after each step: reductions in block order, validity, damping resets, ramps.
-  void finish_step() noexcept {
+  // Serial part after each step (driver only): reductions in block order, validity, damping
+  // resets, ramps. `parity` names the step's buffers of element sums and det F.
+  void finish_step(int parity) noexcept {
+    det_parity = parity;
+    const detail::BlockSums* element = element_sums[parity].data();
     double energy = 0.0;
     float min_det = 3.0e38f;
     bool finite = true;
     for (std::int32_t b = 0; b < n_element_blocks; ++b) {
-      energy += static_cast<double>(element_sums[b].strain_energy);
-      if (!(element_sums[b].min_det_f >= min_det)) min_det = element_sums[b].min_det_f;
+      energy += static_cast<double>(element[b].strain_energy);
+      if (!(element[b].min_det_f >= min_det)) min_det = element[b].min_det_f;
     }
     double kinetic = 0.0, work = 0.0;
     float max_free = 0.0f, max_fixed = 0.0f, max_disp2 = 0.0f;
@@ -322,9 +363,10 @@ struct Stepper::Impl {
   std::int32_t locate_min_det() const noexcept {
     std::int32_t best = -1;
     float value = 3.0e38f;
+    const float* d = det_f[det_parity].data();
     for (std::int32_t e = 0; e < n_elements; ++e) {
-      if (!(det_f[e] >= value)) {
-        value = det_f[e];
+      if (!(d[e] >= value)) {
+        value = d[e];
         best = e;
         if (std::isnan(value)) break;
       }
@@ -358,24 +400,15 @@ struct Stepper::Impl {
   bool run(int n) noexcept {
     if (!stats.valid || n <= 0) return stats.valid;
     const FlushDenormals ftz;  // the caller's mode is restored on return
-    job_steps = n;
-    stop = false;
+    const int parity0 = static_cast<int>(stats.step & 1);
     if (n_threads > 1) {
-      job_seq.fetch_add(1, std::memory_order_acq_rel);
-      job_seq.notify_all();
+      job_steps = n;
+      job_parity = parity0;
+      job_seq.fetch_add(1, std::memory_order_seq_cst);
+      if (sleepers.load(std::memory_order_seq_cst) > 0) job_seq.notify_all();
     }
-    for (int i = 0; i < n; ++i) {
-      stress_step = (i == n - 1);
-      stop = !stats.valid;
-      barrier(0);  // B1
-      if (stop) break;
-      element_phase(0);
-      barrier(0);  // B2
-      node_phase(0);
-      barrier(0);  // B3
-      finish_step();
-    }
-    barrier(0);  // end of job: every worker has stopped reading this job's flags
+    job(0, n, parity0);
+    barrier(0);  // end of job: every worker has stopped reading this job's data
     if (stats.valid) publish_outputs();
     return stats.valid;
   }
@@ -500,7 +533,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     s.f[a].assign((n_nodes + detail::kTile - 1) / detail::kTile * detail::kTile, 0.0f);
   }
   s.corner.assign(12 * np + 3 * detail::kTile, 0.0f);  // + the zero corner for padding
-  s.det_f.assign(np, 1.0f);
+  for (auto& d : s.det_f) d.assign(np, 1.0f);
   s.von_mises.assign(np, 0.0f);
   s.positions.resize(n_nodes);
   s.displacements.assign(n_nodes, Eigen::Vector3f::Zero());
@@ -539,7 +572,9 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   s.damp_keep = static_cast<float>((1.0 - half) / (1.0 + half));
   s.damp_gain = static_cast<float>(1.0 / (1.0 + half));
   s.energy_growth_factor = config.energy_growth_factor;
-  s.element_sums.assign(static_cast<std::size_t>(s.n_element_blocks), detail::BlockSums{0.0f, 1.0f});
+  for (auto& e : s.element_sums) {
+    e.assign(static_cast<std::size_t>(s.n_element_blocks), detail::BlockSums{0.0f, 1.0f});
+  }
   s.node_sums.assign(static_cast<std::size_t>(s.n_node_blocks), detail::NodeSums{});
   auto& nd = s.nodes;
   nd.gather_offset = s.gather_offset.data();
@@ -667,7 +702,7 @@ void Stepper::reset() noexcept {
     s.alpha[i + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
     s.sets[i].reaction.setZero();
   }
-  std::fill(s.det_f.begin(), s.det_f.end(), 1.0f);
+  for (auto& d : s.det_f) std::fill(d.begin(), d.end(), 1.0f);
   std::fill(s.von_mises.begin(), s.von_mises.end(), 0.0f);
   s.previous_kinetic = 0.0;
   s.work_in = 0.0;
@@ -722,7 +757,7 @@ std::string Stepper::describe_invalid() const {
   std::ostringstream os;
   os << to_string(st.reason) << " at step " << st.step;
   if (st.reason == InvalidReason::inverted && st.reason_element >= 0) {
-    os << ": element " << st.reason_element << " has det F = " << impl_->det_f[st.reason_element];
+    os << ": element " << st.reason_element << " has det F = " << impl_->det_f[impl_->det_parity][st.reason_element];
   }
   if (st.reason == InvalidReason::energy_growth) {
     os << ": strain " << st.strain_energy_j << " J + kinetic " << st.kinetic_energy_j

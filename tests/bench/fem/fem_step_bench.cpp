@@ -1,23 +1,40 @@
-// fem_step_bench MODEL.ttm [threads] [steps]: ns per element-step of the stepper on one model file
-// (best of 2 ms batches and the median), for profiling with perf. Prints figures, asserts nothing.
+// fem_step_bench MODEL [threads] [steps] [max_tet_volume_m3]: ns per element-step of the stepper on
+// one model (best of 2 ms batches and the median), for profiling with perf. Prints figures, asserts
+// nothing. MODEL is a model file (.ttm) or a surface (.off), prepared with the shipped kidney material
+// and config/prepare.yaml (max_tet_volume_m3 0 or absent: the default mesh size).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include <time.h>
 
+#include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/fem/material_library.hpp"
 #include "tissuetrack/fem/model_file.hpp"
+#include "tissuetrack/fem/prepare.hpp"
 #include "tissuetrack/fem/stepper.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: fem_step_bench MODEL.ttm [threads] [steps]\n");
+    std::fprintf(stderr, "usage: fem_step_bench MODEL.ttm|SURFACE.off [threads] [steps] [max_tet_volume_m3]\n");
     return 2;
   }
   try {
-    const tt::fem::Model m = tt::fem::load_model(argv[1]);
+    const std::filesystem::path file = argv[1];
+    tt::fem::Model m;
+    if (file.extension() == ".off") {
+      const auto config_dir = tt::config::default_config_dir();
+      tt::fem::PrepareOptions o = tt::fem::load_prepare_options(config_dir);
+      o.material = tt::fem::load_material("kidney", config_dir);
+      o.meshing.max_tet_volume_m3 = argc > 4 ? std::atof(argv[4]) : 0.0;
+      m = tt::fem::prepare_model(file, o);
+    } else {
+      m = tt::fem::load_model(file);
+    }
     const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
     const int steps = argc > 3 ? std::atoi(argv[3]) : 5000;
     const auto* fixed = m.find_set("fixed");
