@@ -111,6 +111,7 @@ struct Stepper::Impl {
 
   // ---- state ----
   std::vector<float> u[3];
+  std::vector<float> u4;        // the same as (x, y, z, 0) per node, read by the element loop
   std::vector<float> v[3];
   std::vector<float> f[3];      // assembled internal (restoring) node forces
   std::vector<float> corner;    // per corner forces, tile-interleaved (detail::corner_offset)
@@ -207,10 +208,8 @@ struct Stepper::Impl {
     for (std::int32_t b = b0; b < b1; ++b) {
       const std::int32_t begin = b * kElementBlock;
       const std::int32_t end = begin + kElementBlock;
-      sums[b] = stress ? detail::element_block_stress(el, u[0].data(), u[1].data(), u[2].data(), begin,
-                                                      end, out)
-                       : detail::element_block(el, u[0].data(), u[1].data(), u[2].data(), begin, end,
-                                               out);
+      sums[b] = stress ? detail::element_block_stress(el, u4.data(), begin, end, out)
+                       : detail::element_block(el, u4.data(), begin, end, out);
     }
   }
 
@@ -532,6 +531,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     s.v[a].assign(n_nodes, 0.0f);
     s.f[a].assign((n_nodes + detail::kTile - 1) / detail::kTile * detail::kTile, 0.0f);
   }
+  s.u4.assign(4 * n_nodes, 0.0f);
   s.corner.assign(12 * np + 3 * detail::kTile, 0.0f);  // + the zero corner for padding
   for (auto& d : s.det_f) d.assign(np, 1.0f);
   s.von_mises.assign(np, 0.0f);
@@ -583,6 +583,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   for (int a = 0; a < 3; ++a) {
     nd.f[a] = s.f[a].data();
     nd.u[a] = s.u[a].data();
+    nd.u4 = s.u4.data();
     nd.v[a] = s.v[a].data();
     nd.owner[a] = s.owner[a].data();
     nd.from[a] = s.from[a].data();
@@ -597,6 +598,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   nd.gain = reset_damping ? 1.0f : s.damp_gain;
   nd.dt = s.dtf;
   nd.inv_dt = 1.0f / s.dtf;
+  nd.hw_gather = detail::cpu_has_hw_gather();
   s.stats = StepStats{};
   s.stats.valid = true;
   s.stats.reason = InvalidReason::none;
@@ -692,6 +694,7 @@ void Stepper::reset() noexcept {
   if (s.n_nodes == 0) return;
   for (int a = 0; a < 3; ++a) {
     std::fill(s.u[a].begin(), s.u[a].end(), 0.0f);
+    std::fill(s.u4.begin(), s.u4.end(), 0.0f);
     std::fill(s.v[a].begin(), s.v[a].end(), 0.0f);
     std::fill(s.f[a].begin(), s.f[a].end(), 0.0f);
     std::fill(s.from[a].begin(), s.from[a].end(), 0.0f);

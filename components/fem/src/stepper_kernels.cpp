@@ -6,6 +6,11 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define TT_FEM_HW_GATHER 1
+#endif
+
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(TT_FEM_NO_CLONES)
 #define TT_FEM_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
@@ -18,12 +23,36 @@ namespace {
 // One float per lane of a tile (GCC/Clang vector extension; split into narrower registers where the
 // instruction set has none this wide).
 typedef float VecT __attribute__((vector_size(kTile * sizeof(float))));
+typedef float Vec4 __attribute__((vector_size(4 * sizeof(float))));
+static_assert(kTile == 8, "the transposes below are written out for 8 lanes");
+
+[[gnu::always_inline]] inline Vec4 load4(const float* p) {
+  Vec4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// x, y, z of the 8 nodes idx[0..7] from (x, y, z, 0) quadruples: 8 16-byte loads and a 4x4
+// transpose in each 128-bit half (7 shuffles), instead of 24 scalar loads and 21 lane inserts.
+[[gnu::always_inline]] inline void load_xyz(const float* __restrict u4, const std::int32_t* idx, VecT& x,
+                                            VecT& y, VecT& z) {
+  const VecT a0 = __builtin_shufflevector(load4(u4 + 4 * idx[0]), load4(u4 + 4 * idx[4]), 0, 1, 2, 3, 4, 5, 6, 7);
+  const VecT a1 = __builtin_shufflevector(load4(u4 + 4 * idx[1]), load4(u4 + 4 * idx[5]), 0, 1, 2, 3, 4, 5, 6, 7);
+  const VecT a2 = __builtin_shufflevector(load4(u4 + 4 * idx[2]), load4(u4 + 4 * idx[6]), 0, 1, 2, 3, 4, 5, 6, 7);
+  const VecT a3 = __builtin_shufflevector(load4(u4 + 4 * idx[3]), load4(u4 + 4 * idx[7]), 0, 1, 2, 3, 4, 5, 6, 7);
+  const VecT t0 = __builtin_shufflevector(a0, a1, 0, 8, 1, 9, 4, 12, 5, 13);   // x0 x1 y0 y1 | x4 x5 y4 y5
+  const VecT t1 = __builtin_shufflevector(a0, a1, 2, 10, 3, 11, 6, 14, 7, 15);  // z0 z1 .  .  | z4 z5 .  .
+  const VecT t2 = __builtin_shufflevector(a2, a3, 0, 8, 1, 9, 4, 12, 5, 13);
+  const VecT t3 = __builtin_shufflevector(a2, a3, 2, 10, 3, 11, 6, 14, 7, 15);
+  x = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
+  y = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
+  z = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+}
 
 template <bool kStress>
-[[gnu::always_inline]] inline BlockSums element_body(const ElementArrays& el, const float* __restrict ux,
-                                                     const float* __restrict uy,
-                                                     const float* __restrict uz, std::int32_t begin,
-                                                     std::int32_t end, const ElementOutputs& out) {
+[[gnu::always_inline]] inline BlockSums element_body(const ElementArrays& el, const float* __restrict u4,
+                                                     std::int32_t begin, std::int32_t end,
+                                                     const ElementOutputs& out) {
   const std::int32_t* __restrict n0 = el.node[0];
   const std::int32_t* __restrict n1 = el.node[1];
   const std::int32_t* __restrict n2 = el.node[2];
@@ -50,14 +79,19 @@ template <bool kStress>
   for (auto& m : min_l) m = 3.0e38f;
   for (std::int32_t t = begin / kTile; t < end / kTile; ++t) {
   float* __restrict c = cf + t * (12 * kTile);
+  // Corner displacements of the tile, one vector per corner and axis.
+  VecT cu[4][3];
+  load_xyz(u4, n0 + t * kTile, cu[0][0], cu[0][1], cu[0][2]);
+  load_xyz(u4, n1 + t * kTile, cu[1][0], cu[1][1], cu[1][2]);
+  load_xyz(u4, n2 + t * kTile, cu[2][0], cu[2][1], cu[2][2]);
+  load_xyz(u4, n3 + t * kTile, cu[3][0], cu[3][1], cu[3][2]);
 #pragma omp simd
   for (std::int32_t l = 0; l < kTile; ++l) {
     const std::int32_t e = t * kTile + l;
-    const std::int32_t i0 = n0[e], i1 = n1[e], i2 = n2[e], i3 = n3[e];
-    const float u0x = ux[i0], u0y = uy[i0], u0z = uz[i0];
-    const float d1x = ux[i1] - u0x, d1y = uy[i1] - u0y, d1z = uz[i1] - u0z;
-    const float d2x = ux[i2] - u0x, d2y = uy[i2] - u0y, d2z = uz[i2] - u0z;
-    const float d3x = ux[i3] - u0x, d3y = uy[i3] - u0y, d3z = uz[i3] - u0z;
+    const float u0x = cu[0][0][l], u0y = cu[0][1][l], u0z = cu[0][2][l];
+    const float d1x = cu[1][0][l] - u0x, d1y = cu[1][1][l] - u0y, d1z = cu[1][2][l] - u0z;
+    const float d2x = cu[2][0][l] - u0x, d2y = cu[2][1][l] - u0y, d2z = cu[2][2][l] - u0z;
+    const float d3x = cu[3][0][l] - u0x, d3y = cu[3][1][l] - u0y, d3z = cu[3][2][l] - u0z;
     const float a1x = g1x[e], a1y = g1y[e], a1z = g1z[e];
     const float a2x = g2x[e], a2y = g2y[e], a2z = g2z[e];
     const float a3x = g3x[e], a3y = g3y[e], a3z = g3z[e];
@@ -152,12 +186,43 @@ template <bool kStress>
   return BlockSums{energy, min_det};
 }
 
+#if defined(TT_FEM_HW_GATHER)
+// The node gather with AVX2 gather instructions: per slot three 8-lane gathers instead of 24 scalar
+// loads and 21 lane inserts (the shuffle port bounded the portable loop). Same loads, same order
+// of additions, so the same bits. Not a clone: selected in configure() when the CPU has AVX2.
+__attribute__((target("avx2"), noinline)) void gather_avx2(const NodeArrays& nd, std::int32_t g0,
+                                                          std::int32_t g1) noexcept {
+  const std::int32_t* __restrict off = nd.gather_offset;
+  const float* c = nd.corner;
+  for (std::int32_t g = g0; g < g1; ++g) {
+    const std::int32_t* __restrict idx = nd.gather + off[g];
+    const std::int32_t width = (off[g + 1] - off[g]) / kTile;
+    __m256 sx = _mm256_setzero_ps(), sy = _mm256_setzero_ps(), sz = _mm256_setzero_ps();
+    for (std::int32_t j = 0; j < width; ++j) {
+      const __m256i id = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx + j * kTile));
+      sx = _mm256_add_ps(sx, _mm256_i32gather_ps(c, id, 4));
+      sy = _mm256_add_ps(sy, _mm256_i32gather_ps(c + kTile, id, 4));
+      sz = _mm256_add_ps(sz, _mm256_i32gather_ps(c + 2 * kTile, id, 4));
+    }
+    _mm256_storeu_ps(nd.f[0] + g * kTile, sx);
+    _mm256_storeu_ps(nd.f[1] + g * kTile, sy);
+    _mm256_storeu_ps(nd.f[2] + g * kTile, sz);
+  }
+}
+#endif
+
 [[gnu::always_inline]] inline NodeSums node_body(const NodeArrays& nd, std::int32_t begin,
                                                  std::int32_t end) {
   const std::int32_t* __restrict off = nd.gather_offset;
   const float* __restrict c = nd.corner;
   // Gather: a fixed summation order per node (slot order), independent of threads and blocks.
-  for (std::int32_t g = begin / kTile; g < (end + kTile - 1) / kTile; ++g) {
+  const std::int32_t g0 = begin / kTile, g1 = (end + kTile - 1) / kTile;
+#if defined(TT_FEM_HW_GATHER)
+  if (nd.hw_gather) gather_avx2(nd, g0, g1);
+  for (std::int32_t g = g0; !nd.hw_gather && g < g1; ++g) {
+#else
+  for (std::int32_t g = g0; g < g1; ++g) {
+#endif
     const std::int32_t* __restrict idx = nd.gather + off[g];
     const std::int32_t width = (off[g + 1] - off[g]) / kTile;
     // Accumulators in vector registers (one lane per node); loads are per lane.
@@ -222,10 +287,31 @@ template <bool kStress>
   float max_d2 = 0.0f;
 #pragma omp simd reduction(max : max_d2)
   for (std::int32_t i = 0; i < count; ++i) max_d2 = std::max(max_d2, d2[i]);
+  {
+    const float* __restrict x = nd.u[0];
+    const float* __restrict y = nd.u[1];
+    const float* __restrict z = nd.u[2];
+    float* __restrict q = nd.u4;
+    for (std::int32_t i = begin; i < end; ++i) {
+      q[4 * i] = x[i];
+      q[4 * i + 1] = y[i];
+      q[4 * i + 2] = z[i];
+      q[4 * i + 3] = 0.0f;
+    }
+  }
   return NodeSums{mv2, work, max_free, max_fixed, max_d2, probe};
 }
 
 }  // namespace
+
+bool cpu_has_hw_gather() noexcept {
+#if defined(TT_FEM_HW_GATHER)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
 
 TT_FEM_CLONES
 NodeSums node_block(const NodeArrays& nd, std::int32_t begin, std::int32_t end) noexcept {
@@ -233,16 +319,15 @@ NodeSums node_block(const NodeArrays& nd, std::int32_t begin, std::int32_t end) 
 }
 
 TT_FEM_CLONES
-BlockSums element_block(const ElementArrays& el, const float* ux, const float* uy, const float* uz,
-                        std::int32_t begin, std::int32_t end, const ElementOutputs& out) noexcept {
-  return element_body<false>(el, ux, uy, uz, begin, end, out);
+BlockSums element_block(const ElementArrays& el, const float* u4, std::int32_t begin, std::int32_t end,
+                        const ElementOutputs& out) noexcept {
+  return element_body<false>(el, u4, begin, end, out);
 }
 
 TT_FEM_CLONES
-BlockSums element_block_stress(const ElementArrays& el, const float* ux, const float* uy,
-                               const float* uz, std::int32_t begin, std::int32_t end,
-                               const ElementOutputs& out) noexcept {
-  return element_body<true>(el, ux, uy, uz, begin, end, out);
+BlockSums element_block_stress(const ElementArrays& el, const float* u4, std::int32_t begin,
+                               std::int32_t end, const ElementOutputs& out) noexcept {
+  return element_body<true>(el, u4, begin, end, out);
 }
 
 }  // namespace tt::fem::detail

@@ -39,13 +39,13 @@ struct BlockSums {
 };
 
 // Elements [begin, end) (one block, multiples of kTile): corner forces f_a = -V0 P dN_a/dX, det F,
-// strain energy.
-BlockSums element_block(const ElementArrays& el, const float* ux, const float* uy, const float* uz,
-                        std::int32_t begin, std::int32_t end, const ElementOutputs& out) noexcept;
+// strain energy. `u4` holds the node displacements as (x, y, z, 0) quadruples: one 16-byte load
+// per element corner and a register transpose, instead of three scalar loads and lane inserts.
+BlockSums element_block(const ElementArrays& el, const float* u4, std::int32_t begin, std::int32_t end,
+                        const ElementOutputs& out) noexcept;
 // The same, also writing von Mises stress.
-BlockSums element_block_stress(const ElementArrays& el, const float* ux, const float* uy,
-                               const float* uz, std::int32_t begin, std::int32_t end,
-                               const ElementOutputs& out) noexcept;
+BlockSums element_block_stress(const ElementArrays& el, const float* u4, std::int32_t begin,
+                               std::int32_t end, const ElementOutputs& out) noexcept;
 
 // Node data for the gather and the time update. Constraint data is per axis (structure of arrays).
 struct NodeArrays {
@@ -58,6 +58,7 @@ struct NodeArrays {
   const float* corner;
   float* f[3];  // padded to whole groups
   float* u[3];
+  float* u4;  // (x, y, z, 0) per node, rewritten after the update for the element loop
   float* v[3];
   const std::int16_t* owner[3];  // constraint set per component, -1 free
   const float* from[3];
@@ -70,7 +71,11 @@ struct NodeArrays {
   float gain;          // force gain per step (damping)
   float dt;
   float inv_dt;
+  bool hw_gather;  // the CPU has AVX2 gathers (x86-64 only)
 };
+
+// Whether node_block may use AVX2 gather instructions on this CPU.
+[[nodiscard]] bool cpu_has_hw_gather() noexcept;
 
 struct NodeSums {
   float mass_v2;        // sum m v^2 over free components
