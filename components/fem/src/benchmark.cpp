@@ -4,10 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <fstream>
 #include <iomanip>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tissuetrack/fem/material_library.hpp"
@@ -62,6 +64,17 @@ Timing time_steps(Run&& run, std::size_t elements, double seconds) {
   const double ne = static_cast<double>(elements);
   return {1e9 * batches.front() / ne, 1e9 * batches[batches.size() / 2] / ne,
           1e9 * c / (static_cast<double>(steps) * ne)};
+}
+
+// The 1, 5 and 15 minute load averages (Linux), so figures from a shared machine can be judged.
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  double a = 0, b = 0, c = 0;
+  if (!(in >> a >> b >> c)) return "unknown";
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(2) << a << " " << b << " " << c << " on "
+     << std::thread::hardware_concurrency() << " CPUs";
+  return os.str();
 }
 
 std::vector<std::int32_t> lowest_nodes(const Model& m) {
@@ -148,6 +161,7 @@ void print_speed(std::ostream& out, const std::vector<Case>& cases, double secon
         << std::setw(10) << t[0].cpu_ns << std::setw(10) << t[1].cpu_ns << "\n";
     out.flush();
   }
+  out << "load average after the runs: " << load_average() << "\n";
 }
 
 // A round indenter of radius 15 mm pressed 4 mm into the top of the body: the surface nodes of the
@@ -288,6 +302,7 @@ void print_settle(std::ostream& out, const Model& k, const std::string& what) {
 void run_benchmark(std::ostream& out, const BenchmarkOptions& options) {
   out << std::fixed;
   out << "tissuetrack fem bench: TLED Saint-Venant-Kirchhoff, kidney material (E 1500 Pa, nu 0.45)\n";
+  out << "load average before the runs: " << load_average() << "\n";
   const auto cases = benchmark_meshes(options, out);
   print_speed(out, cases, options.seconds_per_case);
   if (!cases.empty() && cases.front().name.rfind("kidney", 0) == 0) {

@@ -11,7 +11,7 @@ namespace tt::fem::detail {
 // corner instead of three separate arrays, and the element loop still writes whole vectors.
 inline constexpr std::int32_t kTile = 8;
 inline constexpr std::int32_t kElementBlock = 256;  // multiple of kTile
-inline constexpr std::int32_t kNodeBlock = 256;
+inline constexpr std::int32_t kNodeBlock = 64;  // fine enough to split the nodes evenly between threads
 
 [[nodiscard]] constexpr std::int32_t corner_offset(std::int32_t a, std::int32_t e) noexcept {
   return (e / kTile) * (12 * kTile) + a * (3 * kTile) + e % kTile;
