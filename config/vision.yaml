@@ -27,6 +27,7 @@ correspondence:
   test2_outward_m: 0            # m, 0: OBB test 2 starts at the top of OBB test 1
   deepest_first: false          # true: OBB test 2 before test 1, so the tool wall cannot pass for rest tissue (decision 0455)
   rest_conflict_slope: 0.5      # drop rest anchors a deformed target at distance d is deeper than test-1 half height + this x d (0: off; decision 0458)
+  hidden_tool_targets: true     # hidden keypoints: deformed target from the lowest surface in the tall box (the tool wall at the tissue), when below the small box
   search: grid                  # grid (preallocated, no allocation per frame) | octree (PCL; decision 0457)
 
 tracking:

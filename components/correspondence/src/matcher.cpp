@@ -44,6 +44,7 @@ MatcherConfig parse_matcher_config(config::Section s) {
   c.plane_band_m = s.in_range("plane_band_m", c.plane_band_m, 0.0, 0.1, "m");
   c.test2_outward_m = s.in_range("test2_outward_m", c.test2_outward_m, 0.0, 1.0, "m");
   c.deepest_first = s.boolean("deepest_first", c.deepest_first);
+  c.hidden_tool_targets = s.boolean("hidden_tool_targets", c.hidden_tool_targets);
   c.rest_conflict_slope = s.in_range("rest_conflict_slope", c.rest_conflict_slope, 0.0, 100.0, "");
   c.search = s.choice("search", "grid", {"grid", "octree"}) == "octree" ? SearchBackend::kOctree : SearchBackend::kGrid;
   s.finish();
@@ -303,6 +304,30 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
       }
       if (nearest < pc.z() - tol) {
         ++r.keypoints.hidden;
+        // Under the tool: the lowest visible surface in the tall box (the tool's wall where it
+        // meets the tissue) stands for the tissue, when clearly below the small box.
+        if (m.config.hidden_tool_targets) {
+          const std::size_t found = m.search.points_inside(
+              test2_box(p, nrm, m.half_width, m.test2_depth, m.test2_outward), m.box_points.data(), m.box_points.size());
+          if (found >= k) {
+            float deepest[32] = {};
+            std::size_t kk = 0;
+            for (std::size_t j = 0; j < found; ++j) keep_lowest(deepest, kk, k, m.box_points[j].z());
+            const float h = deepest[kk / 2] + box2_offset;
+            if (h < -m.test1_half_height) {
+              ++r.keypoints.hidden_deformed;
+              ++r.keypoints.deformed;
+              m.deformed_rest[deformed_count] = p;
+              m.deformed_depth[deformed_count++] = -h;
+              Target target;
+              target.node = m.kp_node[i];
+              target.keypoint = m.kp_index[i];
+              target.position_m = p + h * nrm;
+              target.kind = TargetKind::kDeformed;
+              (void)out.push(target);
+            }
+          }
+        }
         continue;
       }
       ++visible;

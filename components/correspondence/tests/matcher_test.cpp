@@ -198,6 +198,42 @@ TEST(Matcher, RestAnchorsContradictingDeepTargetsAreDropped) {
   EXPECT_GE(still_filtered * 100, still_plain * 97);  // rest tissue keeps its anchors
 }
 
+// Keypoints hidden by the tool: with hidden_tool_targets, those whose tall box holds the tool's
+// wall down to the tissue get a deformed target there; without it they get none.
+TEST(Matcher, HiddenKeypointsNextToTheToolWallGetTargetsFromWhereItMeetsTheTissue) {
+  const Scene s = tool_press();
+  MatcherConfig off, on;
+  on.hidden_tool_targets = true;
+  Rig plain(s, off), with(s, on);
+  std::vector<double> errors;
+  std::uint32_t hidden_deformed = 0;
+  for (int view = 0; view < 4; ++view) {
+    const auto T = testing::camera_above(s, 0.5, 20.0 + 8.0 * view);
+    const FrameResult a = plain.frame(T, 0.0005, 50 + view), b = with.frame(T, 0.0005, 50 + view);
+    ASSERT_EQ(a.status, FrameStatus::kOk);
+    ASSERT_EQ(b.status, FrameStatus::kOk);
+    EXPECT_EQ(a.keypoints.hidden_deformed, 0u);
+    EXPECT_EQ(a.keypoints.hidden, b.keypoints.hidden);
+    EXPECT_EQ(b.keypoints.deformed - b.keypoints.hidden_deformed, a.keypoints.deformed);
+    hidden_deformed += b.keypoints.hidden_deformed;
+    for (const Target& t : with.targets) {
+      // Only the targets of keypoints that got none without the option (the hidden ones).
+      if (t.kind != TargetKind::kDeformed ||
+          std::any_of(plain.targets.begin(), plain.targets.end(), [&](const Target& u) { return u.keypoint == t.keypoint; })) {
+        continue;
+      }
+      const Eigen::Vector3d rest = with.model.mesh.nodes_m[static_cast<std::size_t>(t.node)];
+      errors.push_back(std::abs(t.position_m.z() - s.surface_z(rest.x(), rest.y())));
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  ASSERT_EQ(errors.size(), hidden_deformed);
+  std::printf("hidden keypoints with a target from the tool wall: %u, error median %.3f mm, max %.3f mm\n",
+              hidden_deformed, errors[errors.size() / 2] * 1e3, errors.back() * 1e3);
+  EXPECT_GT(hidden_deformed, 0u);
+  EXPECT_LE(errors[errors.size() / 2], 0.002);
+}
+
 TEST(Matcher, GrazingViewDropsKeypointsFacingAway) {
   MatcherConfig c;
   c.max_view_angle_deg = 60.0;

@@ -83,6 +83,7 @@ struct KeypointCounts {
   std::uint32_t facing_away = 0;  // normal beyond max_view_angle_deg from the direction to the camera
   std::uint32_t outside_image = 0;
   std::uint32_t hidden = 0;       // measured depth nearer than the keypoint: something in front
+  std::uint32_t hidden_deformed = 0;  // of those, deformed targets from hidden_tool_targets (also in deformed)
   std::uint32_t rest = 0;         // OBB test 1 hit (including rest_conflicting)
   std::uint32_t rest_conflicting = 0;  // rest hits dropped: a deformed target nearby is too deep
   std::uint32_t deformed = 0;     // OBB test 2 hit
@@ -131,6 +132,9 @@ struct MatcherConfig {
   // small box's half height plus this slope times d: no tissue surface drops that steeply next
   // to rest tissue, so the anchor's points are the tool's wall (decision 0458). 0: off.
   double rest_conflict_slope = 0.5;
+  // Hidden keypoints (the tool in front) get a deformed target from the lowest surface in their
+  // tall box when it lies clearly below the small box: the tool's wall meets the tissue there.
+  bool hidden_tool_targets = false;
   // The index behind the box queries: kGrid allocates nothing per frame, kOctree is PCL's octree
   // (same answers; decision 0457).
   SearchBackend search = SearchBackend::kGrid;
