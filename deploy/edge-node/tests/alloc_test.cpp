@@ -61,9 +61,9 @@ TEST(EdgeNodeAllocation, RealTimeTasksDoNotAllocateAfterWarmUp) {
     std::printf("%-16s %6llu measured runs, %llu allocations\n", name.c_str(), static_cast<unsigned long long>(probe.runs_[i]),
                 static_cast<unsigned long long>(probe.allocations_[i]));
     EXPECT_GT(probe.runs_[i], 0u) << name;
-    // pose and correspondence run OpenCV's detector and PCL's octree, which allocate inside
-    // (docs/decisions/0452-vision-stage-allocation.md); every other task must not.
-    if (name == "pose" || name == "correspondence") continue;
+    // pose runs OpenCV's marker detector, which allocates inside and therefore stays off the hard
+    // real-time group (docs/decisions/0452-vision-stage-allocation.md); every other task must not.
+    if (name == "pose") continue;
     EXPECT_EQ(probe.allocations_[i], 0u) << name << " allocated after warm-up";
   }
 }
