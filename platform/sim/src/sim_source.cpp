@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/fem/boundary.hpp"
 #include "tissuetrack/fem/material_library.hpp"
 #include "tissuetrack/fem/prepare.hpp"
 #include "tissuetrack/fem/stepper.hpp"
@@ -124,6 +125,94 @@ void write_subdivided_surface(const fs::path& in, const fs::path& out, int level
   fem::write_off(out, s);
 }
 
+// Removes the surface caps of the truth mesh: elements whose four nodes all lie on the surface and
+// two of whose faces are boundary faces (TetGen -Y leaves them where the surface bends). Such an
+// element is pinched between two surface triangles with no interior node to give it depth, often a
+// sliver (V/l^3 ~ 1e-3): a bend of the surface by a fraction of its tiny height inverts it, far from
+// the tool as well as under it. Taking it out swaps the diagonal of that surface quad (the body loses
+// the sliver's volume, ~1e-11 m^3) and leaves every node in the mesh. A cap is kept when the swapped
+// diagonal is already a surface edge (the surface would not stay manifold). Returns how many went.
+std::size_t remove_surface_caps(fem::TetMesh& mesh) {
+  const double kFlatCapCos = std::cos(30.0 * kDeg);
+  using Face = std::array<std::int32_t, 3>;
+  using Edge = std::pair<std::int32_t, std::int32_t>;
+  constexpr std::array<std::array<int, 3>, 4> kFaces{{{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}}};  // opposite node k
+  std::size_t removed = 0;
+  for (int pass = 0; pass < 8; ++pass) {
+    std::map<Face, int> uses;
+    const auto face_of = [&](const std::array<std::int32_t, 4>& t, int k) {
+      Face f{t[static_cast<std::size_t>(kFaces[static_cast<std::size_t>(k)][0])], t[static_cast<std::size_t>(kFaces[static_cast<std::size_t>(k)][1])],
+             t[static_cast<std::size_t>(kFaces[static_cast<std::size_t>(k)][2])]};
+      std::sort(f.begin(), f.end());
+      return f;
+    };
+    for (const auto& t : mesh.tets) {
+      for (int k = 0; k < 4; ++k) ++uses[face_of(t, k)];
+    }
+    std::vector<char> on_surface(mesh.nodes_m.size(), 0);
+    std::map<Edge, int> surface_edges;
+    for (const auto& [f, n] : uses) {
+      if (n != 1) continue;
+      for (int i = 0; i < 3; ++i) {
+        on_surface[static_cast<std::size_t>(f[static_cast<std::size_t>(i)])] = 1;
+        ++surface_edges[std::minmax(f[static_cast<std::size_t>(i)], f[static_cast<std::size_t>((i + 1) % 3)])];
+      }
+    }
+    std::vector<char> drop(mesh.tets.size(), 0);
+    std::vector<char> touched(mesh.nodes_m.size(), 0);  // one cap per node and pass: the checks stay valid
+    std::size_t dropped = 0;
+    for (std::size_t e = 0; e < mesh.tets.size(); ++e) {
+      const auto& t = mesh.tets[e];
+      if (!std::all_of(t.begin(), t.end(), [&](std::int32_t n) { return on_surface[static_cast<std::size_t>(n)] && !touched[static_cast<std::size_t>(n)]; })) continue;
+      std::array<int, 2> boundary{};
+      int count = 0;
+      for (int k = 0; k < 4; ++k) {
+        if (uses[face_of(t, k)] == 1) {
+          if (count < 2) boundary[static_cast<std::size_t>(count)] = k;
+          ++count;
+        }
+      }
+      if (count != 2) continue;
+      // Only flat caps, whose two surface triangles are nearly coplanar (a curved patch of skin);
+      // not the elements along an edge of a box, which carry its shape.
+      const auto outward = [&](int k) {
+        const Face f = face_of(t, k);
+        const Eigen::Vector3d& a = mesh.nodes_m[static_cast<std::size_t>(f[0])];
+        Eigen::Vector3d n = (mesh.nodes_m[static_cast<std::size_t>(f[1])] - a).cross(mesh.nodes_m[static_cast<std::size_t>(f[2])] - a);
+        if (n.dot(mesh.nodes_m[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])] - a) > 0.0) n = -n;
+        return n.normalized();
+      };
+      if (outward(boundary[0]).dot(outward(boundary[1])) < kFlatCapCos) continue;
+      // The two boundary faces are opposite nodes boundary[0] and boundary[1]; those two nodes span
+      // the diagonal that becomes a surface edge.
+      const Edge diagonal = std::minmax(t[static_cast<std::size_t>(boundary[0])], t[static_cast<std::size_t>(boundary[1])]);
+      if (surface_edges.count(diagonal) != 0) continue;
+      drop[e] = 1;
+      for (const auto n : t) touched[static_cast<std::size_t>(n)] = 1;
+      ++dropped;
+    }
+    if (dropped == 0) break;
+    std::size_t w = 0;
+    for (std::size_t e = 0; e < mesh.tets.size(); ++e) {
+      if (!drop[e]) mesh.tets[w++] = mesh.tets[e];
+    }
+    mesh.tets.resize(w);
+    removed += dropped;
+  }
+  return removed;
+}
+
+// The truth model rebuilt without its flat surface caps (remove_surface_caps): element data,
+// surface and the fixed support recomputed on the same nodes.
+fem::Model without_surface_caps(fem::Model model, const fem::PrepareOptions& prep, std::size_t& removed) {
+  fem::TetMesh mesh = std::move(model.mesh);
+  removed = remove_surface_caps(mesh);
+  fem::Model out = fem::build_model(model.id, std::move(mesh), model.material, {.time_step_safety = prep.time_step_safety});
+  out.surface = fem::extract_surface(out.mesh);
+  out.node_sets.push_back(fem::plane_support(out.mesh, prep.fixed_plane_tolerance_m, "fixed"));
+  return out;
+}
+
 recording::PoseStamped to_pose(double stamp, const Eigen::Isometry3d& T) {
   recording::PoseStamped p;
   p.stamp_s = stamp;
@@ -154,6 +243,7 @@ struct SimSource::Impl {
   std::uint64_t fem_steps = 0;
   std::uint64_t unsettled = 0;
   std::size_t tracker_elements = 0;
+  std::size_t surface_caps_removed = 0;
   Eigen::Isometry3d T_board_model = Eigen::Isometry3d::Identity();
   ToolMotion motion;
 
@@ -273,7 +363,7 @@ void SimSource::open() {
     truth_prep.meshing.max_tet_volume_m3 = 2.0 * mean_volume;
     for (int attempt = 0;; ++attempt) {
       try {
-        m.model = fem::prepare_model(fine_surface, truth_prep);
+        m.model = without_surface_caps(fem::prepare_model(fine_surface, truth_prep), truth_prep, m.surface_caps_removed);
       } catch (...) {
         fs::remove(fine_surface);
         throw;
