@@ -11,16 +11,16 @@ tool:
   head_length: 0.03
   shaft_diameter: 0.006
   shaft_length: 0.15
-  edge_radius: 0.0015              # m, rounded rim of the flat tip
+  edge_radius: 0.003               # m, rounded rim of the flat tip
   approach: 0.002                  # m above the surface between presses
-presses:
-  - {start: 0.2, down: 1.0, hold: 0.4, up: 1.0, depth: 0.002, position: [0.0, 0.0]}
-  - {start: 2.9, down: 1.0, hold: 0.4, up: 1.0, depth: 0.0018, position: [-0.022, 0.0], tilt: 12, tilt_azimuth: 0}
-  - {start: 5.6, down: 1.0, hold: 0.4, up: 1.0, depth: 0.0022, position: [0.020, -0.004]}
+presses:                           # deep, shallow, middle (force levels: platform/sim/README.md)
+  - {start: 0.2, down: 1.5, hold: 0.3, up: 0.8, depth: 0.0035, position: [0.0, 0.0]}
+  - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.002, position: [-0.022, 0.0], tilt: 12, tilt_azimuth: 0}
+  - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.0025, position: [0.020, -0.004]}
 press_jitter:                      # seeded variation (--seed): different seeds, different presses
   position: 0.003                  # m, up to +-3 mm in x and y
-  depth: 0.2                       # depth scaled by 1 +- 0.2
-  speed: 0.3                       # down/up speed scaled by 1 +- 0.3
+  depth: 0.1                       # depth scaled by 1 +- 0.1
+  speed: 0.15                      # down/up speed scaled by 1 +- 0.15
   tilt: 4                          # deg added to the tilt, up to +-4
 camera:
   intrinsics: camera.yaml

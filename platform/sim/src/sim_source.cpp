@@ -20,6 +20,7 @@
 #include "tissuetrack/recording/index_file.hpp"
 #include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/sim/rasteriser.hpp"
+#include "tissuetrack/sim/tool_contact.hpp"
 #include "tissuetrack/sim/tool_motion.hpp"
 
 namespace tt::sim {
@@ -133,7 +134,7 @@ void write_subdivided_surface(const fs::path& in, const fs::path& out, int level
 // the sliver's volume, ~1e-11 m^3) and leaves every node in the mesh. A cap is kept when the swapped
 // diagonal is already a surface edge (the surface would not stay manifold). Returns how many went.
 std::size_t remove_surface_caps(fem::TetMesh& mesh) {
-  const double kFlatCapCos = std::cos(30.0 * kDeg);
+  const double kFlatCapCos = std::cos(60.0 * kDeg);
   using Face = std::array<std::int32_t, 3>;
   using Edge = std::pair<std::int32_t, std::int32_t>;
   constexpr std::array<std::array<int, 3>, 4> kFaces{{{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}}};  // opposite node k
@@ -236,10 +237,9 @@ struct SimSource::Impl {
   int steps_per_check = 25;
   int max_steps_per_frame = 4000;
   double mass_scaling = 1.0;
-  int ramp_steps = 250;
   double total_mass_kg = 0.0;
-  bool settled = true;          // the state is in equilibrium with `applied`
-  std::vector<fem::NodeTarget> applied;  // the targets the state has settled on
+  bool settled = true;          // the state is in equilibrium with the tool's last pose
+  ToolContact contact;
   std::uint64_t fem_steps = 0;
   std::uint64_t unsettled = 0;
   std::size_t tracker_elements = 0;
@@ -250,12 +250,7 @@ struct SimSource::Impl {
   // Surface of the truth mesh, compactly indexed.
   std::vector<std::int32_t> surface_nodes;
   std::vector<Eigen::Vector3d> surface_rest_m;
-  std::vector<Eigen::Vector3d> surface_rest_normals;
-  std::vector<bool> surface_fixed;
   std::vector<std::array<std::int32_t, 3>> surface_triangles;
-  std::vector<fem::NodeTarget> targets;
-  std::vector<double> contact_push;                   // per surface node: how far the tool moves it (< 0: free)
-  std::vector<std::array<std::size_t, 4>> cap_elements;  // elements whose four nodes are all on the surface
 
   // Rendering.
   Rasteriser raster;
@@ -283,23 +278,27 @@ struct SimSource::Impl {
   mutable std::mutex error_mutex;  // guards last_error; taken only on the failure path
   std::string last_error;
 
-  // Drives the stepper to equilibrium on `want`; skipped when the state has already settled on the
-  // same targets (the tool is away or holding still). Returns false when the FEM became invalid.
-  bool settle(const std::vector<fem::NodeTarget>& want) noexcept {
-    const auto same = [](const fem::NodeTarget& a, const fem::NodeTarget& b) {
-      return a.node == b.node && a.axes == b.axes && a.position_m == b.position_m;
-    };
-    if (settled && want.size() == applied.size() && std::equal(want.begin(), want.end(), applied.begin(), same)) return true;
-    if (stepper.set_targets(tool_set, want) != fem::TargetStatus::ok) return false;
-    applied.assign(want.begin(), want.end());  // capacity reserved at open(): no allocation
+  // Moves the tool from `from` to `to` over the first move_steps steps, updating the contact from the
+  // current positions every steps_per_check steps, then steps on until the mesh settles or the
+  // frame's step budget is spent. Nothing is stepped when the state has settled and the tool either
+  // stands still or touches nothing. Returns false when the FEM became invalid.
+  bool settle(const ToolState& from, const ToolState& to) noexcept {
+    const bool moved = !(from.tip_model_m == to.tip_model_m && from.axis_model == to.axis_model);
+    if (settled && !moved) return true;
+    if (settled && contact.active_count() == 0 && contact.max_penetration_m(to, stepper.positions_m()) <= 0.0) return true;
     settled = false;
-    for (int steps = 0; steps < max_steps_per_frame;) {
+    // The tool moves through the frame's whole step budget: the slowest the tissue can be led.
+    const int move_checks = moved ? std::max(1, max_steps_per_frame / steps_per_check) : 0;
+    for (int check = 0, steps = 0; steps < max_steps_per_frame; ++check) {
+      const ToolState tool = check < move_checks ? interpolate(from, to, (check + 1.0) / move_checks) : to;
+      const bool changed = contact.update(tool, stepper.positions_m());
+      if (stepper.set_targets(tool_set, contact.targets(tool)) != fem::TargetStatus::ok) return false;
       if (!stepper.step_n(steps_per_check)) return false;
       steps += steps_per_check;
       fem_steps += static_cast<std::uint64_t>(steps_per_check);
       const fem::StepStats& st = stepper.stats();
       const double speed = total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg) : 0.0;
-      if (steps >= ramp_steps + steps_per_check && st.residual <= scene.settle_residual && speed <= scene.settle_speed_m_per_s) {
+      if (check + 1 >= move_checks && !changed && st.residual <= scene.settle_residual && speed <= scene.settle_speed_m_per_s) {
         settled = true;
         break;
       }
@@ -392,29 +391,9 @@ void SimSource::open() {
       m.surface_triangles.push_back({compact[static_cast<std::size_t>(t[0])], compact[static_cast<std::size_t>(t[1])],
                                      compact[static_cast<std::size_t>(t[2])]});
     }
-    std::vector<bool> fixed(m.model.mesh.nodes_m.size(), false);
     const fem::NodeSet* support = m.model.find_set("fixed");
-    if (support != nullptr) {
-      for (const auto n : support->nodes) fixed[static_cast<std::size_t>(n)] = true;
-    }
-    for (std::size_t i = 0; i < s.nodes.size(); ++i) {
-      m.surface_rest_m.push_back(m.model.mesh.nodes_m[static_cast<std::size_t>(s.nodes[i])]);
-      m.surface_rest_normals.push_back(s.node_normals[i]);
-      m.surface_fixed.push_back(fixed[static_cast<std::size_t>(s.nodes[i])]);
-    }
-    m.targets.reserve(s.nodes.size());
-    m.contact_push.assign(s.nodes.size(), -1.0);
-    for (const auto& tet : m.model.mesh.tets) {
-      std::array<std::size_t, 4> cap{};
-      bool all = true;
-      for (std::size_t k = 0; k < 4; ++k) {
-        const std::int32_t c = compact[static_cast<std::size_t>(tet[k])];
-        all = all && c >= 0;
-        cap[k] = static_cast<std::size_t>(std::max(c, 0));
-      }
-      if (all) m.cap_elements.push_back(cap);
-    }
-    m.applied.reserve(s.nodes.size());
+    for (const auto n : s.nodes) m.surface_rest_m.push_back(m.model.mesh.nodes_m[static_cast<std::size_t>(n)]);
+    m.contact = ToolContact(m.model, sc.tool);
 
     // Selective mass scaling: the elements that would force a smaller time step than the tracker's
     // model uses get heavier nodes (the equilibrium does not depend on mass), so the truth mesh steps
@@ -425,7 +404,7 @@ void SimSource::open() {
     fem::StepperConfig cfg;
     cfg.threads = std::clamp(opt_.fem_threads, 1, 8);
     cfg.time_step_s = tracker.time_step_s;
-    cfg.ramp_steps = m.ramp_steps;
+    cfg.ramp_steps = m.steps_per_check;  // contact targets move between updates, not in jumps
     cfg.sets = {{"support", support != nullptr ? support->nodes.size() : 0}, {"tool", s.nodes.size()}};
     m.stepper.configure(m.model, cfg);
     double total_mass = 0.0;
@@ -508,49 +487,11 @@ ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept {
     if (now - due > 10'000'000) m.late.fetch_add(1, std::memory_order_relaxed);
   }
 
-  // 1. The indenter at this frame's time, and its whole contact footprint: every free surface node
-  // (facing the tool) whose rest position lies inside the tool's bottom profile -- flat, with a
-  // rounded rim of edge_radius -- is moved onto that profile along the tool axis (no slip).
+  // 1. The indenter at this frame's time; the tissue in contact with it follows it
+  // (tool_contact.hpp: unilateral, from the current positions).
   const ToolState tool = m.motion.at(t);
-  m.targets.clear();
-  const double r = sc.tool.diameter_m / 2;
-  const double fillet = std::min(sc.tool.edge_radius_m, r);
-  for (std::size_t i = 0; i < m.surface_nodes.size(); ++i) {
-    m.contact_push[i] = -1.0;
-    if (m.surface_fixed[i] || m.surface_rest_normals[i].dot(tool.axis_model) < 0.2) continue;
-    const Eigen::Vector3d rel = m.surface_rest_m[i] - tool.tip_model_m;
-    const double h = rel.dot(tool.axis_model);
-    if (h <= 0.0) continue;
-    const double rho = (rel - h * tool.axis_model).norm();
-    if (rho >= r) continue;
-    const double out = rho - (r - fillet);  // > 0: under the rounded rim
-    const double profile = out > 0.0 ? fillet - std::sqrt(std::max(fillet * fillet - out * out, 0.0)) : 0.0;
-    if (h > profile) m.contact_push[i] = h - profile;
-  }
-  // An element with all four nodes on the surface would be flattened to zero volume if all four were
-  // pressed onto the flat tip: its least pressed (lowest) node is pressed a little further, so that it
-  // stays below the others by half of its rest offset from them and the element keeps its orientation.
-  for (const auto& cap : m.cap_elements) {
-    std::size_t least = cap[0];
-    bool all = true;
-    for (const std::size_t i : cap) {
-      all = all && m.contact_push[i] >= 0.0;
-      if (m.contact_push[i] < m.contact_push[least]) least = i;
-    }
-    if (!all) continue;
-    double others = 0.0;
-    for (const std::size_t i : cap) {
-      if (i != least) others += m.contact_push[i];
-    }
-    const double offset = others / 3.0 - m.contact_push[least];  // >= 0 by the choice of `least`
-    m.contact_push[least] += 0.5 * offset;
-  }
-  for (std::size_t i = 0; i < m.surface_nodes.size(); ++i) {
-    if (m.contact_push[i] < 0.0) continue;
-    m.targets.push_back({m.surface_nodes[i], (m.surface_rest_m[i] - m.contact_push[i] * tool.axis_model).cast<float>(),
-                         fem::kAllAxes});
-  }
-  if (!m.settle(m.targets)) {
+  const ToolState previous = m.frame_index == 0 ? tool : m.motion.at((m.frame_index - 1) / sc.fps);
+  if (!m.settle(previous, tool)) {
     std::lock_guard<std::mutex> lock(m.error_mutex);
     m.failed = true;
     try {

@@ -10,6 +10,8 @@
 #include <iterator>
 #include <map>
 
+#include <Eigen/Geometry>
+
 #include "tissuetrack/recorder/recorder.hpp"
 #include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
@@ -205,6 +207,103 @@ TEST(SimSource, DepthNoiseFollowsTheModelAtTwoDistances) {
   // Twice as far, about four times the spread (the mean z on screen is not exactly twice).
   EXPECT_GT(spread[1] / spread[0], 3.0);
   EXPECT_LT(spread[1] / spread[0], 5.0);
+}
+
+// Two presses of different depth on the sponge and lift-off (decision 0305): the truth never
+// inverts, the surface under the tool follows the tool, no surface node ends up inside the tool,
+// the force grows with depth and is exactly zero once the tool has left the tissue.
+TEST(SimSource, PressAndReleaseFollowsTheToolAndLetsGo) {
+  const fs::path scene = fs::temp_directory_path() / ("tt_sim_" + std::to_string(::getpid()) + "_press.yaml");
+  constexpr double kShallow = 0.0015, kDeep = 0.003, kRadius = 0.004, kFillet = 0.002, kHead = 0.03;
+  std::ofstream(scene) << "name: press\n"
+                       << "phantom: {surface: phantoms/sponge.off, material: sponge, fem_max_steps_per_frame: 1200}\n"
+                       << "tool: {diameter: 0.008, edge_radius: " << kFillet << ", head_length: " << kHead << ", approach: 0.0005}\n"
+                       << "presses:\n"
+                       << "  - {start: 0.1, down: 0.5, hold: 0.2, up: 0.3, depth: " << kShallow << ", position: [0, 0]}\n"
+                       << "  - {start: 1.3, down: 0.8, hold: 0.2, up: 0.4, depth: " << kDeep << ", position: [0.01, 0.0]}\n"
+                       << "camera: {fps: 10, distance: 0.5, elevation: 70}\n"
+                       << "duration: 3.2\n";
+  SimSource src(options(scene, 1));
+  src.open();
+  src.start();
+  frame::RgbdFrame f;
+  f.allocate(640, 480);
+  std::vector<std::array<float, 3>> rest;
+  std::vector<double> force;
+  double deepest_inside = 0.0;
+  const Scene& sc = src.scene();
+  ASSERT_EQ(sc.presses.size(), 2u);
+  for (int i = 0; i < src.frame_count(); ++i) {
+    ASSERT_EQ(src.read(f), frame::ReadStatus::kFrame) << "frame " << i << ": " << src.health().last_error;
+    const recording::TruthFrame& t = src.last_truth();
+    if (i == 0) rest = t.surface_m;
+    const Eigen::Vector3d F(t.tool_force_n[0], t.tool_force_n[1], t.tool_force_n[2]);
+    force.push_back(F.norm());
+    // Tool frame from its pose: origin at the tip centre, +z up the shaft.
+    const auto& tp = t.tool_pose;
+    const Eigen::Quaterniond q(tp.quaternion_xyzw[3], tp.quaternion_xyzw[0], tp.quaternion_xyzw[1], tp.quaternion_xyzw[2]);
+    const Eigen::Vector3d tip(tp.translation_m[0], tp.translation_m[1], tp.translation_m[2]);
+    const Eigen::Matrix3d R = q.toRotationMatrix();
+    const Eigen::Vector3d axis = R.col(2);
+    std::size_t centre = 0;
+    double centre_rho = 1e9;
+    for (std::size_t v = 0; v < t.surface_m.size(); ++v) {
+      const Eigen::Vector3d p(t.surface_m[v][0], t.surface_m[v][1], t.surface_m[v][2]);
+      const Eigen::Vector3d local = R.transpose() * (p - tip);
+      const double rho = std::hypot(local.x(), local.y());
+      const double rim = rho - (kRadius - kFillet);
+      const double profile = rim > 0 ? kFillet - std::sqrt(std::max(kFillet * kFillet - rim * rim, 0.0)) : 0.0;
+      if (rho < kRadius && local.z() > profile && local.z() < kHead) deepest_inside = std::max(deepest_inside, local.z() - profile);
+      const Eigen::Vector3d r0(rest[v][0], rest[v][1], rest[v][2]);
+      const Eigen::Vector3d rest_local = R.transpose() * (r0 - tip);
+      const double rest_rho = std::hypot(rest_local.x(), rest_local.y());
+      if (rest_local.z() > -0.01 && rest_rho < centre_rho) {
+        centre_rho = rest_rho;
+        centre = v;
+      }
+    }
+    // During each hold the surface node under the tool centre is pressed by the press depth.
+    const double time = i / sc.fps;
+    for (const Press& p : sc.presses) {
+      if (time < p.start_s + p.down_s + 0.05 || time > p.start_s + p.down_s + p.hold_s - 0.05) continue;
+      const Eigen::Vector3d now(t.surface_m[centre][0], t.surface_m[centre][1], t.surface_m[centre][2]);
+      const Eigen::Vector3d r0(rest[centre][0], rest[centre][1], rest[centre][2]);
+      EXPECT_NEAR((r0 - now).dot(axis), p.depth_m, 0.1 * p.depth_m) << "frame " << i;
+    }
+  }
+  EXPECT_LT(deepest_inside, 1e-4) << "a surface node ended up inside the tool";
+  const auto peak = [&](const Press& p) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < force.size(); ++i) {
+      const double time = static_cast<double>(i) / sc.fps;
+      if (time >= p.start_s && time <= p.end_s()) m = std::max(m, force[i]);
+    }
+    return m;
+  };
+  const double shallow = peak(sc.presses[0]), deep = peak(sc.presses[1]);
+  EXPECT_GT(shallow, 0.1);
+  EXPECT_GT(deep, 1.6 * shallow) << "force must grow with depth";
+  // While the tool goes down the force grows; once it is back up in the air it is exactly zero.
+  for (std::size_t i = 1; i < force.size(); ++i) {
+    const double time = static_cast<double>(i) / sc.fps;
+    for (const Press& p : sc.presses) {
+      if (time > p.start_s + 0.15 && time <= p.start_s + p.down_s) {
+        EXPECT_GE(force[i], force[i - 1]) << "frame " << i;
+      }
+      if (time >= p.end_s() && time < p.end_s() + 0.15) {
+        EXPECT_EQ(force[i], 0.0) << "frame " << i << " after lift-off";
+      }
+    }
+  }
+  EXPECT_EQ(force.back(), 0.0);
+  // Settled back to the rest shape after the last press.
+  double back = 0.0;
+  for (std::size_t v = 0; v < rest.size(); ++v) {
+    const auto& a = src.last_truth().surface_m[v];
+    back = std::max(back, static_cast<double>(std::hypot(a[0] - rest[v][0], a[1] - rest[v][1], a[2] - rest[v][2])));
+  }
+  EXPECT_LT(back, 2e-4) << "the surface returns to rest after lift-off";
+  fs::remove(scene);
 }
 
 TEST(SimSource, BadSceneGivesAClearError) {

@@ -4,9 +4,9 @@
 // open() loads the scene, prepares two FEM models of the phantom from the same surface -- a
 // tracker-sized one (only to count its elements) and the truth mesh with at least
 // scene.truth_refinement times as many elements and a refined surface -- and configures the TLED
-// stepper on the truth mesh. Each read() advances the stepper by one frame period with the
-// indenter's whole contact footprint imposed as prescribed displacements (surface nodes under the
-// tool disc moved onto its bottom plane, support fixed), renders the deformed surface, the tool and
+// stepper on the truth mesh. Each read() moves the indenter to the frame's pose with the tissue in
+// contact following it (ToolContact: unilateral, from the current positions; support fixed) and
+// settles the stepper, renders the deformed surface, the tool and
 // the board with a z-buffer, applies the depth-noise model, and keeps the frame's truth (surface,
 // tool pose, reaction force, camera pose) for last_truth().
 //
