@@ -271,6 +271,25 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
     const auto band = static_cast<float>(m.config.plane_band_m);
     std::uint32_t visible = 0;
     std::size_t deformed_count = 0;
+    // The median of the k lowest of the `found` box points: one noisy reading cannot set it alone.
+    const auto lowest_median = [&](std::size_t found) {
+      float deepest[32] = {};
+      std::size_t kk = 0;
+      for (std::size_t j = 0; j < found; ++j) keep_lowest(deepest, kk, k, m.box_points[j].z());
+      return deepest[kk / 2];
+    };
+    // Keypoint i deformed to height h along its normal; kept for the rest-conflict test below.
+    const auto push_deformed = [&](std::size_t i, const Eigen::Vector3f& p, const Eigen::Vector3f& nrm, float h) {
+      ++r.keypoints.deformed;
+      m.deformed_rest[deformed_count] = p;
+      m.deformed_depth[deformed_count++] = -h;
+      Target target;
+      target.node = m.kp_node[i];
+      target.keypoint = m.kp_index[i];
+      target.position_m = p + h * nrm;
+      target.kind = TargetKind::kDeformed;
+      (void)out.push(target);
+    };
     for (std::size_t i = 0; i < m.kp_position.size(); ++i) {
       const Eigen::Vector3f& p = m.kp_position[i];
       const Eigen::Vector3f& nrm = m.kp_normal[i];
@@ -310,21 +329,10 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
           const std::size_t found = m.search.points_inside(
               test2_box(p, nrm, m.half_width, m.test2_depth, m.test2_outward), m.box_points.data(), m.box_points.size());
           if (found >= k) {
-            float deepest[32] = {};
-            std::size_t kk = 0;
-            for (std::size_t j = 0; j < found; ++j) keep_lowest(deepest, kk, k, m.box_points[j].z());
-            const float h = deepest[kk / 2] + box2_offset;
+            const float h = lowest_median(found) + box2_offset;
             if (h < -m.test1_half_height) {
               ++r.keypoints.hidden_deformed;
-              ++r.keypoints.deformed;
-              m.deformed_rest[deformed_count] = p;
-              m.deformed_depth[deformed_count++] = -h;
-              Target target;
-              target.node = m.kp_node[i];
-              target.keypoint = m.kp_index[i];
-              target.position_m = p + h * nrm;
-              target.kind = TargetKind::kDeformed;
-              (void)out.push(target);
+              push_deformed(i, p, nrm, h);
             }
           }
         }
@@ -360,13 +368,10 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
         }
         continue;
       }
-      // The deepest surface: the median of the k deepest points (one noisy reading cannot set the
-      // target alone), refined by a plane through the points within `band` of it, evaluated on the
-      // keypoint's axis: on a sloped dimple the deepest point lies off-axis and would overshoot.
-      float deepest[32] = {};
-      std::size_t kk = 0;
-      for (std::size_t j = 0; j < found; ++j) keep_lowest(deepest, kk, k, m.box_points[j].z());
-      float h_box = deepest[kk / 2];
+      // The deepest surface: the median of the k deepest points, refined by a plane through the
+      // points within `band` of it, evaluated on the keypoint's axis: on a sloped dimple the
+      // deepest point lies off-axis and would overshoot.
+      float h_box = lowest_median(found);
       float fitted = 0.0f;
       if (m.config.plane_band_m > 0 &&
           fit_axis_height(m.box_points.data(), found, h_box + band, fitted) &&
@@ -383,12 +388,7 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
         }
         continue;
       }
-      ++r.keypoints.deformed;
-      m.deformed_rest[deformed_count] = p;
-      m.deformed_depth[deformed_count++] = -h;
-      target.position_m = p + h * nrm;
-      target.kind = TargetKind::kDeformed;
-      (void)out.push(target);
+      push_deformed(i, p, nrm, h);
     }
     // Rest anchors that contradict a nearby deformed target (decision 0458).
     const auto slope = static_cast<float>(m.config.rest_conflict_slope);

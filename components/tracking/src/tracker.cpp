@@ -162,9 +162,8 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
     steps += n;
     const fem::StepStats& st = m.stepper.stats();
     const double speed = m.total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / m.total_mass_kg) : 0.0;
-    const bool balanced = st.residual <= m.config.settle_residual ||
-                          st.max_displacement_m <= m.config.settle_rest_displacement_m;
-    if (steps >= m.config.min_steps_per_frame && balanced && speed <= m.config.settle_max_speed_m_per_s) {
+    if (steps >= m.config.min_steps_per_frame && st.balanced(m.config.settle_residual, m.config.settle_rest_displacement_m) &&
+        speed <= m.config.settle_max_speed_m_per_s) {
       s.settled = true;
       break;
     }

@@ -666,7 +666,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   s.valid = st.valid;
   const double speed = total_mass_kg_ > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg_) : 0.0;
   s.settled = st.valid && cur_.steps_since_targets >= cfg_.fem.min_steps_per_frame &&
-              (st.residual <= cfg_.fem.settle_residual || st.max_displacement_m <= cfg_.fem.settle_rest_displacement_m) &&
+              st.balanced(cfg_.fem.settle_residual, cfg_.fem.settle_rest_displacement_m) &&
               speed <= cfg_.fem.settle_max_speed_m_per_s;
   s.q = labelling::fem_quantities(stepper_, kp_set_, std::span<const std::int32_t>(driven_nodes_.data(), driven_count_));
   const auto pos = stepper_.positions_m();

@@ -102,6 +102,13 @@ struct StepStats {
   // on a prescribed component (dimensionless; 0 when nothing is loaded).
   double residual = 0.0;
   double max_displacement_m = 0.0;    // after the last step
+
+  // Static balance, for settle tests: the residual within `residual_tolerance`, or the model at rest
+  // (no node displaced more than `rest_displacement_m`), where the residual is a ratio of two
+  // vanishing forces and says nothing.
+  [[nodiscard]] bool balanced(double residual_tolerance, double rest_displacement_m) const noexcept {
+    return residual <= residual_tolerance || max_displacement_m <= rest_displacement_m;
+  }
 };
 
 class Stepper {
