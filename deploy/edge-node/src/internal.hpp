@@ -52,6 +52,8 @@ struct FrameRecord {
   bool usable = false;            // correspondences applied to the FEM
   bool fem_valid = false;
   bool settled = false;
+  float residual = 0.0F;          // stepper settle residual when labelled
+  float speed_m_per_s = 0.0F;     // free nodes' rms speed when labelled
   std::uint32_t targets = 0;
   std::int64_t fem_steps = 0;
   Eigen::Isometry3d T_board_camera = Eigen::Isometry3d::Identity();

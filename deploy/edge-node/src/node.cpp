@@ -83,6 +83,8 @@ struct FemSnapshot {
   std::int64_t steps_since_targets = 0;
   bool valid = false;
   bool settled = false;
+  float residual = 0.0F;          // stepper settle residual (dimensionless) at the last step
+  float speed_m_per_s = 0.0F;     // free nodes' rms speed, sqrt(2 KE / mass)
   labelling::FemQuantities q;
   std::vector<float> positions_m;      // 3 per surface vertex
   std::vector<float> displacement_m;   // per surface vertex
@@ -218,7 +220,7 @@ class Node {
   std::atomic<std::uint8_t> shared_state_{0};
   std::atomic<const char*> shared_reason_{""};
   std::atomic<std::uint64_t> processed_{0}, late_{0}, held_{0}, unsettled_{0}, unknown_{0}, safe_unknown_{0};
-  std::atomic<std::uint64_t> safe_entries_{0}, degraded_entries_{0}, recoveries_{0}, record_overflow_{0};
+  std::atomic<std::uint64_t> safe_entries_{0}, degraded_entries_{0}, recoveries_{0}, safe_exits_{0}, record_overflow_{0};
   std::array<std::atomic<std::uint64_t>, 5> levels_{};
   detail::Digest digest_;
   std::uint64_t published_ = 0;
@@ -665,6 +667,8 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   s.steps_since_targets = cur_.steps_since_targets;
   s.valid = st.valid;
   const double speed = total_mass_kg_ > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg_) : 0.0;
+  s.residual = static_cast<float>(st.residual);
+  s.speed_m_per_s = static_cast<float>(speed);
   s.settled = st.valid && cur_.steps_since_targets >= cfg_.fem.min_steps_per_frame &&
               st.balanced(cfg_.fem.settle_residual, cfg_.fem.settle_rest_displacement_m) &&
               speed <= cfg_.fem.settle_max_speed_m_per_s;
@@ -748,6 +752,7 @@ void Node::labelling_task(const rt::TickContext&) noexcept {
     if (st == HealthState::kSafe) safe_entries_.fetch_add(1, std::memory_order_relaxed);
     if (st == HealthState::kDegraded && state_ == HealthState::kRunning) degraded_entries_.fetch_add(1, std::memory_order_relaxed);
     if (st == HealthState::kRunning) recoveries_.fetch_add(1, std::memory_order_relaxed);
+    if (state_ == HealthState::kSafe) safe_exits_.fetch_add(1, std::memory_order_relaxed);
     state_ = st;
     shared_state_.store(static_cast<std::uint8_t>(st), std::memory_order_relaxed);
   }
@@ -774,7 +779,9 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
     out = labeller_.label(in);
     reason = out.level == Level::unknown ? labelling::reason_text(out.reason) : "";
   }
-  const bool force_valid = state != HealthState::kSafe && s.valid && (labels_ ? out.force_valid : s.usable);
+  // Without a label model the raw FEM reaction is published, under the same trust rule as the labeller:
+  // a frame the FEM has not settled on carries no force (its reaction is that of a model still moving).
+  const bool force_valid = state != HealthState::kSafe && s.valid && (labels_ ? out.force_valid : s.usable && s.settled);
   const float force = force_valid ? static_cast<float>(labels_ ? out.force_n : s.q.force_n) : 0.0F;
   const bool surface_valid = s.valid && state != HealthState::kSafe;
 
@@ -843,6 +850,8 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
   r.usable = s.usable;
   r.fem_valid = s.valid;
   r.settled = s.settled;
+  r.residual = s.residual;
+  r.speed_m_per_s = s.speed_m_per_s;
   r.targets = s.targets;
   r.fem_steps = s.steps_since_targets;
   r.T_board_camera = s.T_board_camera;
@@ -1024,6 +1033,7 @@ RunReport Node::run() {
   rep_.safe_entries = safe_entries_.load();
   rep_.degraded_entries = degraded_entries_.load();
   rep_.recoveries = recoveries_.load();
+  rep_.safe_exits = safe_exits_.load();
   rep_.unknown_labels = unknown_.load();
   rep_.safe_unknown_published = safe_unknown_.load();
   for (std::size_t i = 0; i < 5; ++i) rep_.level_counts[i] = levels_[i].load();

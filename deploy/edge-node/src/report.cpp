@@ -46,8 +46,8 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
   std::fprintf(f, "  \"pose\": {\"valid\": %" PRIu64 ", \"invalid\": %" PRIu64 "},\n", r.pose_valid, r.pose_invalid);
   std::fprintf(f,
                "  \"health\": {\"camera_lost_events\": %" PRIu64 ", \"safe_entries\": %" PRIu64
-               ", \"degraded_entries\": %" PRIu64 ", \"recoveries\": %" PRIu64 ", \"safe_unknown_published\": %" PRIu64 "},\n",
-               r.camera_lost_events, r.safe_entries, r.degraded_entries, r.recoveries, r.safe_unknown_published);
+               ", \"degraded_entries\": %" PRIu64 ", \"recoveries\": %" PRIu64 ", \"safe_exits\": %" PRIu64 ", \"safe_unknown_published\": %" PRIu64 "},\n",
+               r.camera_lost_events, r.safe_entries, r.degraded_entries, r.recoveries, r.safe_exits, r.safe_unknown_published);
   std::fprintf(f, "  \"labels\": {\"model\": \"%s\", \"unknown\": %" PRIu64, esc(r.label_model).c_str(), r.unknown_labels);
   for (std::size_t i = 0; i < 4; ++i) {
     std::fprintf(f, ", \"%s\": %" PRIu64, labelling::level_name(static_cast<labelling::Level>(i)), r.level_counts[i]);
@@ -103,9 +103,11 @@ void print_summary(const RunReport& r, std::FILE* out) {
                " superseded), %" PRIu64 " late; deadline misses %.3f %%; source: %" PRIu64 " lost/corrupt\n",
                r.frames_in, r.frames_processed, r.frames_dropped, r.frames_superseded, r.frames_late,
                100.0 * r.deadline_miss_fraction, r.source_dropped);
-  std::fprintf(out, "health: %" PRIu64 " camera-lost, %" PRIu64 " SAFE, %" PRIu64 " DEGRADED, %" PRIu64 " recoveries; pose %" PRIu64
-               " valid / %" PRIu64 " not; FEM %" PRIu64 " resets\n",
-               r.camera_lost_events, r.safe_entries, r.degraded_entries, r.recoveries, r.pose_valid, r.pose_invalid, r.fem_resets);
+  std::fprintf(out, "health: %" PRIu64 " camera-lost, %" PRIu64 " SAFE (%" PRIu64 " left), %" PRIu64 " DEGRADED, %" PRIu64
+               " back to RUNNING; pose %" PRIu64 " valid / %" PRIu64 " not; FEM %" PRIu64 " resets, %" PRIu64
+               " frames labelled before it settled\n",
+               r.camera_lost_events, r.safe_entries, r.safe_exits, r.degraded_entries, r.recoveries, r.pose_valid, r.pose_invalid,
+               r.fem_resets, r.unsettled);
   std::fprintf(out, "labels (%s): risk-free %" PRIu64 ", minimal %" PRIu64 ", potential %" PRIu64 ", risk %" PRIu64
                ", unknown %" PRIu64 "\n",
                r.label_model.empty() ? "no label model" : r.label_model.c_str(), r.level_counts[0], r.level_counts[1],
@@ -115,7 +117,7 @@ void print_summary(const RunReport& r, std::FILE* out) {
     std::fprintf(out, "accuracy vs truth (%" PRIu64 " frames): vertex error mean %.2f mm, max %.2f mm (pairing at rest %.2f mm)",
                  a.frames, a.mean_vertex_error_mm, a.max_vertex_error_mm, a.rest_mapping_mm);
     if (a.labelled_frames) std::fprintf(out, "; labelling error %.1f %%", 100.0 * a.labelling_error);
-    if (a.force_frames) std::fprintf(out, "; force RMS %.3f N", a.force_rms_n);
+    if (a.force_frames) std::fprintf(out, "; force RMS %.3f N over %" PRIu64 " frames with a trusted force", a.force_rms_n, a.force_frames);
     std::fprintf(out, "\n");
   }
   if (r.dds) std::fprintf(out, "dds: %" PRIu64 " samples written, %" PRIu64 " dropped\n", r.dds_written, r.dds_dropped);

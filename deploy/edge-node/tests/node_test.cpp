@@ -119,6 +119,7 @@ TEST(EdgeNode, FaultsDegradeAndRecoverWithTheirCounts) {
   EXPECT_EQ(r.camera_lost_events, 1u);        // one stall, one camera-lost event
   EXPECT_GE(r.safe_entries, 1u);              // SAFE while the camera was gone
   EXPECT_GE(r.safe_unknown_published, 10u);   // UNKNOWN kept being published in SAFE
+  EXPECT_GE(r.safe_exits, 1u);                // labels computed again once the camera is back
   EXPECT_GE(r.recoveries, 1u);                // and back to RUNNING afterwards
   // A held-back frame either misses its deadline or is replaced by the next one (dropped, never
   // queued); nothing else is late or dropped.

@@ -95,7 +95,10 @@ TEST(Timing, FaultsDegradeAndRecover) {
   EXPECT_EQ(r.camera_lost_events, 1u);
   EXPECT_GE(r.safe_entries, 1u);
   EXPECT_GE(r.safe_unknown_published, 30u);    // UNKNOWN at the frame rate for ~1.5 s of SAFE
-  EXPECT_GE(r.recoveries, 1u);
+  // Labels flow again once the camera is back. Whether the node then reaches RUNNING or stays
+  // DEGRADED depends on the FEM settling on the pressed frames, not on these faults, so the run
+  // asserts the exit from SAFE (the static-scene fault test in node_test asserts RUNNING).
+  EXPECT_GE(r.safe_exits, 1u);
   EXPECT_GE(r.frames_late + r.frames_dropped + r.frames_superseded, faults->late() / 2);
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_GT(r.frames_processed, 100u);         // and it kept working after the faults

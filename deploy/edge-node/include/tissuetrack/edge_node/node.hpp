@@ -102,6 +102,7 @@ struct RunReport {
   std::uint64_t pose_valid = 0, pose_invalid = 0, held_frames = 0, unsettled = 0;
   std::uint64_t fem_invalid = 0, fem_resets = 0;
   std::uint64_t camera_lost_events = 0, safe_entries = 0, degraded_entries = 0, recoveries = 0;
+  std::uint64_t safe_exits = 0;  // SAFE left for DEGRADED or RUNNING: labels computed again (recoveries: back to RUNNING)
   std::uint64_t unknown_labels = 0, safe_unknown_published = 0;
   std::array<std::uint64_t, 5> level_counts{};  // risk-free .. risk, unknown
   std::string label_model;                      // file, or "" when labels are UNKNOWN("no label model")
