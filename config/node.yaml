@@ -22,6 +22,7 @@ node:
     settle_rest_displacement_m: 1.0e-6  # m; no node displaced more than this: at rest, settled
     max_relax_ticks: 4      # ticks; a frame is labelled at the latest this long after its targets
     support_set: fixed      # node set of the model held at rest
+    damping: slowest_mode   # slowest_mode: critical for the lowest mode on the support (as the tracker) | model
   health:
     camera_lost_s: 0.5      # s without a frame: camera lost, SAFE (label UNKNOWN)
     camera_lost_stop_s: 0   # s without a frame before the node stops with a failure (0: never)

@@ -16,6 +16,7 @@
 #include "tissuetrack/correspondence/matcher.hpp"
 #include "tissuetrack/fem/material_library.hpp"
 #include "tissuetrack/fem/model_file.hpp"
+#include "tissuetrack/fem/modes.hpp"
 #include "tissuetrack/fem/prepare.hpp"
 #include "tissuetrack/fem/stepper.hpp"
 #include "tissuetrack/labelling/fem_features.hpp"
@@ -366,6 +367,10 @@ void Node::configure() {
   sc.sets.push_back({"keypoints", std::max<std::size_t>(1, matcher_.keypoint_count())});
   const fem::NodeSet* support = cfg_.fem.support_set.empty() ? nullptr : model_.find_set(cfg_.fem.support_set);
   if (support) sc.sets.push_back({"support", support->nodes.size()});
+  if (support && cfg_.fem.slowest_mode_damping) {
+    const fem::ModeEstimate mode = fem::lowest_mode(model_, support->nodes);
+    if (mode.omega_rad_s > 0) sc.damping.mass_coefficient_per_s = fem::critical_damping_per_s(mode);
+  }
   stepper_.configure(model_, sc);
   kp_set_ = stepper_.set_index("keypoints");
   if (support) {

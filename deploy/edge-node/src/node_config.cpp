@@ -44,6 +44,7 @@ NodeConfig load_node_config(const std::filesystem::path& file, const std::filesy
   c.fem.settle_rest_displacement_m = f.positive("settle_rest_displacement_m", 1e-6, "m");
   c.fem.max_relax_ticks = static_cast<int>(f.integer_in_range("max_relax_ticks", 4, 1, 1000, "ticks"));
   c.fem.support_set = f.text("support_set", "fixed");
+  c.fem.slowest_mode_damping = f.choice("damping", "slowest_mode", {"model", "slowest_mode"}) == "slowest_mode";
   f.finish();
 
   tt::config::Section h = n.section("health");

@@ -21,6 +21,9 @@ struct FemTaskConfig {
   double settle_rest_displacement_m = 1e-6; // no node displaced more: at rest, settled whatever the residual
   int max_relax_ticks = 4;                // label a frame at the latest this many ticks after its targets
   std::string support_set = "fixed";      // model node set held at rest
+  // Mass-proportional damping: critical for the slowest mode on the support (decision 0201), as the
+  // offline tracker; false: the stepper's size/wave-speed estimate.
+  bool slowest_mode_damping = true;
 };
 
 struct HealthConfig {
