@@ -13,6 +13,11 @@ tool:
   shaft_length: 0.15
   edge_radius: 0.003               # m, rounded rim of the flat tip
   approach: 0.002                  # m above the surface between presses
+kinematics:                        # the robot's own estimate of the tool pose -> tool.txt
+  offset_translation: 0.0005       # m, hand-eye calibration residual, fixed per recording (seeded direction)
+  offset_rotation: 0.2             # deg, about a seeded axis through the tip
+  jitter_translation: 0.0001       # m, per frame and axis (1 sigma)
+  jitter_rotation: 0.05            # deg, per frame and axis (1 sigma)
 presses:                           # deep, shallow, middle (force levels: platform/sim/README.md)
   - {start: 0.2, down: 1.5, hold: 0.3, up: 0.8, depth: 0.003, position: [0.0, 0.0]}
   - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.002, position: [0.018, 0.010], tilt: 12, tilt_azimuth: 90}

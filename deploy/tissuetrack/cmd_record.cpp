@@ -70,6 +70,10 @@ int run_record(const RecordArgs& a) {
       rec_storage->enable_truth(truth->truth_info());
       rec_storage->copy_in(truth->board_file(), "board.yaml");
     }
+    // A source that knows the robot's kinematics writes tool.yaml and tool.txt.
+    if (const auto* kin = dynamic_cast<const recording::KinematicsProvider*>(src.get()); kin != nullptr) {
+      if (const auto geometry = kin->tool_geometry()) rec_storage->enable_tool(*geometry);
+    }
   } catch (const recording::RecordingError& e) {
     std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
     return kExitFailure;

@@ -7,6 +7,7 @@
 
 #include "synthetic_scene.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/correspondence/tool_targets.hpp"
 #include "tissuetrack/rt/testing/allocation_counter.hpp"
 
 namespace tt::correspondence {
@@ -66,6 +67,30 @@ TEST(MatcherAllocations, GridIndexAllocatesNothingPerFrame) {
   EXPECT_EQ(grid.targets, octree.targets);
   EXPECT_EQ(grid.allocations, 0u);
   EXPECT_GT(octree.allocations, 0u);  // the counter sees what the octree rebuild does
+}
+
+TEST(ToolTargetAllocations, ProcessAllocatesNothing) {
+  ASSERT_TRUE(tt::rt::testing::interposer_active());
+  testing::Scene scene;
+  fem::ObbSizes obb;
+  obb.half_width_m = 0.003;
+  obb.test1_half_height_m = 0.002;
+  obb.test2_depth_m = 0.025;
+  fem::Model model = testing::make_slab_model(scene, 0.005, obb);
+  for (std::size_t i = 0; i < model.mesh.nodes_m.size(); ++i) model.surface.nodes.push_back(static_cast<std::int32_t>(i));
+  ToolTargets tool;
+  tool.configure(model, Eigen::Isometry3d::Identity(), ToolShape{0.015, 0.003, 0.03}, 0.0, {});
+  TargetList out;
+  out.reserve(tool.candidate_count());
+  std::size_t driven = 0;
+  AllocationCounter guard;
+  for (int i = 0; i < 6; ++i) {
+    const std::array<double, 7> pose{0.001 * i, 0.0, scene.top_m - 0.0005 * i, 0, 0, 0, 1};
+    driven += tool.process(pose, true, out);
+  }
+  guard.stop();
+  EXPECT_GT(driven, 5u);
+  EXPECT_EQ(guard.allocations(), 0u);
 }
 
 }  // namespace

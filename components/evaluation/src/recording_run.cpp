@@ -33,6 +33,7 @@ RecordingInfo inspect_recording(const std::filesystem::path& dir, const std::fil
   info.intrinsics = recording::read_camera_file(dir / "camera.yaml").intrinsics;
   if (std::filesystem::exists(dir / "groundtruth.txt")) info.groundtruth = pose::Trajectory::load(dir / "groundtruth.txt");
   info.has_truth = recording::TruthReader::present(dir);
+  if (const auto kin = recording::read_tool_kinematics(dir)) info.tool = kin->geometry;
   return info;
 }
 
@@ -245,7 +246,10 @@ TrackReport run_tracker(const fem::Model& model, const std::filesystem::path& di
   const double cell_m = info.has_truth ? 2.0 * mean_edge_m(truth.rest, truth.triangles) : 0.001;
 
   tracking::Tracker tracker;
-  tracker.configure(model, info.board, info.intrinsics, options.tracker, info.groundtruth);
+  tracking::TrackerConfig config = options.tracker;
+  r.has_kinematics = info.tool.has_value();
+  if (info.tool) config.tool = {info.tool->diameter_m, info.tool->edge_radius_m, info.tool->head_length_m};
+  tracker.configure(model, info.board, info.intrinsics, config, info.groundtruth);
 
   recording::TruthFrame tf;
   std::vector<Eigen::Vector3d> true_vertices;
@@ -261,6 +265,8 @@ TrackReport run_tracker(const fem::Model& model, const std::filesystem::path& di
       case tracking::FrameOutcome::kFemInvalid: ++r.fem_invalid; break;
     }
     if (s.outcome == tracking::FrameOutcome::kTracked && !s.settled) ++r.unsettled;
+    if (s.tool_targets > 0) ++r.tool_frames;
+    r.tool_targets += s.tool_targets;
     ++r.pose_status[static_cast<std::size_t>(s.pose_status)];
     ++r.match_status[static_cast<std::size_t>(s.match_status)];
     r.times.pose_s.add(seconds(s.pose_ns));
@@ -295,6 +301,10 @@ TrackReport run_tracker(const fem::Model& model, const std::filesystem::path& di
           throw std::runtime_error(dir.string() + "/truth: frame at " + tf.stamp_text + " has " +
                                    std::to_string(tf.surface_m.size()) + " surface vertices, the first has " +
                                    std::to_string(truth.rest.size()));
+        }
+        if (s.outcome == tracking::FrameOutcome::kTracked) {
+          fe.estimated_force_n = tracker.stepper().reaction_n(tracker.keypoint_set()).norm();
+          r.force_error_n.add(fe.estimated_force_n - fe.true_force_n);
         }
         truth.to_model(tf, true_vertices);
         const auto pos = tracker.positions_m();
@@ -371,6 +381,21 @@ std::string format_track_report(const std::vector<TrackReport>& reports) {
     std::snprintf(buf, sizeof buf, "%-*s %9zu %11.3f %11.3f %11.3f %6.2f%% (%zu/%zu)\n", w, r.name.c_str(), t.count, t.median,
                   t.p95, rt.median, 100.0 * r.false_deformed_rate(), r.false_deformed, r.still_targets);
     o << buf;
+  }
+  o << "\nForce magnitude (reaction of the driven nodes) against the truth's tool force, tracked frames\n";
+  for (const auto& r : reports) {
+    if (!r.has_truth) continue;
+    const ErrorSummary f = r.force_error_n.summary();
+    std::snprintf(buf, sizeof buf, "%-*s RMS %.3f N, mean %+.3f N, max |error| %.3f N over %zu frames; kinematics: %s",
+                  w, r.name.c_str(), r.force_error_n.rms(), f.mean, r.force_error_n.max_abs(), f.count,
+                  r.has_kinematics ? "tool.txt" : "none");
+    o << buf;
+    if (r.has_kinematics) {
+      std::snprintf(buf, sizeof buf, ", %zu frames with tool targets (%.1f nodes each)", r.tool_frames,
+                    r.tool_frames ? static_cast<double>(r.tool_targets) / static_cast<double>(r.tool_frames) : 0.0);
+      o << buf;
+    }
+    o << "\n";
   }
   o << "\nFrames and camera pose\n";
   for (const auto& r : reports) {
@@ -455,8 +480,12 @@ std::string track_report_json(const std::vector<TrackReport>& reports) {
         << "     \"target_error\": " << json_summary(r.target_m, 1e3) << ",\n"
         << "     \"rest_target_error\": " << json_summary(r.rest_target_m, 1e3) << ",\n"
         << "     \"still_targets\": " << r.still_targets << ", \"false_deformed\": " << r.false_deformed
-        << ", \"false_deformed_rate\": " << r.false_deformed_rate() << ",\n";
+        << ", \"false_deformed_rate\": " << r.false_deformed_rate() << ",\n"
+        << "     \"force_error_n\": {\"rms\": " << r.force_error_n.rms() << ", \"max_abs\": " << r.force_error_n.max_abs()
+        << ", \"count\": " << r.force_error_n.size() << "},\n";
     }
+    o << "     \"kinematics\": " << (r.has_kinematics ? "true" : "false") << ", \"tool_frames\": " << r.tool_frames
+      << ", \"tool_targets\": " << r.tool_targets << ",\n";
     if (r.pose_translation_m.size()) {
       o << "     \"pose_translation_error\": " << json_summary(r.pose_translation_m, 1e3) << ",\n"
         << "     \"pose_rotation_error\": " << json_summary(r.pose_rotation_deg, 1.0) << ",\n";

@@ -46,10 +46,11 @@ std::size_t recorded_frames(const fs::path& dir) {
   return std::min(recording::read_index(dir / "rgb.txt").entries.size(), kFrames);
 }
 
-// Kidney: during its 3.5 mm press the 15 mm tool hides every keypoint beneath it, so the deepest
-// part of the press is never observed and the model there stays near rest (max 3.55 mm, the press
-// depth). The 3 mm target is not met on that scene yet; the bound below guards against getting worse.
-double vertex_max_bound_mm(const std::string& scene) { return scene == "kidney" ? 4.0 : 3.0; }
+// The 3 mm target on every scene. Before the robot's kinematic tool pose drove the surface under the
+// tool (decision 0459), the kidney needed 4 mm: the tool hid every keypoint beneath it and the model
+// stayed at rest there (max 3.55 mm, the press depth). Full-length recordings now give max 1.70 mm
+// (kidney), 1.02 mm (sponge), see the decision record for brain and the 90-frame figures.
+double vertex_max_bound_mm(const std::string&) { return 3.0; }
 
 class SimScene : public ::testing::TestWithParam<const char*> {};
 
@@ -89,13 +90,18 @@ TEST_P(SimScene, TrackErrorTableAndCorrespondenceAccuracy) {
   }
   EXPECT_GT(r.still_targets, 1000u);
   EXPECT_LE(r.false_deformed_rate(), 0.02);
+  // The shipped scenes carry the robot's kinematics: the press drives the model in many frames.
+  EXPECT_TRUE(r.has_kinematics);
+  EXPECT_GT(r.tool_frames, 20u);
 }
 
-// The press must be seen: OBB test 2 produces enough deformed targets. Disabled while the
-// simulated presses reach only 2.4-3.5 mm (deeper ones still invert the truth mesh beside the rim,
-// docs/decisions/0305-unilateral-tool-contact.md): the keypoints under the tool are hidden by it and
-// those around it move less than OBB test 1 tolerates, so the kidney's recording yields 7 deformed
-// targets in 90 frames.
+// The press must be seen by the camera: OBB test 2 produces enough deformed targets. Still disabled:
+// the simulated presses reach only 2.4-3.5 mm (deeper ones still invert the truth mesh beside the
+// rim, docs/decisions/0305-unilateral-tool-contact.md), the keypoints under the tool are hidden by
+// it and those around it move less than OBB test 1 tolerates, so the kidney's full recording yields
+// 8 deformed targets in 209 frames. The press now reaches the model through the robot's kinematics
+// instead (tool_frames in TrackErrorTableAndCorrespondenceAccuracy, decision 0459); this test is
+// about the camera alone.
 TEST_P(SimScene, DISABLED_PressesDriveDeformedTargets) {
   const fs::path dir = recording(GetParam());
   REQUIRE_RECORDING(dir);

@@ -52,6 +52,9 @@ struct Tracker::Impl {
   correspondence::Matcher matcher;
   fem::Stepper stepper;
   correspondence::TargetList targets;
+  correspondence::ToolTargets tool;
+  correspondence::TargetList tool_targets;
+  std::vector<std::uint8_t> tool_driven;  // per mesh node: a tool target drives it this frame
   std::vector<fem::NodeTarget> node_targets;
   std::vector<std::int32_t> target_nodes;
   std::size_t target_node_count = 0;
@@ -77,13 +80,22 @@ void Tracker::configure(const fem::Model& model, const pose::BoardSpec& board,
   m.pose.configure(board, config.pose, intrinsics, std::move(ground_truth));
   m.matcher.configure(model, board.T_board_model, intrinsics, config.matcher);
   m.targets = m.matcher.make_target_list();
-  m.node_targets.resize(m.matcher.keypoint_count());
-  m.target_nodes.resize(m.matcher.keypoint_count());
+  const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
+  if (config.matcher.tool_kinematics && config.tool.diameter_m > 0.0) {
+    const std::span<const std::int32_t> held = support ? std::span<const std::int32_t>(support->nodes) : std::span<const std::int32_t>();
+    m.tool.configure(model, board.T_board_model, config.tool, config.matcher.tool_contact_margin_m, held);
+  }
+  m.tool_targets.reserve(m.tool.candidate_count());
+  m.tool_driven.assign(model.mesh.nodes_m.size(), 0);
+  const std::size_t capacity = m.matcher.keypoint_count() + m.tool.candidate_count();
+  m.node_targets.resize(capacity);
+  m.target_nodes.resize(capacity);
 
   fem::StepperConfig sc = config.stepper;
   sc.sets.clear();
-  sc.sets.push_back({"keypoints", std::max<std::size_t>(1, m.matcher.keypoint_count())});
-  const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
+  // One set for everything that drives the surface (keypoints and the tool): its reaction is the
+  // force the surroundings exert on the model.
+  sc.sets.push_back({"keypoints", std::max<std::size_t>(1, capacity)});
   if (support) sc.sets.push_back({"support", support->nodes.size()});
   if (config.damping == TrackerConfig::Damping::kSlowestMode && support) {
     const fem::ModeEstimate mode = fem::lowest_mode(model, support->nodes);
@@ -120,13 +132,33 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   const correspondence::FrameResult match =
       m.matcher.process(frame, m.last_pose.T_board_camera, m.last_pose.valid(), m.targets);
   s.match_status = match.status;
-  s.targets = static_cast<std::uint32_t>(m.targets.size());
   s.deformed_targets = match.keypoints.deformed;
   s.keypoints = match.keypoints;
   s.match_timings = match.timings;
   s.cloud_points = match.cloud_points;
-  m.target_node_count = m.targets.size();
-  for (std::size_t i = 0; i < m.targets.size(); ++i) m.target_nodes[i] = m.targets[i].node;
+  // Tool targets first; a visual target for a node the tool drives is dropped (the camera cannot
+  // see under the tool, the kinematics know where its face is).
+  const std::size_t tool_count = m.tool.process(frame.tool_pose, frame.tool_pose_valid, m.tool_targets);
+  const bool visual = match.status == correspondence::FrameStatus::kOk;
+  std::size_t n_targets = 0;
+  for (const auto& t : m.tool_targets) {
+    m.tool_driven[static_cast<std::size_t>(t.node)] = 1;
+    m.node_targets[n_targets++] = {t.node, t.position_m, fem::kAllAxes};
+  }
+  if (visual) {
+    for (const auto& t : m.targets) {
+      if (m.tool_driven[static_cast<std::size_t>(t.node)] != 0) {
+        ++s.replaced_targets;
+        continue;
+      }
+      m.node_targets[n_targets++] = {t.node, t.position_m, fem::kAllAxes};
+    }
+  }
+  for (const auto& t : m.tool_targets) m.tool_driven[static_cast<std::size_t>(t.node)] = 0;
+  s.tool_targets = static_cast<std::uint32_t>(tool_count);
+  s.targets = static_cast<std::uint32_t>(n_targets);
+  m.target_node_count = n_targets;
+  for (std::size_t i = 0; i < n_targets; ++i) m.target_nodes[i] = m.node_targets[i].node;
   const auto t2 = clock::now();
   s.pose_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
   s.match_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t2 - t1).count();
@@ -135,20 +167,14 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
     m.stepper.reset();
     m.needs_reset = false;
   }
-  if (match.status != correspondence::FrameStatus::kOk || m.targets.size() == 0) {
+  if (n_targets == 0) {
     // Nothing measured this frame: the tissue keeps the shape it had, and the frame says so.
     s.outcome = FrameOutcome::kHeld;
     ++health_.held;
     s.max_displacement_m = m.stepper.stats().max_displacement_m;
     return s;
   }
-  for (std::size_t i = 0; i < m.targets.size(); ++i) {
-    m.node_targets[i].node = m.targets[i].node;
-    m.node_targets[i].position_m = m.targets[i].position_m;
-    m.node_targets[i].axes = fem::kAllAxes;
-  }
-  const auto status = m.stepper.set_targets(
-      m.keypoint_set, std::span<const fem::NodeTarget>(m.node_targets.data(), m.targets.size()));
+  const auto status = m.stepper.set_targets(m.keypoint_set, std::span<const fem::NodeTarget>(m.node_targets.data(), n_targets));
   if (status != fem::TargetStatus::ok) {
     s.outcome = FrameOutcome::kHeld;
     ++health_.held;
@@ -187,6 +213,7 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
 
 std::span<const Eigen::Vector3f> Tracker::positions_m() const noexcept { return impl_->stepper.positions_m(); }
 const correspondence::TargetList& Tracker::last_targets() const noexcept { return impl_->targets; }
+const correspondence::TargetList& Tracker::last_tool_targets() const noexcept { return impl_->tool_targets; }
 const pose::PoseResult& Tracker::last_pose() const noexcept { return impl_->last_pose; }
 const pose::PoseHealth& Tracker::pose_health() const noexcept { return impl_->pose.health(); }
 const correspondence::Health& Tracker::match_health() const noexcept { return impl_->matcher.health(); }

@@ -183,5 +183,80 @@ TEST(Tracker, ModelWithoutKeypointsIsHeldEveryFrame) {
   EXPECT_EQ(r.match_status, correspondence::FrameStatus::kNoKeypoints);
 }
 
+// The robot's kinematic tool pose drives the nodes under the tool, which the camera (here: a flat
+// slab seen at rest) cannot see, and replaces their visual rest anchors.
+struct ToolRig {
+  Scene scene;  // flat slab at rest: the camera sees no deformation at all
+  fem::Model model = slab_model(scene);
+  Eigen::Isometry3d T_board_camera = correspondence::testing::camera_above(scene, 0.5, 0);
+  frame::CameraIntrinsics intr;
+  Tracker tracker;
+  explicit ToolRig(bool kinematics) {
+    pose::Trajectory traj;
+    traj.add(1.0, T_board_camera);
+    TrackerConfig c;
+    c.pose.source = pose::PoseSource::kGroundTruth;
+    c.stepper.threads = 1;
+    c.matcher.tool_kinematics = kinematics;
+    c.tool = {0.025, 0.002, 0.03};  // covers the centre node and its four neighbours (10 mm grid)
+    tracker.configure(model, pose::BoardSpec{}, intr, c, traj);
+  }
+  // Tool tip `depth_m` below the top face at the slab's centre, axis up (board = model frame).
+  frame::RgbdFrame frame(double stamp, double depth_m, bool tool_valid) const {
+    frame::RgbdFrame f = correspondence::testing::render_depth(scene, intr, T_board_camera, 0.0, 1);
+    f.stamp_s = stamp;
+    f.tool_pose_valid = tool_valid;
+    f.tool_pose = {0.0, 0.0, scene.top_m - depth_m, 0, 0, 0, 1};
+    return f;
+  }
+  [[nodiscard]] double centre_z() const {
+    return positions_z(correspondence::testing::slab_node(kNx / 2, kNy / 2, kNz));
+  }
+  [[nodiscard]] double positions_z(std::int32_t node) const {
+    return static_cast<double>(tracker.positions_m()[static_cast<std::size_t>(node)].z());
+  }
+};
+
+TEST(TrackerTool, KinematicToolDrivesTheNodesUnderItAndTakesPrecedence) {
+  ToolRig rig(true);
+  const FrameSummary s = rig.tracker.process_frame(rig.frame(1.0, 0.002, true), 0);
+  ASSERT_EQ(s.outcome, FrameOutcome::kTracked) << rig.tracker.describe_invalid();
+  EXPECT_EQ(s.match_status, correspondence::FrameStatus::kOk);
+  EXPECT_EQ(s.tool_targets, 5u) << "the centre node and its four neighbours lie inside the 25 mm tool";
+  EXPECT_EQ(rig.tracker.last_tool_targets().size(), 5u);
+  EXPECT_GE(s.replaced_targets, 1u) << "the centre keypoint's rest anchor gives way to the tool";
+  EXPECT_EQ(s.targets, rig.tracker.target_nodes().size());
+  EXPECT_EQ(s.targets + s.replaced_targets, s.tool_targets + rig.tracker.last_targets().size());
+  EXPECT_NEAR(rig.centre_z(), rig.scene.top_m - 0.002, 1e-4) << "pressed to the tool face";
+  // A corner of the top face, far from the tool, stays at rest.
+  EXPECT_NEAR(rig.positions_z(correspondence::testing::slab_node(1, 1, kNz)), rig.scene.top_m, 2e-4);
+  // The driven set's reaction is the force the tool exerts on the model: into the tissue (-z).
+  EXPECT_LT(rig.tracker.stepper().reaction_n(rig.tracker.keypoint_set()).z(), 0.0);
+
+  // No camera pose (no trajectory sample at 7 s): the tool alone still tracks the frame.
+  const FrameSummary blind = rig.tracker.process_frame(rig.frame(7.0, 0.003, true), 1);
+  EXPECT_EQ(blind.match_status, correspondence::FrameStatus::kPoseInvalid);
+  EXPECT_EQ(blind.outcome, FrameOutcome::kTracked);
+  EXPECT_EQ(blind.targets, blind.tool_targets);
+  EXPECT_NEAR(rig.centre_z(), rig.scene.top_m - 0.003, 1e-4);
+
+  // Without a tool pose and without a camera pose the frame is held, as before.
+  const FrameSummary held = rig.tracker.process_frame(rig.frame(7.0, 0.003, false), 2);
+  EXPECT_EQ(held.outcome, FrameOutcome::kHeld);
+  EXPECT_EQ(held.tool_targets, 0u);
+}
+
+TEST(TrackerTool, ToolAboveTheTissueOrKinematicsOffDriveNothing) {
+  ToolRig on(true);
+  const FrameSummary above = on.tracker.process_frame(on.frame(1.0, -0.001, true), 0);
+  EXPECT_EQ(above.tool_targets, 0u);
+  EXPECT_EQ(above.replaced_targets, 0u);
+  EXPECT_NEAR(on.centre_z(), on.scene.top_m, 1e-4);
+  ToolRig off(false);
+  const FrameSummary s = off.tracker.process_frame(off.frame(1.0, 0.002, true), 0);
+  EXPECT_EQ(s.tool_targets, 0u);
+  EXPECT_NEAR(off.centre_z(), off.scene.top_m, 1e-4) << "kinematics off: the camera sees rest";
+}
+
 }  // namespace
 }  // namespace tt::tracking

@@ -48,6 +48,15 @@ void Recorder::enable_truth(const recording::TruthInfo& info) {
   truth_.emplace(opt_.dir, info);
 }
 
+void Recorder::enable_tool(const recording::ToolGeometry& geometry) {
+  if (frames_ > 0) throw RecordingError(opt_.dir.string() + ": kinematics must be enabled before the first frame");
+  const std::string text = recording::format_tool_file(geometry);
+  recording::write_file(opt_.dir / recording::layout::kToolFile, text.data(), text.size());
+  tool_ = recording::AppendFile(opt_.dir / recording::layout::kToolPose);
+  tool_.append("# tool pose from the robot's kinematics (tool -> board; an estimate, not truth)\n"
+               "# timestamp tx ty tz qx qy qz qw\n");
+}
+
 void Recorder::copy_in(const fs::path& source, const std::string& name) {
   std::ifstream in(source, std::ios::binary);
   if (!in) throw RecordingError(source.string() + ": cannot open to copy into the recording");
@@ -98,6 +107,13 @@ bool Recorder::write(const frame::RgbdFrame& f, const recording::TruthFrame* tru
       groundtruth_.append(buf);
     }
   }
+  if (tool_.is_open() && f.tool_pose_valid) {
+    const auto& p = f.tool_pose;
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", stamp.c_str(), p[0], p[1], p[2], p[3], p[4],
+                  p[5], p[6]);
+    tool_.append(buf);
+  }
   ++frames_;
   last_stamp_s_ = rounded;
   const auto now = std::chrono::steady_clock::now();
@@ -115,6 +131,7 @@ void Recorder::close() {
   depth_.close();
   if (truth_) truth_->close();
   groundtruth_.close();
+  tool_.close();
   recording::sync_filesystem(opt_.dir);
 }
 

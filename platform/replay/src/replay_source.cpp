@@ -94,6 +94,13 @@ void ReplaySource::open() {
                                     std::to_string(depth_.entries.size()) + ", no colour/depth pair within " + buf +
                                     " s)");
   }
+  tool_ = recording::read_tool_kinematics(dir);
+  tool_index_.assign(pairs_.size(), -1);
+  if (tool_) {
+    for (std::size_t i = 0; i < pairs_.size(); ++i) {
+      tool_index_[i] = recording::nearest_pose(tool_->poses, colour_.entries[pairs_[i].colour].stamp_s, opt_.tool_tolerance_s);
+    }
+  }
   const int w = camera_.intrinsics.width_px;
   const int h = camera_.intrinsics.height_px;
   for (std::uint32_t i = 0; i < kPool; ++i) impl_->pool[i].frame.allocate(w, h);
@@ -149,7 +156,8 @@ void ReplaySource::reader_main() noexcept {
     const double period = pairs_.size() > 1 ? span / static_cast<double>(pairs_.size() - 1) : 1.0 / 30.0;
     double offset = 0.0;
     do {
-      for (const auto& p : pairs_) {
+      for (std::size_t pi = 0; pi < pairs_.size(); ++pi) {
+        const auto& p = pairs_[pi];
         // Wait for a free slot while no more than read_ahead frames are decoded ahead.
         std::uint32_t slot = decltype(m.pool)::kNone;
         while (true) {
@@ -180,6 +188,13 @@ void ReplaySource::reader_main() noexcept {
           continue;
         }
         s.stamp_s = c.stamp_s + offset;
+        s.frame.tool_pose_valid = tool_index_[pi] >= 0;
+        if (s.frame.tool_pose_valid) {
+          const auto& tp = tool_->poses[static_cast<std::size_t>(tool_index_[pi])];
+          const auto& t = tp.translation_m;
+          const auto& q = tp.quaternion_xyzw;
+          s.frame.tool_pose = {t[0], t[1], t[2], q[0], q[1], q[2], q[3]};
+        }
         if (!push({ItemKind::kFrame, slot})) return;
       }
       offset += span + period;
@@ -234,6 +249,8 @@ ReadStatus ReplaySource::read(RgbdFrame& frame) noexcept {
   frame.stamp_s = s.stamp_s;
   frame.capture_time_ns = due;
   frame.intrinsics = camera_.intrinsics;
+  frame.tool_pose_valid = s.frame.tool_pose_valid;
+  frame.tool_pose = s.frame.tool_pose;
   m.pool.release(m.pending.slot);
   m.in_flight.fetch_sub(1, std::memory_order_acq_rel);
   m.have_pending = false;
@@ -259,6 +276,15 @@ frame::SourceHealth ReplaySource::health() const noexcept {
   }
   std::snprintf(h.last_error, sizeof h.last_error, "%s", e.c_str());
   return h;
+}
+
+std::optional<recording::ToolGeometry> ReplaySource::tool_geometry() const {
+  if (!tool_) return std::nullopt;
+  return tool_->geometry;
+}
+
+std::size_t ReplaySource::frames_with_tool_pose() const {
+  return static_cast<std::size_t>(std::count_if(tool_index_.begin(), tool_index_.end(), [](long i) { return i >= 0; }));
 }
 
 std::string ReplaySource::describe() const { return "replay:" + opt_.dir.string(); }

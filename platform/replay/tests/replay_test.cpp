@@ -291,3 +291,90 @@ TEST(Replay, WrongFrameBufferFailsWithoutWriting) {
 
 }  // namespace
 }  // namespace tt::replay
+
+namespace tt::replay {
+namespace {
+
+// tool.txt / tool.yaml next to the frames of `w` (frames at t0 + i/30 s).
+void write_tool(const TumWriter& w, const std::string& lines, bool geometry = true) {
+  std::ofstream(w.dir / "tool.txt") << "# timestamp tx ty tz qx qy qz qw\n" << lines;
+  if (geometry) std::ofstream(w.dir / "tool.yaml") << "diameter: 0.015\nedge_radius: 0.003\nhead_length: 0.03\n";
+}
+
+std::string tool_line(double stamp, double x) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.6f %.6f 0.010000 -0.020000 0 0 0 1\n", stamp, x);
+  return buf;
+}
+
+TEST(ReplayTool, KinematicPoseGoesWithTheNearestFrameWithinTolerance) {
+  TumWriter w("replay_tool");
+  w.camera();
+  w.frames(5);
+  const double t0 = 1305031102.175304;
+  // Frames 0, 1, 3 have a pose a few ms off; frame 2 none; frame 4's is 50 ms away (beyond 20 ms).
+  write_tool(w, tool_line(t0 + 0 / 30.0 + 0.003, 0.0) + tool_line(t0 + 1 / 30.0 - 0.004, 0.1) +
+                    tool_line(t0 + 3 / 30.0 + 0.002, 0.3) + tool_line(t0 + 4 / 30.0 + 0.05, 0.4));
+  ReplaySource s(at(w.dir));
+  s.open();
+  ASSERT_TRUE(s.tool_geometry().has_value());
+  EXPECT_DOUBLE_EQ(s.tool_geometry()->diameter_m, 0.015);
+  EXPECT_DOUBLE_EQ(s.tool_geometry()->edge_radius_m, 0.003);
+  EXPECT_EQ(s.frames_with_tool_pose(), 3u);
+  RgbdFrame f;
+  f.allocate(w.width, w.height);
+  s.start();
+  const bool valid[5] = {true, true, false, true, false};
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_EQ(next(s, f), ReadStatus::kFrame) << i;
+    EXPECT_EQ(f.tool_pose_valid, valid[i]) << "frame " << i;
+    if (valid[i]) {
+      EXPECT_DOUBLE_EQ(f.tool_pose[0], 0.1 * i);
+      EXPECT_DOUBLE_EQ(f.tool_pose[2], -0.02);
+      EXPECT_DOUBLE_EQ(f.tool_pose[6], 1.0);
+    }
+  }
+  s.stop();
+}
+
+TEST(ReplayTool, WithoutToolFileFramesHaveNoKinematics) {
+  TumWriter w("replay_notool");
+  w.camera();
+  w.frames(2);
+  ReplaySource s(at(w.dir));
+  s.open();
+  EXPECT_FALSE(s.tool_geometry().has_value());
+  EXPECT_EQ(s.frames_with_tool_pose(), 0u);
+  RgbdFrame f;
+  f.allocate(w.width, w.height);
+  f.tool_pose_valid = true;  // must be overwritten
+  s.start();
+  ASSERT_EQ(next(s, f), ReadStatus::kFrame);
+  EXPECT_FALSE(f.tool_pose_valid);
+  s.stop();
+}
+
+TEST(ReplayTool, MalformedLineOrMissingGeometryNameFileAndLine) {
+  TumWriter w("replay_badtool");
+  w.camera();
+  w.frames(2);
+  const double t0 = 1305031102.175304;
+  write_tool(w, tool_line(t0, 0.0) + "1305031102.300000 0.1 0.2 x 0 0 0 1\n");
+  std::string e = open_error(at(w.dir));
+  EXPECT_NE(e.find("tool.txt:3"), std::string::npos) << e;
+  write_tool(w, tool_line(t0, 0.0) + "1305031102.300000 0.1 0.2 0.3 0 0 0 3\n");
+  e = open_error(at(w.dir));
+  EXPECT_NE(e.find("tool.txt:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("quaternion"), std::string::npos) << e;
+  std::filesystem::remove(w.dir / "tool.yaml");
+  write_tool(w, tool_line(t0, 0.0), false);
+  e = open_error(at(w.dir));
+  EXPECT_NE(e.find("tool.yaml"), std::string::npos) << e;
+  std::ofstream(w.dir / "tool.yaml") << "diameter: 0.015\nedge_radius: 0.02\n";  // rim larger than the radius
+  e = open_error(at(w.dir));
+  EXPECT_NE(e.find("tool.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("edge_radius"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace tt::replay

@@ -55,6 +55,34 @@ std::vector<Press> jittered_presses(const std::vector<Press>& presses, const Pre
   return out;
 }
 
+namespace {
+
+// A unit vector uniform on the sphere from two numbers of `stream`'s index pair.
+Eigen::Vector3d seeded_direction(std::uint64_t seed, std::uint64_t index) {
+  const double z = 2.0 * hash_uniform(seed, 0, index, 5) - 1.0;
+  const double phi = 2.0 * M_PI * hash_uniform(seed, 0, index + 1, 5);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+}  // namespace
+
+Eigen::Isometry3d kinematic_offset(const KinematicsModel& k, std::uint64_t seed) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = k.offset_translation_m * seeded_direction(seed, 0);
+  T.linear() = Eigen::AngleAxisd(k.offset_rotation_deg * M_PI / 180.0, seeded_direction(seed, 2)).toRotationMatrix();
+  return T;
+}
+
+Eigen::Isometry3d kinematic_jitter(const KinematicsModel& k, std::uint64_t seed, std::uint64_t frame) {
+  const auto n = [&](std::uint64_t i) { return hash_normal(seed, frame + 1, i, 5); };
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = k.jitter_translation_m * Eigen::Vector3d(n(0), n(1), n(2));
+  const Eigen::Vector3d w = (k.jitter_rotation_deg * M_PI / 180.0) * Eigen::Vector3d(n(3), n(4), n(5));
+  if (w.norm() > 0.0) T.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  return T;
+}
+
 Scene load_scene(const std::string& name_or_file, const fs::path& config_dir) {
   Scene sc;
   const bool is_file = name_or_file.find('/') != std::string::npos || fs::path(name_or_file).extension() == ".yaml";
@@ -91,6 +119,17 @@ Scene load_scene(const std::string& name_or_file, const fs::path& config_dir) {
   sc.approach_m = tool.in_range("approach", 0.01, 0.0, 0.2, "m");
   sc.tool_bgr = colour(tool, "colour", sc.tool_bgr);
   tool.finish();
+
+  if (root.has("kinematics")) {
+    config::Section kin = root.section("kinematics");
+    auto& k = sc.kinematics;
+    k.enabled = kin.boolean("enabled", true);
+    k.offset_translation_m = kin.in_range("offset_translation", k.offset_translation_m, 0.0, 0.05, "m");
+    k.offset_rotation_deg = kin.in_range("offset_rotation", k.offset_rotation_deg, 0.0, 10.0, "deg");
+    k.jitter_translation_m = kin.in_range("jitter_translation", k.jitter_translation_m, 0.0, 0.01, "m");
+    k.jitter_rotation_deg = kin.in_range("jitter_rotation", k.jitter_rotation_deg, 0.0, 5.0, "deg");
+    kin.finish();
+  }
 
   for (config::Section& p : root.sections("presses", true)) {
     Press pr;

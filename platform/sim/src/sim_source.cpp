@@ -245,6 +245,7 @@ struct SimSource::Impl {
   std::size_t tracker_elements = 0;
   std::size_t surface_caps_removed = 0;
   Eigen::Isometry3d T_board_model = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_tool_offset = Eigen::Isometry3d::Identity();  // kinematic calibration error
   ToolMotion motion;
 
   // Surface of the truth mesh, compactly indexed.
@@ -448,6 +449,7 @@ void SimSource::open() {
     m.truth.camera_pose = recording::PoseStamped{};
     m.truth.stamp_text.reserve(32);
     m.frames = sc.frame_count();
+    if (sc.kinematics.enabled) m.T_tool_offset = kinematic_offset(sc.kinematics, opt_.seed);
   } catch (const config::ConfigError& e) {
     throw frame::SourceError(e.what());
   } catch (const fem::ModelError& e) {
@@ -533,6 +535,13 @@ ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept {
   const Eigen::Vector3d force = m.T_board_model.linear() * m.stepper.reaction_n(m.tool_set);
   m.truth.tool_force_n = {force.x(), force.y(), force.z()};
   *m.truth.camera_pose = to_pose(stamp, T_board_camera);
+  f.tool_pose_valid = sc.kinematics.enabled;
+  if (sc.kinematics.enabled) {
+    const Eigen::Isometry3d T_kin =
+        T_board_tool * m.T_tool_offset * kinematic_jitter(sc.kinematics, opt_.seed, static_cast<std::uint64_t>(m.frame_index));
+    const Eigen::Quaterniond q(T_kin.rotation());
+    f.tool_pose = {T_kin.translation().x(), T_kin.translation().y(), T_kin.translation().z(), q.x(), q.y(), q.z(), q.w()};
+  }
 
   // 3. Render: table and board, tissue, tool (which occludes the tissue where it is in front).
   const Eigen::Isometry3f T_ct = (T_camera_board * T_board_tool).cast<float>();
@@ -575,6 +584,11 @@ frame::SourceHealth SimSource::health() const noexcept {
 }
 
 std::string SimSource::describe() const { return "sim:" + opt_.scene; }
+std::optional<recording::ToolGeometry> SimSource::tool_geometry() const {
+  const Scene& sc = impl_->scene;
+  if (!sc.kinematics.enabled) return std::nullopt;
+  return recording::ToolGeometry{sc.tool.diameter_m, sc.tool.edge_radius_m, sc.tool.head_length_m};
+}
 recording::TruthInfo SimSource::truth_info() const { return impl_->info; }
 const recording::TruthFrame& SimSource::last_truth() const { return impl_->truth; }
 fs::path SimSource::board_file() const { return impl_->scene.board_file; }

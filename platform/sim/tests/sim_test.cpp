@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "tissuetrack/recorder/recorder.hpp"
+#include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
 
@@ -54,6 +55,7 @@ void record(SimSource& src, const fs::path& dir, int frames) {
   recorder::Recorder rec({.dir = dir, .sync_interval_s = 10.0, .png_compression = 1}, cam);
   rec.enable_truth(src.truth_info());
   rec.copy_in(src.board_file(), "board.yaml");
+  if (const auto tool = src.tool_geometry()) rec.enable_tool(*tool);
   frame::RgbdFrame f;
   f.allocate(cam.intrinsics.width_px, cam.intrinsics.height_px);
   src.start();
@@ -127,12 +129,67 @@ TEST(SimSource, RecordThenReplayGivesTheSameFramesAndTruth) {
   EXPECT_GT(last.tool_force_n[2], 0.0);
   EXPECT_TRUE(fs::exists(dir / "board.yaml"));
   EXPECT_TRUE(fs::exists(dir / "groundtruth.txt"));
+  EXPECT_FALSE(fs::exists(dir / "tool.txt")) << "a scene without kinematics writes no tool.txt";
+  fs::remove_all(dir);
+  fs::remove(scene);
+}
+
+// The kinematic tool pose is the true one with the scene's error: a fixed calibration offset of
+// exactly offset_translation plus per-frame jitter; the replay hands it to every frame.
+TEST(SimSource, KinematicToolPoseCarriesTheSeededErrorThroughRecordAndReplay) {
+  const fs::path scene = short_scene("kin", 0.5,
+                                     "kinematics: {offset_translation: 0.0008, offset_rotation: 0.5, jitter_translation: 0.00005, "
+                                     "jitter_rotation: 0.02}\n");
+  const fs::path dir = temp_dir("kin");
+  constexpr int kFrames = 4;
+  {
+    SimSource src(options(scene, 7));
+    src.open();
+    ASSERT_TRUE(src.tool_geometry().has_value());
+    EXPECT_DOUBLE_EQ(src.tool_geometry()->diameter_m, 0.015);
+    record(src, dir, kFrames);
+  }
+  const auto kin = recording::read_tool_kinematics(dir);
+  ASSERT_TRUE(kin.has_value());
+  ASSERT_EQ(kin->poses.size(), static_cast<std::size_t>(kFrames));
+  const auto truth = recording::read_trajectory(dir / "truth/tool_pose.txt");
+  ASSERT_EQ(truth.size(), kin->poses.size());
+  const auto iso = [](const recording::PoseStamped& p) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(p.quaternion_xyzw[3], p.quaternion_xyzw[0], p.quaternion_xyzw[1], p.quaternion_xyzw[2])
+                     .toRotationMatrix();
+    T.translation() = Eigen::Vector3d(p.translation_m[0], p.translation_m[1], p.translation_m[2]);
+    return T;
+  };
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    EXPECT_DOUBLE_EQ(kin->poses[i].stamp_s, truth[i].stamp_s);
+    const Eigen::Isometry3d err = iso(truth[i]).inverse() * iso(kin->poses[i]);  // tool frame
+    // 0.8 mm offset, jitter 0.05 mm per axis: within 5 sigma of the offset, never zero.
+    EXPECT_NEAR(err.translation().norm(), 0.0008, 5 * 0.00005 * std::sqrt(3.0)) << "frame " << i;
+    EXPECT_NEAR(Eigen::AngleAxisd(err.rotation()).angle() * 180.0 / M_PI, 0.5, 5 * 0.02 * std::sqrt(3.0)) << "frame " << i;
+  }
+  replay::ReplayOptions ro;
+  ro.dir = dir;
+  replay::ReplaySource rep(ro);
+  rep.open();
+  ASSERT_TRUE(rep.tool_geometry().has_value());
+  EXPECT_EQ(rep.frames_with_tool_pose(), static_cast<std::size_t>(kFrames));
+  rep.start();
+  frame::RgbdFrame f;
+  f.allocate(640, 480);
+  for (std::size_t i = 0; i < static_cast<std::size_t>(kFrames); ++i) {
+    ASSERT_EQ(rep.read(f), frame::ReadStatus::kFrame);
+    ASSERT_TRUE(f.tool_pose_valid);
+    EXPECT_NEAR(f.tool_pose[0], kin->poses[i].translation_m[0], 1e-9);
+    EXPECT_NEAR(f.tool_pose[6], kin->poses[i].quaternion_xyzw[3], 1e-9);
+  }
+  rep.stop();
   fs::remove_all(dir);
   fs::remove(scene);
 }
 
 TEST(SimSource, SameSeedIdenticalFilesOtherSeedOtherNoiseAndPresses) {
-  const fs::path scene = short_scene("seed", 0.5);
+  const fs::path scene = short_scene("seed", 0.5, "kinematics: {offset_translation: 0.0005, jitter_translation: 0.0001}\n");
   const auto run = [&](std::uint64_t seed, const std::string& tag) {
     const fs::path dir = temp_dir(tag);
     SimSource src(options(scene, seed));
@@ -153,6 +210,9 @@ TEST(SimSource, SameSeedIdenticalFilesOtherSeedOtherNoiseAndPresses) {
   const auto c = run(4, "c");
   EXPECT_NE(a.at("rgb.txt").size(), 0u);
   EXPECT_NE(c.at("truth/tool_pose.txt"), a.at("truth/tool_pose.txt")) << "press_jitter: another seed, other presses";
+  ASSERT_TRUE(a.count("tool.txt") && a.count("tool.yaml")) << "a scene with kinematics writes tool.txt and tool.yaml";
+  EXPECT_NE(c.at("tool.txt"), a.at("tool.txt")) << "another seed, another kinematic error";
+  EXPECT_EQ(c.at("tool.yaml"), a.at("tool.yaml"));
   std::size_t same_png = 0;
   for (const auto& [name, bytes] : a) {
     if (name.rfind("depth/", 0) == 0 && c.count(name) && c.at(name) == bytes) ++same_png;

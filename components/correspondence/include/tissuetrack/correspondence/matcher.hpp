@@ -36,12 +36,13 @@ inline constexpr int kFrameStatusCount = 8;
 enum class TargetKind : std::uint8_t {
   kRest,      // OBB test 1 found surface at the rest position: anchor the node there
   kDeformed,  // OBB test 2: the node is pulled to the deepest measured surface
+  kTool,      // under the instrument at its kinematic pose (tool_targets.hpp); keypoint -1
 };
 
 // One FEM target in the model frame.
 struct Target {
   std::int32_t node = 0;         // mesh node index
-  std::int32_t keypoint = 0;     // index into Model::keypoints
+  std::int32_t keypoint = 0;     // index into Model::keypoints (-1: a tool target)
   Eigen::Vector3f position_m{0, 0, 0};
   TargetKind kind = TargetKind::kRest;
 };
@@ -138,6 +139,12 @@ struct MatcherConfig {
   // The index behind the box queries: kGrid allocates nothing per frame, kOctree is PCL's octree
   // (same answers; decision 0457).
   SearchBackend search = SearchBackend::kGrid;
+  // Tool contact targets from the robot's kinematic tool pose, when a frame carries one and the
+  // recording/robot gives the instrument's geometry (tool_targets.hpp, decision 0459). Surface
+  // nodes whose rest position lies deeper than tool_contact_margin_m inside the tool are driven
+  // onto its face; they replace visual targets for the same nodes.
+  bool tool_kinematics = false;
+  double tool_contact_margin_m = 0.0;
 };
 // Reads the `correspondence` section of config/vision.yaml; finish() is called on it.
 MatcherConfig parse_matcher_config(config::Section section);

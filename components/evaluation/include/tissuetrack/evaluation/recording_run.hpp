@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "tissuetrack/frame/rgbd_frame.hpp"
 #include "tissuetrack/pose/pose_estimator.hpp"
 #include "tissuetrack/recording/truth.hpp"
+#include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/tracking/tracker.hpp"
 
 namespace tt::evaluation {
@@ -35,6 +37,7 @@ struct RecordingInfo {
   frame::CameraIntrinsics intrinsics;
   pose::Trajectory groundtruth;         // empty without groundtruth.txt
   bool has_truth = false;               // truth/ present
+  std::optional<recording::ToolGeometry> tool;  // tool.yaml, when the recording has tool.txt
 };
 // Throws (recording::RecordingError, config::ConfigError, std::runtime_error) naming the file.
 RecordingInfo inspect_recording(const std::filesystem::path& dir, const std::filesystem::path& board_file = {});
@@ -98,6 +101,7 @@ struct FrameErrors {
   double vertex_mean_m = 0.0, vertex_max_m = 0.0;
   std::size_t deformed_targets = 0, false_deformed = 0, still_targets = 0;
   double true_force_n = 0.0;
+  double estimated_force_n = 0.0;  // reaction of the driven set (tracked frames)
 };
 
 struct FrameView {
@@ -129,6 +133,11 @@ struct TrackReport {
   ErrorSamples vertex_m, frame_max_vertex_m;
   ErrorSamples target_m, rest_target_m;
   std::size_t still_targets = 0, false_deformed = 0;
+  // Kinematic tool targets: frames that had any, and all of them; estimated vs true force
+  // magnitude over the tracked frames with truth.
+  bool has_kinematics = false;
+  std::size_t tool_frames = 0, tool_targets = 0;
+  ErrorSamples force_error_n;
   StageTimes times;
 
   [[nodiscard]] double false_deformed_rate() const noexcept {

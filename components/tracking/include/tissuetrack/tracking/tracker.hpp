@@ -16,6 +16,7 @@
 
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/correspondence/tool_targets.hpp"
 #include "tissuetrack/fem/model.hpp"
 #include "tissuetrack/fem/stepper.hpp"
 #include "tissuetrack/frame/rgbd_frame.hpp"
@@ -42,10 +43,13 @@ struct TrackerConfig {
   // model held on the support set (fem::lowest_mode), computed once at configure().
   enum class Damping : std::uint8_t { kModel, kSlowestMode };
   Damping damping = Damping::kModel;
+  // The instrument whose kinematic pose frames carry (tool.yaml of a recording); diameter 0: none.
+  // Used when matcher.tool_kinematics is on.
+  correspondence::ToolShape tool;
 };
 
 enum class FrameOutcome : std::uint8_t {
-  kTracked,    // targets applied, FEM stepped
+  kTracked,    // targets applied, FEM stepped (tool targets alone suffice, whatever the match status)
   kHeld,       // no usable correspondences: FEM state kept from the previous frame, not stepped
   kFemInvalid, // the FEM became invalid (see describe_invalid()); reset on the next frame
 };
@@ -57,6 +61,8 @@ struct FrameSummary {
   correspondence::FrameStatus match_status = correspondence::FrameStatus::kPoseInvalid;
   std::uint32_t targets = 0;
   std::uint32_t deformed_targets = 0;
+  std::uint32_t tool_targets = 0;     // nodes driven by the kinematic tool pose (also in targets)
+  std::uint32_t replaced_targets = 0; // visual targets dropped for nodes a tool target drives
   int fem_steps = 0;
   bool settled = false;
   double residual = 0.0;
@@ -99,7 +105,10 @@ class Tracker {
 
   // The deformed mesh after the last frame (model frame); empty while the FEM state is invalid.
   [[nodiscard]] std::span<const Eigen::Vector3f> positions_m() const noexcept;
+  // The visual targets of the last frame (the matcher's, before tool targets replaced any).
   [[nodiscard]] const correspondence::TargetList& last_targets() const noexcept;
+  // The tool targets of the last frame (empty without kinematics).
+  [[nodiscard]] const correspondence::TargetList& last_tool_targets() const noexcept;
   [[nodiscard]] const pose::PoseResult& last_pose() const noexcept;
   [[nodiscard]] const TrackerHealth& health() const noexcept { return health_; }
   [[nodiscard]] const pose::PoseHealth& pose_health() const noexcept;
@@ -110,7 +119,8 @@ class Tracker {
   // force the measured surface exerts on the model).
   [[nodiscard]] const fem::Stepper& stepper() const noexcept;
   [[nodiscard]] int keypoint_set() const noexcept;
-  // Mesh nodes of last_targets(), in the same order (the nodes the FEM was driven at).
+  // The nodes the FEM was driven at in the last frame: tool targets first, then the visual targets
+  // not replaced by them.
   [[nodiscard]] std::span<const std::int32_t> target_nodes() const noexcept;
 
  private:

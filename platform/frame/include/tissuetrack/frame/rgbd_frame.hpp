@@ -37,6 +37,11 @@ struct RgbdFrame {
   std::vector<std::uint8_t> bgr;    // width*height*3, row-major, BGR8
   std::vector<float> depth_m;       // width*height, metres; NaN where there is no reading
   CameraIntrinsics intrinsics;
+  // The instrument pose the robot's kinematics report for this frame (tool frame -> board frame:
+  // origin at the centre of the flat tip, +z up the shaft), as `tx ty tz qx qy qz qw`. An estimate,
+  // not the truth; sources without kinematics leave it invalid (docs/recording-format.md, tool.txt).
+  bool tool_pose_valid = false;
+  std::array<double, 7> tool_pose{0, 0, 0, 0, 0, 0, 1};
 
   static constexpr float kNoDepth = std::numeric_limits<float>::quiet_NaN();
 

@@ -15,6 +15,7 @@
 #include "tissuetrack/frame/rgbd_frame.hpp"
 #include "tissuetrack/recording/camera_file.hpp"
 #include "tissuetrack/recording/file_io.hpp"
+#include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/recording/truth.hpp"
 
 namespace tt::recorder {
@@ -36,6 +37,9 @@ class Recorder {
   // Adds truth/ (call before the first frame). Truth frames that carry a camera pose also go to
   // groundtruth.txt.
   void enable_truth(const recording::TruthInfo& info);
+  // Adds the robot's kinematics (call before the first frame): writes tool.yaml; frames with a
+  // valid tool_pose then append a line to tool.txt.
+  void enable_tool(const recording::ToolGeometry& geometry);
   // Copies a file into the recording under `name` (e.g. the board.yaml a scene was rendered with).
   void copy_in(const std::filesystem::path& source, const std::string& name);
 
@@ -58,6 +62,7 @@ class Recorder {
   recording::AppendFile depth_;
   std::optional<recording::TruthWriter> truth_;
   recording::AppendFile groundtruth_;
+  recording::AppendFile tool_;
   std::uint64_t frames_ = 0;
   std::uint64_t refused_ = 0;
   double last_stamp_s_ = 0.0;

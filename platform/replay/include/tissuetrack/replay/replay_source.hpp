@@ -5,7 +5,9 @@
 // decodes the first pair to fail early on a wrong recording. start() runs a reader thread (not
 // real-time) that decodes PNGs ahead into a fixed pool of frames; read() hands them out in order
 // without allocating, locking or blocking longer than read_timeout_ns. The recording is never loaded
-// whole: at most `read_ahead` decoded frames exist at a time.
+// whole: at most `read_ahead` decoded frames exist at a time. A recording with tool.txt and tool.yaml
+// hands each frame the kinematic tool pose nearest its timestamp (frame.tool_pose); without them the
+// frames' tool pose is invalid.
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -18,6 +20,7 @@
 #include "tissuetrack/frame/frame_source.hpp"
 #include "tissuetrack/recording/camera_file.hpp"
 #include "tissuetrack/recording/index_file.hpp"
+#include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/rt/clock.hpp"
 
 namespace tt::replay {
@@ -40,9 +43,12 @@ struct ReplayOptions {
   // kAsFastAsRead, 0 (never wait) for kRecordedTimestamps.
   std::int64_t read_timeout_ns = -1;
   std::int64_t late_tolerance_ns = 10'000'000;  // delivered later than due + this counts as late
+  // tool.txt (the robot's kinematic tool pose): a frame gets the pose nearest its colour timestamp
+  // within this (s); none that near leaves the frame's tool pose invalid.
+  double tool_tolerance_s = 0.02;
 };
 
-class ReplaySource final : public frame::FrameSource {
+class ReplaySource final : public frame::FrameSource, public recording::KinematicsProvider {
  public:
   static constexpr std::size_t kMaxReadAhead = 8;
 
@@ -62,6 +68,10 @@ class ReplaySource final : public frame::FrameSource {
   [[nodiscard]] const recording::CameraFile& camera() const { return camera_; }
   [[nodiscard]] std::size_t frame_count() const { return pairs_.size(); }
   [[nodiscard]] double first_stamp_s() const;
+  // The recording's kinematics (tool.yaml), nullopt without tool.txt.
+  [[nodiscard]] std::optional<recording::ToolGeometry> tool_geometry() const override;
+  // Frames that have a kinematic tool pose within tool_tolerance_s.
+  [[nodiscard]] std::size_t frames_with_tool_pose() const;
   // Colour and depth entries left without a partner by the association.
   [[nodiscard]] std::size_t unmatched_colour() const { return colour_.entries.size() - pairs_.size(); }
   [[nodiscard]] std::size_t unmatched_depth() const { return depth_.entries.size() - pairs_.size(); }
@@ -78,6 +88,8 @@ class ReplaySource final : public frame::FrameSource {
   recording::IndexFile colour_;
   recording::IndexFile depth_;
   std::vector<recording::AssociatedPair> pairs_;
+  std::optional<recording::ToolKinematics> tool_;
+  std::vector<long> tool_index_;  // per pair: index into tool_->poses, -1 for none
   std::vector<std::string> warnings_;
   std::unique_ptr<Impl> impl_;
   std::thread reader_;

@@ -55,6 +55,25 @@ struct PressJitter {
 // Deterministic: the same scene and seed give the same presses on any machine.
 std::vector<Press> jittered_presses(const std::vector<Press>& presses, const PressJitter& jitter, std::uint64_t seed);
 
+// The robot's kinematic estimate of the tool pose, written to tool.txt (docs/recording-format.md):
+// the true pose composed, in the tool frame, with a calibration offset fixed for the recording (a
+// translation of exactly offset_translation_m in a seeded direction and a rotation of exactly
+// offset_rotation_deg about a seeded axis: the hand-eye calibration's residual) and per-frame jitter
+// (each translation component and each small rotation angle normal with these standard deviations:
+// joint encoder noise). Off (no tool.txt) unless the scene has a `kinematics` section.
+struct KinematicsModel {
+  bool enabled = false;
+  double offset_translation_m = 0.0005;
+  double offset_rotation_deg = 0.2;
+  double jitter_translation_m = 0.0001;
+  double jitter_rotation_deg = 0.05;
+};
+
+// The calibration offset of a recording (tool frame) and the jitter of frame `frame` for `seed`;
+// deterministic on any machine (counter-based numbers, stream 5).
+Eigen::Isometry3d kinematic_offset(const KinematicsModel& k, std::uint64_t seed);
+Eigen::Isometry3d kinematic_jitter(const KinematicsModel& k, std::uint64_t seed, std::uint64_t frame);
+
 // Camera on a sphere around `target_board_m`: elevation above the board plane, azimuth about its
 // normal; it turns about the normal at `orbit_deg_per_s` (0: static).
 struct CameraPath {
@@ -79,6 +98,7 @@ struct Scene {
   std::filesystem::path board_file;
   pose::BoardSpec board;
   ToolSpec tool;
+  KinematicsModel kinematics;
   std::vector<Press> presses;
   double approach_m = 0.01;            // tool tip height above the surface between presses
   PressJitter jitter;                  // seeded variation of the presses (off when all zero)

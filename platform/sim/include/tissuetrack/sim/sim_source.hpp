@@ -18,6 +18,7 @@
 #include <string>
 
 #include "tissuetrack/frame/frame_source.hpp"
+#include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/sim/scene.hpp"
@@ -34,7 +35,10 @@ struct SimOptions {
   double start_stamp_s = 1000.0;          // timestamp of frame 0
 };
 
-class SimSource final : public frame::FrameSource, public recording::TruthProvider {
+// With the scene's `kinematics` section, every frame also carries the robot's kinematic tool pose
+// (frame.tool_pose: the true pose with the scene's seeded calibration offset and jitter,
+// KinematicsModel in scene.hpp); tool_geometry() then gives the instrument for tool.yaml.
+class SimSource final : public frame::FrameSource, public recording::TruthProvider, public recording::KinematicsProvider {
  public:
   explicit SimSource(SimOptions options);
   ~SimSource() override;
@@ -50,6 +54,8 @@ class SimSource final : public frame::FrameSource, public recording::TruthProvid
   [[nodiscard]] recording::TruthInfo truth_info() const override;
   [[nodiscard]] const recording::TruthFrame& last_truth() const override;
   [[nodiscard]] std::filesystem::path board_file() const override;
+
+  [[nodiscard]] std::optional<recording::ToolGeometry> tool_geometry() const override;
 
   [[nodiscard]] const Scene& scene() const;
   [[nodiscard]] int frame_count() const;

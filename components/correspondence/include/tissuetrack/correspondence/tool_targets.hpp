@@ -1,0 +1,56 @@
+#pragma once
+// Tool contact targets from the robot's kinematic tool pose (docs/decisions/0459-tool-kinematics-targets.md).
+//
+// The camera cannot see the tissue under the indenter; the robot knows where the indenter is. Every
+// model surface node whose REST position the tool would penetrate (inside the cylinder, above the
+// flat face or its rounded rim, below the top of the head) gets a target on the tool surface: its
+// rest position projected along the tool axis onto the face or rim. This mirrors the simulated
+// truth's unilateral contact (decision 0305): tissue in contact sticks to the tool, and while the
+// tool is inside the rest shape the tissue presses on it.
+//
+// configure() allocates; process() is real-time safe (noexcept, no allocation, deterministic).
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/fem/model.hpp"
+
+namespace tt::correspondence {
+
+// A flat-tipped cylindrical instrument, tool frame: origin at the centre of the flat tip, +z up the
+// shaft away from the tissue.
+struct ToolShape {
+  double diameter_m = 0.0;     // 0: no instrument known (process() gives no targets)
+  double edge_radius_m = 0.0;  // rounded rim of the flat tip
+  double head_length_m = 0.03; // full-diameter part above the tip
+};
+
+class ToolTargets {
+ public:
+  // Candidates: the model's surface nodes except `excluded` (nodes held otherwise, e.g. the
+  // support). `min_penetration_m`: a rest position must lie at least this deep inside the tool to
+  // get a target (margin against the kinematic error when the tool only grazes the tissue).
+  // Throws std::invalid_argument for a negative size or a rim larger than the radius.
+  void configure(const fem::Model& model, const Eigen::Isometry3d& T_board_model, const ToolShape& tool,
+                 double min_penetration_m, std::span<const std::int32_t> excluded);
+
+  // Targets (model frame, kind kTool, keypoint -1) for the tool pose `T_board_tool` given as
+  // `tx ty tz qx qy qz qw`. An invalid or non-finite pose, or no instrument configured, gives none.
+  std::size_t process(const std::array<double, 7>& T_board_tool, bool valid, TargetList& out) noexcept;
+
+  [[nodiscard]] bool enabled() const noexcept { return radius_m_ > 0.0; }
+  // Capacity a TargetList for process() needs.
+  [[nodiscard]] std::size_t candidate_count() const noexcept { return nodes_.size(); }
+
+ private:
+  double radius_m_ = 0.0, fillet_m_ = 0.0, head_m_ = 0.0, min_penetration_m_ = 0.0;
+  Eigen::Isometry3d T_model_board_ = Eigen::Isometry3d::Identity();
+  std::vector<std::int32_t> nodes_;
+  std::vector<Eigen::Vector3d> rest_m_;
+};
+
+}  // namespace tt::correspondence

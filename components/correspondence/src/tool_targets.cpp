@@ -1,0 +1,70 @@
+#include "tissuetrack/correspondence/tool_targets.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace tt::correspondence {
+
+void ToolTargets::configure(const fem::Model& model, const Eigen::Isometry3d& T_board_model, const ToolShape& tool,
+                            double min_penetration_m, std::span<const std::int32_t> excluded) {
+  if (!(tool.diameter_m >= 0.0) || !(tool.edge_radius_m >= 0.0) || !(tool.head_length_m > 0.0) ||
+      !(min_penetration_m >= 0.0)) {
+    throw std::invalid_argument("tool targets: diameter, edge radius and margin must be >= 0, head length > 0");
+  }
+  if (tool.edge_radius_m > tool.diameter_m / 2) {
+    throw std::invalid_argument("tool targets: edge radius " + std::to_string(tool.edge_radius_m) +
+                                " m is larger than the tool's radius " + std::to_string(tool.diameter_m / 2) + " m");
+  }
+  radius_m_ = tool.diameter_m / 2;
+  fillet_m_ = tool.edge_radius_m;
+  head_m_ = tool.head_length_m;
+  min_penetration_m_ = min_penetration_m;
+  T_model_board_ = T_board_model.inverse();
+  nodes_.clear();
+  rest_m_.clear();
+  std::vector<char> skip(model.mesh.nodes_m.size(), 0);
+  for (const auto n : excluded) {
+    if (n >= 0 && static_cast<std::size_t>(n) < skip.size()) skip[static_cast<std::size_t>(n)] = 1;
+  }
+  for (const auto n : model.surface.nodes) {
+    if (n < 0 || static_cast<std::size_t>(n) >= skip.size() || skip[static_cast<std::size_t>(n)]) continue;
+    nodes_.push_back(n);
+    rest_m_.push_back(model.mesh.nodes_m[static_cast<std::size_t>(n)]);
+  }
+}
+
+std::size_t ToolTargets::process(const std::array<double, 7>& pose, bool valid, TargetList& out) noexcept {
+  out.clear();
+  if (!valid || !enabled()) return 0;
+  for (const double v : pose) {
+    if (!std::isfinite(v)) return 0;
+  }
+  const Eigen::Quaterniond q(pose[6], pose[3], pose[4], pose[5]);
+  if (!(q.norm() > 0.5)) return 0;
+  Eigen::Isometry3d T_board_tool = Eigen::Isometry3d::Identity();
+  T_board_tool.linear() = q.normalized().toRotationMatrix();
+  T_board_tool.translation() = Eigen::Vector3d(pose[0], pose[1], pose[2]);
+  const Eigen::Isometry3d T_model_tool = T_model_board_ * T_board_tool;
+  const Eigen::Isometry3d T_tool_model = T_model_tool.inverse();
+  const double flat = radius_m_ - fillet_m_;  // radius of the flat part of the face
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const Eigen::Vector3d p = T_tool_model * rest_m_[i];
+    const double rho = std::hypot(p.x(), p.y());
+    if (rho >= radius_m_ || p.z() >= head_m_) continue;
+    // Height of the tool's bottom surface at this radius: the flat face, then the rounded rim.
+    const double rim = rho - flat;
+    const double profile = rim > 0.0 ? fillet_m_ - std::sqrt(std::max(fillet_m_ * fillet_m_ - rim * rim, 0.0)) : 0.0;
+    if (p.z() - profile <= min_penetration_m_) continue;
+    // Along the tool axis onto the face or rim: the tissue there sticks to the tool.
+    Target t;
+    t.node = nodes_[i];
+    t.keypoint = -1;
+    t.position_m = (T_model_tool * Eigen::Vector3d(p.x(), p.y(), profile)).cast<float>();
+    t.kind = TargetKind::kTool;
+    if (!out.push(t)) break;
+  }
+  return out.size();
+}
+
+}  // namespace tt::correspondence
