@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "tissuetrack/config/yaml_reader.hpp"
@@ -85,6 +86,36 @@ TEST(PressJitter, SeedsGiveOtherPressesWithinTheBounds) {
   EXPECT_GT(differ, 1e-3);
   PressJitter off;
   EXPECT_EQ(jittered_presses(s.presses, off, 7)[1].position_m, s.presses[1].position_m);
+}
+
+TEST(Kinematics, SeededOffsetHasTheStatedSizeAndJitterIsDeterministic) {
+  const Scene s = load_scene("kidney", TT_TEST_CONFIG_DIR);
+  ASSERT_TRUE(s.kinematics.enabled) << "the shipped scenes carry the robot's kinematics";
+  const KinematicsModel& k = s.kinematics;
+  const Eigen::Isometry3d a = kinematic_offset(k, 1), a2 = kinematic_offset(k, 1), b = kinematic_offset(k, 2);
+  EXPECT_TRUE(a.isApprox(a2, 0.0));
+  EXPECT_NEAR(a.translation().norm(), k.offset_translation_m, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(a.rotation()).angle() * 180.0 / M_PI, k.offset_rotation_deg, 1e-9);
+  EXPECT_GT((a.translation() - b.translation()).norm(), 1e-5) << "another seed, another calibration error";
+  // Jitter: same seed and frame, same value; per-axis spread near the stated sigma over many frames.
+  EXPECT_TRUE(kinematic_jitter(k, 1, 5).isApprox(kinematic_jitter(k, 1, 5), 0.0));
+  double sum2 = 0.0;
+  constexpr int kN = 2000;
+  for (int f = 0; f < kN; ++f) sum2 += kinematic_jitter(k, 1, static_cast<std::uint64_t>(f)).translation().squaredNorm();
+  EXPECT_NEAR(std::sqrt(sum2 / (3.0 * kN)), k.jitter_translation_m, 0.1 * k.jitter_translation_m);
+
+  const fs::path f = fs::temp_directory_path() / ("tt_scene_kin_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(f) << "phantom: {surface: phantoms/sponge.off, material: sponge}\ntool: {diameter: 0.01}\ncamera: {}\npresses:\n  - {start: 0.1}\n"
+                   << "kinematics: {offset_translation: 0.001, jitter: 0.1}\n";
+  try {
+    (void)load_scene(f.string(), TT_TEST_CONFIG_DIR);
+    ADD_FAILURE() << "unknown kinematics key accepted";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("jitter"), std::string::npos) << e.what();
+  }
+  std::ofstream(f) << "phantom: {surface: phantoms/sponge.off, material: sponge}\ntool: {diameter: 0.01}\ncamera: {}\npresses:\n  - {start: 0.1}\n";
+  EXPECT_FALSE(load_scene(f.string(), TT_TEST_CONFIG_DIR).kinematics.enabled) << "no section: no kinematics";
+  fs::remove(f);
 }
 
 TEST(ToolMotion, PressProfile) {
