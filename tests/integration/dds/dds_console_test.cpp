@@ -132,6 +132,15 @@ std::optional<Event> find_event(const fs::path& file, const std::string& kind, c
   return std::nullopt;
 }
 
+// Kind of the console's last overall freshness event ("stale" or "fresh") at or after `after_ns`.
+std::string last_freshness(const fs::path& file, std::int64_t after_ns) {
+  std::string last;
+  for (const auto& e : read_events(file)) {
+    if ((e.kind == "stale" || e.kind == "fresh") && e.t_ns >= after_ns) last = e.kind;
+  }
+  return last;
+}
+
 // "<key>": <number> inside the object "<object>": {...} of summary.json.
 double json_number(const std::string& json, const std::string& object, const std::string& key) {
   std::string scope = json;
@@ -322,14 +331,16 @@ TEST_F(DdsConsole, StalledFemMakesLivelinessLapse) {
   const auto lost = [&] { return find_event(events(), "liveliness_lost", "ForceLevel"); };
   ASSERT_TRUE(wait_until([&] { return lost().has_value(); }, 8.0)) << slurp(events());
   EXPECT_GE(lost()->t_ns - t_start, 1'500'000'000);  // not before the FEM stalled
-  const auto stale = find_event(events(), "stale", "", t_start + 1'500'000'000);
-  EXPECT_TRUE(stale.has_value()) << slurp(events());
+  // The console shows the force STALE and it stays so. On a loaded machine a ForceLevel sample
+  // written just before the node withheld them can arrive after the lapse and make it fresh for a
+  // moment; the final state is what counts, so wait for the last freshness event to be "stale".
+  const std::int64_t t_stall = t_start + 1'500'000'000;
+  EXPECT_TRUE(wait_until([&] { return last_freshness(events(), t_stall) == "stale"; }, 5.0)) << slurp(events());
   // The node keeps publishing everything else: health says SAFE, the surface still flows.
-  const std::int64_t t_lost = lost()->t_ns;
   EXPECT_TRUE(wait_until([&] { return find_event(events(), "health", "SAFE").has_value(); }, 5.0)) << slurp(events());
   console->signal(SIGINT);
   ASSERT_EQ(console->wait_exit(), 0);
-  EXPECT_FALSE(find_event(events(), "fresh", "", t_lost).has_value());
+  EXPECT_EQ(last_freshness(events(), t_stall), "stale") << slurp(events());  // a late sample may flash fresh, never last
   const std::string s = summary();
   EXPECT_GT(json_number(s, "samples", "DeformedSurface"), json_number(s, "samples", "ForceLevel"));
   EXPECT_EQ(json_text(s, "health", "state"), "SAFE");
