@@ -112,9 +112,11 @@ TEST_P(SimScene, DISABLED_PressesDriveDeformedTargets) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SimScene, ::testing::Values("kidney", "sponge", "brain"));
 
-// Disabled while the simulated kidney presses stay below the orange threshold (0.065 N peak against
-// 0.14 N) and the tracker sees almost none of them (see above): the FEM force follows the true force
-// too loosely for the labels (31% held-out labelling error, force RMS 40% of the peak).
+// Disabled while the simulated kidney presses stay below the orange threshold (0.067 N peak against
+// 0.14 N). With the robot's kinematics driving the surface under the tool (decision 0459) the force
+// RMS fell from 40% to 10.4% of the peak on the held-out recording, but the labelling error is
+// still 37% (minimal risk shown for risk-free frames near the 0.04 N threshold; 15 of 90 frames
+// unknown, 11 of them FEM not settled) and 90 frames are fewer than the 100 asked for.
 TEST(SimLabels, DISABLED_TrainOnOneRecordingEvaluateOnHeldOut) {
   const fs::path train = recording("kidney"), heldout = recording("kidney_heldout");
   REQUIRE_RECORDING(train);
