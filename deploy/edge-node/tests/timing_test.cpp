@@ -12,7 +12,10 @@
 // fault runs replay the recording from memory (PreloadedSource): a camera driver hands over raw
 // frames, PNG decoding of a recording is not work the node does in the operating room.
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -35,6 +38,31 @@ std::string env(const char* name) {
 bool recording_present(std::string& dir) {
   dir = env("TT_RECORDING");
   return !dir.empty() && std::filesystem::exists(std::filesystem::path(dir) / "rgb.txt");
+}
+
+// Columns of timeline.csv by header name, one vector of cells per row.
+struct Timeline {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  [[nodiscard]] std::size_t column(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i) if (header[i] == name) return i;
+    return header.size();
+  }
+};
+
+Timeline read_timeline(const std::filesystem::path& file) {
+  Timeline t;
+  std::ifstream in(file);
+  std::string line;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    return cells;
+  };
+  if (std::getline(in, line)) t.header = split(line);
+  while (std::getline(in, line)) t.rows.push_back(split(line));
+  return t;
 }
 
 RunOptions options(const std::string& dir, const std::string& out_name) {
@@ -102,6 +130,24 @@ TEST(Timing, FaultsDegradeAndRecover) {
   EXPECT_GE(r.frames_late + r.frames_dropped + r.frames_superseded, faults->late() / 2);
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_GT(r.frames_processed, 100u);         // and it kept working after the faults
+
+  // Without a label model the force is the raw FEM reaction: never published from a frame the FEM
+  // had not settled on (the presses of this recording give such frames).
+  const Timeline t = read_timeline(o.out_dir / "timeline.csv");
+  const std::size_t settled = t.column("settled"), force_valid = t.column("force_valid");
+  ASSERT_LT(settled, t.header.size());
+  ASSERT_LT(force_valid, t.header.size());
+  std::size_t unsettled = 0, untrusted_force = 0;
+  for (const auto& row : t.rows) {
+    ASSERT_EQ(row.size(), t.header.size());
+    if (row[settled] == "0") {
+      ++unsettled;
+      if (row[force_valid] == "1") ++untrusted_force;
+    }
+  }
+  EXPECT_EQ(t.rows.size(), r.frames_processed);  // one line per labelled frame
+  EXPECT_GT(unsettled, 0u);
+  EXPECT_EQ(untrusted_force, 0u);
 }
 
 TEST(Timing, FastReplaysAreBitIdenticalAlsoAcrossFemThreads) {
