@@ -1,13 +1,12 @@
 #include "tissuetrack/recording/tool_file.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
 
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/recording/layout.hpp"
+#include "tissuetrack/recording/nearest_stamp.hpp"
 
 namespace tt::recording {
 
@@ -53,20 +52,8 @@ std::optional<ToolKinematics> read_tool_kinematics(const std::filesystem::path& 
 }
 
 long nearest_pose(const std::vector<PoseStamped>& poses, double stamp_s, double tolerance_s) noexcept {
-  const auto it = std::lower_bound(poses.begin(), poses.end(), stamp_s,
-                                   [](const PoseStamped& p, double t) { return p.stamp_s < t; });
-  const auto hi = static_cast<long>(it - poses.begin());
-  long best = -1;
-  double best_diff = tolerance_s;
-  for (const long c : {hi - 1, hi}) {
-    if (c < 0 || c >= static_cast<long>(poses.size())) continue;
-    const double diff = std::abs(poses[static_cast<std::size_t>(c)].stamp_s - stamp_s);
-    if (diff <= best_diff) {
-      best_diff = diff;
-      best = c;
-    }
-  }
-  return best;
+  const auto i = nearest_stamp(poses, stamp_s, tolerance_s);
+  return i ? static_cast<long>(*i) : -1;
 }
 
 }  // namespace tt::recording

@@ -8,6 +8,7 @@
 
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/recording/layout.hpp"
+#include "tissuetrack/recording/nearest_stamp.hpp"
 
 namespace tt::recording {
 namespace fs = std::filesystem;
@@ -227,18 +228,7 @@ TruthReader::TruthReader(const fs::path& recording_dir) : dir_(recording_dir) {
 }
 
 std::optional<std::size_t> TruthReader::find(double stamp_s, double tolerance_s) const {
-  const auto it = std::lower_bound(stamps_.begin(), stamps_.end(), stamp_s,
-                                   [](const Entry& e, double t) { return e.stamp_s < t; });
-  std::optional<std::size_t> best;
-  double best_d = tolerance_s;
-  for (auto c = (it == stamps_.begin() ? it : it - 1); c != stamps_.end() && c <= it; ++c) {
-    const double d = std::abs(c->stamp_s - stamp_s);
-    if (d <= best_d) {
-      best_d = d;
-      best = static_cast<std::size_t>(c - stamps_.begin());
-    }
-  }
-  return best;
+  return nearest_stamp(stamps_, stamp_s, tolerance_s);
 }
 
 void TruthReader::load(std::size_t i, TruthFrame& out) const {
