@@ -12,17 +12,10 @@ node:
   demo:
     scene: kidney           # `tissuetrack run` without arguments: this simulated scene, recorded once
     duration_s: 20          # s, in live mode
-  fem:
+  fem:                      # the FEM task's budget; what it relaxes and the settle rule: vision.yaml, section tracking (as `track`)
     threads: 1              # stepper threads incl. the fem_step thread; 1 leaves a core to vision
-    steps_per_tick: 8       # explicit TLED steps per fem_step run (300 Hz): the budget per period
-    ramp_steps: 50          # steps over which new targets blend in from the current state
-    min_steps_per_frame: 24 # steps on a frame's targets before it may count as settled
-    settle_residual: 0.002  # out-of-balance force / driving force below which a frame is settled
-    settle_max_speed_m_per_s: 0.001  # m/s, and the free nodes nearly still
-    settle_rest_displacement_m: 1.0e-6  # m; no node displaced more than this: at rest, settled
-    max_relax_ticks: 4      # ticks; a frame is labelled at the latest this long after its targets
-    support_set: fixed      # node set of the model held at rest
-    damping: slowest_mode   # slowest_mode: critical for the lowest mode on the support (as the tracker) | model
+    steps_per_tick: 16      # TLED steps per fem_step run (300 Hz): the budget per period
+    max_relax_ticks: 6      # ticks; a frame is labelled at the latest this long after its targets
   health:
     camera_lost_s: 0.5      # s without a frame: camera lost, SAFE (label UNKNOWN)
     camera_lost_stop_s: 0   # s without a frame before the node stops with a failure (0: never)

@@ -54,7 +54,7 @@ tasks:
   - name: fem_step
     group: fem
     rate_hz: 300
-    budget_ns: 1500000      # 1.5 ms of the 3.333 ms tick
+    budget_ns: 2500000      # 2.5 ms of the 3.333 ms tick: 16 quasi-static steps of the 6k kidney take 1.7 ms (p50)
     deadline_ns: 3333333
 
   - name: capture

@@ -38,3 +38,8 @@ if(NOT SANITIZER)
     LIBS tissuetrack::fem tissuetrack::alloc_guard
     LABELS unit rt)
 endif()
+
+tt_add_test(fem_relaxation_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/relaxation_test.cpp
+  LIBS tissuetrack::fem
+  LABELS unit)

@@ -3,7 +3,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 tt_add_library(edge_node
   SOURCES src/node_config.cpp src/node.cpp src/observer.cpp src/report.cpp src/preloaded_source.cpp
   PUBLIC_LIBS tissuetrack::config tissuetrack::labelling tissuetrack::frame tissuetrack::rt
-  PRIVATE_LIBS tissuetrack::rt tissuetrack::fem tissuetrack::pose tissuetrack::correspondence
+  PRIVATE_LIBS tissuetrack::rt tissuetrack::fem tissuetrack::pose tissuetrack::correspondence tissuetrack::tracking
                tissuetrack::publish tissuetrack::sources tissuetrack::replay tissuetrack::recording
                opencv_core opencv_imgproc opencv_imgcodecs)
 

@@ -24,6 +24,8 @@ struct SolveArgs {
   std::string vtu;
   std::string report;
   double tolerance = 1e-5;
+  double tolerance_m = 1e-6;
+  std::string relaxation = "quasi_static";
   int threads = 2;
   std::int64_t max_steps = 4'000'000;
   double damping_per_s = 0.0;
@@ -54,8 +56,8 @@ void write_or_throw(const std::string& path, const std::string& text) {
 
 int run_solve(const SolveArgs& a) {
   using namespace tt::fem;
-  if (!(a.tolerance > 0.0)) {
-    std::fprintf(stderr, "tissuetrack fem solve: --tolerance must be > 0\n");
+  if (!(a.tolerance > 0.0) || !(a.tolerance_m > 0.0)) {
+    std::fprintf(stderr, "tissuetrack fem solve: --tolerance and --tolerance-m must be > 0\n");
     return kExitUsage;
   }
   Deck deck;
@@ -73,10 +75,18 @@ int run_solve(const SolveArgs& a) {
   }
   StaticSolveOptions opt;
   opt.tolerance = a.tolerance;
+  opt.tolerance_m = a.tolerance_m;
+  opt.relaxation = a.relaxation == "dynamic" ? Relaxation::dynamic : Relaxation::quasi_static;
   opt.threads = a.threads;
   opt.max_steps = a.max_steps;
   opt.damping_per_s = a.damping_per_s;
-  const StaticSolveResult r = solve_deck(deck, model, opt);
+  StaticSolveResult r;
+  try {
+    r = solve_deck(deck, model, opt);
+  } catch (const ModelError& e) {
+    std::fprintf(stderr, "tissuetrack fem solve: %s: %s\n", a.deck.c_str(), e.what());
+    return kExitFailure;
+  }
 
   std::ostringstream js;
   js << std::setprecision(10);
@@ -87,6 +97,10 @@ int run_solve(const SolveArgs& a) {
   js << "  \"wall_time_s\": " << r.wall_time_s << ",\n";
   js << "  \"final_residual\": " << r.residual << ",\n";
   js << "  \"tolerance\": " << a.tolerance << ",\n";
+  js << "  \"relaxation\": \"" << to_string(r.relaxation) << "\",\n";
+  js << "  \"error_bound_m\": " << r.error_bound_m << ",\n";
+  js << "  \"tolerance_m\": " << a.tolerance_m << ",\n";
+  js << "  \"convergence_rate\": " << r.convergence_rate << ",\n";
   js << "  \"min_det_f\": " << r.min_det_f << ",\n";
   js << "  \"time_step_s\": " << r.time_step_s << ",\n";
   js << "  \"damping_per_s\": " << r.damping_per_s << ",\n";
@@ -154,10 +168,17 @@ void register_fem(CLI::App& root, Action& action) {
   solve->add_option("--tolerance", args->tolerance,
                     "settle residual: largest free out-of-balance force / largest constraint force")
       ->capture_default_str();
+  solve->add_option("--tolerance-m", args->tolerance_m,
+                    "and the estimated distance to equilibrium (error bound from the convergence rate), m")
+      ->capture_default_str();
+  solve->add_option("--relaxation", args->relaxation,
+                    "quasi_static (fictitious masses, fastest to equilibrium) or dynamic (physical masses)")
+      ->check(CLI::IsMember({"quasi_static", "dynamic"}))
+      ->capture_default_str();
   solve->add_option("--threads", args->threads, "stepper threads")->check(CLI::Range(1, 8))->capture_default_str();
   solve->add_option("--max-steps", args->max_steps, "give up after this many steps")->capture_default_str();
   solve->add_option("--damping", args->damping_per_s,
-                    "mass-proportional damping, 1/s (default: critical damping of the slowest mode)")
+                    "dynamic relaxation: mass-proportional damping, 1/s (default: critical damping of the slowest mode)")
       ->check(CLI::NonNegativeNumber);
   solve->callback([&action, args] { action = [args] { return run_solve(*args); }; });
 

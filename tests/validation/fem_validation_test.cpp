@@ -20,6 +20,7 @@
 
 #include "tissuetrack/fem/stepper.hpp"
 #include "tissuetrack/fem/structured_mesh.hpp"
+#include "ccx_dat.hpp"
 
 namespace fs = std::filesystem;
 namespace tt::fem {
@@ -98,34 +99,10 @@ double json_number(const std::string& js, const std::string& key) {
 }
 
 Solution read_ccx(const fs::path& dat) {
-  std::ifstream in(dat);
+  const validation::CcxResult c = validation::read_ccx_dat(dat);
   Solution s;
-  std::string line;
-  enum { none, disp, force } mode = none;
-  while (std::getline(in, line)) {
-    if (line.find("displacements (vx,vy,vz) for set NALL") != std::string::npos) {
-      mode = disp;
-      s.u.clear();
-      continue;
-    }
-    if (line.find("total force (fx,fy,fz) for set TOOL") != std::string::npos) {
-      mode = force;
-      continue;
-    }
-    std::istringstream ls(line);
-    if (mode == disp) {
-      long id;
-      double x, y, z;
-      if (ls >> id >> x >> y >> z) s.u[id] = {x, y, z};
-      else if (!s.u.empty() && line.find_first_not_of(" \t\r") != std::string::npos) mode = none;
-    } else if (mode == force) {
-      double x, y, z;
-      if (ls >> x >> y >> z) {
-        s.tool_force = {x, y, z};
-        mode = none;
-      }
-    }
-  }
+  s.u = c.u;
+  s.tool_force = c.tool_force;
   return s;
 }
 
@@ -182,12 +159,13 @@ void compare_with_ccx(const std::string& name, const Problem& p, double toleranc
   }
   const double force_err = (ours.tool_force - ref.tool_force).norm() / ref.tool_force.norm();
   std::printf("[ figures  ] %s: %zu elements, max |u| %.4g mm, max nodal error %.4f%% of it, tool force "
-              "ccx %.6g N ours %.6g N (error %.4f%%); %.0f steps, %.3f s, damping %.4g 1/s from the slowest "
-              "mode %.4g rad/s\n",
+              "ccx %.6g N ours %.6g N (error %.4f%%); %.0f steps, %.3f s, quasi-static relaxation at rate %.5f "
+              "per step (slowest mode %.4g rad/s with the fictitious masses), error bound %.3g m\n",
               name.c_str(), p.mesh.tets.size(), umax * 1e3, 100.0 * err / umax, ref.tool_force.norm(),
               ours.tool_force.norm(), 100.0 * force_err, json_number(ours.report, "steps"),
-              json_number(ours.report, "wall_time_s"), json_number(ours.report, "damping_per_s"),
-              json_number(ours.report, "slowest_mode_rad_s"));
+              json_number(ours.report, "wall_time_s"), json_number(ours.report, "convergence_rate"),
+              json_number(ours.report, "slowest_mode_rad_s"), json_number(ours.report, "error_bound_m"));
+  EXPECT_NE(ours.report.find("\"relaxation\": \"quasi_static\""), std::string::npos) << ours.report;
   // Pass criteria: max nodal error <= 0.5% of the largest displacement, reaction force within 1%.
   EXPECT_GT(umax, 0.0);
   EXPECT_LE(err, 0.005 * umax);

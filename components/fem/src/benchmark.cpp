@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <optional>
 #include <sstream>
@@ -195,105 +196,236 @@ Tool indenter(const Model& m, double depth_m) {
   return t;
 }
 
+// The problem of print_settle and print_press: support held, the indenter's nodes driven in z.
+struct Press {
+  std::vector<std::int32_t> bottom;
+  Tool tool;
+  std::vector<std::int32_t> held;  // support (all axes) and tool (z): for the slowest mode
+  std::vector<std::uint8_t> axes;
+};
+
+Press make_press(const Model& k, double depth_m) {
+  Press p;
+  p.bottom = lowest_nodes(k);
+  p.tool = indenter(k, depth_m);
+  p.held = p.bottom;
+  p.axes.assign(p.bottom.size(), kAllAxes);
+  p.held.insert(p.held.end(), p.tool.nodes.begin(), p.tool.nodes.end());
+  p.axes.insert(p.axes.end(), p.tool.nodes.size(), kAxisZ);
+  return p;
+}
+
+// Quasi-static relaxation as the tracker and fem solve configure it: the slowest mode with the
+// given components held.
+StepperConfig quasi_static_config(const Press& p, int threads, int ramp, bool hold_tool) {
+  StepperConfig cfg;
+  cfg.threads = threads;
+  cfg.ramp_steps = ramp;
+  cfg.relaxation = Relaxation::quasi_static;
+  cfg.quasi_static.held_nodes = hold_tool ? p.held : p.bottom;
+  cfg.quasi_static.held_axes = hold_tool ? p.axes : std::vector<std::uint8_t>(p.bottom.size(), kAllAxes);
+  cfg.sets = {{"support", p.bottom.size()}, {"tool", p.tool.nodes.size()}};
+  return cfg;
+}
+
+void press_to(Stepper& s, const Model& k, const Press& p, double scale) {
+  std::vector<NodeTarget> t;
+  for (std::size_t i = 0; i < p.tool.nodes.size(); ++i) {
+    const auto n = p.tool.nodes[i];
+    t.push_back({n, (k.mesh.nodes_m[n] - Eigen::Vector3d(0, 0, scale * p.tool.depth_m[i])).cast<float>(), kAxisZ});
+  }
+  (void)s.set_targets(1, t);
+}
+
+// Steps until the state is far below every threshold reported, at the float32 floor (error bound
+// 3e-7 m, which is the floor of max|du| ~1e-10 m at the largest observed rate, and residual 3e-6),
+// then 500 steps more; false when that fails within `cap` steps.
+bool settle_tightly(Stepper& s, std::int64_t cap) {
+  const std::int64_t end = s.stats().step + cap;
+  while (s.stats().step < end) {
+    if (!s.step_n(50)) return false;
+    const auto& st = s.stats();
+    if (!st.ramping && st.error_bound_m <= 3e-7 && st.residual <= 3e-6) return s.step_n(500);
+  }
+  return false;
+}
+
+float max_error(std::span<const Eigen::Vector3f> d, const std::vector<Eigen::Vector3f>& ref) {
+  float err = 0.0f;
+  for (std::size_t i = 0; i < d.size() && i < ref.size(); ++i) err = std::max(err, (d[i] - ref[i]).norm());
+  return err;
+}
+
 void print_settle(std::ostream& out, const Model& k, const std::string& what) {
-  const auto bottom = lowest_nodes(k);
   const double depth_m = 0.004;
-  const Tool tool = indenter(k, depth_m);
-  auto make = [&](Stepper& s, int ramp, double damping_per_s) {
+  const Press p = make_press(k, depth_m);
+  auto make_dynamic = [&](Stepper& s, int ramp, double damping_per_s) {
     StepperConfig cfg;
     cfg.threads = 2;
     cfg.ramp_steps = ramp;
     cfg.damping.mass_coefficient_per_s = damping_per_s;
-    cfg.sets = {{"support", bottom.size()}, {"tool", tool.nodes.size()}};
+    cfg.sets = {{"support", p.bottom.size()}, {"tool", p.tool.nodes.size()}};
     s.configure(k, cfg);
-    (void)s.fix_at_rest(0, bottom, kAllAxes);
-    std::vector<NodeTarget> t;
-    for (std::size_t i = 0; i < tool.nodes.size(); ++i) {
-      const auto n = tool.nodes[i];
-      t.push_back({n, (k.mesh.nodes_m[n] - Eigen::Vector3d(0, 0, tool.depth_m[i])).cast<float>(), kAxisZ});
-    }
-    (void)s.set_targets(1, t);
+    (void)s.fix_at_rest(0, p.bottom, kAllAxes);
+    press_to(s, k, p, 1.0);
+  };
+  auto make_quasi_static = [&](Stepper& s, int ramp, bool hold_tool) {
+    s.configure(k, quasi_static_config(p, 2, ramp, hold_tool));
+    (void)s.fix_at_rest(0, p.bottom, kAllAxes);
+    press_to(s, k, p, 1.0);
   };
   // The slowest mode with the support held and the tool holding z (as fem solve estimates it).
-  std::vector<std::int32_t> held = bottom;
-  std::vector<std::uint8_t> axes(bottom.size(), kAllAxes);
-  held.insert(held.end(), tool.nodes.begin(), tool.nodes.end());
-  axes.insert(axes.end(), tool.nodes.size(), kAxisZ);
-  const ModeEstimate mode = lowest_mode(k, held, axes);
+  const ModeEstimate mode = lowest_mode(k, p.held, p.axes);
   Stepper probe;
-  make(probe, 1, 0.0);
+  make_dynamic(probe, 1, 0.0);
   const double dt = probe.time_step_s();
   out << "\nsettle: " << what << ", " << k.mesh.tets.size() << " elements, " << k.mesh.nodes_m.size()
-      << " nodes; round indenter (R 15 mm, " << tool.nodes.size()
+      << " nodes; round indenter (R 15 mm, " << p.tool.nodes.size()
       << " surface nodes) pressed 4 mm into the top, base fixed, 2 threads\n";
-  out << std::setprecision(4) << "  time step " << dt * 1e6 << " us; slowest mode (Rayleigh, static "
+  out << std::setprecision(4) << "  time step " << dt * 1e6 << " us; physical slowest mode (Rayleigh, static "
       << "deflection) " << mode.omega_rad_s << " rad/s = " << mode.omega_rad_s / (2 * M_PI) << " Hz\n";
 
-  const double damping_slowest = critical_damping_per_s(mode);
-  const int ramp_ref = default_ramp_steps(damping_slowest > 0 ? damping_slowest : probe.damping_per_s(), dt);
   // Reference: the same problem settled far below the thresholds reported.
   Stepper ref;
-  make(ref, ramp_ref, damping_slowest);
-  const std::int64_t cap = 200000;
-  while (ref.stats().step < cap && (ref.stats().step <= ramp_ref || ref.stats().residual > 1e-6)) {
-    if (!ref.step_n(100)) break;
-  }
-  if (!ref.stats().valid) {
-    out << "  reference run became invalid: " << ref.describe_invalid() << "\n";
+  make_quasi_static(ref, 20, true);
+  if (!settle_tightly(ref, 400000)) {
+    out << "  reference run did not settle: " << (ref.stats().valid ? "step cap" : ref.describe_invalid()) << "\n";
     return;
   }
   const std::vector<Eigen::Vector3f> u_ref(ref.displacements_m().begin(), ref.displacements_m().end());
   float u_max = 0.0f;
   for (const auto& u : u_ref) u_max = std::max(u_max, u.norm());
   out << std::scientific << std::setprecision(2) << "  reference: residual " << ref.stats().residual
-      << std::fixed << " after " << ref.stats().step << " steps, largest displacement " << u_max * 1e3
-      << " mm, tool force " << std::setprecision(4) << ref.reaction_n(1).z() * 1e3 << " mN\n";
+      << ", error bound " << ref.stats().error_bound_m << " m" << std::fixed << " after " << ref.stats().step
+      << " steps, largest displacement " << u_max * 1e3 << " mm, tool force " << std::setprecision(4)
+      << ref.reaction_n(1).z() * 1e3 << " mN\n";
 
-  const std::pair<const char*, double> choices[] = {
-      {"stepper default damping (pi c_shear / L_max)", 0.0},
-      {"critical damping of the slowest mode (fem solve)", damping_slowest}};
-  for (const auto& [label, damping] : choices) {
+  const double damping_slowest = critical_damping_per_s(mode);
+  struct Choice {
+    std::string label;
+    std::function<void(Stepper&, int)> make;
+    int ramp;
+  };
+  const int ramp_dynamic = default_ramp_steps(damping_slowest > 0 ? damping_slowest : probe.damping_per_s(), dt);
+  std::vector<Choice> choices;
+  choices.push_back({"dynamic: critical damping of the slowest mode (before)",
+                     [&](Stepper& s, int r) { make_dynamic(s, r, damping_slowest); }, ramp_dynamic});
+  // From rest the 4 mm press is ramped in over 20 steps (5 inverted elements under the rim).
+  choices.push_back({"quasi-static, mode with support + tool held (fem solve)",
+                     [&](Stepper& s, int r) { make_quasi_static(s, r, true); }, 20});
+  choices.push_back({"quasi-static, mode with the support held (tracker)",
+                     [&](Stepper& s, int r) { make_quasi_static(s, r, false); }, 20});
+  const std::int64_t cap = 200000;
+  for (const auto& c : choices) {
     // Timed run: wall time of stepping only (the error check against the reference is not timed).
     Stepper s;
-    make(s, 1, damping);
-    const int ramp = default_ramp_steps(s.damping_per_s(), dt);
-    make(s, ramp, damping);
-    out << "  " << label << ": " << std::setprecision(2) << s.damping_per_s() << " 1/s, ramp " << ramp
-        << " steps (" << std::setprecision(1) << ramp * dt * 1e3 << " ms simulated)\n";
+    c.make(s, c.ramp);
+    out << "  " << c.label << ": ramp " << c.ramp << " steps";
+    if (s.relaxation() == Relaxation::quasi_static) {
+      out << std::setprecision(4) << ", slowest mode with fictitious masses " << s.slowest_mode_rad_s()
+          << " rad/s, predicted rate " << std::setprecision(5) << s.predicted_rate() << " per step";
+    } else {
+      out << std::setprecision(2) << ", damping " << s.damping_per_s() << " 1/s";
+    }
+    out << "\n";
     const double thresholds[] = {1e-3, 1e-4, 1e-5};
-    std::optional<std::pair<std::int64_t, double>> at_residual[3], at_error;
-    double stepping_s = 0.0;
-    const int chunk = 10;
-    while (s.stats().step < cap && !(at_error && at_residual[2])) {
+    std::optional<std::pair<std::int64_t, double>> at_residual[3], at_error, at_settled;
+    double stepping_s = 0.0, bound_at_error = 0.0;
+    const int chunk = 5;
+    while (s.stats().step < cap && !(at_error && at_residual[2] && at_settled)) {
       const double w0 = now_s();
       const bool ok = s.step_n(chunk);
       stepping_s += now_s() - w0;
       if (!ok) break;
-      if (s.stats().step <= ramp) continue;
+      if (s.stats().ramping) continue;
       for (int i = 0; i < 3; ++i) {
         if (!at_residual[i] && s.stats().residual <= thresholds[i]) at_residual[i] = {{s.stats().step, stepping_s}};
       }
-      if (!at_error) {
-        float err = 0.0f;
-        const auto d = s.displacements_m();
-        for (std::size_t i = 0; i < d.size(); ++i) err = std::max(err, (d[i] - u_ref[i]).norm());
-        if (err <= 1e-3f * u_max) at_error = {{s.stats().step, stepping_s}};
+      if (!at_error && max_error(s.displacements_m(), u_ref) <= 1e-3f * u_max) {
+        at_error = {{s.stats().step, stepping_s}};
+        bound_at_error = s.stats().error_bound_m;
       }
+      if (!at_settled && s.stats().settled(1e-3 * u_max, 1e-3, 1e-9)) at_settled = {{s.stats().step, stepping_s}};
     }
     auto line = [&](const std::string& name, const auto& r) {
-      out << "    " << std::left << std::setw(44) << name << std::right;
+      out << "    " << std::left << std::setw(52) << name << std::right;
       if (!r) {
         out << (s.stats().valid ? "not reached in " : "invalid after ") << s.stats().step << " steps\n";
       } else {
-        out << std::setw(7) << r->first << " steps = " << std::setprecision(1) << std::setw(6)
-            << static_cast<double>(r->first) * dt * 1e3 << " ms simulated, " << std::setw(7)
-            << r->second * 1e3 << " ms wall\n";
+        out << std::setw(7) << r->first << " steps, " << std::setprecision(1) << std::setw(7) << r->second * 1e3
+            << " ms wall\n";
       }
     };
     line("within 0.1% of the largest displacement:", at_error);
+    if (at_error) {
+      out << "      (the stepper's error bound then: " << std::setprecision(4) << bound_at_error * 1e3
+          << " mm against a true error of at most " << 1e-3 * u_max * 1e3 << " mm)\n";
+    }
+    line("settled by its own bound (0.1%, residual 1e-3):", at_settled);
     line("settle residual 1e-3:", at_residual[0]);
     line("settle residual 1e-4:", at_residual[1]);
     line("settle residual 1e-5 (fem solve default):", at_residual[2]);
+  }
+}
+
+// A scripted press: 4 mm over 1 s at 30 fps, each frame warm-started from the last with the tool's
+// new depth applied at once, a fixed budget of steps per frame. Each frame's state is compared with
+// that frame's static solution (settled tightly in a second stepper).
+void print_press(std::ostream& out, const Model& k, const std::string& what, int threads) {
+  // The settle rule of the node and the tracker (config/node.yaml, config/vision.yaml).
+  constexpr double kNodeTolerance_m = 1e-4, kNodeResidual = 0.1;
+  const Press p = make_press(k, 0.004);
+  const int frames = 30;
+  Stepper ref;
+  ref.configure(k, quasi_static_config(p, threads, 0, false));
+  (void)ref.fix_at_rest(0, p.bottom, kAllAxes);
+  out << "\nscripted press: " << what << ", " << k.mesh.tets.size() << " elements; 4 mm over 1 s at 30 fps, "
+      << threads << " thread(s), quasi-static, warm start, new depth at once each frame\n";
+  out << "  max nodal error against each frame's static solution, mm (worst frame; frames over 0.05 mm)\n";
+  const std::pair<int, int> runs[] = {{20, 0}, {40, 0}, {80, 0}, {80, 10}, {80, 20}, {80, 40}, {160, 0}};
+  std::vector<std::vector<Eigen::Vector3f>> truth;
+  std::vector<double> truth_force;
+  for (int f = 1; f <= frames; ++f) {
+    press_to(ref, k, p, static_cast<double>(f) / frames);
+    if (!settle_tightly(ref, 100000)) {
+      out << "  reference did not settle at frame " << f << ": "
+          << (ref.stats().valid ? "step cap" : ref.describe_invalid()) << "\n";
+      return;
+    }
+    truth.emplace_back(ref.displacements_m().begin(), ref.displacements_m().end());
+    truth_force.push_back(ref.reaction_n(1).z());
+  }
+  for (const auto& [budget, ramp] : runs) {
+    Stepper s;
+    s.configure(k, quasi_static_config(p, threads, ramp, false));
+    (void)s.fix_at_rest(0, p.bottom, kAllAxes);
+    float worst = 0.0f;
+    int over = 0, settled = 0;
+    double wall = 0.0, bound = 0.0, residual = 0.0, force_error = 0.0;
+    for (int f = 1; f <= frames; ++f) {
+      press_to(s, k, p, static_cast<double>(f) / frames);
+      const double w0 = now_s();
+      const bool ok = s.step_n(budget);
+      wall += now_s() - w0;
+      if (!ok) {
+        out << "  " << budget << " steps per frame: invalid at frame " << f << ": " << s.describe_invalid() << "\n";
+        break;
+      }
+      const float e = max_error(s.displacements_m(), truth[static_cast<std::size_t>(f - 1)]);
+      worst = std::max(worst, e);
+      over += e > 5e-5f ? 1 : 0;
+      settled += s.stats().settled(kNodeTolerance_m, kNodeResidual, 1e-9) ? 1 : 0;
+      bound = std::max(bound, s.stats().error_bound_m);
+      force_error = std::max(force_error, std::fabs(s.reaction_n(1).z() - truth_force[static_cast<std::size_t>(f - 1)]) /
+                                              std::fabs(truth_force.back()));
+      residual = std::max(residual, s.stats().residual);
+    }
+    out << "  " << std::setw(4) << budget << " steps per frame, ramp " << std::setw(2) << ramp << ": worst " << std::setprecision(4) << worst * 1e3
+        << " mm, " << over << " of " << frames << " frames over 0.05 mm, " << settled
+        << " settled by the node's rule (bound 0.1 mm, residual 0.1; largest bound " << std::setprecision(3)
+        << bound * 1e3 << " mm, residual " << residual << "); tool force error at most " << std::setprecision(2)
+        << 100.0 * force_error << "% of the peak; " << wall / frames * 1e3
+        << " ms stepping per frame\n";
   }
 }
 
@@ -309,8 +441,12 @@ void run_benchmark(std::ostream& out, const BenchmarkOptions& options) {
     // The tracker-sized default mesh of the phantom, as `tissuetrack prepare` makes it.
     PrepareOptions o = load_prepare_options(options.config_dir);
     o.material = load_material("kidney", options.config_dir);
-    print_settle(out, prepare_model(options.config_dir / "phantoms" / "kidney.off", o),
-                 "kidney phantom (default prepare)");
+    const Model kidney = prepare_model(options.config_dir / "phantoms" / "kidney.off", o);
+    print_settle(out, kidney, "kidney phantom (default prepare)");
+    print_press(out, kidney, "kidney phantom (default prepare)", 1);
+    for (const auto& c : cases) {
+      if (c.name == "kidney 1.2e-8") print_press(out, c.model, "kidney phantom (" + c.name + " m^3)", 2);
+    }
   } else {
     print_settle(out, build_model("kidney", ellipsoid_mesh({0.055, 0.03, 0.02}, 14), kKidney, {}),
                  "kidney-sized ellipsoid 110x60x40 mm");

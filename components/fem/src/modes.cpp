@@ -7,35 +7,14 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 
+#include "stiffness.hpp"
+
 namespace tt::fem {
 
-ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_nodes) {
-  const std::vector<std::uint8_t> all(held_nodes.size(), 7);
-  return lowest_mode(model, held_nodes, all);
-}
+namespace detail {
 
-ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_nodes,
-                         std::span<const std::uint8_t> held_axes) {
-  ModeEstimate out;
-  const auto n_nodes = static_cast<std::int32_t>(model.mesh.nodes_m.size());
-  if (held_nodes.empty() || n_nodes == 0 || model.shape_gradients_per_m.size() != model.mesh.tets.size()) {
-    return out;
-  }
-  // Free-component numbering: held components drop out.
-  if (held_axes.size() != held_nodes.size()) return out;
-  std::vector<std::int32_t> dof(3 * static_cast<std::size_t>(n_nodes), 0);
-  for (std::size_t i = 0; i < held_nodes.size(); ++i) {
-    const auto n = held_nodes[i];
-    if (n < 0 || n >= n_nodes) continue;
-    for (int a = 0; a < 3; ++a) {
-      if (held_axes[i] & (1u << a)) dof[3 * static_cast<std::size_t>(n) + a] = -1;
-    }
-  }
-  std::int32_t n_free = 0;
-  for (auto& d : dof) d = d < 0 ? -1 : n_free++;
-  if (n_free == 0) return out;
-
-  // Small-strain stiffness: K_e(ai, bj) = V (lambda g_ai g_bj + mu g_aj g_bi + mu delta_ij g_a.g_b).
+Eigen::SparseMatrix<double> small_strain_stiffness(const Model& model, const std::vector<std::int32_t>& dof,
+                                                   std::int32_t n_dof) {
   const double lam = model.material.lame_lambda_pa();
   const double mu = model.material.lame_mu_pa();
   std::vector<Eigen::Triplet<double>> trip;
@@ -60,13 +39,50 @@ ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_
       }
     }
   }
-  Eigen::SparseMatrix<double> K(n_free, n_free);
+  Eigen::SparseMatrix<double> K(n_dof, n_dof);
   K.setFromTriplets(trip.begin(), trip.end());
-  trip.clear();
-  trip.shrink_to_fit();
+  return K;
+}
+
+}  // namespace detail
+
+ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_nodes) {
+  const std::vector<std::uint8_t> all(held_nodes.size(), 7);
+  return lowest_mode(model, held_nodes, all);
+}
+
+ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_nodes,
+                         std::span<const std::uint8_t> held_axes) {
+  return lowest_mode(model, held_nodes, held_axes, model.node_mass_kg, 1);
+}
+
+ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_nodes,
+                         std::span<const std::uint8_t> held_axes, std::span<const double> node_mass_kg,
+                         int inverse_iterations) {
+  ModeEstimate out;
+  const auto n_nodes = static_cast<std::int32_t>(model.mesh.nodes_m.size());
+  if (held_nodes.empty() || n_nodes == 0 || model.shape_gradients_per_m.size() != model.mesh.tets.size() ||
+      node_mass_kg.size() != model.mesh.nodes_m.size()) {
+    return out;
+  }
+  // Free-component numbering: held components drop out.
+  if (held_axes.size() != held_nodes.size()) return out;
+  std::vector<std::int32_t> dof(3 * static_cast<std::size_t>(n_nodes), 0);
+  for (std::size_t i = 0; i < held_nodes.size(); ++i) {
+    const auto n = held_nodes[i];
+    if (n < 0 || n >= n_nodes) continue;
+    for (int a = 0; a < 3; ++a) {
+      if (held_axes[i] & (1u << a)) dof[3 * static_cast<std::size_t>(n) + a] = -1;
+    }
+  }
+  std::int32_t n_free = 0;
+  for (auto& d : dof) d = d < 0 ? -1 : n_free++;
+  if (n_free == 0) return out;
+
+  const Eigen::SparseMatrix<double> K = detail::small_strain_stiffness(model, dof, n_free);
   Eigen::VectorXd mass(n_free);
   for (std::size_t k = 0; k < dof.size(); ++k) {
-    if (dof[k] >= 0) mass[dof[k]] = model.node_mass_kg[k / 3];
+    if (dof[k] >= 0) mass[dof[k]] = node_mass_kg[k / 3];
   }
 
   Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
@@ -79,11 +95,20 @@ ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_
     for (std::size_t k = static_cast<std::size_t>(d); k < dof.size(); k += 3) {
       if (dof[k] >= 0) load[dof[k]] = mass[dof[k]];
     }
-    const Eigen::VectorXd u = cg.solve(load);
-    out.iterations += static_cast<int>(cg.iterations());
+    // Inverse iteration from the body load: u_{i+1} = K^-1 M u_i. The first is the static deflection;
+    // each further one shrinks the Rayleigh quotient's excess by (omega_1 / omega_2)^4.
+    Eigen::VectorXd rhs = load, u;
+    for (int it = 0; it < std::max(1, inverse_iterations); ++it) {
+      u = cg.solve(rhs);
+      out.iterations += static_cast<int>(cg.iterations());
+      if (it + 1 < inverse_iterations) {
+        rhs = mass.cwiseProduct(u);
+        rhs /= rhs.norm() > 0.0 ? rhs.norm() : 1.0;
+      }
+    }
     const double den = u.dot(mass.cwiseProduct(u));
     if (!(den > 0.0)) continue;
-    const double w2 = u.dot(load) / den;
+    const double w2 = u.dot(rhs) / den;  // u.K u / u.M u with K u = rhs
     if (w2 > 0.0 && (best == 0.0 || w2 < best)) {
       best = w2;
       out.direction = d;

@@ -15,13 +15,25 @@ int default_ramp_steps(double damping_per_s, double time_step_s) {
   return static_cast<int>(std::clamp(steps, 50.0, 1e6));
 }
 
+int default_quasi_static_ramp_steps(double rate) {
+  if (!(rate > 0.0) || !(rate < 1.0)) return 50;
+  return static_cast<int>(std::clamp(1.0 / (1.0 - rate), 20.0, 1e6));
+}
+
 StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticSolveOptions& options) {
   StaticSolveResult r;
+  r.relaxation = options.relaxation;
   StepperConfig cfg;
   cfg.threads = options.threads;
+  cfg.relaxation = options.relaxation;
   cfg.damping.kind = DampingKind::mass_proportional;
   for (const auto& c : deck.constraints) cfg.sets.push_back({c.name, c.nodes.size()});
-  if (options.damping_per_s > 0.0) {
+  if (options.relaxation == Relaxation::quasi_static) {
+    for (const auto& c : deck.constraints) {
+      cfg.quasi_static.held_nodes.insert(cfg.quasi_static.held_nodes.end(), c.nodes.begin(), c.nodes.end());
+      cfg.quasi_static.held_axes.insert(cfg.quasi_static.held_axes.end(), c.axes.begin(), c.axes.end());
+    }
+  } else if (options.damping_per_s > 0.0) {
     cfg.damping.mass_coefficient_per_s = options.damping_per_s;
   } else {
     std::vector<std::int32_t> held;
@@ -42,9 +54,16 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
     probe.configure(model, one);
     r.damping_per_s = probe.damping_per_s();
     r.time_step_s = probe.time_step_s();
+    if (options.relaxation == Relaxation::quasi_static) {
+      r.slowest_mode_rad_s = probe.slowest_mode_rad_s();
+      cfg.quasi_static.omega_min_rad_s = r.slowest_mode_rad_s;  // estimated once
+      r.convergence_rate = probe.predicted_rate();
+    }
   }
   cfg.ramp_steps = options.ramp_steps > 0 ? options.ramp_steps
-                                          : default_ramp_steps(r.damping_per_s, r.time_step_s);
+                   : options.relaxation == Relaxation::quasi_static
+                       ? default_quasi_static_ramp_steps(r.convergence_rate)
+                       : default_ramp_steps(r.damping_per_s, r.time_step_s);
   r.ramp_steps = cfg.ramp_steps;
   Stepper s;
   s.configure(model, cfg);
@@ -66,7 +85,9 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
   const int chunk = std::max(1, options.check_every);
   while (s.stats().step < options.max_steps) {
     if (!s.step_n(chunk)) break;
-    if (s.stats().step > cfg.ramp_steps && s.stats().residual <= options.tolerance) {
+    const StepStats& st = s.stats();
+    const bool bound_ok = options.relaxation == Relaxation::dynamic || st.error_bound_m <= options.tolerance_m;
+    if (st.step > cfg.ramp_steps && !st.ramping && st.residual <= options.tolerance && bound_ok) {
       r.converged = true;
       break;
     }
@@ -74,6 +95,8 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.steps = s.stats().step;
   r.residual = s.stats().residual;
+  r.error_bound_m = s.stats().error_bound_m;
+  r.convergence_rate = s.stats().convergence_rate;
   r.min_det_f = s.stats().min_det_f;
   if (!s.stats().valid) {
     r.converged = false;
@@ -82,7 +105,9 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
   }
   if (!r.converged) {
     r.failure = "not settled after " + std::to_string(r.steps) + " steps (residual " +
-                std::to_string(r.residual) + ", tolerance " + std::to_string(options.tolerance) + ")";
+                std::to_string(r.residual) + ", tolerance " + std::to_string(options.tolerance) +
+                "; error bound " + std::to_string(r.error_bound_m) + " m, tolerance " +
+                std::to_string(options.tolerance_m) + " m)";
   }
   for (std::size_t i = 0; i < deck.constraints.size(); ++i) {
     r.reactions.push_back({deck.constraints[i].name, s.reaction_n(static_cast<int>(i)),

@@ -1,6 +1,7 @@
 #include "tissuetrack/fem/stepper.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,8 @@
 #include <thread>
 
 #include "stepper_kernels.hpp"
+#include "tissuetrack/fem/modes.hpp"
+#include "tissuetrack/fem/relaxation.hpp"
 
 #if defined(__SSE__)
 #include <xmmintrin.h>
@@ -26,6 +29,14 @@ const char* to_string(InvalidReason reason) noexcept {
   return "unknown";
 }
 
+const char* to_string(Relaxation relaxation) noexcept {
+  switch (relaxation) {
+    case Relaxation::dynamic: return "dynamic";
+    case Relaxation::quasi_static: return "quasi_static";
+  }
+  return "unknown";
+}
+
 const char* to_string(TargetStatus status) noexcept {
   switch (status) {
     case TargetStatus::ok: return "ok";
@@ -40,6 +51,7 @@ const char* to_string(TargetStatus status) noexcept {
 
 namespace {
 
+constexpr double kModeMargin = 0.95;
 using detail::kElementBlock;
 using detail::kNodeBlock;
 
@@ -140,6 +152,18 @@ struct Stepper::Impl {
   float damp_gain = 1.0f;   // 1 / (1 + a dt/2)
   double damping_per_s = 0.0;
   double previous_kinetic = 0.0;
+
+  // ---- convergence (error bound) ----
+  Relaxation relaxation = Relaxation::dynamic;
+  double slowest_mode_rad_s = 0.0;
+  double predicted_rate = 1.0;
+  // The bound is taken over blocks of kBlock steps: the free displacements at the start of the
+  // block, the steps taken in it, and the largest free move over the previous block.
+  static constexpr int kBlock = 16;
+  std::vector<float> block_u[3];
+  int block_steps = 0;
+  float previous_block_move = 0.0f;  // the block before the last
+  float last_block_move = 0.0f;
 
   // ---- reductions (fixed blocks: independent of the thread count) ----
   std::int32_t n_element_blocks = 0;
@@ -304,7 +328,7 @@ struct Stepper::Impl {
       if (!(element[b].min_det_f >= min_det)) min_det = element[b].min_det_f;
     }
     double kinetic = 0.0, work = 0.0;
-    float max_free = 0.0f, max_fixed = 0.0f, max_disp2 = 0.0f;
+    float max_free = 0.0f, max_fixed = 0.0f, max_disp2 = 0.0f, max_du = 0.0f;
     for (std::int32_t b = 0; b < n_node_blocks; ++b) {
       const auto& s = node_sums[b];
       kinetic += 0.5 * static_cast<double>(s.mass_v2);
@@ -312,11 +336,15 @@ struct Stepper::Impl {
       max_free = std::max(max_free, s.max_free_force);
       max_fixed = std::max(max_fixed, s.max_fixed_force);
       max_disp2 = std::max(max_disp2, s.max_disp2);
+      max_du = std::max(max_du, s.max_free_du);
       finite = finite && std::isfinite(s.probe) && std::isfinite(s.mass_v2) && std::isfinite(s.work);
     }
     ++stats.step;
+    // Ramping: some set's targets were still blending in during this step.
+    bool ramping = false;
     for (std::size_t i = 0; i < sets.size(); ++i) {
       auto& s = sets[i];
+      ramping = ramping || (s.count > 0 && s.ramp_step + 1 < ramp_steps);
       ++s.ramp_step;
       alpha[i + 1] = ramp_steps <= 0 ? 1.0f
                                      : static_cast<float>(std::min<std::int64_t>(s.ramp_step + 1, ramp_steps)) /
@@ -330,6 +358,7 @@ struct Stepper::Impl {
     stats.residual = max_fixed > 0.0f ? static_cast<double>(max_free) / max_fixed
                                       : (max_free > 0.0f ? std::numeric_limits<double>::infinity() : 0.0);
     stats.max_displacement_m = std::sqrt(static_cast<double>(max_disp2));
+    update_error_bound(max_du, ramping);
 
     if (!finite || !std::isfinite(energy) || !std::isfinite(min_det)) {
       invalidate(InvalidReason::not_finite, -1);
@@ -358,6 +387,65 @@ struct Stepper::Impl {
       previous_kinetic = kinetic;
     }
   }
+
+  // Joldes et al.'s estimate of the distance to equilibrium, ||u - u*|| <= D q / (1 - q), taken
+  // over blocks of kBlock steps: D the largest free move over the block, q the contraction per
+  // block, the larger of the predicted rho^kBlock and the observed ratio of two blocks' moves (a
+  // slower observed rate means the state left the range the prediction holds for: compression
+  // softening, new targets). Per step, max|du| would be dominated by the fast modes, which
+  // oscillate with a move of up to twice their amplitude every step; over a block they cancel.
+  // Infinite while targets ramp in and until a whole block has passed on the current targets.
+  void update_error_bound(float max_du, bool ramping) noexcept {
+    stats.max_free_step_m = max_du;
+    stats.ramping = ramping;
+    if (ramping) {
+      restart_block();
+      return;
+    }
+    if (++block_steps < kBlock) return;
+    float move2 = 0.0f;
+    for (std::int32_t n = 0; n < n_nodes; ++n) {
+      float d2 = 0.0f;
+      for (int a = 0; a < 3; ++a) {
+        const float d = u[a][n] - block_u[a][n];
+        block_u[a][n] = u[a][n];
+        d2 += owner[a][n] < 0 ? d * d : 0.0f;
+      }
+      move2 = std::max(move2, d2);
+    }
+    const float move = std::sqrt(move2);
+    const double predicted = std::pow(predicted_rate, kBlock);
+    // The first block on new targets has only the prediction; the second one ratio; later ones the
+    // ratio over two blocks (one block's ratio is noisy where modes oscillate at about its length).
+    double q = predicted;
+    if (previous_block_move > 0.0f) {
+      q = std::max(q, std::min(std::sqrt(static_cast<double>(move) / previous_block_move), kMaxObservedBlockRate));
+    } else if (last_block_move > 0.0f) {
+      q = std::max(q, std::min(static_cast<double>(move) / last_block_move, kMaxObservedBlockRate));
+    }
+    previous_block_move = last_block_move;
+    last_block_move = move;
+    block_steps = 0;
+    stats.convergence_rate = std::pow(q, 1.0 / kBlock);
+    stats.error_bound_m = q < 1.0 ? kBoundSafety * static_cast<double>(move) * q / (1.0 - q)
+                                  : std::numeric_limits<double>::infinity();
+  }
+  void restart_block() noexcept {
+    for (int a = 0; a < 3; ++a) std::copy(u[a].begin(), u[a].end(), block_u[a].begin());
+    block_steps = 0;
+    previous_block_move = 0.0f;
+    last_block_move = 0.0f;
+    stats.error_bound_m = std::numeric_limits<double>::infinity();
+    stats.convergence_rate = 1.0;
+  }
+  // The geometric tail assumes one decaying mode; the critically damped slowest mode decays as
+  // (a + b n) rho^n and the largest move need not be where the largest error is, which the block
+  // estimate undershot by up to 1.8x in the tests (relaxation_test). Hence the factor.
+  static constexpr double kBoundSafety = 2.0;
+  // An observed contraction per block above this is taken as this (0.999 per step): beyond it the
+  // float32 noise floor of the moves (no real convergence left to measure) would make the bound
+  // meaningless.
+  static constexpr double kMaxObservedBlockRate = 0.98411;  // 0.999^16
 
   std::int32_t locate_min_det() const noexcept {
     std::int32_t best = -1;
@@ -517,8 +605,34 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   s.inv_mass.resize(n_nodes);
   s.mass.resize(n_nodes);
   for (int a = 0; a < 3; ++a) s.rest[a].resize(n_nodes);
+  s.relaxation = config.relaxation;
+  std::vector<double> fictitious;
+  if (config.relaxation == Relaxation::quasi_static) {
+    const QuasiStaticConfig& q = config.quasi_static;
+    fictitious = gershgorin_masses(model, dt, q.mass_safety);
+    double omega = q.omega_min_rad_s;
+    if (!(omega > 0.0)) {
+      if (!q.held_axes.empty() && q.held_axes.size() != q.held_nodes.size()) {
+        throw ModelError("stepper: quasi-static held_axes must be empty or one mask per held node");
+      }
+      const std::vector<std::uint8_t> all(q.held_nodes.size(), kAllAxes);
+      // Three inverse iterations and 5% off: the two-term damping tolerates a mode estimate below
+      // the true one (a slightly slower rate) far better than one above it (decision 0204).
+      omega = kModeMargin *
+              lowest_mode(model, q.held_nodes, q.held_axes.empty() ? all : q.held_axes, fictitious, 3).omega_rad_s;
+    }
+    if (!(omega > 0.0) || !std::isfinite(omega)) {
+      throw ModelError("stepper: model '" + model.id + "': quasi-static relaxation needs a slowest mode: hold "
+                       "some components (quasi_static.held_nodes, e.g. the support) or give omega_min_rad_s");
+    }
+    const TwoTermDamping d = optimal_two_term(omega, dt);
+    s.slowest_mode_rad_s = omega;
+    s.predicted_rate = d.rate;
+    s.damp_keep = static_cast<float>(d.keep);
+    s.damp_gain = static_cast<float>(d.gain);
+  }
   for (std::size_t n = 0; n < n_nodes; ++n) {
-    const double m = model.node_mass_kg[n];
+    const double m = fictitious.empty() ? model.node_mass_kg[n] : fictitious[n];
     if (!(m > 0.0)) throw ModelError("stepper: node " + std::to_string(n) + " has no mass");
     s.mass[n] = static_cast<float>(m);
     s.inv_mass[n] = static_cast<float>(1.0 / m);
@@ -532,6 +646,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     s.f[a].assign((n_nodes + detail::kTile - 1) / detail::kTile * detail::kTile, 0.0f);
   }
   s.u4.assign(4 * n_nodes, 0.0f);
+  for (auto& b : s.block_u) b.assign(n_nodes, 0.0f);
   s.corner.assign(12 * np + 3 * detail::kTile, 0.0f);  // + the zero corner for padding
   for (auto& d : s.det_f) d.assign(np, 1.0f);
   s.von_mises.assign(np, 0.0f);
@@ -567,10 +682,16 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     const double extent = model.bounds_m.isEmpty() ? 0.0 : model.bounds_m.sizes().maxCoeff();
     alpha = extent > 0.0 ? M_PI * c_shear / extent : 0.0;
   }
-  s.damping_per_s = alpha;
-  const double half = 0.5 * alpha * dt;
-  s.damp_keep = static_cast<float>((1.0 - half) / (1.0 + half));
-  s.damp_gain = static_cast<float>(1.0 / (1.0 + half));
+  if (s.relaxation == Relaxation::dynamic) {
+    s.damping_per_s = alpha;
+    const double half = 0.5 * alpha * dt;
+    s.damp_keep = static_cast<float>((1.0 - half) / (1.0 + half));
+    s.damp_gain = static_cast<float>(1.0 / (1.0 + half));
+    // A mass-proportional coefficient critical for the slowest mode decays it at about sqrt(keep)
+    // per step, the rate of the equivalent two-term iteration; 0.5 alpha is the mode it is critical for.
+    s.slowest_mode_rad_s = 0.5 * alpha;
+    s.predicted_rate = s.damping == DampingKind::kinetic_energy_reset ? 1.0 : std::sqrt(static_cast<double>(s.damp_keep));
+  }
   s.energy_growth_factor = config.energy_growth_factor;
   for (auto& e : s.element_sums) {
     e.assign(static_cast<std::size_t>(s.n_element_blocks), detail::BlockSums{0.0f, 1.0f});
@@ -623,6 +744,10 @@ std::size_t Stepper::element_count() const noexcept {
 }
 double Stepper::time_step_s() const noexcept { return impl_->dt; }
 double Stepper::damping_per_s() const noexcept { return impl_->damping_per_s; }
+Relaxation Stepper::relaxation() const noexcept { return impl_->relaxation; }
+double Stepper::slowest_mode_rad_s() const noexcept { return impl_->slowest_mode_rad_s; }
+double Stepper::predicted_rate() const noexcept { return impl_->predicted_rate; }
+std::span<const float> Stepper::node_masses_kg() const noexcept { return impl_->mass; }
 int Stepper::threads() const noexcept { return impl_->n_threads; }
 
 TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) noexcept {
@@ -652,6 +777,7 @@ TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) 
   }
   st.ramp_step = 0;
   s.alpha[set + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  s.restart_block();  // the bound so far was for the old targets
   return TargetStatus::ok;
 }
 
@@ -684,6 +810,7 @@ TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
   }
   st.ramp_step = 0;
   s.alpha[set + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  s.restart_block();
   return TargetStatus::ok;
 }
 
@@ -708,6 +835,7 @@ void Stepper::reset() noexcept {
   for (auto& d : s.det_f) std::fill(d.begin(), d.end(), 1.0f);
   std::fill(s.von_mises.begin(), s.von_mises.end(), 0.0f);
   s.previous_kinetic = 0.0;
+  s.restart_block();
   s.work_in = 0.0;
   s.start_energy = 0.0;
   s.stats = StepStats{};

@@ -248,7 +248,7 @@ __attribute__((target("avx2"), noinline)) void gather_avx2(const NodeArrays& nd,
   const float* __restrict alpha = nd.alpha;
   const float keep = nd.keep, gain_dt = nd.gain * nd.dt, dt = nd.dt, inv_dt = nd.inv_dt;
   float d2[kNodeBlock] = {};
-  float mv2 = 0.0f, work = 0.0f, max_free = 0.0f, max_fixed = 0.0f, probe = 0.0f;
+  float mv2 = 0.0f, work = 0.0f, max_free = 0.0f, max_fixed = 0.0f, max_du = 0.0f, probe = 0.0f;
   const std::int32_t count = end - begin;
   for (int a = 0; a < 3; ++a) {
     const float* __restrict fa = nd.f[a] + begin;
@@ -260,7 +260,7 @@ __attribute__((target("avx2"), noinline)) void gather_avx2(const NodeArrays& nd,
     float* __restrict last = nd.last_move[a] + begin;
     const float* __restrict m = mass + begin;
     const float* __restrict im = inv_mass + begin;
-#pragma omp simd reduction(+ : mv2, work, probe) reduction(max : max_free, max_fixed)
+#pragma omp simd reduction(+ : mv2, work, probe) reduction(max : max_free, max_fixed, max_du)
     for (std::int32_t i = 0; i < count; ++i) {
       const float fs = fa[i];
       const float af = std::fabs(fs);
@@ -275,6 +275,7 @@ __attribute__((target("avx2"), noinline)) void gather_avx2(const NodeArrays& nd,
       ua[i] = un;
       mv2 += is_free ? m[i] * vf * vf : 0.0f;
       max_free = std::max(max_free, is_free ? af : 0.0f);
+      max_du = std::max(max_du, is_free ? std::fabs(dt * vf) : 0.0f);
       // The constraint applies -f while moving by du: f (at the start of this step) times the mean
       // of this and the previous move bounds the work of a jump and of a smooth ramp.
       work += is_free ? 0.0f : af * 0.5f * (adu + last[i]);
@@ -299,7 +300,7 @@ __attribute__((target("avx2"), noinline)) void gather_avx2(const NodeArrays& nd,
       q[4 * i + 3] = 0.0f;
     }
   }
-  return NodeSums{mv2, work, max_free, max_fixed, max_d2, probe};
+  return NodeSums{mv2, work, max_free, max_fixed, max_d2, max_du, probe};
 }
 
 }  // namespace

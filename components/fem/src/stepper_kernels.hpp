@@ -83,6 +83,7 @@ struct NodeSums {
   float max_free_force;
   float max_fixed_force;
   float max_disp2;
+  float max_free_du;    // largest |du| of a free component in this step
   float probe;          // 0 unless some force or displacement is NaN or Inf
 };
 

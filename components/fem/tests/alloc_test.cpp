@@ -23,9 +23,14 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
     if (x.z() < 1e-9) bottom.push_back(static_cast<std::int32_t>(i));
     if (x.z() > 0.03 - 1e-9) top.push_back({static_cast<std::int32_t>(i), (x - Eigen::Vector3d(0, 0, 0.002)).cast<float>(), kAxisZ});
   }
-  for (int threads = 1; threads <= 2; ++threads) {
+  for (int run = 0; run < 4; ++run) {
+    const int threads = 1 + run % 2;
     StepperConfig cfg;
     cfg.threads = threads;
+    if (run >= 2) {  // quasi-static relaxation: the same calls, plus its convergence bound
+      cfg.relaxation = Relaxation::quasi_static;
+      cfg.quasi_static.held_nodes = bottom;
+    }
     cfg.ramp_steps = 20;
     cfg.sets = {{"support", bottom.size()}, {"tool", top.size()}};
     Stepper s;
@@ -40,6 +45,7 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
         EXPECT_TRUE(s.step_n(10));
         checksum += s.stats().strain_energy_j + s.reaction_n(1).z();
         checksum += s.positions_m()[0].z() + s.displacements_m()[1].z() + s.von_mises_pa()[0];
+        checksum += s.stats().settled(1e-5, 1e-3, 1e-9) ? 1.0 : 0.0;
       }
       ASSERT_EQ(s.set_targets(1, std::span<const NodeTarget>(top).first(top.size() / 2)), TargetStatus::ok);
       EXPECT_TRUE(s.step());
@@ -49,7 +55,7 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
       guard.stop();
       allocations = guard.allocations();
     }
-    EXPECT_EQ(allocations, 0u) << threads << " thread(s)";
+    EXPECT_EQ(allocations, 0u) << threads << " thread(s), " << to_string(cfg.relaxation);
     EXPECT_NE(checksum, 0.0);
   }
 }

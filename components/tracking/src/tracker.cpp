@@ -26,10 +26,15 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
   if (c.max_steps_per_frame < c.min_steps_per_frame) throw s.error("max_steps_per_frame", "must not be smaller than min_steps_per_frame");
   c.steps_per_check = static_cast<int>(s.integer_in_range("steps_per_check", c.steps_per_check, 1, 100000, "steps"));
   c.settle_residual = s.positive("settle_residual", c.settle_residual, "");
+  c.settle_tolerance_m = s.positive("settle_tolerance_m", c.settle_tolerance_m, "m");
   c.settle_max_speed_m_per_s = s.positive("settle_max_speed_m_per_s", c.settle_max_speed_m_per_s, "m/s");
   c.settle_rest_displacement_m = s.positive("settle_rest_displacement_m", c.settle_rest_displacement_m, "m");
   c.stepper.threads = static_cast<int>(s.integer_in_range("fem_threads", c.stepper.threads, 1, 8, "threads"));
   c.stepper.ramp_steps = static_cast<int>(s.integer_in_range("ramp_steps", c.stepper.ramp_steps, 0, 100000, "steps"));
+  c.stepper.relaxation = s.choice("relaxation", "quasi_static", {"quasi_static", "dynamic"}) == "dynamic"
+                             ? fem::Relaxation::dynamic
+                             : fem::Relaxation::quasi_static;
+  c.stepper.quasi_static.mass_safety = s.in_range("mass_safety", c.stepper.quasi_static.mass_safety, 1.0, 10.0, "");
   c.damping = s.choice("damping", "model", {"model", "slowest_mode"}) == "slowest_mode"
                   ? TrackerConfig::Damping::kSlowestMode
                   : TrackerConfig::Damping::kModel;
@@ -46,22 +51,182 @@ TrackerConfig load_tracker_config(const std::filesystem::path& vision_yaml) {
   return c;
 }
 
+bool settle_rule(const TrackerConfig& c, fem::Relaxation relaxation, double total_mass_kg,
+                 const fem::StepStats& st) noexcept {
+  if (relaxation == fem::Relaxation::quasi_static) {
+    return st.settled(c.settle_tolerance_m, c.settle_residual, c.settle_rest_displacement_m);
+  }
+  const double speed = total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg) : 0.0;
+  return st.valid && st.balanced(c.settle_residual, c.settle_rest_displacement_m) && speed <= c.settle_max_speed_m_per_s;
+}
+
+// ---- VisionFrontEnd ----
+
+void VisionFrontEnd::configure(const fem::Model& model, const pose::BoardSpec& board,
+                               const frame::CameraIntrinsics& intrinsics, const TrackerConfig& config,
+                               pose::Trajectory ground_truth) {
+  pose_.configure(board, config.pose, intrinsics, std::move(ground_truth));
+  matcher_.configure(model, board.T_board_model, intrinsics, config.matcher);
+  visual_ = matcher_.make_target_list();
+  const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
+  tool_ = correspondence::ToolTargets{};
+  if (config.matcher.tool_kinematics && config.tool.diameter_m > 0.0) {
+    const std::span<const std::int32_t> held = support ? std::span<const std::int32_t>(support->nodes) : std::span<const std::int32_t>();
+    tool_.configure(model, board.T_board_model, config.tool, config.matcher.tool_contact_margin_m, held);
+  }
+  tool_targets_ = correspondence::TargetList{};
+  tool_targets_.reserve(tool_.candidate_count());
+  tool_driven_.assign(model.mesh.nodes_m.size(), 0);
+  rest_m_.resize(model.mesh.nodes_m.size());
+  for (std::size_t i = 0; i < rest_m_.size(); ++i) rest_m_[i] = model.mesh.nodes_m[i].cast<float>();
+  tool_depth_m_.assign(tool_.candidate_count(), 0.0f);
+  rest_half_height_m_ = static_cast<float>(model.obb.test1_half_height_m);
+  rest_conflict_slope_ = static_cast<float>(config.matcher.rest_conflict_slope);
+  node_targets_.resize(std::max<std::size_t>(1, matcher_.keypoint_count() + tool_.candidate_count()));
+  count_ = 0;
+  last_pose_ = pose::PoseResult{};
+}
+
+const pose::PoseResult& VisionFrontEnd::estimate_pose(const frame::RgbdFrame& frame) noexcept {
+  try {
+    last_pose_ = pose_.estimate(frame);
+  } catch (...) {  // OpenCV reports failures by exception; a frame must never stop the tracker
+    last_pose_ = pose::PoseResult{};
+    last_pose_.status = pose::PoseStatus::kBadImage;
+  }
+  return last_pose_;
+}
+
+void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s) noexcept {
+  s.pose_status = last_pose_.status;
+  const correspondence::FrameResult match = matcher_.process(frame, last_pose_.T_board_camera, last_pose_.valid(), visual_);
+  s.match_status = match.status;
+  s.deformed_targets = match.keypoints.deformed;
+  s.keypoints = match.keypoints;
+  s.match_timings = match.timings;
+  s.cloud_points = match.cloud_points;
+  // Tool targets first; a visual target for a node the tool drives is dropped (the camera cannot
+  // see under the tool, the kinematics know where its face is).
+  const std::size_t tool_count = tool_.process(frame.tool_pose, frame.tool_pose_valid, tool_targets_);
+  const bool visual = match.status == correspondence::FrameStatus::kOk;
+  std::size_t n = 0;
+  s.replaced_targets = 0;
+  for (const auto& t : tool_targets_) {
+    tool_driven_[static_cast<std::size_t>(t.node)] = 1;
+    tool_depth_m_[n] = (t.position_m - rest_m_[static_cast<std::size_t>(t.node)]).norm();
+    node_targets_[n++] = {t.node, t.position_m, fem::kAllAxes};
+  }
+  const std::size_t n_tool = n;
+  // A rest anchor says "this surface moved less than the small box's half height"; a tool target
+  // pressed h deep at distance d says the surface between drops by h over d (decision 0458).
+  auto contradicts_tool = [&](const correspondence::Target& t) noexcept {
+    if (t.kind != correspondence::TargetKind::kRest || rest_conflict_slope_ <= 0.0f) return false;
+    for (std::size_t j = 0; j < n_tool; ++j) {
+      const float d = (t.position_m - rest_m_[static_cast<std::size_t>(node_targets_[j].node)]).norm();
+      if (tool_depth_m_[j] - rest_half_height_m_ > rest_conflict_slope_ * d) return true;
+    }
+    return false;
+  };
+  if (visual) {
+    for (const auto& t : visual_) {
+      if (tool_driven_[static_cast<std::size_t>(t.node)] != 0) {
+        ++s.replaced_targets;
+        continue;
+      }
+      if (contradicts_tool(t)) {
+        ++s.keypoints.rest_conflicting;
+        continue;
+      }
+      if (n < node_targets_.size()) node_targets_[n++] = {t.node, t.position_m, fem::kAllAxes};
+    }
+  }
+  for (const auto& t : tool_targets_) tool_driven_[static_cast<std::size_t>(t.node)] = 0;
+  count_ = n;
+  tool_count_ = n_tool;
+  s.tool_targets = static_cast<std::uint32_t>(tool_count);
+  s.targets = static_cast<std::uint32_t>(n);
+}
+
+// ---- FemRelaxer ----
+
+void FemRelaxer::configure(const fem::Model& model, const TrackerConfig& config, std::size_t max_targets) {
+  config_ = config;
+  const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
+  fem::StepperConfig sc = config.stepper;
+  sc.sets.clear();
+  // One set for everything that drives the surface (keypoints and the tool): its reaction is the
+  // force the surroundings exert on the model.
+  sc.sets.push_back({"keypoints", std::max<std::size_t>(1, max_targets)});
+  sc.sets.push_back({"tool", std::max<std::size_t>(1, max_targets)});
+  if (support) sc.sets.push_back({"support", support->nodes.size()});
+  if (sc.relaxation == fem::Relaxation::quasi_static && support) {
+    sc.quasi_static.held_nodes = support->nodes;  // more constraints (the targets) only speed it up
+    sc.quasi_static.held_axes.clear();
+  } else if (config.damping == TrackerConfig::Damping::kSlowestMode && support) {
+    const fem::ModeEstimate mode = fem::lowest_mode(model, support->nodes);
+    if (mode.omega_rad_s > 0) sc.damping.mass_coefficient_per_s = fem::critical_damping_per_s(mode);
+  }
+  stepper_.configure(model, sc);
+  driven_set_ = stepper_.set_index("keypoints");
+  tool_set_ = stepper_.set_index("tool");
+  tool_driven_ = false;
+  if (support) {
+    const auto status = stepper_.fix_at_rest(stepper_.set_index("support"), support->nodes, fem::kAllAxes);
+    if (status != fem::TargetStatus::ok) {
+      throw std::invalid_argument("tracker: cannot hold node set '" + config.support_set + "': " + fem::to_string(status));
+    }
+  }
+  total_mass_kg_ = std::accumulate(model.node_mass_kg.begin(), model.node_mass_kg.end(), 0.0);
+  driven_.assign(std::max<std::size_t>(1, max_targets), 0);
+  driven_count_ = 0;
+  steps_on_targets_ = 0;
+  resets_ = 0;
+}
+
+fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count) noexcept {
+  if (!stepper_.stats().valid) reset();
+  tool_count = std::min(tool_count, targets.size());
+  // Both sets released first: a node may move from one to the other between frames.
+  (void)stepper_.set_targets(tool_set_, {});
+  fem::TargetStatus status = stepper_.set_targets(driven_set_, targets.subspan(tool_count));
+  if (status == fem::TargetStatus::ok) status = stepper_.set_targets(tool_set_, targets.first(tool_count));
+  if (status != fem::TargetStatus::ok) {
+    (void)stepper_.set_targets(driven_set_, {});
+    (void)stepper_.set_targets(tool_set_, {});
+    tool_driven_ = false;
+    driven_count_ = 0;
+    return status;
+  }
+  tool_driven_ = tool_count > 0;
+  driven_count_ = std::min(targets.size(), driven_.size());
+  for (std::size_t i = 0; i < driven_count_; ++i) driven_[i] = targets[i].node;
+  steps_on_targets_ = 0;
+  return status;
+}
+
+bool FemRelaxer::step(int n) noexcept {
+  if (!stepper_.stats().valid) return false;
+  const bool valid = stepper_.step_n(n);
+  steps_on_targets_ += n;
+  return valid;
+}
+
+bool FemRelaxer::settled() const noexcept {
+  return steps_on_targets_ >= config_.min_steps_per_frame &&
+         settle_rule(config_, stepper_.relaxation(), total_mass_kg_, stepper_.stats());
+}
+
+void FemRelaxer::reset() noexcept {
+  stepper_.reset();
+  ++resets_;
+}
+
+// ---- Tracker ----
+
 struct Tracker::Impl {
   TrackerConfig config;
-  pose::PoseEstimator pose;
-  correspondence::Matcher matcher;
-  fem::Stepper stepper;
-  correspondence::TargetList targets;
-  correspondence::ToolTargets tool;
-  correspondence::TargetList tool_targets;
-  std::vector<std::uint8_t> tool_driven;  // per mesh node: a tool target drives it this frame
-  std::vector<fem::NodeTarget> node_targets;
-  std::vector<std::int32_t> target_nodes;
-  std::size_t target_node_count = 0;
-  pose::PoseResult last_pose;
-  int keypoint_set = -1;
-  double total_mass_kg = 0.0;
-  bool needs_reset = false;
+  VisionFrontEnd vision;
+  FemRelaxer fem;
 };
 
 Tracker::Tracker() : impl_(std::make_unique<Impl>()) {}
@@ -77,39 +242,8 @@ void Tracker::configure(const fem::Model& model, const pose::BoardSpec& board,
   impl_ = std::make_unique<Impl>();
   auto& m = *impl_;
   m.config = config;
-  m.pose.configure(board, config.pose, intrinsics, std::move(ground_truth));
-  m.matcher.configure(model, board.T_board_model, intrinsics, config.matcher);
-  m.targets = m.matcher.make_target_list();
-  const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
-  if (config.matcher.tool_kinematics && config.tool.diameter_m > 0.0) {
-    const std::span<const std::int32_t> held = support ? std::span<const std::int32_t>(support->nodes) : std::span<const std::int32_t>();
-    m.tool.configure(model, board.T_board_model, config.tool, config.matcher.tool_contact_margin_m, held);
-  }
-  m.tool_targets.reserve(m.tool.candidate_count());
-  m.tool_driven.assign(model.mesh.nodes_m.size(), 0);
-  const std::size_t capacity = m.matcher.keypoint_count() + m.tool.candidate_count();
-  m.node_targets.resize(capacity);
-  m.target_nodes.resize(capacity);
-
-  fem::StepperConfig sc = config.stepper;
-  sc.sets.clear();
-  // One set for everything that drives the surface (keypoints and the tool): its reaction is the
-  // force the surroundings exert on the model.
-  sc.sets.push_back({"keypoints", std::max<std::size_t>(1, capacity)});
-  if (support) sc.sets.push_back({"support", support->nodes.size()});
-  if (config.damping == TrackerConfig::Damping::kSlowestMode && support) {
-    const fem::ModeEstimate mode = fem::lowest_mode(model, support->nodes);
-    if (mode.omega_rad_s > 0) sc.damping.mass_coefficient_per_s = fem::critical_damping_per_s(mode);
-  }
-  m.stepper.configure(model, sc);
-  m.keypoint_set = m.stepper.set_index("keypoints");
-  if (support) {
-    const auto status = m.stepper.fix_at_rest(m.stepper.set_index("support"), support->nodes, fem::kAllAxes);
-    if (status != fem::TargetStatus::ok) {
-      throw std::invalid_argument("tracker: cannot hold node set '" + config.support_set + "': " + fem::to_string(status));
-    }
-  }
-  m.total_mass_kg = std::accumulate(model.node_mass_kg.begin(), model.node_mass_kg.end(), 0.0);
+  m.vision.configure(model, board, intrinsics, config, std::move(ground_truth));
+  m.fem.configure(model, config, m.vision.max_targets());
   health_ = TrackerHealth{};
 }
 
@@ -121,80 +255,39 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   ++health_.frames;
 
   const auto t0 = clock::now();
-  try {
-    m.last_pose = m.pose.estimate(frame);
-  } catch (...) {  // OpenCV reports failures by exception; a frame must never stop the tracker
-    m.last_pose = pose::PoseResult{};
-    m.last_pose.status = pose::PoseStatus::kBadImage;
-  }
-  s.pose_status = m.last_pose.status;
+  (void)m.vision.estimate_pose(frame);
   const auto t1 = clock::now();
-  const correspondence::FrameResult match =
-      m.matcher.process(frame, m.last_pose.T_board_camera, m.last_pose.valid(), m.targets);
-  s.match_status = match.status;
-  s.deformed_targets = match.keypoints.deformed;
-  s.keypoints = match.keypoints;
-  s.match_timings = match.timings;
-  s.cloud_points = match.cloud_points;
-  // Tool targets first; a visual target for a node the tool drives is dropped (the camera cannot
-  // see under the tool, the kinematics know where its face is).
-  const std::size_t tool_count = m.tool.process(frame.tool_pose, frame.tool_pose_valid, m.tool_targets);
-  const bool visual = match.status == correspondence::FrameStatus::kOk;
-  std::size_t n_targets = 0;
-  for (const auto& t : m.tool_targets) {
-    m.tool_driven[static_cast<std::size_t>(t.node)] = 1;
-    m.node_targets[n_targets++] = {t.node, t.position_m, fem::kAllAxes};
-  }
-  if (visual) {
-    for (const auto& t : m.targets) {
-      if (m.tool_driven[static_cast<std::size_t>(t.node)] != 0) {
-        ++s.replaced_targets;
-        continue;
-      }
-      m.node_targets[n_targets++] = {t.node, t.position_m, fem::kAllAxes};
-    }
-  }
-  for (const auto& t : m.tool_targets) m.tool_driven[static_cast<std::size_t>(t.node)] = 0;
-  s.tool_targets = static_cast<std::uint32_t>(tool_count);
-  s.targets = static_cast<std::uint32_t>(n_targets);
-  m.target_node_count = n_targets;
-  for (std::size_t i = 0; i < n_targets; ++i) m.target_nodes[i] = m.node_targets[i].node;
+  m.vision.make_targets(frame, s);
   const auto t2 = clock::now();
   s.pose_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
   s.match_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t2 - t1).count();
 
-  if (m.needs_reset) {
-    m.stepper.reset();
-    m.needs_reset = false;
-  }
-  if (n_targets == 0) {
+  const auto targets = m.vision.targets();
+  if (targets.empty()) {
     // Nothing measured this frame: the tissue keeps the shape it had, and the frame says so.
+    if (!m.fem.stepper().stats().valid) m.fem.reset();
     s.outcome = FrameOutcome::kHeld;
     ++health_.held;
-    s.max_displacement_m = m.stepper.stats().max_displacement_m;
+    s.max_displacement_m = m.fem.stepper().stats().max_displacement_m;
     return s;
   }
-  const auto status = m.stepper.set_targets(m.keypoint_set, std::span<const fem::NodeTarget>(m.node_targets.data(), n_targets));
-  if (status != fem::TargetStatus::ok) {
+  if (m.fem.apply(targets, m.vision.tool_target_count()) != fem::TargetStatus::ok) {
     s.outcome = FrameOutcome::kHeld;
     ++health_.held;
     return s;
   }
-  // Step until settled (residual small and the free nodes nearly still) or the frame's budget is spent.
+  // Step until settled or the frame's budget is spent.
   int steps = 0;
   while (steps < m.config.max_steps_per_frame) {
     const int n = std::min(m.config.steps_per_check, m.config.max_steps_per_frame - steps);
-    if (!m.stepper.step_n(n)) break;
+    if (!m.fem.step(n)) break;
     steps += n;
-    const fem::StepStats& st = m.stepper.stats();
-    const double speed = m.total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / m.total_mass_kg) : 0.0;
-    if (steps >= m.config.min_steps_per_frame && st.balanced(m.config.settle_residual, m.config.settle_rest_displacement_m) &&
-        speed <= m.config.settle_max_speed_m_per_s) {
+    if (m.fem.settled()) {
       s.settled = true;
       break;
     }
   }
-  const fem::StepStats& st = m.stepper.stats();
+  const fem::StepStats& st = m.fem.stepper().stats();
   s.fem_steps = steps;
   s.residual = st.residual;
   s.max_displacement_m = st.max_displacement_m;
@@ -202,7 +295,6 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   if (!st.valid) {
     s.outcome = FrameOutcome::kFemInvalid;
     ++health_.fem_invalid;
-    m.needs_reset = true;
     return s;
   }
   s.outcome = FrameOutcome::kTracked;
@@ -211,17 +303,15 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   return s;
 }
 
-std::span<const Eigen::Vector3f> Tracker::positions_m() const noexcept { return impl_->stepper.positions_m(); }
-const correspondence::TargetList& Tracker::last_targets() const noexcept { return impl_->targets; }
-const correspondence::TargetList& Tracker::last_tool_targets() const noexcept { return impl_->tool_targets; }
-const pose::PoseResult& Tracker::last_pose() const noexcept { return impl_->last_pose; }
-const pose::PoseHealth& Tracker::pose_health() const noexcept { return impl_->pose.health(); }
-const correspondence::Health& Tracker::match_health() const noexcept { return impl_->matcher.health(); }
-std::string Tracker::describe_invalid() const { return impl_->stepper.describe_invalid(); }
-const fem::Stepper& Tracker::stepper() const noexcept { return impl_->stepper; }
-int Tracker::keypoint_set() const noexcept { return impl_->keypoint_set; }
-std::span<const std::int32_t> Tracker::target_nodes() const noexcept {
-  return {impl_->target_nodes.data(), impl_->target_node_count};
-}
+std::span<const Eigen::Vector3f> Tracker::positions_m() const noexcept { return impl_->fem.stepper().positions_m(); }
+const correspondence::TargetList& Tracker::last_targets() const noexcept { return impl_->vision.last_visual_targets(); }
+const correspondence::TargetList& Tracker::last_tool_targets() const noexcept { return impl_->vision.last_tool_targets(); }
+const pose::PoseResult& Tracker::last_pose() const noexcept { return impl_->vision.last_pose(); }
+const pose::PoseHealth& Tracker::pose_health() const noexcept { return impl_->vision.pose_health(); }
+const correspondence::Health& Tracker::match_health() const noexcept { return impl_->vision.match_health(); }
+std::string Tracker::describe_invalid() const { return impl_->fem.stepper().describe_invalid(); }
+const fem::Stepper& Tracker::stepper() const noexcept { return impl_->fem.stepper(); }
+int Tracker::keypoint_set() const noexcept { return impl_->fem.force_set(); }
+std::span<const std::int32_t> Tracker::target_nodes() const noexcept { return impl_->fem.driven_nodes(); }
 
 }  // namespace tt::tracking

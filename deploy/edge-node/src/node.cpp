@@ -32,7 +32,9 @@
 #include "tissuetrack/rt/process_setup.hpp"
 #include "tissuetrack/rt/scheduler.hpp"
 #include "tissuetrack/rt/spsc_queue.hpp"
+#include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/sources/sources.hpp"
+#include "tissuetrack/tracking/tracker.hpp"
 
 namespace tt::edge_node {
 
@@ -67,7 +69,8 @@ struct TargetPacket {
   bool usable = false;
   Eigen::Isometry3d T_board_camera = Eigen::Isometry3d::Identity();
   std::uint32_t count = 0;
-  std::vector<fem::NodeTarget> targets;  // capacity: keypoints
+  std::uint32_t tool_count = 0;          // the first tool_count targets are the tool's
+  std::vector<fem::NodeTarget> targets;  // capacity: keypoints + tool candidates
 };
 
 // fem_step -> labelling
@@ -155,24 +158,20 @@ class Node {
   fem::Model model_;
   pose::BoardSpec board_;
   frame::CameraIntrinsics intr_;
-  pose::PoseConfig pose_cfg_;
-  correspondence::MatcherConfig match_cfg_;
+  tracking::TrackerConfig track_cfg_;  // vision.yaml, as `tissuetrack track` reads it
   std::unique_ptr<rt::Clock> clock_;
   rt::ManualClock* manual_ = nullptr;
   std::unique_ptr<rt::Scheduler> sched_;
   std::unique_ptr<frame::FrameSource> source_;
   std::unique_ptr<publish::Publisher> pub_;
-  pose::PoseEstimator pose_;
-  correspondence::Matcher matcher_;
-  correspondence::TargetList target_list_;
-  fem::Stepper stepper_;
+  tracking::VisionFrontEnd vision_;   // pose, correspondences, tool targets (vision group)
+  tracking::FemRelaxer fem_;          // the tracker's FEM and settle rule (fem group)
+  double fem_mass_kg_ = 0.0;          // of the masses stepped (fictitious when quasi-static), for the speed
   labelling::Labeller labeller_;
   bool labels_ = false;
   std::vector<std::int32_t> surface_nodes_;
   std::vector<std::uint32_t> surface_triangles_;
   std::vector<float> surface_rest_;
-  int kp_set_ = -1;
-  double total_mass_kg_ = 0.0;
   std::int64_t frame_period_ns_ = 33'333'333;
   std::int64_t start_ns_ = 0;
 
@@ -205,8 +204,6 @@ class Node {
 
   // fem state (fem thread)
   FemSnapshot cur_;  // meta of the frame the FEM relaxes toward (vectors unused)
-  std::vector<std::int32_t> driven_nodes_;
-  std::size_t driven_count_ = 0;
   bool needs_reset_ = false;
   std::atomic<std::uint64_t> fem_resets_{0}, fem_invalid_{0};
 
@@ -341,10 +338,13 @@ void Node::configure() {
   rep_.model_nodes = model_.mesh.nodes_m.size();
 
   board_ = pose::load_board(pose::resolve_board_file(rec_dir_, cfg_.board));
-  {
-    config::Section vision = config::load_file(cfg_.vision);
-    pose_cfg_ = pose::parse_pose_config(vision.section("pose"));
-    match_cfg_ = correspondence::parse_matcher_config(vision.section("correspondence"));
+  track_cfg_ = tracking::load_tracker_config(cfg_.vision);
+  track_cfg_.stepper.threads = opt_.fem_threads > 0 ? opt_.fem_threads : cfg_.fem.threads;
+  // The instrument of the robot's kinematic tool pose: a recording's tool.yaml (decision 0459).
+  if (!rec_dir_.empty()) {
+    if (const auto kin = recording::read_tool_kinematics(rec_dir_)) {
+      track_cfg_.tool = {kin->geometry.diameter_m, kin->geometry.edge_radius_m, kin->geometry.head_length_m};
+    }
   }
   rt::TaskTable table = rt::TaskTable::load_file(cfg_.tasks);
   for (const auto& t : table.tasks) {
@@ -353,33 +353,15 @@ void Node::configure() {
 
   open_source();
   pose::Trajectory traj;
-  if (pose_cfg_.source == pose::PoseSource::kGroundTruth) {
+  if (track_cfg_.pose.source == pose::PoseSource::kGroundTruth) {
     traj = pose::Trajectory::load(rec_dir_ / "groundtruth.txt");
   }
-  pose_.configure(board_, pose_cfg_, intr_, std::move(traj));
-  matcher_.configure(model_, board_.T_board_model, intr_, match_cfg_);
-  target_list_ = matcher_.make_target_list();
-
-  // FEM: keypoints driven, the support held at rest.
-  fem::StepperConfig sc;
-  sc.threads = opt_.fem_threads > 0 ? opt_.fem_threads : cfg_.fem.threads;
-  sc.ramp_steps = cfg_.fem.ramp_steps;
-  sc.sets.push_back({"keypoints", std::max<std::size_t>(1, matcher_.keypoint_count())});
-  const fem::NodeSet* support = cfg_.fem.support_set.empty() ? nullptr : model_.find_set(cfg_.fem.support_set);
-  if (support) sc.sets.push_back({"support", support->nodes.size()});
-  if (support && cfg_.fem.slowest_mode_damping) {
-    const fem::ModeEstimate mode = fem::lowest_mode(model_, support->nodes);
-    if (mode.omega_rad_s > 0) sc.damping.mass_coefficient_per_s = fem::critical_damping_per_s(mode);
-  }
-  stepper_.configure(model_, sc);
-  kp_set_ = stepper_.set_index("keypoints");
-  if (support) {
-    const auto st = stepper_.fix_at_rest(stepper_.set_index("support"), support->nodes, fem::kAllAxes);
-    if (st != fem::TargetStatus::ok) throw std::runtime_error("cannot hold node set '" + cfg_.fem.support_set + "': " + fem::to_string(st));
-  }
-  rep_.fem_threads = stepper_.threads();
+  vision_.configure(model_, board_, intr_, track_cfg_, std::move(traj));
+  fem_.configure(model_, track_cfg_, vision_.max_targets());
+  rep_.fem_threads = fem_.stepper().threads();
+  for (const float m : fem_.stepper().node_masses_kg()) fem_mass_kg_ += m;
+  rep_.tool_kinematics = track_cfg_.matcher.tool_kinematics && track_cfg_.tool.diameter_m > 0.0;
   rep_.steps_per_tick = cfg_.fem.steps_per_tick;
-  total_mass_kg_ = std::accumulate(model_.node_mass_kg.begin(), model_.node_mass_kg.end(), 0.0);
 
   // Published surface: the model's surface nodes, triangles re-indexed over them.
   surface_nodes_ = model_.surface.nodes;
@@ -420,7 +402,7 @@ void Node::configure() {
   // Pools, sized now so the tasks never allocate.
   const int w = intr_.width_px, h = intr_.height_px;
   frames_ = std::make_unique<rt::FixedPool<frame::RgbdFrame, kFrames>>([&](frame::RgbdFrame& f, std::uint32_t) { f.allocate(w, h); });
-  const std::size_t kp = std::max<std::size_t>(1, matcher_.keypoint_count());
+  const std::size_t kp = vision_.max_targets();
   packets_ = std::make_unique<rt::FixedPool<TargetPacket, kPackets>>([&](TargetPacket& p, std::uint32_t) { p.targets.resize(kp); });
   const std::size_t sv = surface_nodes_.size();
   snaps_ = std::make_unique<rt::FixedPool<FemSnapshot, kSnapshots>>([&](FemSnapshot& s, std::uint32_t) {
@@ -433,7 +415,6 @@ void Node::configure() {
   });
   record_queue_ = std::make_unique<rt::SpscQueue<std::uint32_t, kRecords>>();
   for (auto& im : images_) im.bgr.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0);
-  driven_nodes_.assign(kp, 0);
   capture_spare_ = frames_->acquire();
 
   // DDS on its own thread; a node without DDS still runs and reports.
@@ -551,12 +532,7 @@ void Node::pose_task(const rt::TickContext&) noexcept {
   vision_frame_ = pending_frame_.exchange(kNone, std::memory_order_acq_rel);
   if (vision_frame_ == kNone) return;
   const frame::RgbdFrame& f = (*frames_)[vision_frame_];
-  try {
-    last_pose_ = pose_.estimate(f);
-  } catch (...) {  // OpenCV reports failures by exception; a frame never stops the node
-    last_pose_ = pose::PoseResult{};
-    last_pose_.status = pose::PoseStatus::kBadImage;
-  }
+  last_pose_ = vision_.estimate_pose(f);
   (last_pose_.valid() ? pose_valid_ : pose_invalid_).fetch_add(1, std::memory_order_relaxed);
   if (pub_) {
     publish::CameraPoseView v;
@@ -579,20 +555,22 @@ void Node::correspondence_task(const rt::TickContext&) noexcept {
   const std::uint32_t pi = packets_->acquire();
   if (pi != kNone) {
     TargetPacket& p = (*packets_)[pi];
-    const correspondence::FrameResult r = matcher_.process(f, last_pose_.T_board_camera, last_pose_.valid(), target_list_);
+    tracking::FrameSummary summary;
+    vision_.make_targets(f, summary);
+    const auto targets = vision_.targets();
     p.seq = f.sequence;
     p.stamp_s = f.stamp_s;
     p.capture_ns = f.capture_time_ns;
     p.pose_valid = last_pose_.valid();
     p.T_board_camera = last_pose_.T_board_camera;
     p.count = 0;
-    p.usable = r.status == correspondence::FrameStatus::kOk && target_list_.size() > 0;
-    if (p.usable) {
-      for (const auto& t : target_list_) {
-        if (p.count >= p.targets.size()) break;
-        p.targets[p.count++] = fem::NodeTarget{t.node, t.position_m, fem::kAllAxes};
-      }
+    // Usable: targets from the camera or from the tool kinematics (which need no camera pose).
+    p.usable = !targets.empty();
+    for (const auto& t : targets) {
+      if (p.count >= p.targets.size()) break;
+      p.targets[p.count++] = t;
     }
+    p.tool_count = static_cast<std::uint32_t>(std::min<std::size_t>(vision_.tool_target_count(), p.count));
     // Colour frame kept for an overlay every N frames (ring of two, tagged by sequence).
     const int n = cfg_.output.overlay_every_n_frames;
     if (n > 0 && !opt_.out_dir.empty() && vision_frames_ % static_cast<std::uint64_t>(n) == 0) {
@@ -629,10 +607,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
     cur_.usable = p.usable;
     cur_.targets = p.count;
     if (p.usable) {
-      if (stepper_.set_targets(kp_set_, std::span<const fem::NodeTarget>(p.targets.data(), p.count)) == fem::TargetStatus::ok) {
-        driven_count_ = p.count;
-        for (std::size_t i = 0; i < p.count; ++i) driven_nodes_[i] = p.targets[i].node;
-      } else {
+      if (fem_.apply(std::span<const fem::NodeTarget>(p.targets.data(), p.count), p.tool_count) != fem::TargetStatus::ok) {
         cur_.usable = false;
       }
     }
@@ -642,11 +617,11 @@ void Node::fem_task(const rt::TickContext&) noexcept {
     packets_->release(pi);
   }
   if (needs_reset_) {
-    stepper_.reset();
+    fem_.reset();
     needs_reset_ = false;
     fem_resets_.fetch_add(1, std::memory_order_relaxed);
   }
-  const bool valid = stepper_.step_n(cfg_.fem.steps_per_tick);
+  const bool valid = fem_.step(cfg_.fem.steps_per_tick);
   cur_.steps_since_targets += cfg_.fem.steps_per_tick;
   ++cur_.ticks_since_targets;
   if (valid) {
@@ -659,7 +634,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   const std::uint32_t si = snaps_->acquire();
   if (si == kNone) return;
   FemSnapshot& s = (*snaps_)[si];
-  const fem::StepStats& st = stepper_.stats();
+  const fem::StepStats& st = fem_.stepper().stats();
   s.has_frame = cur_.has_frame;
   s.seq = cur_.seq;
   s.stamp_s = cur_.stamp_s;
@@ -671,15 +646,13 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   s.ticks_since_targets = cur_.ticks_since_targets;
   s.steps_since_targets = cur_.steps_since_targets;
   s.valid = st.valid;
-  const double speed = total_mass_kg_ > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg_) : 0.0;
+  const double speed = fem_mass_kg_ > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / fem_mass_kg_) : 0.0;
   s.residual = static_cast<float>(st.residual);
   s.speed_m_per_s = static_cast<float>(speed);
-  s.settled = st.valid && cur_.steps_since_targets >= cfg_.fem.min_steps_per_frame &&
-              st.balanced(cfg_.fem.settle_residual, cfg_.fem.settle_rest_displacement_m) &&
-              speed <= cfg_.fem.settle_max_speed_m_per_s;
-  s.q = labelling::fem_quantities(stepper_, kp_set_, std::span<const std::int32_t>(driven_nodes_.data(), driven_count_));
-  const auto pos = stepper_.positions_m();
-  const auto disp = stepper_.displacements_m();
+  s.settled = fem_.settled();  // the tracker's settle rule (vision.yaml, tracking)
+  s.q = labelling::fem_quantities(fem_.stepper(), fem_.force_set(), fem_.driven_nodes());
+  const auto pos = fem_.stepper().positions_m();
+  const auto disp = fem_.stepper().displacements_m();
   if (!pos.empty() && !disp.empty()) {
     for (std::size_t i = 0; i < surface_nodes_.size(); ++i) {
       const auto n = static_cast<std::size_t>(surface_nodes_[i]);

@@ -36,15 +36,8 @@ NodeConfig load_node_config(const std::filesystem::path& file, const std::filesy
 
   tt::config::Section f = n.section("fem");
   c.fem.threads = static_cast<int>(f.integer_in_range("threads", 1, 1, 8, ""));
-  c.fem.steps_per_tick = static_cast<int>(f.integer_in_range("steps_per_tick", 8, 1, 100000, "steps"));
-  c.fem.ramp_steps = static_cast<int>(f.integer_in_range("ramp_steps", 50, 0, 100000, "steps"));
-  c.fem.min_steps_per_frame = static_cast<int>(f.integer_in_range("min_steps_per_frame", 24, 0, 1000000, "steps"));
-  c.fem.settle_residual = f.positive("settle_residual", 2e-3, "");
-  c.fem.settle_max_speed_m_per_s = f.positive("settle_max_speed_m_per_s", 1e-3, "m/s");
-  c.fem.settle_rest_displacement_m = f.positive("settle_rest_displacement_m", 1e-6, "m");
-  c.fem.max_relax_ticks = static_cast<int>(f.integer_in_range("max_relax_ticks", 4, 1, 1000, "ticks"));
-  c.fem.support_set = f.text("support_set", "fixed");
-  c.fem.slowest_mode_damping = f.choice("damping", "slowest_mode", {"model", "slowest_mode"}) == "slowest_mode";
+  c.fem.steps_per_tick = static_cast<int>(f.integer_in_range("steps_per_tick", 16, 1, 100000, "steps"));
+  c.fem.max_relax_ticks = static_cast<int>(f.integer_in_range("max_relax_ticks", 6, 1, 1000, "ticks"));
   f.finish();
 
   tt::config::Section h = n.section("health");

@@ -61,6 +61,8 @@ frame::ReadStatus PreloadedSource::read(frame::RgbdFrame& f) noexcept {
   f.width_px = src.width_px;
   f.height_px = src.height_px;
   f.intrinsics = src.intrinsics;
+  f.tool_pose_valid = src.tool_pose_valid;  // the robot's kinematic tool pose of that frame
+  f.tool_pose = src.tool_pose;
   f.sequence = next_;
   f.stamp_s = frames_.front().stamp_s + rel_s;
   f.capture_time_ns = due;

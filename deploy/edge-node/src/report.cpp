@@ -30,8 +30,8 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
                esc(r.source).c_str(), r.mode.c_str(), esc(r.stop_reason).c_str(), r.exit_code);
   std::fprintf(f, "  \"model\": {\"id\": \"%s\", \"elements\": %zu, \"nodes\": %zu, \"surface_vertices\": %zu},\n",
                esc(r.model_id).c_str(), r.model_elements, r.model_nodes, r.surface_vertices);
-  std::fprintf(f, "  \"fem\": {\"threads\": %d, \"steps_per_tick\": %d, \"invalid_steps\": %" PRIu64 ", \"resets\": %" PRIu64 "},\n",
-               r.fem_threads, r.steps_per_tick, r.fem_invalid, r.fem_resets);
+  std::fprintf(f, "  \"fem\": {\"threads\": %d, \"steps_per_tick\": %d, \"tool_kinematics\": %s, \"invalid_steps\": %" PRIu64 ", \"resets\": %" PRIu64 "},\n",
+               r.fem_threads, r.steps_per_tick, r.tool_kinematics ? "true" : "false", r.fem_invalid, r.fem_resets);
   std::fprintf(f, "  \"wall_s\": %.3f,\n  \"run_s\": %.3f,\n  \"processed_fps\": %.2f,\n", r.wall_s, r.run_s, r.fps);
   std::fprintf(f, "  \"end_to_end_latency_ms\": {\"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f},\n", r.latency_p50_ms,
                r.latency_p99_ms, r.latency_max_ms);
@@ -88,8 +88,9 @@ void print_summary(const RunReport& r, std::FILE* out) {
   if (!out) return;
   std::fprintf(out, "\n== tissuetrack run: %s (%s mode), %s after %.1f s (wall %.1f s)\n", r.source.c_str(), r.mode.c_str(),
                r.stop_reason.c_str(), r.run_s, r.wall_s);
-  std::fprintf(out, "model '%s': %zu tetrahedra, %zu surface vertices; FEM %d thread(s), %d steps per tick\n",
-               r.model_id.c_str(), r.model_elements, r.surface_vertices, r.fem_threads, r.steps_per_tick);
+  std::fprintf(out, "model '%s': %zu tetrahedra, %zu surface vertices; FEM %d thread(s), %d steps per tick; tool kinematics %s\n",
+               r.model_id.c_str(), r.model_elements, r.surface_vertices, r.fem_threads, r.steps_per_tick,
+               r.tool_kinematics ? "on" : "off (no tool.yaml or correspondence.tool_kinematics false)");
   std::fprintf(out, "%-16s %8s %8s %8s %8s %10s %10s %10s\n", "task", "runs", "overruns", "misses", "skipped",
                "exec p50", "p99", "max (ms)");
   for (const auto& t : r.tasks) {

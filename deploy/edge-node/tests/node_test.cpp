@@ -133,6 +133,13 @@ TEST(EdgeNode, FaultsDegradeAndRecoverWithTheirCounts) {
 TEST(EdgeNode, ADivergingFemIsReportedResetAndTheLabelIsUnknownMeanwhile) {
   RunOptions o = options(recording().dir.parent_path() / "diverging");
   o.config.model = recording().dir.parent_path() / "slab_unstable.ttm";
+  // Quasi-static relaxation sizes its masses for any step, so the model's too-large step diverges
+  // only with the physical masses of dynamic relaxation.
+  std::string vision = slurp(o.config.vision);
+  ASSERT_EQ(vision.find("tracking:"), std::string::npos) << o.config.vision;
+  vision += "tracking:\n  relaxation: dynamic\n";
+  o.config.vision = recording().dir.parent_path() / "vision_dynamic.yaml";
+  std::ofstream(o.config.vision) << vision;
   const RunReport r = run_node(o);
   EXPECT_EQ(r.exit_code, 0) << r.stop_reason;         // reported, the node keeps running
   EXPECT_GT(r.fem_invalid, 0u);

@@ -24,6 +24,13 @@ struct ModeEstimate {
 // held_nodes[i] (the prescribed components of a constraint; the others stay free).
 [[nodiscard]] ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_nodes,
                                        std::span<const std::uint8_t> held_axes);
+// The same with other node masses than the model's lumped ones (the fictitious masses of
+// quasi-static relaxation, relaxation.hpp; one per node, kg) and `inverse_iterations` >= 1 steps
+// of inverse iteration from the body load (1: the static deflection, as above; each more tightens
+// the estimate toward the true lowest mode, which the two-term damping needs from below).
+[[nodiscard]] ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_nodes,
+                                       std::span<const std::uint8_t> held_axes,
+                                       std::span<const double> node_mass_kg, int inverse_iterations);
 
 // Mass-proportional damping coefficient that critically damps the slowest mode: a = 2 omega_1.
 [[nodiscard]] double critical_damping_per_s(const ModeEstimate& mode);

@@ -1,6 +1,7 @@
 #pragma once
-// Static solutions with the explicit stepper: ramp the prescribed displacements in, then step with
-// damping until the settle residual falls below a tolerance. Used by `tissuetrack fem solve`, the
+// Static solutions with the explicit stepper: ramp the prescribed displacements in, then relax
+// (quasi-static by default, decision 0204) until the estimated distance to equilibrium is below a
+// tolerance in metres and the settle residual below its own. Used by `tissuetrack fem solve`, the
 // validation tests and the benchmark. Not real-time safe (allocates the result).
 #include <cstdint>
 #include <string>
@@ -15,13 +16,16 @@
 namespace tt::fem {
 
 struct StaticSolveOptions {
+  Relaxation relaxation = Relaxation::quasi_static;
   double tolerance = 1e-5;          // settle residual (see StepStats::residual)
+  double tolerance_m = 1e-6;        // and the error bound (StepStats::error_bound_m), m
   std::int64_t max_steps = 4'000'000;
   int threads = 2;
-  int ramp_steps = 0;               // 0: about one period of the slowest mode
-  int check_every = 50;             // steps between residual checks
-  // Mass-proportional damping, 1/s. 0: critical damping of the slowest mode of the deck's
-  // structure with every constrained node held (lowest_mode in modes.hpp, decision 0201).
+  int ramp_steps = 0;               // 0: default_ramp_steps (quasi-static) or one period of the slowest mode
+  int check_every = 10;             // steps between convergence checks
+  // Dynamic relaxation only: mass-proportional damping, 1/s. 0: critical damping of the slowest
+  // mode of the deck's structure with every constrained node held (lowest_mode, decision 0201).
+  // Quasi-static relaxation always estimates that mode with its fictitious masses.
   double damping_per_s = 0.0;
 };
 
@@ -37,10 +41,13 @@ struct StaticSolveResult {
   std::int64_t steps = 0;
   double wall_time_s = 0.0;
   double residual = 0.0;
+  double error_bound_m = 0.0;       // estimated distance to equilibrium at the end
+  double convergence_rate = 0.0;    // rate per step the bound used
+  Relaxation relaxation = Relaxation::quasi_static;
   double min_det_f = 1.0;
   double time_step_s = 0.0;
   double damping_per_s = 0.0;
-  double slowest_mode_rad_s = 0.0;  // estimate the damping was chosen from (0 if given)
+  double slowest_mode_rad_s = 0.0;  // estimate the damping was chosen from (0 if given); fictitious masses when quasi-static
   int ramp_steps = 0;
   std::vector<SetReaction> reactions;
   std::vector<Eigen::Vector3d> displacements_m;  // per model node
@@ -50,7 +57,11 @@ struct StaticSolveResult {
 // Solves the deck's static problem on `model` (built from the deck).
 StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticSolveOptions& options);
 
-// Ramp length that solve_deck picks: one period of the estimated slowest mode, at least 50 steps.
+// Ramp length that solve_deck picks for dynamic relaxation: one period of the estimated slowest
+// mode, at least 50 steps.
 int default_ramp_steps(double damping_per_s, double time_step_s);
+// For quasi-static relaxation: about 1 / (1 - rate) steps, the decay time of the slowest mode (a
+// jump would put the whole displacement on the elements next to the prescribed nodes at once).
+int default_quasi_static_ramp_steps(double rate);
 
 }  // namespace tt::fem

@@ -1,12 +1,19 @@
 #pragma once
 // The real-time FEM stepper: total Lagrangian explicit dynamics (TLED) with the Saint-Venant-Kirchhoff
-// law on linear tetrahedra, lumped mass, fixed time step, semi-implicit Euler.
+// law on linear tetrahedra, fixed time step, semi-implicit Euler (central difference). Two ways to
+// use the same kernel (StepperConfig::relaxation):
+//   quasi_static: fictitious node masses from a Gershgorin bound of the stiffness and the optimal
+//     two-term damping, so the state converges to static equilibrium in the fewest steps
+//     (dynamic relaxation; docs/decisions/0204-quasi-static-relaxation.md). The tracker, the node
+//     and fem solve use it.
+//   dynamic: physical lumped masses and mass-proportional damping, for transient motion.
 //
 // configure() allocates and may throw; every other member marked "real-time safe" is noexcept,
 // allocation-free, lock-free and does no I/O. One thread drives a Stepper (configure, set_targets,
 // step_n, outputs); with threads > 1 the stepper runs its own persistent worker threads, started in
 // configure(), and results are bit-identical for any thread count.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -54,9 +61,30 @@ struct Damping {
   double mass_coefficient_per_s = 0.0;
 };
 
+enum class Relaxation : std::uint8_t {
+  dynamic,       // physical masses: transient dynamics, damped as `damping` says
+  quasi_static,  // fictitious masses and optimal two-term damping: static equilibrium, fast
+};
+[[nodiscard]] const char* to_string(Relaxation relaxation) noexcept;
+
+struct QuasiStaticConfig {
+  // s >= 1 in m_i = (s dt)^2 / 4 * max_axis sum_j |K_ij| (relaxation.hpp): the margin in frequency
+  // for stiffening under large stretch (Saint-Venant-Kirchhoff). Convergence slows by the same factor.
+  double mass_safety = 1.25;
+  // Components held when the slowest mode of the fictitious-mass system is estimated at configure
+  // (normally the support; more constraints only raise it, so the rate stays a bound). held_axes:
+  // kAxis* masks per node, empty: all axes.
+  std::vector<std::int32_t> held_nodes;
+  std::vector<std::uint8_t> held_axes;
+  // > 0 gives the slowest mode (rad/s, with the fictitious masses) and skips the estimate.
+  double omega_min_rad_s = 0.0;
+};
+
 struct StepperConfig {
   int threads = 2;  // 1..8, including the calling thread
-  Damping damping;
+  Relaxation relaxation = Relaxation::dynamic;
+  QuasiStaticConfig quasi_static;  // used when relaxation == quasi_static
+  Damping damping;                 // used when relaxation == dynamic (kind also for quasi_static)
   // New targets are blended in linearly from the current state over this many steps (0: at once).
   int ramp_steps = 50;
   std::vector<ConstraintSetSpec> sets;
@@ -102,6 +130,22 @@ struct StepStats {
   // on a prescribed component (dimensionless; 0 when nothing is loaded).
   double residual = 0.0;
   double max_displacement_m = 0.0;    // after the last step
+  // Convergence to equilibrium (Joldes, Wittek and Miller): the largest move of a free component in
+  // the last step, m; the rate rho used for the bound, the larger of the one predicted from the
+  // slowest mode and the one observed over the last steps; and the estimated distance to the
+  // equilibrium of the current targets, max|du| * rho / (1 - rho) with max|du| over a window of
+  // steps (the fast modes oscillate), m. Infinite while targets are still ramping in.
+  double max_free_step_m = 0.0;
+  double convergence_rate = 1.0;
+  double error_bound_m = std::numeric_limits<double>::infinity();
+  bool ramping = false;               // some set's targets are still blending in
+
+  // Settled on the current targets: not ramping, the error bound within `tolerance_m`, and in static
+  // balance as balanced() says.
+  [[nodiscard]] bool settled(double tolerance_m, double residual_tolerance, double rest_displacement_m) const noexcept {
+    return valid && !ramping && (error_bound_m <= tolerance_m || max_displacement_m <= rest_displacement_m) &&
+           balanced(residual_tolerance, rest_displacement_m);
+  }
 
   // Static balance, for settle tests: the residual within `residual_tolerance`, or the model at rest
   // (no node displaced more than `rest_displacement_m`), where the residual is a ratio of two
@@ -126,7 +170,14 @@ class Stepper {
   [[nodiscard]] std::size_t node_count() const noexcept;
   [[nodiscard]] std::size_t element_count() const noexcept;
   [[nodiscard]] double time_step_s() const noexcept;
-  [[nodiscard]] double damping_per_s() const noexcept;  // mass-proportional coefficient in use
+  [[nodiscard]] double damping_per_s() const noexcept;  // mass-proportional coefficient (dynamic; 0 quasi-static)
+  [[nodiscard]] Relaxation relaxation() const noexcept;
+  // Quasi-static: the slowest mode with the fictitious masses (rad/s) and the predicted rate rho per
+  // step; dynamic: the slowest-mode rate the damping implies (sqrt of the velocity kept per step).
+  [[nodiscard]] double slowest_mode_rad_s() const noexcept;
+  [[nodiscard]] double predicted_rate() const noexcept;
+  // The node masses stepped with (physical or fictitious), kg.
+  [[nodiscard]] std::span<const float> node_masses_kg() const noexcept;
   [[nodiscard]] int threads() const noexcept;
 
   // Real-time safe. Replaces the targets of set `set` (nodes no longer listed become free, keeping

@@ -1,7 +1,11 @@
 #pragma once
-// The per-frame tracker: camera pose -> keypoint correspondences -> FEM driven by the targets until
-// it settles, warm-started from the previous frame's state. The offline `track` command and the
-// real-time node call the same object.
+// The per-frame tracker in two stages that the offline `track` command (Tracker) and the
+// real-time node (one stage per task) drive alike:
+//   VisionFrontEnd: camera pose -> keypoint correspondences -> kinematic tool targets: the frame's
+//     FEM targets;
+//   FemRelaxer: the FEM stepper with the support held, driven by the newest targets (warm start,
+//     quasi-static relaxation) and the settle rule of a frame.
+// Tracker chains them and steps each frame until settled.
 //
 // configure() allocates and may throw. process_frame() is noexcept and keeps to preallocated
 // buffers of its own; the pose detector (OpenCV) and the correspondence octree (PCL) allocate
@@ -30,15 +34,19 @@ struct TrackerConfig {
   correspondence::MatcherConfig matcher;
   fem::StepperConfig stepper;           // `sets` is filled by the tracker
   std::string support_set = "fixed";    // model node set held at rest (absent: nothing is held)
-  int min_steps_per_frame = 50;
+  int min_steps_per_frame = 48;
   int max_steps_per_frame = 4000;
-  int steps_per_check = 50;
-  double settle_residual = 2e-3;        // stepper residual below which the frame is settled
-  double settle_max_speed_m_per_s = 1e-3;  // and kinetic energy small: sqrt(2 KE / mass)
+  int steps_per_check = 16;
+  double settle_residual = 0.1;         // stepper residual below which the frame is settled
+  // Quasi-static relaxation (the default, stepper.relaxation): and the stepper's estimated distance
+  // to equilibrium (StepStats::error_bound_m) within this, m.
+  double settle_tolerance_m = 1e-4;
+  // Dynamic relaxation: and kinetic energy small: sqrt(2 KE / mass).
+  double settle_max_speed_m_per_s = 1e-3;
   // A model displaced nowhere more than this is at rest and settled: its residual is then a ratio of
   // two vanishing forces and says nothing.
   double settle_rest_displacement_m = 1e-6;
-  // Mass-proportional damping: kModel keeps the stepper's estimate from the model's size and
+  // Dynamic relaxation only. Mass-proportional damping: kModel keeps the stepper's estimate from the model's size and
   // wave speed (or stepper.damping if set); kSlowestMode critically damps the slowest mode of the
   // model held on the support set (fem::lowest_mode), computed once at configure().
   enum class Damping : std::uint8_t { kModel, kSlowestMode };
@@ -82,12 +90,102 @@ struct TrackerHealth {
   std::uint64_t unsettled = 0;  // tracked frames that hit max_steps_per_frame
 };
 
+// Whether a frame's FEM state counts as settled: quasi-static, StepStats::settled with
+// settle_tolerance_m, settle_residual and settle_rest_displacement_m; dynamic, balanced and the free
+// nodes slower than settle_max_speed_m_per_s. The tracker and the node both use it.
+[[nodiscard]] bool settle_rule(const TrackerConfig& config, fem::Relaxation relaxation, double total_mass_kg,
+                               const fem::StepStats& stats) noexcept;
+
 // Reads the `tracking` section of config/vision.yaml (FEM stepping per frame); finish() is called.
 // The stepper's thread count comes from `fem_threads`.
 void parse_tracking_section(config::Section section, TrackerConfig& config);
 // The whole tracker configuration from a vision.yaml (sections pose, correspondence, tracking).
 // Throws config::ConfigError naming file:line and key.
 TrackerConfig load_tracker_config(const std::filesystem::path& vision_yaml);
+
+// The first stage: per frame, the camera pose, the correspondences and the tool targets, merged into
+// one list of FEM targets (tool targets first; a visual target for a node the tool drives is
+// dropped). configure() allocates and may throw; estimate_pose() and make_targets() are noexcept and
+// use preallocated buffers (OpenCV and PCL allocate inside, decision 0452).
+class VisionFrontEnd {
+ public:
+  void configure(const fem::Model& model, const pose::BoardSpec& board, const frame::CameraIntrinsics& intrinsics,
+                 const TrackerConfig& config, pose::Trajectory ground_truth = {});
+  // The camera pose of `frame` (kept for make_targets()).
+  const pose::PoseResult& estimate_pose(const frame::RgbdFrame& frame) noexcept;
+  // Correspondences from the last estimated pose and the tool targets of `frame`'s tool pose into
+  // targets(); fills the vision fields of `summary` (statuses, counts, timings of the match). A rest
+  // anchor that contradicts a tool target nearby (deeper than the small box's half height plus
+  // correspondence.rest_conflict_slope x distance, decision 0458) is dropped, as the matcher drops
+  // those contradicting its own deformed targets: counted in keypoints.rest_conflicting.
+  void make_targets(const frame::RgbdFrame& frame, FrameSummary& summary) noexcept;
+
+  [[nodiscard]] std::span<const fem::NodeTarget> targets() const noexcept { return {node_targets_.data(), count_}; }
+  // How many of targets() (the first ones) come from the tool kinematics.
+  [[nodiscard]] std::size_t tool_target_count() const noexcept { return tool_count_; }
+  [[nodiscard]] std::size_t max_targets() const noexcept { return node_targets_.size(); }
+  [[nodiscard]] const pose::PoseResult& last_pose() const noexcept { return last_pose_; }
+  [[nodiscard]] const correspondence::TargetList& last_visual_targets() const noexcept { return visual_; }
+  [[nodiscard]] const correspondence::TargetList& last_tool_targets() const noexcept { return tool_targets_; }
+  [[nodiscard]] const pose::PoseHealth& pose_health() const noexcept { return pose_.health(); }
+  [[nodiscard]] const correspondence::Health& match_health() const noexcept { return matcher_.health(); }
+
+ private:
+  pose::PoseEstimator pose_;
+  correspondence::Matcher matcher_;
+  correspondence::TargetList visual_;
+  correspondence::ToolTargets tool_;
+  correspondence::TargetList tool_targets_;
+  std::vector<std::uint8_t> tool_driven_;  // per mesh node: a tool target drives it this frame
+  std::vector<Eigen::Vector3f> rest_m_;    // per mesh node, model frame
+  std::vector<float> tool_depth_m_;        // per tool target of the frame: how far it is pressed in
+  float rest_half_height_m_ = 0.0f;        // OBB test 1's small box: what a rest anchor asserts
+  float rest_conflict_slope_ = 0.0f;
+  std::vector<fem::NodeTarget> node_targets_;
+  std::size_t count_ = 0;
+  std::size_t tool_count_ = 0;
+  pose::PoseResult last_pose_;
+};
+
+// The second stage: the stepper as the tracking configuration sets it up (relaxation, ramp, the
+// support set held at rest, the set of driven nodes whose reaction is the tool force), and the
+// settle rule. configure() allocates and may throw; the rest is real-time safe.
+class FemRelaxer {
+ public:
+  void configure(const fem::Model& model, const TrackerConfig& config, std::size_t max_targets);
+  // New targets (nodes no longer listed become free); the previous state is the warm start. The
+  // first `tool_count` are the tool's, held in a set of their own: with the tool kinematics the
+  // force of the tool is the reaction of the nodes it drives, not of the visual anchors around it
+  // (which carry part of the load back). After an invalid state the stepper is first reset to rest.
+  fem::TargetStatus apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count = 0) noexcept;
+  // Steps n steps; false once invalid.
+  bool step(int n) noexcept;
+  // Steps taken on the current targets satisfy the settle rule (settle_rule()).
+  [[nodiscard]] bool settled() const noexcept;
+  // Back to rest, valid again (counted); apply() does it by itself after an invalid state.
+  void reset() noexcept;
+
+  [[nodiscard]] const fem::Stepper& stepper() const noexcept { return stepper_; }
+  // The set whose reaction is the tool force: the tool's when the frame has tool targets, else the
+  // visual targets' (what the measured surface exerts on the model).
+  [[nodiscard]] int force_set() const noexcept { return tool_driven_ ? tool_set_ : driven_set_; }
+  [[nodiscard]] std::span<const std::int32_t> driven_nodes() const noexcept { return {driven_.data(), driven_count_}; }
+  [[nodiscard]] std::int64_t steps_on_targets() const noexcept { return steps_on_targets_; }
+  [[nodiscard]] std::uint64_t resets() const noexcept { return resets_; }
+  [[nodiscard]] const TrackerConfig& config() const noexcept { return config_; }
+
+ private:
+  TrackerConfig config_;
+  fem::Stepper stepper_;
+  int driven_set_ = -1;
+  int tool_set_ = -1;
+  bool tool_driven_ = false;
+  double total_mass_kg_ = 0.0;
+  std::vector<std::int32_t> driven_;
+  std::size_t driven_count_ = 0;
+  std::int64_t steps_on_targets_ = 0;
+  std::uint64_t resets_ = 0;
+};
 
 class Tracker {
  public:
@@ -115,8 +213,8 @@ class Tracker {
   [[nodiscard]] const correspondence::Health& match_health() const noexcept;
   [[nodiscard]] std::string describe_invalid() const;
   // The FEM state behind positions_m(), for quantities derived from it (force features, stresses),
-  // and the index of the constraint set that holds the keypoint targets (its reaction is the
-  // force the measured surface exerts on the model).
+  // and the index of the constraint set whose reaction is the force estimate (FemRelaxer::force_set:
+  // the tool's nodes when the frame has tool targets, else the keypoint targets).
   [[nodiscard]] const fem::Stepper& stepper() const noexcept;
   [[nodiscard]] int keypoint_set() const noexcept;
   // The nodes the FEM was driven at in the last frame: tool targets first, then the visual targets

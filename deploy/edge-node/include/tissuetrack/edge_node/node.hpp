@@ -86,6 +86,7 @@ struct RunReport {
   std::size_t model_elements = 0, model_nodes = 0, surface_vertices = 0;
   int fem_threads = 1;
   int steps_per_tick = 0;
+  bool tool_kinematics = false;    // the robot's tool pose drives the surface under the tool (decision 0459)
   double wall_s = 0.0, run_s = 0.0;      // wall time; node time (manual clock in fast mode)
   std::uint64_t frames_in = 0;           // delivered by the source
   std::uint64_t frames_processed = 0;    // labelled and handed off for publishing

@@ -11,19 +11,13 @@
 
 namespace tt::edge_node {
 
+// The FEM task's budget. What it relaxes and when a frame counts as settled (relaxation, ramp,
+// support set, settle rule) is the tracker's configuration, the `tracking` section of vision.yaml,
+// shared with `tissuetrack track`.
 struct FemTaskConfig {
-  int threads = 1;                        // stepper threads incl. the fem_step thread (1..8)
-  int steps_per_tick = 8;                 // explicit TLED steps per fem_step run (the budget)
-  int ramp_steps = 50;                    // new targets blend in over this many steps
-  int min_steps_per_frame = 24;           // a frame is never "settled" before this many steps
-  double settle_residual = 2e-3;          // stepper residual below which a frame is settled
-  double settle_max_speed_m_per_s = 1e-3; // and the free nodes nearly still
-  double settle_rest_displacement_m = 1e-6; // no node displaced more: at rest, settled whatever the residual
-  int max_relax_ticks = 4;                // label a frame at the latest this many ticks after its targets
-  std::string support_set = "fixed";      // model node set held at rest
-  // Mass-proportional damping: critical for the slowest mode on the support (decision 0201), as the
-  // offline tracker; false: the stepper's size/wave-speed estimate.
-  bool slowest_mode_damping = true;
+  int threads = 1;                        // stepper threads incl. the fem_step thread (1..8); overrides tracking.fem_threads
+  int steps_per_tick = 16;                // TLED steps per fem_step run (the budget)
+  int max_relax_ticks = 6;                // label a frame at the latest this many ticks after its targets
 };
 
 struct HealthConfig {
