@@ -85,34 +85,48 @@ ModeEstimate lowest_mode(const Model& model, std::span<const std::int32_t> held_
     if (dof[k] >= 0) mass[dof[k]] = node_mass_kg[k / 3];
   }
 
+  // Jacobi-preconditioned CG to a relative residual of 1e-5: the Rayleigh quotient's error is of
+  // the order of its square (1e-8 took three times the iterations for the same frequency to 5 digits).
   Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-  cg.setTolerance(1e-8);
+  cg.setTolerance(1e-5);
   cg.setMaxIterations(std::max<Eigen::Index>(2000, n_free / 4));
   cg.compute(K);
+  if (cg.info() != Eigen::Success) return out;
+  // The static deflection under a unit body acceleration along each axis; the Rayleigh quotient
+  // u.K u / u.M u = u.load / u.M u of the smallest one.
   double best = 0.0;
+  Eigen::VectorXd best_u;
   for (int d = 0; d < 3; ++d) {
     Eigen::VectorXd load = Eigen::VectorXd::Zero(n_free);
     for (std::size_t k = static_cast<std::size_t>(d); k < dof.size(); k += 3) {
       if (dof[k] >= 0) load[dof[k]] = mass[dof[k]];
     }
-    // Inverse iteration from the body load: u_{i+1} = K^-1 M u_i. The first is the static deflection;
-    // each further one shrinks the Rayleigh quotient's excess by (omega_1 / omega_2)^4.
-    Eigen::VectorXd rhs = load, u;
-    for (int it = 0; it < std::max(1, inverse_iterations); ++it) {
-      u = cg.solve(rhs);
-      out.iterations += static_cast<int>(cg.iterations());
-      if (it + 1 < inverse_iterations) {
-        rhs = mass.cwiseProduct(u);
-        rhs /= rhs.norm() > 0.0 ? rhs.norm() : 1.0;
-      }
-    }
+    const Eigen::VectorXd u = cg.solve(load);
+    out.iterations += static_cast<int>(cg.iterations());
     const double den = u.dot(mass.cwiseProduct(u));
     if (!(den > 0.0)) continue;
-    const double w2 = u.dot(rhs) / den;  // u.K u / u.M u with K u = rhs
+    const double w2 = u.dot(load) / den;
     if (w2 > 0.0 && (best == 0.0 || w2 < best)) {
       best = w2;
       out.direction = d;
+      best_u = u;
     }
+  }
+  // Inverse iteration from the best deflection, u_{i+1} = K^-1 M u_i: each step shrinks the
+  // Rayleigh quotient's excess by about (omega_1 / omega_2)^4.
+  for (int it = 1; it < inverse_iterations && best > 0.0; ++it) {
+    Eigen::VectorXd rhs = mass.cwiseProduct(best_u);
+    const double scale = rhs.norm();
+    rhs /= scale;
+    // For the mode itself K^-1 M u = u / omega^2: the guess the solve starts from.
+    const Eigen::VectorXd u = cg.solveWithGuess(rhs, best_u / (best * scale));
+    out.iterations += static_cast<int>(cg.iterations());
+    const double den = u.dot(mass.cwiseProduct(u));
+    if (!(den > 0.0)) break;
+    const double w2 = u.dot(rhs) / den;
+    if (!(w2 > 0.0)) break;
+    best = std::min(best, w2);
+    best_u = u;
   }
   out.omega_rad_s = std::sqrt(best);
   return out;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "stiffness.hpp"
+#include "tissuetrack/fem/modes.hpp"
 
 namespace tt::fem {
 
@@ -41,6 +42,12 @@ std::vector<double> gershgorin_masses(const Model& model, double time_step_s, do
     mass[n] = scale * r;
   }
   return mass;
+}
+
+double quasi_static_slowest_mode(const Model& model, std::span<const std::int32_t> held_nodes,
+                                 std::span<const std::uint8_t> held_axes, std::span<const double> fictitious_mass_kg) {
+  constexpr double kMargin = 0.95;
+  return kMargin * lowest_mode(model, held_nodes, held_axes, fictitious_mass_kg, 3).omega_rad_s;
 }
 
 TwoTermDamping optimal_two_term(double omega_min_rad_s, double time_step_s) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "tissuetrack/fem/modes.hpp"
+#include "tissuetrack/fem/relaxation.hpp"
 
 namespace tt::fem {
 
@@ -29,10 +30,20 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
   cfg.damping.kind = DampingKind::mass_proportional;
   for (const auto& c : deck.constraints) cfg.sets.push_back({c.name, c.nodes.size()});
   if (options.relaxation == Relaxation::quasi_static) {
+    auto& q = cfg.quasi_static;
     for (const auto& c : deck.constraints) {
-      cfg.quasi_static.held_nodes.insert(cfg.quasi_static.held_nodes.end(), c.nodes.begin(), c.nodes.end());
-      cfg.quasi_static.held_axes.insert(cfg.quasi_static.held_axes.end(), c.axes.begin(), c.axes.end());
+      q.held_nodes.insert(q.held_nodes.end(), c.nodes.begin(), c.nodes.end());
+      q.held_axes.insert(q.held_axes.end(), c.axes.begin(), c.axes.end());
     }
+    // Computed once here: the ramp follows from the rate, and the stepper takes both as given.
+    q.node_mass_kg = gershgorin_masses(model, model.time_step_s, q.mass_safety);
+    q.omega_min_rad_s = quasi_static_slowest_mode(model, q.held_nodes, q.held_axes, q.node_mass_kg);
+    if (!(q.omega_min_rad_s > 0.0)) {
+      throw DeckError(deck.file + ": nothing is held (no *BOUNDARY): the static problem has no solution");
+    }
+    r.slowest_mode_rad_s = q.omega_min_rad_s;
+    r.time_step_s = model.time_step_s;
+    r.convergence_rate = optimal_two_term(q.omega_min_rad_s, model.time_step_s).rate;
   } else if (options.damping_per_s > 0.0) {
     cfg.damping.mass_coefficient_per_s = options.damping_per_s;
   } else {
@@ -46,19 +57,14 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
     r.slowest_mode_rad_s = mode.omega_rad_s;
     cfg.damping.mass_coefficient_per_s = critical_damping_per_s(mode);  // 0: the stepper's own estimate
   }
-  // Probe the damping the stepper picks to size the ramp, then configure for real.
-  {
+  // Dynamic: probe the damping the stepper picks to size the ramp, then configure for real.
+  if (options.relaxation == Relaxation::dynamic) {
     Stepper probe;
     StepperConfig one = cfg;
     one.threads = 1;
     probe.configure(model, one);
     r.damping_per_s = probe.damping_per_s();
     r.time_step_s = probe.time_step_s();
-    if (options.relaxation == Relaxation::quasi_static) {
-      r.slowest_mode_rad_s = probe.slowest_mode_rad_s();
-      cfg.quasi_static.omega_min_rad_s = r.slowest_mode_rad_s;  // estimated once
-      r.convergence_rate = probe.predicted_rate();
-    }
   }
   cfg.ramp_steps = options.ramp_steps > 0 ? options.ramp_steps
                    : options.relaxation == Relaxation::quasi_static

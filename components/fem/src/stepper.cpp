@@ -51,7 +51,6 @@ const char* to_string(TargetStatus status) noexcept {
 
 namespace {
 
-constexpr double kModeMargin = 0.95;
 using detail::kElementBlock;
 using detail::kNodeBlock;
 
@@ -609,17 +608,20 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   std::vector<double> fictitious;
   if (config.relaxation == Relaxation::quasi_static) {
     const QuasiStaticConfig& q = config.quasi_static;
-    fictitious = gershgorin_masses(model, dt, q.mass_safety);
+    if (q.node_mass_kg.empty()) {
+      fictitious = gershgorin_masses(model, dt, q.mass_safety);
+    } else if (q.node_mass_kg.size() == n_nodes) {
+      fictitious = q.node_mass_kg;
+    } else {
+      throw ModelError("stepper: quasi-static node_mass_kg must hold one mass per node");
+    }
     double omega = q.omega_min_rad_s;
     if (!(omega > 0.0)) {
       if (!q.held_axes.empty() && q.held_axes.size() != q.held_nodes.size()) {
         throw ModelError("stepper: quasi-static held_axes must be empty or one mask per held node");
       }
       const std::vector<std::uint8_t> all(q.held_nodes.size(), kAllAxes);
-      // Three inverse iterations and 5% off: the two-term damping tolerates a mode estimate below
-      // the true one (a slightly slower rate) far better than one above it (decision 0204).
-      omega = kModeMargin *
-              lowest_mode(model, q.held_nodes, q.held_axes.empty() ? all : q.held_axes, fictitious, 3).omega_rad_s;
+      omega = quasi_static_slowest_mode(model, q.held_nodes, q.held_axes.empty() ? all : q.held_axes, fictitious);
     }
     if (!(omega > 0.0) || !std::isfinite(omega)) {
       throw ModelError("stepper: model '" + model.id + "': quasi-static relaxation needs a slowest mode: hold "

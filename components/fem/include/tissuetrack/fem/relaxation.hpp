@@ -17,6 +17,14 @@ namespace tt::fem {
 // is zero or not finite (a node in no element, a degenerate element).
 [[nodiscard]] std::vector<double> gershgorin_masses(const Model& model, double time_step_s, double safety);
 
+// The slowest mode of the fictitious-mass system with `held_nodes` held (masks per node in
+// held_axes, kAxis* bits), as the damping needs it: three steps of inverse iteration from a body
+// load, then 5% off, because the two-term damping tolerates an estimate below the true mode (a
+// slightly slower rate) far better than one above it. 0 when nothing is held.
+[[nodiscard]] double quasi_static_slowest_mode(const Model& model, std::span<const std::int32_t> held_nodes,
+                                               std::span<const std::uint8_t> held_axes,
+                                               std::span<const double> fictitious_mass_kg);
+
 // The two-term iteration u+ = u + keep (u - u-) + gain dt^2 M^-1 f for a spectrum of M^-1 K inside
 // [omega_min^2, 4 / dt^2]: with k = 2 / (omega_min dt), the convergence rate rho = (k - 1) / (k + 1)
 // per step, keep = rho^2 and gain = k^2 / (k + 1)^2 (Chebyshev / heavy-ball optimum).

@@ -78,6 +78,10 @@ struct QuasiStaticConfig {
   std::vector<std::uint8_t> held_axes;
   // > 0 gives the slowest mode (rad/s, with the fictitious masses) and skips the estimate.
   double omega_min_rad_s = 0.0;
+  // Non-empty: the fictitious masses already computed (gershgorin_masses with the step and
+  // mass_safety of this configuration, one per node), so a caller that needed them first does not
+  // pay for them twice.
+  std::vector<double> node_mass_kg;
 };
 
 struct StepperConfig {
