@@ -53,6 +53,7 @@ struct FrameRecord {
   bool fem_valid = false;
   bool settled = false;
   float residual = 0.0F;          // stepper settle residual when labelled
+  float error_bound_m = 0.0F;     // stepper's estimated distance to equilibrium when labelled (inf: not yet known)
   float speed_m_per_s = 0.0F;     // free nodes' rms speed when labelled
   std::uint32_t targets = 0;
   std::int64_t fem_steps = 0;

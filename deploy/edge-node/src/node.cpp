@@ -88,6 +88,7 @@ struct FemSnapshot {
   bool valid = false;
   bool settled = false;
   float residual = 0.0F;          // stepper settle residual (dimensionless) at the last step
+  float error_bound_m = 0.0F;     // stepper's estimated distance to equilibrium (decision 0204)
   float speed_m_per_s = 0.0F;     // free nodes' rms speed, sqrt(2 KE / mass)
   labelling::FemQuantities q;
   std::vector<float> positions_m;      // 3 per surface vertex
@@ -648,6 +649,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   s.valid = st.valid;
   const double speed = fem_mass_kg_ > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / fem_mass_kg_) : 0.0;
   s.residual = static_cast<float>(st.residual);
+  s.error_bound_m = static_cast<float>(st.error_bound_m);
   s.speed_m_per_s = static_cast<float>(speed);
   s.settled = fem_.settled();  // the tracker's settle rule (vision.yaml, tracking)
   s.q = labelling::fem_quantities(fem_.stepper(), fem_.force_set(), fem_.driven_nodes());
@@ -829,6 +831,7 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
   r.fem_valid = s.valid;
   r.settled = s.settled;
   r.residual = s.residual;
+  r.error_bound_m = s.error_bound_m;
   r.speed_m_per_s = s.speed_m_per_s;
   r.targets = s.targets;
   r.fem_steps = s.steps_since_targets;

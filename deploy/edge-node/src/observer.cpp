@@ -66,7 +66,7 @@ Observer::Observer(ObserverSetup setup) : s_(std::move(setup)) {
     const auto file = s_.out_dir / "timeline.csv";
     timeline_ = std::fopen(file.c_str(), "w");
     if (timeline_) {
-      std::fprintf(timeline_, "seq,stamp_s,run_s,latency_ms,state,level,force_n,force_valid,confidence,pose_valid,targets,fem_valid,settled,fem_steps,residual,speed_m_per_s,reason\n");
+      std::fprintf(timeline_, "seq,stamp_s,run_s,latency_ms,state,level,force_n,force_valid,confidence,pose_valid,targets,fem_valid,settled,fem_steps,residual,error_bound_m,speed_m_per_s,reason\n");
       files_.push_back(file.string());
     }
   }
@@ -83,12 +83,12 @@ void Observer::consume(const FrameRecord& r) {
   const int level = r.level == labelling::Level::unknown ? -1 : static_cast<int>(labelling::level_index(r.level));
   points_.push_back({static_cast<double>(r.run_ns) * 1e-9, static_cast<double>(r.force_n), latency_ms, level, r.force_valid});
   if (timeline_) {
-    std::fprintf(timeline_, "%llu,%.6f,%.6f,%.3f,%s,%s,%.5f,%d,%.4f,%d,%u,%d,%d,%lld,%.3e,%.3e,%s\n",
+    std::fprintf(timeline_, "%llu,%.6f,%.6f,%.3f,%s,%s,%.5f,%d,%.4f,%d,%u,%d,%d,%lld,%.3e,%.3e,%.3e,%s\n",
                  static_cast<unsigned long long>(r.seq), r.stamp_s, static_cast<double>(r.run_ns) * 1e-9, latency_ms,
                  to_string(r.state), labelling::level_name(r.level), static_cast<double>(r.force_n), r.force_valid ? 1 : 0,
                  static_cast<double>(r.confidence), r.pose_valid ? 1 : 0, r.targets, r.fem_valid ? 1 : 0, r.settled ? 1 : 0,
                  static_cast<long long>(r.fem_steps), static_cast<double>(r.residual),
-                 static_cast<double>(r.speed_m_per_s), r.reason);
+                 static_cast<double>(r.error_bound_m), static_cast<double>(r.speed_m_per_s), r.reason);
   }
   accuracy(r);
   if (s_.overlay_every_n > 0 && processed_ % static_cast<std::uint64_t>(s_.overlay_every_n) == 0) overlay(r);

@@ -145,10 +145,10 @@ struct StepStats {
   bool ramping = false;               // some set's targets are still blending in
 
   // Settled on the current targets: not ramping, the error bound within `tolerance_m`, and in static
-  // balance as balanced() says.
+  // balance as balanced() says (the residual is not asked of a model displaced nowhere more than
+  // rest_displacement_m: there it is a ratio of two vanishing forces).
   [[nodiscard]] bool settled(double tolerance_m, double residual_tolerance, double rest_displacement_m) const noexcept {
-    return valid && !ramping && (error_bound_m <= tolerance_m || max_displacement_m <= rest_displacement_m) &&
-           balanced(residual_tolerance, rest_displacement_m);
+    return valid && !ramping && error_bound_m <= tolerance_m && balanced(residual_tolerance, rest_displacement_m);
   }
 
   // Static balance, for settle tests: the residual within `residual_tolerance`, or the model at rest

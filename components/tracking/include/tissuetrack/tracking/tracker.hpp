@@ -40,12 +40,12 @@ struct TrackerConfig {
   double settle_residual = 0.1;         // stepper residual below which the frame is settled
   // Quasi-static relaxation (the default, stepper.relaxation): and the stepper's estimated distance
   // to equilibrium (StepStats::error_bound_m) within this, m.
-  double settle_tolerance_m = 1e-4;
+  double settle_tolerance_m = 2e-4;
   // Dynamic relaxation: and kinetic energy small: sqrt(2 KE / mass).
   double settle_max_speed_m_per_s = 1e-3;
   // A model displaced nowhere more than this is at rest and settled: its residual is then a ratio of
   // two vanishing forces and says nothing.
-  double settle_rest_displacement_m = 1e-6;
+  double settle_rest_displacement_m = 1e-4;
   // Dynamic relaxation only. Mass-proportional damping: kModel keeps the stepper's estimate from the model's size and
   // wave speed (or stepper.damping if set); kSlowestMode critically damps the slowest mode of the
   // model held on the support set (fem::lowest_mode), computed once at configure().
