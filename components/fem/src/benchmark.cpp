@@ -372,8 +372,8 @@ void print_settle(std::ostream& out, const Model& k, const std::string& what) {
 // new depth applied at once, a fixed budget of steps per frame. Each frame's state is compared with
 // that frame's static solution (settled tightly in a second stepper).
 void print_press(std::ostream& out, const Model& k, const std::string& what, int threads) {
-  // The settle rule of the node and the tracker (config/node.yaml, config/vision.yaml).
-  constexpr double kNodeTolerance_m = 1e-4, kNodeResidual = 0.1;
+  // The settle rule the tracker and the node ship (config/vision.yaml, section tracking).
+  constexpr double kNodeTolerance_m = 2e-4, kNodeResidual = 0.1, kNodeRest_m = 1e-4;
   const Press p = make_press(k, 0.004);
   const int frames = 30;
   Stepper ref;
@@ -414,7 +414,7 @@ void print_press(std::ostream& out, const Model& k, const std::string& what, int
       const float e = max_error(s.displacements_m(), truth[static_cast<std::size_t>(f - 1)]);
       worst = std::max(worst, e);
       over += e > 5e-5f ? 1 : 0;
-      settled += s.stats().settled(kNodeTolerance_m, kNodeResidual, 1e-9) ? 1 : 0;
+      settled += s.stats().settled(kNodeTolerance_m, kNodeResidual, kNodeRest_m) ? 1 : 0;
       bound = std::max(bound, s.stats().error_bound_m);
       force_error = std::max(force_error, std::fabs(s.reaction_n(1).z() - truth_force[static_cast<std::size_t>(f - 1)]) /
                                               std::fabs(truth_force.back()));
@@ -422,7 +422,7 @@ void print_press(std::ostream& out, const Model& k, const std::string& what, int
     }
     out << "  " << std::setw(4) << budget << " steps per frame, ramp " << std::setw(2) << ramp << ": worst " << std::setprecision(4) << worst * 1e3
         << " mm, " << over << " of " << frames << " frames over 0.05 mm, " << settled
-        << " settled by the node's rule (bound 0.1 mm, residual 0.1; largest bound " << std::setprecision(3)
+        << " settled by the shipped rule (bound 0.2 mm, residual 0.1; largest bound " << std::setprecision(3)
         << bound * 1e3 << " mm, residual " << residual << "); tool force error at most " << std::setprecision(2)
         << 100.0 * force_error << "% of the peak; " << wall / frames * 1e3
         << " ms stepping per frame\n";
