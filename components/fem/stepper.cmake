@@ -42,4 +42,4 @@ endif()
 tt_add_test(fem_relaxation_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/relaxation_test.cpp
   LIBS tissuetrack::fem
-  LABELS unit)
+  LABELS unit rt)
