@@ -290,6 +290,10 @@ TrackReport run_tracker(const fem::Model& model, const std::filesystem::path& di
     }
 
     FrameErrors fe;
+    // The force estimate comes from the FEM alone, with or without a truth to compare it with.
+    if (s.outcome == tracking::FrameOutcome::kTracked) {
+      fe.estimated_force_n = tracker.stepper().reaction_n(tracker.keypoint_set()).norm();
+    }
     const recording::TruthFrame* truth_frame = nullptr;
     if (truth.reader) {
       if (const auto ti = truth.reader->find(f.stamp_s, options.truth_tolerance_s)) {
@@ -302,10 +306,7 @@ TrackReport run_tracker(const fem::Model& model, const std::filesystem::path& di
                                    std::to_string(tf.surface_m.size()) + " surface vertices, the first has " +
                                    std::to_string(truth.rest.size()));
         }
-        if (s.outcome == tracking::FrameOutcome::kTracked) {
-          fe.estimated_force_n = tracker.stepper().reaction_n(tracker.keypoint_set()).norm();
-          r.force_error_n.add(fe.estimated_force_n - fe.true_force_n);
-        }
+        if (s.outcome == tracking::FrameOutcome::kTracked) r.force_error_n.add(fe.estimated_force_n - fe.true_force_n);
         truth.to_model(tf, true_vertices);
         const auto pos = tracker.positions_m();
         if (pos.size() == model.mesh.nodes_m.size()) {
@@ -364,12 +365,23 @@ std::string format_track_report(const std::vector<TrackReport>& reports) {
     if (!r.has_truth) {
       std::snprintf(buf, sizeof buf, "%-*s %7zu %9s %9s %9s %9s   (no truth/)\n", w, r.name.c_str(), r.counts.frames, "-", "-",
                     "-", "-");
-    } else {
-      const ErrorSummary v = r.vertex_m.summary(1e3);
-      std::snprintf(buf, sizeof buf, "%-*s %7zu %9.3f %9.3f %9.3f %9.3f\n", w, r.name.c_str(), r.evaluated_frames, v.mean, v.sd,
-                    v.max, v.p95);
+      o << buf;
+      continue;
     }
+    const ErrorSummary v = r.vertex_m.summary(1e3);
+    std::snprintf(buf, sizeof buf, "%-*s %7zu %9.3f %9.3f %9.3f %9.3f", w, r.name.c_str(), r.evaluated_frames, v.mean, v.sd,
+                  v.max, v.p95);
     o << buf;
+    // Frames without a mesh are not in the figures: say how many and why, so the table cannot look
+    // better than the run was.
+    const std::size_t left_out = r.counts.frames > r.evaluated_frames ? r.counts.frames - r.evaluated_frames : 0;
+    if (left_out > 0) {
+      const std::size_t invalid = std::min<std::size_t>(left_out, r.fem_invalid);
+      std::snprintf(buf, sizeof buf, "   (%zu of %zu frames left out: %zu with the FEM invalid, so no mesh; %zu without a truth frame)",
+                    left_out, r.counts.frames, invalid, left_out - invalid);
+      o << buf;
+    }
+    o << "\n";
   }
   o << "\nCorrespondences against the true surface\n";
   std::snprintf(buf, sizeof buf, "%-*s %9s %11s %11s %11s %14s\n", w, "recording", "targets", "median mm", "p95 mm",

@@ -95,6 +95,23 @@ TEST(Stats, SummaryOfKnownSamples) {
   EXPECT_EQ(ErrorSamples{}.summary().count, 0u);
 }
 
+TEST(TrackReportTable, FramesWithoutAMeshAreCountedWithTheirReason) {
+  TrackReport r;
+  r.name = "press";
+  r.has_truth = true;
+  r.counts.frames = 10;
+  r.evaluated_frames = 7;
+  r.fem_invalid = 2;
+  for (const double e : {1e-4, 2e-4}) r.vertex_m.add(e);
+  const std::string table = format_track_report({r});
+  EXPECT_NE(table.find("3 of 10 frames left out: 2 with the FEM invalid, so no mesh; 1 without a truth frame"),
+            std::string::npos)
+      << table;
+  r.evaluated_frames = 10;
+  r.fem_invalid = 0;
+  EXPECT_EQ(format_track_report({r}).find("left out"), std::string::npos);
+}
+
 struct Handmade : ::testing::Test {
   Scene scene;
   fem::Model model;

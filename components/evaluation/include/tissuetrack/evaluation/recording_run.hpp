@@ -101,7 +101,7 @@ struct FrameErrors {
   double vertex_mean_m = 0.0, vertex_max_m = 0.0;
   std::size_t deformed_targets = 0, false_deformed = 0, still_targets = 0;
   double true_force_n = 0.0;
-  double estimated_force_n = 0.0;  // reaction of the driven set (tracked frames)
+  double estimated_force_n = 0.0;  // FEM force estimate (Tracker::keypoint_set reaction), tracked frames, with or without truth
 };
 
 struct FrameView {
