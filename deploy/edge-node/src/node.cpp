@@ -353,6 +353,12 @@ void Node::configure() {
   }
 
   open_source();
+  // A live source that knows the instrument (the simulated robot) gives it when no recording does.
+  if (track_cfg_.tool.diameter_m <= 0.0) {
+    if (const auto* kin = dynamic_cast<const recording::KinematicsProvider*>(source_.get())) {
+      if (const auto g = kin->tool_geometry()) track_cfg_.tool = {g->diameter_m, g->edge_radius_m, g->head_length_m};
+    }
+  }
   pose::Trajectory traj;
   if (track_cfg_.pose.source == pose::PoseSource::kGroundTruth) {
     traj = pose::Trajectory::load(rec_dir_ / "groundtruth.txt");
