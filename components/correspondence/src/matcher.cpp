@@ -398,8 +398,7 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
       out.keep_if([&](const Target& t) {
         if (t.kind != TargetKind::kRest) return true;
         for (std::size_t j = 0; j < deformed_count; ++j) {
-          const float d = (t.position_m - m.deformed_rest[j]).norm();
-          if (m.deformed_depth[j] - m.test1_half_height > slope * d) {
+          if (rest_anchor_contradicted(t.position_m, m.deformed_rest[j], m.deformed_depth[j], m.test1_half_height, slope)) {
             ++r.keypoints.rest_conflicting;
             return false;
           }

@@ -1,7 +1,6 @@
 #include "tissuetrack/fem/stepper.hpp"
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -340,10 +339,11 @@ struct Stepper::Impl {
     }
     ++stats.step;
     // Ramping: some set's targets were still blending in during this step.
-    bool ramping = false;
+    bool ramping = false, ramping_next = false;
     for (std::size_t i = 0; i < sets.size(); ++i) {
       auto& s = sets[i];
       ramping = ramping || (s.count > 0 && s.ramp_step + 1 < ramp_steps);
+      ramping_next = ramping_next || (s.count > 0 && s.ramp_step + 2 < ramp_steps);
       ++s.ramp_step;
       alpha[i + 1] = ramp_steps <= 0 ? 1.0f
                                      : static_cast<float>(std::min<std::int64_t>(s.ramp_step + 1, ramp_steps)) /
@@ -357,7 +357,8 @@ struct Stepper::Impl {
     stats.residual = max_fixed > 0.0f ? static_cast<double>(max_free) / max_fixed
                                       : (max_free > 0.0f ? std::numeric_limits<double>::infinity() : 0.0);
     stats.max_displacement_m = std::sqrt(static_cast<double>(max_disp2));
-    update_error_bound(max_du, ramping);
+    stats.max_free_step_m = max_du;
+    update_error_bound(ramping, ramping_next);
 
     if (!finite || !std::isfinite(energy) || !std::isfinite(min_det)) {
       invalidate(InvalidReason::not_finite, -1);
@@ -394,11 +395,16 @@ struct Stepper::Impl {
   // softening, new targets). Per step, max|du| would be dominated by the fast modes, which
   // oscillate with a move of up to twice their amplitude every step; over a block they cancel.
   // Infinite while targets ramp in and until a whole block has passed on the current targets.
-  void update_error_bound(float max_du, bool ramping) noexcept {
-    stats.max_free_step_m = max_du;
+  void update_error_bound(bool ramping, bool ramping_next) noexcept {
     stats.ramping = ramping;
     if (ramping) {
-      restart_block();
+      // The block starts where the targets have come in: after the last step of the ramp.
+      if (ramping_next) {
+        stats.error_bound_m = std::numeric_limits<double>::infinity();
+        stats.convergence_rate = 1.0;
+      } else {
+        restart_block();
+      }
       return;
     }
     if (++block_steps < kBlock) return;

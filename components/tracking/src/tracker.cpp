@@ -117,13 +117,14 @@ void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s
     node_targets_[n++] = {t.node, t.position_m, fem::kAllAxes};
   }
   const std::size_t n_tool = n;
-  // A rest anchor says "this surface moved less than the small box's half height"; a tool target
-  // pressed h deep at distance d says the surface between drops by h over d (decision 0458).
+  // Rest anchors contradicting a tool target nearby are dropped, by the matcher's rule (0458).
   auto contradicts_tool = [&](const correspondence::Target& t) noexcept {
     if (t.kind != correspondence::TargetKind::kRest || rest_conflict_slope_ <= 0.0f) return false;
     for (std::size_t j = 0; j < n_tool; ++j) {
-      const float d = (t.position_m - rest_m_[static_cast<std::size_t>(node_targets_[j].node)]).norm();
-      if (tool_depth_m_[j] - rest_half_height_m_ > rest_conflict_slope_ * d) return true;
+      if (correspondence::rest_anchor_contradicted(t.position_m, rest_m_[static_cast<std::size_t>(node_targets_[j].node)],
+                                                   tool_depth_m_[j], rest_half_height_m_, rest_conflict_slope_)) {
+        return true;
+      }
     }
     return false;
   };
@@ -180,7 +181,6 @@ void FemRelaxer::configure(const fem::Model& model, const TrackerConfig& config,
   driven_.assign(std::max<std::size_t>(1, max_targets), 0);
   driven_count_ = 0;
   steps_on_targets_ = 0;
-  resets_ = 0;
 }
 
 fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count) noexcept {
@@ -216,10 +216,7 @@ bool FemRelaxer::settled() const noexcept {
          settle_rule(config_, stepper_.relaxation(), total_mass_kg_, stepper_.stats());
 }
 
-void FemRelaxer::reset() noexcept {
-  stepper_.reset();
-  ++resets_;
-}
+void FemRelaxer::reset() noexcept { stepper_.reset(); }
 
 // ---- Tracker ----
 

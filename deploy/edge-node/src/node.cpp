@@ -341,11 +341,13 @@ void Node::configure() {
   board_ = pose::load_board(pose::resolve_board_file(rec_dir_, cfg_.board));
   track_cfg_ = tracking::load_tracker_config(cfg_.vision);
   track_cfg_.stepper.threads = opt_.fem_threads > 0 ? opt_.fem_threads : cfg_.fem.threads;
-  // The instrument of the robot's kinematic tool pose: a recording's tool.yaml (decision 0459).
+  // The instrument of the robot's kinematic tool pose (decision 0459): a recording's tool.yaml, else
+  // what a live source that knows it says (after open_source below).
+  const auto use_tool = [this](const recording::ToolGeometry& g) {
+    track_cfg_.tool = {g.diameter_m, g.edge_radius_m, g.head_length_m};
+  };
   if (!rec_dir_.empty()) {
-    if (const auto kin = recording::read_tool_kinematics(rec_dir_)) {
-      track_cfg_.tool = {kin->geometry.diameter_m, kin->geometry.edge_radius_m, kin->geometry.head_length_m};
-    }
+    if (const auto kin = recording::read_tool_kinematics(rec_dir_)) use_tool(kin->geometry);
   }
   rt::TaskTable table = rt::TaskTable::load_file(cfg_.tasks);
   for (const auto& t : table.tasks) {
@@ -353,10 +355,9 @@ void Node::configure() {
   }
 
   open_source();
-  // A live source that knows the instrument (the simulated robot) gives it when no recording does.
   if (track_cfg_.tool.diameter_m <= 0.0) {
     if (const auto* kin = dynamic_cast<const recording::KinematicsProvider*>(source_.get())) {
-      if (const auto g = kin->tool_geometry()) track_cfg_.tool = {g->diameter_m, g->edge_radius_m, g->head_length_m};
+      if (const auto g = kin->tool_geometry()) use_tool(*g);
     }
   }
   pose::Trajectory traj;

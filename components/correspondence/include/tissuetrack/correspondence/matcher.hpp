@@ -47,6 +47,16 @@ struct Target {
   TargetKind kind = TargetKind::kRest;
 };
 
+// Decision 0458: a rest anchor says "the surface here moved less than the small box's half height";
+// a target pressed `depth_m` deep whose node rests at `rest_m` says the surface between drops by
+// that much over their distance. Both can hold only if the drop is no steeper than `slope`. True
+// when the anchor at `anchor_m` is contradicted. Used for the matcher's own deformed targets and
+// for the kinematic tool targets (tracking::VisionFrontEnd).
+[[nodiscard]] inline bool rest_anchor_contradicted(const Eigen::Vector3f& anchor_m, const Eigen::Vector3f& rest_m,
+                                                   float depth_m, float half_height_m, float slope) noexcept {
+  return depth_m - half_height_m > slope * (anchor_m - rest_m).norm();
+}
+
 // Fixed-capacity list, sized at configure() to the number of keypoints.
 class TargetList {
  public:

@@ -134,13 +134,14 @@ struct StepStats {
   // on a prescribed component (dimensionless; 0 when nothing is loaded).
   double residual = 0.0;
   double max_displacement_m = 0.0;    // after the last step
-  // Convergence to equilibrium (Joldes, Wittek and Miller): the largest move of a free component in
-  // the last step, m; the rate rho used for the bound, the larger of the one predicted from the
-  // slowest mode and the one observed over the last steps; and the estimated distance to the
-  // equilibrium of the current targets, max|du| * rho / (1 - rho) with max|du| over a window of
-  // steps (the fast modes oscillate), m. Infinite while targets are still ramping in.
-  double max_free_step_m = 0.0;
+  // Convergence to equilibrium (Joldes, Wittek and Miller; decision 0204), updated every 16 steps:
+  // the rate per step the bound used (the larger of the one predicted from the slowest mode and the
+  // one observed), and the estimated distance to the equilibrium of the current targets, m, from the
+  // largest free node move over the last 16 steps. Infinite while targets ramp in and until 16
+  // steps have passed on new targets. For diagnosis, the largest move of a free component in the
+  // last step, m.
   double convergence_rate = 1.0;
+  double max_free_step_m = 0.0;
   double error_bound_m = std::numeric_limits<double>::infinity();
   bool ramping = false;               // some set's targets are still blending in
 

@@ -162,7 +162,7 @@ class FemRelaxer {
   bool step(int n) noexcept;
   // Steps taken on the current targets satisfy the settle rule (settle_rule()).
   [[nodiscard]] bool settled() const noexcept;
-  // Back to rest, valid again (counted); apply() does it by itself after an invalid state.
+  // Back to rest, valid again; apply() does it by itself after an invalid state.
   void reset() noexcept;
 
   [[nodiscard]] const fem::Stepper& stepper() const noexcept { return stepper_; }
@@ -170,9 +170,6 @@ class FemRelaxer {
   // visual targets' (what the measured surface exerts on the model).
   [[nodiscard]] int force_set() const noexcept { return tool_driven_ ? tool_set_ : driven_set_; }
   [[nodiscard]] std::span<const std::int32_t> driven_nodes() const noexcept { return {driven_.data(), driven_count_}; }
-  [[nodiscard]] std::int64_t steps_on_targets() const noexcept { return steps_on_targets_; }
-  [[nodiscard]] std::uint64_t resets() const noexcept { return resets_; }
-  [[nodiscard]] const TrackerConfig& config() const noexcept { return config_; }
 
  private:
   TrackerConfig config_;
@@ -184,7 +181,6 @@ class FemRelaxer {
   std::vector<std::int32_t> driven_;
   std::size_t driven_count_ = 0;
   std::int64_t steps_on_targets_ = 0;
-  std::uint64_t resets_ = 0;
 };
 
 class Tracker {
