@@ -14,8 +14,8 @@ node:
     duration_s: 20          # s, in live mode
   fem:                      # the FEM task's budget; what it relaxes and the settle rule: vision.yaml, section tracking (as `track`)
     threads: 1              # stepper threads incl. the fem_step thread; 1 leaves a core to vision
-    steps_per_tick: 20      # TLED steps per fem_step run (300 Hz): the budget per period
-    max_relax_ticks: 5      # ticks; a frame is labelled at the latest this long after its targets
+    steps_per_tick: 24      # TLED steps per fem_step run (300 Hz): the budget per period
+    max_relax_ticks: 6      # ticks; a frame is labelled at the latest this long after its targets (144 steps: contact made or broken needs up to 128)
   health:
     camera_lost_s: 0.5      # s without a frame: camera lost, SAFE (label UNKNOWN)
     camera_lost_stop_s: 0   # s without a frame before the node stops with a failure (0: never)

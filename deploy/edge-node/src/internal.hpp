@@ -112,6 +112,7 @@ class Observer {
   std::uint64_t err_vertices_ = 0, err_frames_ = 0;
   std::uint64_t label_frames_ = 0, label_wrong_ = 0, force_frames_ = 0;
   double force_sq_ = 0.0;
+  double peak_true_force_n_ = 0.0;
   std::uint64_t overlays_ = 0;
   std::uint64_t processed_ = 0;
   std::vector<std::string> files_;

@@ -219,6 +219,8 @@ class Node {
   std::atomic<std::uint8_t> shared_state_{0};
   std::atomic<const char*> shared_reason_{""};
   std::atomic<std::uint64_t> processed_{0}, late_{0}, held_{0}, unsettled_{0}, unknown_{0}, safe_unknown_{0};
+  // Per processed frame: trusted force, or the first reason it was not (ForceTrust's order).
+  std::array<std::atomic<std::uint64_t>, 6> force_trust_{};
   std::atomic<std::uint64_t> safe_entries_{0}, degraded_entries_{0}, recoveries_{0}, safe_exits_{0}, record_overflow_{0};
   std::array<std::atomic<std::uint64_t>, 5> levels_{};
   detail::Digest digest_;
@@ -811,6 +813,13 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
   processed_.fetch_add(1, std::memory_order_relaxed);
   levels_[labelling::level_index(out.level)].fetch_add(1, std::memory_order_relaxed);
   if (out.level == Level::unknown) unknown_.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t trust = force_valid ? 0
+                            : state == HealthState::kSafe ? 1
+                            : !s.valid                    ? 2
+                            : !s.usable                   ? 3
+                            : !s.settled                  ? 4
+                                                          : 5;
+  force_trust_[trust].fetch_add(1, std::memory_order_relaxed);
   const std::int64_t latency = handoff - s.capture_ns;
   if (latency > static_cast<std::int64_t>(cfg_.health.frame_deadline_s * 1e9)) {
     late_.fetch_add(1, std::memory_order_relaxed);
@@ -1025,6 +1034,8 @@ RunReport Node::run() {
   rep_.unknown_labels = unknown_.load();
   rep_.safe_unknown_published = safe_unknown_.load();
   for (std::size_t i = 0; i < 5; ++i) rep_.level_counts[i] = levels_[i].load();
+  rep_.force = ForceTrust{force_trust_[0].load(), force_trust_[1].load(), force_trust_[2].load(),
+                          force_trust_[3].load(), force_trust_[4].load(), force_trust_[5].load()};
   rep_.digest = digest_value_.load();
   rep_.published_outputs = published_;
   for (std::size_t i = 0; i < sched_->task_count(); ++i) {

@@ -35,9 +35,9 @@ NodeConfig load_node_config(const std::filesystem::path& file, const std::filesy
   demo.finish();
 
   tt::config::Section f = n.section("fem");
-  c.fem.threads = static_cast<int>(f.integer_in_range("threads", 1, 1, 8, ""));
-  c.fem.steps_per_tick = static_cast<int>(f.integer_in_range("steps_per_tick", 20, 1, 100000, "steps"));
-  c.fem.max_relax_ticks = static_cast<int>(f.integer_in_range("max_relax_ticks", 5, 1, 1000, "ticks"));
+  c.fem.threads = static_cast<int>(f.integer_in_range("threads", c.fem.threads, 1, 8, ""));
+  c.fem.steps_per_tick = static_cast<int>(f.integer_in_range("steps_per_tick", c.fem.steps_per_tick, 1, 100000, "steps"));
+  c.fem.max_relax_ticks = static_cast<int>(f.integer_in_range("max_relax_ticks", c.fem.max_relax_ticks, 1, 1000, "ticks"));
   f.finish();
 
   tt::config::Section h = n.section("health");

@@ -124,6 +124,7 @@ void Observer::accuracy(const FrameRecord& r) {
     ++err_frames_;
   }
   const double true_force = Eigen::Vector3d(t.tool_force_n[0], t.tool_force_n[1], t.tool_force_n[2]).norm();
+  peak_true_force_n_ = std::max(peak_true_force_n_, true_force);
   if (r.force_valid) {
     force_sq_ += (static_cast<double>(r.force_n) - true_force) * (static_cast<double>(r.force_n) - true_force);
     ++force_frames_;
@@ -238,6 +239,7 @@ void Observer::finish(RunReport& rep, bool plot) {
     a.labelling_error = label_frames_ ? static_cast<double>(label_wrong_) / static_cast<double>(label_frames_) : 0.0;
     a.force_frames = force_frames_;
     a.force_rms_n = force_frames_ ? std::sqrt(force_sq_ / static_cast<double>(force_frames_)) : 0.0;
+    a.peak_true_force_n = peak_true_force_n_;
   }
   if (plot && !points_.empty()) {
     // Three panels over time: force (N), level, end-to-end latency (ms, with the deadline).

@@ -68,12 +68,16 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
     std::fprintf(f,
                  "  \"accuracy\": {\"frames\": %" PRIu64 ", \"mean_vertex_error_mm\": %.4f, \"max_vertex_error_mm\": %.4f"
                  ", \"rest_mapping_mm\": %.4f, \"labelled_frames\": %" PRIu64 ", \"labelling_error\": %.4f"
-                 ", \"force_frames\": %" PRIu64 ", \"force_rms_n\": %.5f},\n",
+                 ", \"force_frames\": %" PRIu64 ", \"force_rms_n\": %.5f, \"peak_true_force_n\": %.5f},\n",
                  a.frames, a.mean_vertex_error_mm, a.max_vertex_error_mm, a.rest_mapping_mm, a.labelled_frames,
-                 a.labelling_error, a.force_frames, a.force_rms_n);
+                 a.labelling_error, a.force_frames, a.force_rms_n, a.peak_true_force_n);
   } else {
     std::fprintf(f, "  \"accuracy\": null,\n");
   }
+  std::fprintf(f,
+               "  \"force\": {\"trusted\": %" PRIu64 ", \"safe\": %" PRIu64 ", \"fem_invalid\": %" PRIu64
+               ", \"no_targets\": %" PRIu64 ", \"unsettled\": %" PRIu64 ", \"refused\": %" PRIu64 "},\n",
+               r.force.trusted, r.force.safe, r.force.fem_invalid, r.force.no_targets, r.force.unsettled, r.force.refused);
   std::fprintf(f, "  \"dds\": {\"enabled\": %s, \"written\": %" PRIu64 ", \"dropped\": %" PRIu64 "},\n",
                r.dds ? "true" : "false", r.dds_written, r.dds_dropped);
   std::fprintf(f, "  \"rt_setup\": [");
@@ -113,12 +117,23 @@ void print_summary(const RunReport& r, std::FILE* out) {
                ", unknown %" PRIu64 "\n",
                r.label_model.empty() ? "no label model" : r.label_model.c_str(), r.level_counts[0], r.level_counts[1],
                r.level_counts[2], r.level_counts[3], r.level_counts[4]);
+  const ForceTrust& ft = r.force;
+  std::fprintf(out, "force: trusted on %" PRIu64 " of %" PRIu64 " frames; none on %" PRIu64 " SAFE, %" PRIu64
+               " FEM invalid, %" PRIu64 " without targets, %" PRIu64 " not settled within the frame's budget, %" PRIu64
+               " refused by the label model\n",
+               ft.trusted, r.frames_processed, ft.safe, ft.fem_invalid, ft.no_targets, ft.unsettled, ft.refused);
   if (r.accuracy.present) {
     const auto& a = r.accuracy;
     std::fprintf(out, "accuracy vs truth (%" PRIu64 " frames): vertex error mean %.2f mm, max %.2f mm (pairing at rest %.2f mm)",
                  a.frames, a.mean_vertex_error_mm, a.max_vertex_error_mm, a.rest_mapping_mm);
     if (a.labelled_frames) std::fprintf(out, "; labelling error %.1f %%", 100.0 * a.labelling_error);
-    if (a.force_frames) std::fprintf(out, "; force RMS %.3f N over %" PRIu64 " frames with a trusted force", a.force_rms_n, a.force_frames);
+    if (a.force_frames) {
+      std::fprintf(out, "; force RMS %.4f N over %" PRIu64 " frames with a trusted force", a.force_rms_n, a.force_frames);
+      if (a.peak_true_force_n > 0) {
+        std::fprintf(out, " (%.1f %% of the peak true force %.4f N)", 100.0 * a.force_rms_n / a.peak_true_force_n,
+                     a.peak_true_force_n);
+      }
+    }
     std::fprintf(out, "\n");
   }
   if (r.dds) std::fprintf(out, "dds: %" PRIu64 " samples written, %" PRIu64 " dropped\n", r.dds_written, r.dds_dropped);

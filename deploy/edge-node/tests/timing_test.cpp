@@ -29,6 +29,9 @@ namespace {
 
 constexpr double kP99LimitMs = 33.0;
 constexpr double kMissLimit = 0.005;
+// At least this fraction of the processed frames carries a trusted force (the FEM settled within the
+// frame's budget); the rest may be lost to the scheduling noise above (skipped FEM ticks), as misses.
+constexpr double kTrustedForceMin = 0.99;
 
 std::string env(const char* name) {
   const char* v = std::getenv(name);
@@ -87,11 +90,20 @@ TEST(Timing, LiveReplayKeepsTheFrameDeadline) {
   std::printf("TIMING %s: p50 %.2f ms, p99 %.2f ms, max %.2f ms, misses %.3f %% of %llu frames (limits: p99 %.1f ms, %.1f %%)\n",
               env("TT_SCENE").c_str(), r.latency_p50_ms, r.latency_p99_ms, r.latency_max_ms, 100 * r.deadline_miss_fraction,
               static_cast<unsigned long long>(r.frames_in), kP99LimitMs, 100 * kMissLimit);
+  const double trusted = r.frames_processed ? static_cast<double>(r.force.trusted) / static_cast<double>(r.frames_processed) : 0.0;
+  std::printf("TRUSTED FORCE %s: %.2f %% of %llu frames (limit >= %.0f %%); %llu not settled within the budget, %llu FEM invalid\n",
+              env("TT_SCENE").c_str(), 100 * trusted, static_cast<unsigned long long>(r.frames_processed), 100 * kTrustedForceMin,
+              static_cast<unsigned long long>(r.force.unsettled), static_cast<unsigned long long>(r.force.fem_invalid));
   ASSERT_EQ(r.exit_code, 0) << r.stop_reason;
   ASSERT_GT(r.frames_in, 500u);  // 20 s at 30 fps
   EXPECT_LE(r.latency_p99_ms, kP99LimitMs);
   EXPECT_LE(r.deadline_miss_fraction, kMissLimit);
   EXPECT_EQ(r.fem_resets, 0u);
+  EXPECT_EQ(r.force.fem_invalid, 0u);
+  EXPECT_GE(trusted, kTrustedForceMin);
+  // Every frame accounted for: trusted, or not for a counted reason.
+  EXPECT_EQ(r.force.trusted + r.force.safe + r.force.fem_invalid + r.force.no_targets + r.force.unsettled + r.force.refused,
+            r.frames_processed);
 }
 
 TEST(Timing, FaultsDegradeAndRecover) {
@@ -100,6 +112,9 @@ TEST(Timing, FaultsDegradeAndRecover) {
   RunOptions o = options(dir, "faults");
   o.loop = true;
   o.duration_s = 8.0;
+  // A budget too short for the frames where contact is made or broken, so that the run has frames
+  // the FEM did not settle on (with the shipped budget it settles on all of them).
+  o.config.fem.max_relax_ticks = 4;
   testing::FaultPlan plan;
   plan.late_every = 15;            // every 15th frame 25 ms late
   plan.late_by_ns = 25'000'000;

@@ -77,6 +77,18 @@ struct Accuracy {
   double labelling_error = 0.0;          // fraction of those whose level differs from the true level
   double force_rms_n = 0.0;              // published force vs |true tool force|
   std::uint64_t force_frames = 0;
+  double peak_true_force_n = 0.0;        // largest |true tool force| of the frames compared
+};
+
+// How many processed frames carried a trusted force, and why the others did not (each frame
+// counted once, under the first reason that applies in this order).
+struct ForceTrust {
+  std::uint64_t trusted = 0;
+  std::uint64_t safe = 0;         // SAFE state (camera lost or failed): no force, label UNKNOWN
+  std::uint64_t fem_invalid = 0;  // the FEM state was invalid (inverted, diverging, ...)
+  std::uint64_t no_targets = 0;   // no usable correspondences or tool targets: the shape was held
+  std::uint64_t unsettled = 0;    // the FEM had not settled within the frame's budget
+  std::uint64_t refused = 0;      // the label model refused the frame (its features out of range, ...)
 };
 
 struct RunReport {
@@ -106,6 +118,7 @@ struct RunReport {
   std::uint64_t safe_exits = 0;  // SAFE left for DEGRADED or RUNNING: labels computed again (recoveries: back to RUNNING)
   std::uint64_t unknown_labels = 0, safe_unknown_published = 0;
   std::array<std::uint64_t, 5> level_counts{};  // risk-free .. risk, unknown
+  ForceTrust force;
   std::string label_model;                      // file, or "" when labels are UNKNOWN("no label model")
   std::uint64_t digest = 0;                     // FNV-1a 64 over every published output
   std::uint64_t published_outputs = 0;

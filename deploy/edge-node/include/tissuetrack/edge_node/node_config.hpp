@@ -16,8 +16,8 @@ namespace tt::edge_node {
 // shared with `tissuetrack track`.
 struct FemTaskConfig {
   int threads = 1;                        // stepper threads incl. the fem_step thread (1..8); overrides tracking.fem_threads
-  int steps_per_tick = 20;                // TLED steps per fem_step run (the budget)
-  int max_relax_ticks = 5;                // label a frame at the latest this many ticks after its targets
+  int steps_per_tick = 24;                // TLED steps per fem_step run (the budget)
+  int max_relax_ticks = 6;                // label a frame at the latest this many ticks after its targets
 };
 
 struct HealthConfig {
