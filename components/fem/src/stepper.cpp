@@ -852,6 +852,72 @@ void Stepper::reset() noexcept {
   s.publish_outputs();
 }
 
+SavedState Stepper::make_saved_state() const {
+  const Impl& s = *impl_;
+  SavedState out;
+  for (int a = 0; a < 3; ++a) {
+    out.u[a].assign(static_cast<std::size_t>(s.n_nodes), 0.0f);
+    out.f[a].assign(s.f[a].size(), 0.0f);  // padded to whole tiles, as the stepper's
+  }
+  out.det_f.assign(s.det_f[0].size(), 1.0f);
+  out.von_mises.assign(s.von_mises.size(), 0.0f);
+  return out;
+}
+
+void Stepper::save_state(SavedState& out) const noexcept {
+  const Impl& s = *impl_;
+  out.present = false;
+  if (!s.stats.valid || out.u[0].size() != s.u[0].size() || out.f[0].size() != s.f[0].size() ||
+      out.det_f.size() != s.det_f[0].size() || out.von_mises.size() != s.von_mises.size()) {
+    return;
+  }
+  for (int a = 0; a < 3; ++a) {
+    std::copy(s.u[a].begin(), s.u[a].end(), out.u[a].begin());
+    std::copy(s.f[a].begin(), s.f[a].end(), out.f[a].begin());
+  }
+  std::copy(s.det_f[s.det_parity].begin(), s.det_f[s.det_parity].end(), out.det_f.begin());
+  std::copy(s.von_mises.begin(), s.von_mises.end(), out.von_mises.begin());
+  out.stats = s.stats;
+  out.present = true;
+}
+
+bool Stepper::restore_state(const SavedState& in) noexcept {
+  Impl& s = *impl_;
+  if (!in.present || s.n_nodes == 0 || in.u[0].size() != s.u[0].size() || in.f[0].size() != s.f[0].size() ||
+      in.det_f.size() != s.det_f[0].size() || in.von_mises.size() != s.von_mises.size()) {
+    return false;
+  }
+  for (int a = 0; a < 3; ++a) {
+    std::copy(in.u[a].begin(), in.u[a].end(), s.u[a].begin());
+    std::copy(in.f[a].begin(), in.f[a].end(), s.f[a].begin());
+    std::copy(in.u[a].begin(), in.u[a].end(), s.from[a].begin());
+    std::fill(s.v[a].begin(), s.v[a].end(), 0.0f);
+    std::fill(s.last_move[a].begin(), s.last_move[a].end(), 0.0f);
+  }
+  for (std::int32_t n = 0; n < s.n_nodes; ++n) {
+    for (int a = 0; a < 3; ++a) s.u4[4 * static_cast<std::size_t>(n) + a] = s.u[a][n];
+    s.u4[4 * static_cast<std::size_t>(n) + 3] = 0.0f;
+  }
+  for (std::size_t i = 0; i < s.sets.size(); ++i) {
+    s.sets[i].ramp_step = 0;
+    s.alpha[i + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  }
+  for (auto& d : s.det_f) std::copy(in.det_f.begin(), in.det_f.end(), d.begin());
+  std::copy(in.von_mises.begin(), in.von_mises.end(), s.von_mises.begin());
+  s.previous_kinetic = 0.0;
+  s.work_in = 0.0;
+  s.start_energy = in.stats.strain_energy_j;
+  s.stats = in.stats;
+  s.stats.kinetic_energy_j = 0.0;
+  s.stats.constraint_work_j = 0.0;
+  s.stats.valid = true;
+  s.stats.reason = InvalidReason::none;
+  s.restart_block();  // the bound is for the targets to come
+  s.stats.ramping = false;
+  s.publish_outputs();
+  return true;
+}
+
 void Stepper::add_velocity(std::int32_t node, const Eigen::Vector3f& dv) noexcept {
   Impl& s = *impl_;
   if (node < 0 || node >= s.n_nodes) return;

@@ -35,6 +35,7 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
     cfg.sets = {{"support", bottom.size()}, {"tool", top.size()}};
     Stepper s;
     s.configure(m, cfg);
+    SavedState saved = s.make_saved_state();
     std::uint64_t allocations = 0;
     double checksum = 0.0;
     {
@@ -48,6 +49,9 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
         checksum += s.stats().settled(1e-5, 1e-3, 1e-9) ? 1.0 : 0.0;
       }
       ASSERT_EQ(s.set_targets(1, std::span<const NodeTarget>(top).first(top.size() / 2)), TargetStatus::ok);
+      EXPECT_TRUE(s.step());
+      s.save_state(saved);
+      EXPECT_TRUE(s.restore_state(saved));
       EXPECT_TRUE(s.step());
       s.add_velocity(0, Eigen::Vector3f(0.001f, 0, 0));
       s.reset();

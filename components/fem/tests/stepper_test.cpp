@@ -303,6 +303,59 @@ TEST(StepperValidity, NaNIsDetectedAndNeverHandedOut) {
   EXPECT_EQ(s.describe_invalid(), "");
 }
 
+// After an invalid state the stepper resumes from a saved one: the same shape, forces and stresses,
+// valid, and its strain energy counted as where the energy check starts (no false "energy growth").
+TEST(StepperValidity, ResumesFromASavedStateAfterAnInvalidOne) {
+  const Indent ind;
+  Stepper s;
+  s.configure(ind.model, ind.config(2));
+  SavedState saved = s.make_saved_state();
+  EXPECT_FALSE(s.restore_state(saved)) << "nothing saved yet";
+  ind.apply(s, 0.003f);
+  for (int i = 0; i < 400 && (s.stats().step < 100 || s.stats().residual > 1e-4); ++i) ASSERT_TRUE(s.step_n(25));
+  s.save_state(saved);
+  ASSERT_TRUE(saved.present);
+  const std::vector<Eigen::Vector3f> shape(s.positions_m().begin(), s.positions_m().end());
+  const Eigen::Vector3d force = s.reaction_n(s.set_index("tool"));
+  const double energy = s.stats().strain_energy_j;
+  ASSERT_GT(energy, 0.0);
+
+  s.add_velocity(ind.top[0] + 3, Eigen::Vector3f(NAN, 0, 0));
+  EXPECT_FALSE(s.step_n(5));
+  s.save_state(saved);  // an invalid state is never saved over a good one ...
+  EXPECT_FALSE(saved.present);
+  s.reset();            // ... so save a good one again for the test
+  ind.apply(s, 0.003f);
+  for (int i = 0; i < 400 && (s.stats().step < 100 || s.stats().residual > 1e-4); ++i) ASSERT_TRUE(s.step_n(25));
+  s.save_state(saved);
+  ASSERT_TRUE(saved.present);
+  s.add_velocity(ind.top[0] + 3, Eigen::Vector3f(NAN, 0, 0));
+  EXPECT_FALSE(s.step_n(5));
+
+  ASSERT_TRUE(s.restore_state(saved));
+  EXPECT_TRUE(s.stats().valid);
+  ASSERT_EQ(s.positions_m().size(), shape.size());
+  double moved = 0.0;
+  for (std::size_t i = 0; i < shape.size(); ++i) moved = std::max(moved, static_cast<double>((s.positions_m()[i] - shape[i]).norm()));
+  EXPECT_LT(moved, 1e-6) << "resumed where it was, not at rest";
+  EXPECT_NEAR(s.reaction_n(s.set_index("tool")).z(), force.z(), 1e-3 * std::fabs(force.z()));
+  // Stepping on from the restored equilibrium stays valid and there.
+  ASSERT_TRUE(s.step_n(200)) << s.describe_invalid();
+  moved = 0.0;
+  for (std::size_t i = 0; i < shape.size(); ++i) moved = std::max(moved, static_cast<double>((s.positions_m()[i] - shape[i]).norm()));
+  EXPECT_LT(moved, 2e-5);
+  EXPECT_NEAR(s.stats().strain_energy_j, energy, 0.02 * energy);
+
+  // A state of another model's size is refused and changes nothing.
+  const Model other = small_box(3);
+  Stepper t;
+  t.configure(other, StepperConfig{});
+  SavedState foreign = t.make_saved_state();
+  t.save_state(foreign);
+  ASSERT_TRUE(foreign.present);
+  EXPECT_FALSE(s.restore_state(foreign));
+}
+
 TEST(StepperValidity, InversionIsDetectedNamingTheElement) {
   const Indent ind;
   StepperConfig cfg = ind.config(1);

@@ -181,10 +181,13 @@ void FemRelaxer::configure(const fem::Model& model, const TrackerConfig& config,
   driven_.assign(std::max<std::size_t>(1, max_targets), 0);
   driven_count_ = 0;
   steps_on_targets_ = 0;
+  last_settled_ = stepper_.make_saved_state();
+  saved_on_targets_ = false;
+  resumed_unsettled_ = false;
 }
 
 fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count) noexcept {
-  if (!stepper_.stats().valid) reset();
+  if (!stepper_.stats().valid) (void)restart();
   tool_count = std::min(tool_count, targets.size());
   // Both sets released first: a node may move from one to the other between frames.
   (void)stepper_.set_targets(tool_set_, {});
@@ -201,6 +204,7 @@ fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, st
   driven_count_ = std::min(targets.size(), driven_.size());
   for (std::size_t i = 0; i < driven_count_; ++i) driven_[i] = targets[i].node;
   steps_on_targets_ = 0;
+  saved_on_targets_ = false;
   return status;
 }
 
@@ -211,12 +215,37 @@ bool FemRelaxer::step(int n) noexcept {
   return valid;
 }
 
-bool FemRelaxer::settled() const noexcept {
-  return steps_on_targets_ >= config_.min_steps_per_frame &&
-         settle_rule(config_, stepper_.relaxation(), total_mass_kg_, stepper_.stats());
+bool FemRelaxer::check_settled() noexcept {
+  const bool settled = steps_on_targets_ >= config_.min_steps_per_frame &&
+                       settle_rule(config_, stepper_.relaxation(), total_mass_kg_, stepper_.stats());
+  if (settled && !saved_on_targets_) {
+    stepper_.save_state(last_settled_);
+    saved_on_targets_ = true;
+    resumed_unsettled_ = false;
+  }
+  return settled;
 }
 
-void FemRelaxer::reset() noexcept { stepper_.reset(); }
+bool FemRelaxer::restart() noexcept {
+  // The same kept state twice in a row without settling in between would fail the same way.
+  if (last_settled_.present && !resumed_unsettled_ && stepper_.restore_state(last_settled_)) {
+    resumed_unsettled_ = true;
+    steps_on_targets_ = 0;
+    return true;
+  }
+  stepper_.reset();
+  resumed_unsettled_ = false;
+  steps_on_targets_ = 0;
+  return false;
+}
+
+void FemRelaxer::reset() noexcept {
+  stepper_.reset();
+  last_settled_.present = false;
+  saved_on_targets_ = false;
+  resumed_unsettled_ = false;
+  steps_on_targets_ = 0;
+}
 
 // ---- Tracker ----
 
@@ -262,7 +291,7 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   const auto targets = m.vision.targets();
   if (targets.empty()) {
     // Nothing measured this frame: the tissue keeps the shape it had, and the frame says so.
-    if (!m.fem.stepper().stats().valid) m.fem.reset();
+    if (!m.fem.stepper().stats().valid) (void)m.fem.restart();
     s.outcome = FrameOutcome::kHeld;
     ++health_.held;
     s.max_displacement_m = m.fem.stepper().stats().max_displacement_m;
@@ -279,7 +308,7 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
     const int n = std::min(m.config.steps_per_check, m.config.max_steps_per_frame - steps);
     if (!m.fem.step(n)) break;
     steps += n;
-    if (m.fem.settled()) {
+    if (m.fem.check_settled()) {
       s.settled = true;
       break;
     }

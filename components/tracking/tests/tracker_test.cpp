@@ -258,5 +258,52 @@ TEST(TrackerTool, ToolAboveTheTissueOrKinematicsOffDriveNothing) {
   EXPECT_NEAR(off.centre_z(), off.scene.top_m, 1e-4) << "kinematics off: the camera sees rest";
 }
 
+
+// After an invalid state the relaxer goes on from the last state it settled on (a deep press is not
+// ramped in again from rest), and falls back to rest when that state failed too.
+TEST(FemRelaxer, RestartsFromTheLastSettledStateThenFromRest) {
+  Scene scene;
+  const fem::Model model = slab_model(scene);
+  TrackerConfig c;
+  c.stepper.threads = 1;
+  FemRelaxer fem;
+  fem.configure(model, c, 8);
+  const std::int32_t centre = correspondence::testing::slab_node(kNx / 2, kNy / 2, kNz);
+  auto press = [&](double depth_m) {
+    Eigen::Vector3f p = model.mesh.nodes_m[static_cast<std::size_t>(centre)].cast<float>();
+    p.z() -= static_cast<float>(depth_m);
+    const fem::NodeTarget t{centre, p, fem::kAllAxes};
+    return fem.apply(std::span(&t, 1), 1);
+  };
+  auto centre_z = [&] { return static_cast<double>(fem.stepper().positions_m()[static_cast<std::size_t>(centre)].z()); };
+  EXPECT_FALSE(fem.restart()) << "nothing settled yet: back to rest";
+
+  ASSERT_EQ(press(0.002), fem::TargetStatus::ok);
+  bool settled = false;
+  for (int i = 0; i < 400 && !settled; ++i) {
+    ASSERT_TRUE(fem.step(16));
+    settled = fem.check_settled();
+  }
+  ASSERT_TRUE(settled);
+  const double settled_z = centre_z();
+  EXPECT_NEAR(settled_z, scene.top_m - 0.002, 1e-5);
+
+  // Far through the slab: the FEM inverts.
+  ASSERT_EQ(press(0.2), fem::TargetStatus::ok);
+  bool valid = true;
+  for (int i = 0; i < 50 && valid; ++i) valid = fem.step(16);
+  ASSERT_FALSE(valid);
+  EXPECT_TRUE(fem.restart()) << "resumes from the settled 2 mm press";
+  EXPECT_TRUE(fem.stepper().stats().valid);
+  EXPECT_NEAR(centre_z(), settled_z, 1e-6);
+
+  // The same deep targets fail again from there: the next restart goes back to rest.
+  valid = true;
+  for (int i = 0; i < 50 && valid; ++i) valid = fem.step(16);
+  ASSERT_FALSE(valid);
+  EXPECT_FALSE(fem.restart());
+  EXPECT_NEAR(centre_z(), scene.top_m, 1e-9);
+}
+
 }  // namespace
 }  // namespace tt::tracking

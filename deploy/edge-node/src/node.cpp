@@ -627,7 +627,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
     packets_->release(pi);
   }
   if (needs_reset_) {
-    fem_.reset();
+    (void)fem_.restart();  // from the last settled state, else from rest
     needs_reset_ = false;
     fem_resets_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -637,7 +637,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   if (valid) {
     if (pub_) pub_->assert_liveliness();
   } else {
-    needs_reset_ = true;  // reported now (SAFE), back to rest on the next tick
+    needs_reset_ = true;  // reported now (SAFE), restarted on the next tick
     fem_invalid_.fetch_add(1, std::memory_order_relaxed);
   }
 
@@ -660,7 +660,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   s.residual = static_cast<float>(st.residual);
   s.error_bound_m = static_cast<float>(st.error_bound_m);
   s.speed_m_per_s = static_cast<float>(speed);
-  s.settled = fem_.settled();  // the tracker's settle rule (vision.yaml, tracking)
+  s.settled = fem_.check_settled();  // the tracker's settle rule (vision.yaml, tracking)
   s.q = labelling::fem_quantities(fem_.stepper(), fem_.force_set(), fem_.driven_nodes());
   const auto pos = fem_.stepper().positions_m();
   const auto disp = fem_.stepper().displacements_m();

@@ -160,6 +160,16 @@ struct StepStats {
   }
 };
 
+// A copy of a stepper's state to resume from later (Stepper::save_state / restore_state):
+// displacements, node forces, det F and stresses, the stats. Allocated once by
+// Stepper::make_saved_state(); saving and restoring copy into it without allocating.
+struct SavedState {
+  std::vector<float> u[3], f[3];
+  std::vector<float> det_f, von_mises;
+  StepStats stats;
+  bool present = false;  // holds a valid state
+};
+
 class Stepper {
  public:
   Stepper();
@@ -198,6 +208,16 @@ class Stepper {
   // Real-time safe. Back to rest (zero displacement and velocity), valid again; constraint sets keep
   // their targets, which ramp in again.
   void reset() noexcept;
+  // Sized for this stepper's model (allocates; call after configure()).
+  [[nodiscard]] SavedState make_saved_state() const;
+  // Real-time safe. Copies the current state into `out` (made by make_saved_state()); an invalid
+  // state is not saved (out.present false).
+  void save_state(SavedState& out) const noexcept;
+  // Real-time safe. Resumes from `in` at rest velocity, valid again (its strain energy counts as
+  // the starting energy of the energy check); constraint sets keep their targets, which ramp in
+  // again from the restored displacements. False (nothing changed) unless `in` is present and sized
+  // for this model.
+  bool restore_state(const SavedState& in) noexcept;
   // Real-time safe. Adds to a node's velocity (an impulse, for simulators and tests).
   void add_velocity(std::int32_t node, const Eigen::Vector3f& dv_m_per_s) noexcept;
 

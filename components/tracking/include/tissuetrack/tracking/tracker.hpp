@@ -156,13 +156,20 @@ class FemRelaxer {
   // New targets (nodes no longer listed become free); the previous state is the warm start. The
   // first `tool_count` are the tool's, held in a set of their own: with the tool kinematics the
   // force of the tool is the reaction of the nodes it drives, not of the visual anchors around it
-  // (which carry part of the load back). After an invalid state the stepper is first reset to rest.
+  // (which carry part of the load back). After an invalid state the stepper first restarts
+  // (restart()), and the targets ramp in from there.
   fem::TargetStatus apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count = 0) noexcept;
   // Steps n steps; false once invalid.
   bool step(int n) noexcept;
-  // Steps taken on the current targets satisfy the settle rule (settle_rule()).
-  [[nodiscard]] bool settled() const noexcept;
-  // Back to rest, valid again; apply() does it by itself after an invalid state.
+  // Steps taken on the current targets satisfy the settle rule (settle_rule()). The first settled
+  // state on each set of targets is kept as the state to restart from.
+  bool check_settled() noexcept;
+  // Valid again after an invalid state: from the last settled state (a deep press goes on from
+  // where it was instead of ramping in again from rest), or from rest if there is none or if the
+  // FEM already failed from that state without settling since. True when it resumed from a kept
+  // state, false when it went back to rest.
+  bool restart() noexcept;
+  // Back to rest, valid again; forgets the kept state.
   void reset() noexcept;
 
   [[nodiscard]] const fem::Stepper& stepper() const noexcept { return stepper_; }
@@ -181,6 +188,9 @@ class FemRelaxer {
   std::vector<std::int32_t> driven_;
   std::size_t driven_count_ = 0;
   std::int64_t steps_on_targets_ = 0;
+  fem::SavedState last_settled_;
+  bool saved_on_targets_ = false;    // last_settled_ is of the current targets
+  bool resumed_unsettled_ = false;   // restarted from last_settled_ and not settled since
 };
 
 class Tracker {
