@@ -15,10 +15,14 @@ std::vector<Material> load_materials(const std::filesystem::path& file) {
     m.name = name;
     m.density_kg_m3 = s.required_number("density_kg_m3", "kg/m^3");
     if (!(m.density_kg_m3 > 0.0)) throw s.error("density_kg_m3", "expected rho > 0 in kg/m^3, got " + std::to_string(m.density_kg_m3));
+    // Absent: Saint-Venant-Kirchhoff, the law every material had before the choice existed.
+    const std::string law = s.choice("law", to_string(Law::svk), {to_string(Law::svk), to_string(Law::neo_hookean)});
+    (void)parse_law(law, m.law);
     m.poisson_ratio = s.required_number("poisson_ratio", "");
     if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5)) {
-      throw s.error("poisson_ratio", "expected -1 < nu < 0.5 (0.5 is incompressible, which explicit dynamics cannot "
-                                     "model), got " + std::to_string(m.poisson_ratio));
+      throw s.error("poisson_ratio", "expected -1 < nu < 0.5 for the compressible law " + law +
+                                         " (0.5 is incompressible, which explicit dynamics cannot model), got " +
+                                         std::to_string(m.poisson_ratio));
     }
     const bool has_e = s.has("youngs_modulus_pa"), has_g = s.has("shear_modulus_pa");
     if (has_e == has_g) {

@@ -12,6 +12,24 @@
 
 namespace tt::fem {
 
+const char* to_string(Law law) noexcept {
+  switch (law) {
+    case Law::svk: return "svk";
+    case Law::neo_hookean: return "neo_hookean";
+  }
+  return "unknown";
+}
+
+bool parse_law(const std::string& text, Law& law) noexcept {
+  for (const Law l : {Law::svk, Law::neo_hookean}) {
+    if (text == to_string(l)) {
+      law = l;
+      return true;
+    }
+  }
+  return false;
+}
+
 double Material::lame_lambda_pa() const {
   const double e = youngs_modulus_pa;
   const double nu = poisson_ratio;
@@ -20,12 +38,18 @@ double Material::lame_lambda_pa() const {
 
 double Material::lame_mu_pa() const { return youngs_modulus_pa / (2.0 * (1.0 + poisson_ratio)); }
 
+double Material::bulk_modulus_pa() const { return youngs_modulus_pa / (3.0 * (1.0 - 2.0 * poisson_ratio)); }
+
+double Material::neo_hooke_c10_pa() const { return 0.5 * lame_mu_pa(); }
+
+double Material::neo_hooke_d1_per_pa() const { return 2.0 / bulk_modulus_pa(); }
+
 double Material::wave_speed_m_per_s() const {
   return std::sqrt((lame_lambda_pa() + 2.0 * lame_mu_pa()) / density_kg_m3);
 }
 
 void Material::validate() const {
-  const std::string who = "material '" + name + "'";
+  const std::string who = "material '" + name + "' (" + to_string(law) + ")";
   if (!(std::isfinite(density_kg_m3) && density_kg_m3 > 0.0)) {
     throw ModelError(who + ": density must be > 0 kg/m3, got " + std::to_string(density_kg_m3));
   }
@@ -34,8 +58,10 @@ void Material::validate() const {
                      std::to_string(youngs_modulus_pa));
   }
   if (!(std::isfinite(poisson_ratio) && poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
-    throw ModelError(who + ": Poisson's ratio must lie in (-1, 0.5), got " +
-                     std::to_string(poisson_ratio));
+    // nu -> 0.5 sends lambda (SVK) and the bulk modulus K = 2 / D1 (neo-Hooke) to infinity.
+    throw ModelError(who + ": Poisson's ratio must lie in (-1, 0.5), got " + std::to_string(poisson_ratio) +
+                     " (" + to_string(law) + " is compressible: 0.5 is incompressible, which explicit "
+                     "dynamics cannot model)");
   }
 }
 

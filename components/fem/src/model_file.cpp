@@ -93,6 +93,7 @@ std::string encode(const Model& m) {
   w.pod(m.material.density_kg_m3);
   w.pod(m.material.youngs_modulus_pa);
   w.pod(m.material.poisson_ratio);
+  w.pod(static_cast<std::uint8_t>(m.material.law));
   w.count(m.mesh.nodes_m.size());
   for (const auto& p : m.mesh.nodes_m) w.vec3(p);
   w.count(m.mesh.tets.size());
@@ -135,6 +136,9 @@ Model decode(Reader& r) {
   m.material.density_kg_m3 = r.pod<double>("density");
   m.material.youngs_modulus_pa = r.pod<double>("Young's modulus");
   m.material.poisson_ratio = r.pod<double>("Poisson's ratio");
+  const auto law = r.pod<std::uint8_t>("material law");
+  if (law > static_cast<std::uint8_t>(Law::neo_hookean)) r.fail("unknown material law " + std::to_string(law));
+  m.material.law = static_cast<Law>(law);
   m.mesh.nodes_m.resize(r.count(24, "nodes"));
   for (auto& p : m.mesh.nodes_m) p = r.vec3("nodes");
   const std::size_t nn = m.mesh.nodes_m.size();

@@ -21,6 +21,10 @@ TEST(Materials, ShippedFileHoldsSeedTableOne) {
   EXPECT_EQ(b.youngs_modulus_pa, 1085.0);
   EXPECT_EQ(b.poisson_ratio, 0.48);
   EXPECT_EQ(k.name, "kidney");
+  // No law given: Saint-Venant-Kirchhoff, as before the choice existed.
+  EXPECT_EQ(s.law, Law::svk);
+  EXPECT_EQ(k.law, Law::svk);
+  EXPECT_EQ(b.law, Law::svk);
 }
 
 std::filesystem::path write_materials(const std::string& body) {
@@ -71,6 +75,31 @@ TEST(MaterialsBadInput, UnknownKeysMissingValuesAndNamesAreErrors) {
     ADD_FAILURE() << "expected an unknown-material error";
   } catch (const tt::config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("sponge, kidney, brain"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Materials, LawIsReadPerMaterial) {
+  const auto d = write_materials(
+      "  a:\n    density_kg_m3: 1000\n    youngs_modulus_pa: 1500\n    poisson_ratio: 0.45\n    law: neo_hookean\n"
+      "  b:\n    density_kg_m3: 1000\n    youngs_modulus_pa: 1500\n    poisson_ratio: 0.45\n    law: svk\n");
+  EXPECT_EQ(load_material("a", d).law, Law::neo_hookean);
+  EXPECT_EQ(load_material("b", d).law, Law::svk);
+  EXPECT_EQ(load_material("a", d).youngs_modulus_pa, 1500.0);
+}
+
+TEST(MaterialsBadInput, UnknownLawOrIncompressibleNeoHookeIsAnError) {
+  // The message names the file, the material and the values expected.
+  expect_config_error("  x:\n    density_kg_m3: 1000\n    youngs_modulus_pa: 10\n    poisson_ratio: 0.4\n    law: mooney_rivlin\n",
+                      {":6:", "materials.x.law", "svk", "neo_hookean", "'mooney_rivlin'"});
+  expect_config_error("  x:\n    density_kg_m3: 1000\n    youngs_modulus_pa: 10\n    poisson_ratio: 0.5\n    law: neo_hookean\n",
+                      {":5:", "materials.x.poisson_ratio", "neo_hookean", "incompressible", "0.5"});
+  // Material::validate names the law too (models built in code, decks).
+  Material m{"gel", 1000.0, 1500.0, 0.5, Law::neo_hookean};
+  try {
+    m.validate();
+    ADD_FAILURE() << "nu = 0.5 accepted";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("'gel' (neo_hookean)"), std::string::npos) << e.what();
   }
 }
 

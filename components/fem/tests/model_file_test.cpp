@@ -36,6 +36,15 @@ void expect_refused(const std::filesystem::path& f, const std::string& what) {
   }
 }
 
+TEST(ModelFile, MaterialLawIsKept) {
+  const auto d = test::temp_dir();
+  Model m = small_model();
+  EXPECT_EQ(m.material.law, Law::svk);
+  m.material.law = Law::neo_hookean;
+  save_model(d / "nh.ttm", m);
+  EXPECT_EQ(load_model(d / "nh.ttm").material.law, Law::neo_hookean);
+}
+
 TEST(ModelFile, RoundTripIsBitExact) {
   const auto d = test::temp_dir();
   const Model m = small_model();

@@ -18,17 +18,32 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Hyperelastic law of the stepper. Both reduce to linear elasticity with the same lambda and mu at
+// small strain, so E and nu describe either (decision 0205).
+enum class Law : std::uint8_t {
+  svk,          // Saint-Venant-Kirchhoff: S = lambda tr(E) I + 2 mu E
+  neo_hookean,  // compressible neo-Hooke of CalculiX/Abaqus: W = C10 (Ibar1 - 3) + (J - 1)^2 / D1
+};
+[[nodiscard]] const char* to_string(Law law) noexcept;
+// "svk" or "neo_hookean"; false for anything else.
+[[nodiscard]] bool parse_law(const std::string& text, Law& law) noexcept;
+
 struct Material {
   std::string name;
   double density_kg_m3 = 1000.0;
   double youngs_modulus_pa = 1500.0;
   double poisson_ratio = 0.45;
+  Law law = Law::svk;
 
   [[nodiscard]] double lame_lambda_pa() const;
   [[nodiscard]] double lame_mu_pa() const;
+  [[nodiscard]] double bulk_modulus_pa() const;  // K = E / (3 (1 - 2 nu))
+  // Neo-Hooke constants of the same small-strain law: C10 = mu / 2, D1 = 2 / K.
+  [[nodiscard]] double neo_hooke_c10_pa() const;
+  [[nodiscard]] double neo_hooke_d1_per_pa() const;
   // Dilatational wave speed sqrt((lambda + 2 mu) / rho), m/s.
   [[nodiscard]] double wave_speed_m_per_s() const;
-  // Throws ModelError unless rho > 0, E > 0 and -1 < nu < 0.5.
+  // Throws ModelError unless rho > 0, E > 0 and -1 < nu < 0.5; the message names the law.
   void validate() const;
 };
 

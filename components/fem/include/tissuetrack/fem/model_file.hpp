@@ -12,7 +12,7 @@
 
 namespace tt::fem {
 
-inline constexpr std::uint32_t kModelFileVersion = 1;
+inline constexpr std::uint32_t kModelFileVersion = 2;  // 2: the material law
 
 void save_model(const std::filesystem::path& file, const Model& model);
 Model load_model(const std::filesystem::path& file);
