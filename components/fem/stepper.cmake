@@ -20,6 +20,11 @@ tt_add_test(fem_stepper_test
   LIBS tissuetrack::fem
   LABELS unit rt)
 
+tt_add_test(fem_neo_hookean_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/neo_hookean_test.cpp
+  LIBS tissuetrack::fem
+  LABELS unit)
+
 tt_add_test(fem_inp_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/inp_test.cpp
   LIBS tissuetrack::fem

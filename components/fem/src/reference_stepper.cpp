@@ -1,13 +1,44 @@
 #include "tissuetrack/fem/reference_stepper.hpp"
 
+#include <cmath>
+#include <limits>
+
 #include <Eigen/Dense>
 
 namespace tt::fem {
 
 template <class Real>
+typename ReferenceStepper<Real>::Mat3 ReferenceStepper<Real>::second_piola_kirchhoff(Law law, Real lambda, Real mu,
+                                                                                    const Mat3& F,
+                                                                                    Real* energy_density) {
+  const Mat3 I = Mat3::Identity();
+  if (law == Law::svk) {
+    const Mat3 E = Real(0.5) * (F.transpose() * F - I);
+    const Real tr = E.trace();
+    if (energy_density != nullptr) *energy_density = Real(0.5) * lambda * tr * tr + mu * (E.array() * E.array()).sum();
+    return lambda * tr * I + Real(2) * mu * E;
+  }
+  // Compressible neo-Hooke (CalculiX/Abaqus NEO HOOKE, decision 0205), the textbook form:
+  // W = mu/2 (J^-2/3 I1 - 3) + K/2 (J - 1)^2, S = mu J^-2/3 (I - I1/3 C^-1) + K J (J - 1) C^-1.
+  const Real J = F.determinant();
+  if (!(J > Real(0))) {
+    if (energy_density != nullptr) *energy_density = std::numeric_limits<Real>::quiet_NaN();
+    return Mat3::Constant(std::numeric_limits<Real>::quiet_NaN());
+  }
+  const Real K = lambda + Real(2) / Real(3) * mu;
+  const Mat3 C = F.transpose() * F;
+  const Mat3 Ci = C.inverse();
+  const Real I1 = C.trace();
+  const Real j23 = std::pow(J, Real(-2) / Real(3));
+  if (energy_density != nullptr) *energy_density = Real(0.5) * mu * (j23 * I1 - Real(3)) + Real(0.5) * K * (J - 1) * (J - 1);
+  return mu * j23 * (I - I1 / Real(3) * Ci) + K * J * (J - Real(1)) * Ci;
+}
+
+template <class Real>
 ReferenceStepper<Real>::ReferenceStepper(const Model& model, double time_step_s,
                                          double mass_damping_per_s)
-    : lambda_(static_cast<Real>(model.material.lame_lambda_pa())),
+    : law_(model.material.law),
+      lambda_(static_cast<Real>(model.material.lame_lambda_pa())),
       mu_(static_cast<Real>(model.material.lame_mu_pa())),
       dt_(static_cast<Real>(time_step_s)) {
   const double half = 0.5 * mass_damping_per_s * time_step_s;
@@ -33,19 +64,26 @@ ReferenceStepper<Real>::ReferenceStepper(const Model& model, double time_step_s,
 
 template <class Real>
 Real ReferenceStepper<Real>::internal_forces(const std::vector<Vec3>& u, std::vector<Vec3>& f) const {
-  using Mat3 = Eigen::Matrix<Real, 3, 3>;
   f.assign(u.size(), Vec3::Zero());
   Real energy = 0;
   for (const auto& el : elements_) {
     Mat3 h = Mat3::Zero();
     for (int a = 0; a < 4; ++a) h += u[el.node[a]] * el.grad[a].transpose();
     const Mat3 F = Mat3::Identity() + h;
-    const Mat3 E = Real(0.5) * (h + h.transpose() + h.transpose() * h);
-    const Real tr = E.trace();
-    const Mat3 S = lambda_ * tr * Mat3::Identity() + Real(2) * mu_ * E;
+    Mat3 S;
+    Real w;
+    if (law_ == Law::svk) {
+      // E from H (not F^T F - I) keeps small strains accurate in float.
+      const Mat3 E = Real(0.5) * (h + h.transpose() + h.transpose() * h);
+      const Real tr = E.trace();
+      S = lambda_ * tr * Mat3::Identity() + Real(2) * mu_ * E;
+      w = Real(0.5) * lambda_ * tr * tr + mu_ * (E.array() * E.array()).sum();
+    } else {
+      S = second_piola_kirchhoff(law_, lambda_, mu_, F, &w);
+    }
     const Mat3 P = F * S;
     for (int a = 0; a < 4; ++a) f[el.node[a]] -= el.volume * (P * el.grad[a]);
-    energy += el.volume * (Real(0.5) * lambda_ * tr * tr + mu_ * (E.array() * E.array()).sum());
+    energy += el.volume * w;
   }
   return energy;
 }

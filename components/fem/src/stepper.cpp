@@ -111,6 +111,9 @@ struct Stepper::Impl {
   std::vector<float> grad[9];
   std::vector<float> volume;
   detail::ElementArrays el{};
+  // The element loop of the model's law, chosen once in configure().
+  detail::ElementKernel kernel = detail::element_block;
+  detail::ElementKernel kernel_stress = detail::element_block_stress;
   std::vector<float> rest[3];
   std::vector<float> inv_mass;
   std::vector<float> mass;
@@ -230,8 +233,7 @@ struct Stepper::Impl {
     for (std::int32_t b = b0; b < b1; ++b) {
       const std::int32_t begin = b * kElementBlock;
       const std::int32_t end = begin + kElementBlock;
-      sums[b] = stress ? detail::element_block_stress(el, u4.data(), begin, end, out)
-                       : detail::element_block(el, u4.data(), begin, end, out);
+      sums[b] = (stress ? kernel_stress : kernel)(el, u4.data(), begin, end, out);
     }
   }
 
@@ -573,6 +575,9 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   s.el.lambda = static_cast<float>(model.material.lame_lambda_pa());
   s.el.mu = static_cast<float>(model.material.lame_mu_pa());
   s.el.count = s.n_padded;
+  const bool neo_hookean = model.material.law == Law::neo_hookean;
+  s.kernel = neo_hookean ? detail::element_block_neo_hookean : detail::element_block;
+  s.kernel_stress = neo_hookean ? detail::element_block_neo_hookean_stress : detail::element_block_stress;
 
   // Node -> corner incidence (ascending element per node: a fixed summation order), then sliced
   // ELL per group of kTile nodes, padded with the zero corner past the last element.

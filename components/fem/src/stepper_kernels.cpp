@@ -1,4 +1,5 @@
-// Element loop of the stepper, vectorised over elements. Built with -fopenmp-simd and
+// Element loop of the stepper, vectorised over elements; one instantiation per law (no per-element
+// branch). Built with -fopenmp-simd and
 // -ffp-contract=fast; each clone's results are deterministic for a given CPU.
 #include "stepper_kernels.hpp"
 
@@ -49,7 +50,23 @@ static_assert(kTile == 8, "the transposes below are written out for 8 lanes");
   z = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
 }
 
-template <bool kStress>
+// J^(-1/3) for J > 0 without a libm call (which would keep the element loop scalar): a bit-level
+// estimate (within 14%) and four Newton steps on y^-3 = J (quadratic: 3e-2, 2e-3, 1e-5, float).
+[[gnu::always_inline]] inline float inv_cbrt(float j) {
+  float y = __builtin_bit_cast(float, 0x548c2b4b - __builtin_bit_cast(std::int32_t, j) / 3);
+  // Written out: a loop here is control flow to the vectoriser.
+  y = y * (4.0f - j * (y * y * y)) * (1.0f / 3.0f);
+  y = y * (4.0f - j * (y * y * y)) * (1.0f / 3.0f);
+  y = y * (4.0f - j * (y * y * y)) * (1.0f / 3.0f);
+  y = y * (4.0f - j * (y * y * y)) * (1.0f / 3.0f);
+  return y;
+}
+
+// Below this det F the neo-Hookean stress is evaluated at it: forces stay finite, so an element at
+// or past inversion is reported as inverted (det F <= 0 stays in det_f), not as NaN.
+constexpr float kMinStressJ = 1e-6f;
+
+template <bool kStress, bool kNeoHooke>
 [[gnu::always_inline]] inline BlockSums element_body(const ElementArrays& el, const float* __restrict u4,
                                                      std::int32_t begin, std::int32_t end,
                                                      const ElementOutputs& out) {
@@ -72,6 +89,7 @@ template <bool kStress>
   float* __restrict vm = out.von_mises;
   const float lam = el.lambda;
   const float mu = el.mu;
+  const float kb = lam + (2.0f / 3.0f) * mu;  // bulk modulus K (neo-Hookean only)
 
   // Per-lane accumulators: the loop body is one tile wide, reduced once per block.
   float energy_l[kTile] = {};
@@ -113,13 +131,65 @@ template <bool kStress>
     const float e02 = 0.5f * (h02 + h20 + h00 * h02 + h10 * h12 + h20 * h22);
     const float e12 = 0.5f * (h12 + h21 + h01 * h02 + h11 * h12 + h21 * h22);
     const float tr = e00 + e11 + e22;
+    float s00, s11, s22, s01, s02, s12;
+    float w_nh = 0.0f;  // neo-Hookean strain energy density
+    if constexpr (!kNeoHooke) {
     // Second Piola-Kirchhoff S = lambda tr(E) I + 2 mu E.
-    const float s00 = lam * tr + 2.0f * mu * e00;
-    const float s11 = lam * tr + 2.0f * mu * e11;
-    const float s22 = lam * tr + 2.0f * mu * e22;
-    const float s01 = 2.0f * mu * e01;
-    const float s02 = 2.0f * mu * e02;
-    const float s12 = 2.0f * mu * e12;
+    s00 = lam * tr + 2.0f * mu * e00;
+    s11 = lam * tr + 2.0f * mu * e11;
+    s22 = lam * tr + 2.0f * mu * e22;
+    s01 = 2.0f * mu * e01;
+    s02 = 2.0f * mu * e02;
+    s12 = 2.0f * mu * e12;
+    } else {
+    // W = C10 (J^-2/3 I1 - 3) + (J - 1)^2 / D1 with 2 C10 = mu, 2 / D1 = K (decision 0205):
+    // S = mu J^-2/3 (I - I1/3 C^-1) + K J (J - 1) C^-1. Written as S = mu J^-2/3 C^-1 2 dev(E)
+    // + K J (J - 1) C^-1 (C = I + 2 E, so I - I1/3 C^-1 = C^-1 dev(C) = 2 C^-1 dev(E)), and J - 1
+    // summed from the invariants of H: no O(1) terms cancel at small strain in float.
+    const float m2 = h00 * h11 - h01 * h10 + h00 * h22 - h02 * h20 + h11 * h22 - h12 * h21;
+    const float m3 = h00 * (h11 * h22 - h12 * h21) - h01 * (h10 * h22 - h12 * h20) + h02 * (h10 * h21 - h11 * h20);
+    const float jm1 = (h00 + h11 + h22) + m2 + m3;  // det(I + H) - 1 = tr H + minors + det H
+    const float jr = 1.0f + jm1;
+    const float j = 0.5f * (jr + kMinStressJ + std::fabs(jr - kMinStressJ));
+    const float y = inv_cbrt(j);
+    const float j23 = y * y;  // J^-2/3
+    // adj(C) = J^2 C^-1 of the symmetric C = I + 2 E.
+    const float c00 = 1.0f + 2.0f * e00, c11 = 1.0f + 2.0f * e11, c22 = 1.0f + 2.0f * e22;
+    const float c01 = 2.0f * e01, c02 = 2.0f * e02, c12 = 2.0f * e12;
+    const float a00 = c11 * c22 - c12 * c12, a11 = c00 * c22 - c02 * c02, a22 = c00 * c11 - c01 * c01;
+    const float a01 = c02 * c12 - c01 * c22, a02 = c01 * c12 - c02 * c11, a12 = c01 * c02 - c00 * c12;
+    const float third = tr * (1.0f / 3.0f);
+    const float d00 = e00 - third, d11 = e11 - third, d22 = e22 - third;
+    const float inv_j2 = 1.0f / (j * j);
+    const float iso = 2.0f * mu * j23 * inv_j2;
+    const float bulk = kb * j * jm1 * inv_j2;
+    // adj(C) and dev(E) commute (both are functions of C): one triangle of the product.
+    s00 = iso * (a00 * d00 + a01 * e01 + a02 * e02) + bulk * a00;
+    s11 = iso * (a01 * e01 + a11 * d11 + a12 * e12) + bulk * a11;
+    s22 = iso * (a02 * e02 + a12 * e12 + a22 * d22) + bulk * a22;
+    s01 = iso * (a00 * e01 + a01 * d11 + a02 * e12) + bulk * a01;
+    s02 = iso * (a00 * e02 + a01 * e12 + a02 * d22) + bulk * a02;
+    s12 = iso * (a01 * e02 + a11 * e12 + a12 * d22) + bulk * a12;
+    // W is O(H^2) and J^-2/3 - 1 is O(H): written directly, float noise of O(eps) per element
+    // would swamp it near rest and trip the energy check. Instead Ibar1 - 3 = 2 (tr E - (J - 1))
+    // + 6 p + 3 z^2 + 2 tr E z (2 + z) with z = J^-1/3 - 1 and p = z + (J - 1)/3 = O(H^2), p the
+    // root of (1 + z)^3 J - 1 = 3 p + 3 z (z + x) + z^2 (z J + 3 x) (x = J - 1), each term O(H^2).
+    // Three chord steps from p = 0 (slope 3 / y): exact zero at rest, float accuracy to J ~ 0.3.
+    const float hh = h00 * h00 + h01 * h01 + h02 * h02 + h10 * h10 + h11 * h11 + h12 * h12 + h20 * h20 +
+                     h21 * h21 + h22 * h22;
+    const float tr_minus_jm1 = 0.5f * hh - m2 - m3;  // tr E - (J - 1), from H
+    const float x3 = jm1 * (1.0f / 3.0f);
+    const float y3 = y * (1.0f / 3.0f);
+    float p = 0.0f, z = -x3;
+    p -= (3.0f * p + 3.0f * z * (z + jm1) + z * z * (z * j + 3.0f * jm1)) * y3;
+    z = p - x3;
+    p -= (3.0f * p + 3.0f * z * (z + jm1) + z * z * (z * j + 3.0f * jm1)) * y3;
+    z = p - x3;
+    p -= (3.0f * p + 3.0f * z * (z + jm1) + z * z * (z * j + 3.0f * jm1)) * y3;
+    z = p - x3;
+    const float ibar1_minus_3 = 2.0f * tr_minus_jm1 + 6.0f * p + 3.0f * z * z + 2.0f * tr * z * (2.0f + z);
+    w_nh = 0.5f * mu * ibar1_minus_3 + 0.5f * kb * jm1 * jm1;
+    }
     const float f00 = 1.0f + h00, f11 = 1.0f + h11, f22 = 1.0f + h22;
     // First Piola-Kirchhoff P = F S.
     const float p00 = f00 * s00 + h01 * s01 + h02 * s02;
@@ -158,8 +228,12 @@ template <bool kStress>
                       h02 * (h10 * h21 - f11 * h20);
     detf[e] = det;
     min_l[l] = det < min_l[l] ? det : min_l[l];
+    if constexpr (!kNeoHooke) {
     const float ee = e00 * e00 + e11 * e11 + e22 * e22 + 2.0f * (e01 * e01 + e02 * e02 + e12 * e12);
     energy_l[l] += v * (0.5f * lam * tr * tr + mu * ee);
+    } else {
+    energy_l[l] += v * w_nh;
+    }
     if constexpr (kStress) {
       // Cauchy sigma = P F^T / J.
       const float inv_j = 1.0f / det;
@@ -322,13 +396,25 @@ NodeSums node_block(const NodeArrays& nd, std::int32_t begin, std::int32_t end) 
 TT_FEM_CLONES
 BlockSums element_block(const ElementArrays& el, const float* u4, std::int32_t begin, std::int32_t end,
                         const ElementOutputs& out) noexcept {
-  return element_body<false>(el, u4, begin, end, out);
+  return element_body<false, false>(el, u4, begin, end, out);
 }
 
 TT_FEM_CLONES
 BlockSums element_block_stress(const ElementArrays& el, const float* u4, std::int32_t begin,
                                std::int32_t end, const ElementOutputs& out) noexcept {
-  return element_body<true>(el, u4, begin, end, out);
+  return element_body<true, false>(el, u4, begin, end, out);
+}
+
+TT_FEM_CLONES
+BlockSums element_block_neo_hookean(const ElementArrays& el, const float* u4, std::int32_t begin,
+                                    std::int32_t end, const ElementOutputs& out) noexcept {
+  return element_body<false, true>(el, u4, begin, end, out);
+}
+
+TT_FEM_CLONES
+BlockSums element_block_neo_hookean_stress(const ElementArrays& el, const float* u4, std::int32_t begin,
+                                           std::int32_t end, const ElementOutputs& out) noexcept {
+  return element_body<true, true>(el, u4, begin, end, out);
 }
 
 }  // namespace tt::fem::detail

@@ -39,13 +39,21 @@ struct BlockSums {
 };
 
 // Elements [begin, end) (one block, multiples of kTile): corner forces f_a = -V0 P dN_a/dX, det F,
-// strain energy. `u4` holds the node displacements as (x, y, z, 0) quadruples: one 16-byte load
+// strain energy (Saint-Venant-Kirchhoff). `u4` holds the node displacements as (x, y, z, 0) quadruples: one 16-byte load
 // per element corner and a register transpose, instead of three scalar loads and lane inserts.
 BlockSums element_block(const ElementArrays& el, const float* u4, std::int32_t begin, std::int32_t end,
                         const ElementOutputs& out) noexcept;
 // The same, also writing von Mises stress.
 BlockSums element_block_stress(const ElementArrays& el, const float* u4, std::int32_t begin,
                                std::int32_t end, const ElementOutputs& out) noexcept;
+// Both for the compressible neo-Hookean law (decision 0205) with the same lambda and mu.
+BlockSums element_block_neo_hookean(const ElementArrays& el, const float* u4, std::int32_t begin,
+                                    std::int32_t end, const ElementOutputs& out) noexcept;
+BlockSums element_block_neo_hookean_stress(const ElementArrays& el, const float* u4, std::int32_t begin,
+                                           std::int32_t end, const ElementOutputs& out) noexcept;
+// One of the pairs above, chosen once in configure() from the model's law.
+using ElementKernel = BlockSums (*)(const ElementArrays&, const float*, std::int32_t, std::int32_t,
+                                    const ElementOutputs&) noexcept;
 
 // Node data for the gather and the time update. Constraint data is per axis (structure of arrays).
 struct NodeArrays {

@@ -1,5 +1,5 @@
 #pragma once
-// A plain scalar array-of-structs implementation of the same TLED Saint-Venant-Kirchhoff step,
+// A plain scalar array-of-structs implementation of the same TLED step (either law of Material),
 // single-threaded and written for clarity. It is the reference the tests compare the fast stepper
 // against and the baseline of the benchmark. Not for production use.
 #include <cstdint>
@@ -17,6 +17,11 @@ class ReferenceStepper {
   using Vec3 = Eigen::Matrix<Real, 3, 1>;
 
   ReferenceStepper(const Model& model, double time_step_s, double mass_damping_per_s);
+
+  // Second Piola-Kirchhoff stress S (Pa) and strain energy density W (J/m^3) at deformation gradient F
+  // for the model's law; F with det F <= 0 gives NaN (no law holds an inverted element).
+  using Mat3 = Eigen::Matrix<Real, 3, 3>;
+  static Mat3 second_piola_kirchhoff(Law law, Real lambda, Real mu, const Mat3& F, Real* energy_density);
 
   // Internal restoring forces f_a = -sum_e V0 P dN_a/dX at displacement u; returns strain energy (J).
   Real internal_forces(const std::vector<Vec3>& u, std::vector<Vec3>& f) const;
@@ -42,6 +47,7 @@ class ReferenceStepper {
   std::vector<std::uint8_t> mask_;
   std::vector<Vec3> target_;
   std::vector<Vec3> u_, v_, f_;
+  Law law_;
   Real lambda_, mu_, dt_, keep_, gain_;
 };
 

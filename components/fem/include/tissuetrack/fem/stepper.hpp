@@ -1,7 +1,8 @@
 #pragma once
-// The real-time FEM stepper: total Lagrangian explicit dynamics (TLED) with the Saint-Venant-Kirchhoff
-// law on linear tetrahedra, fixed time step, semi-implicit Euler (central difference). Two ways to
-// use the same kernel (StepperConfig::relaxation):
+// The real-time FEM stepper: total Lagrangian explicit dynamics (TLED) with the model's law
+// (Material::law: Saint-Venant-Kirchhoff or compressible neo-Hooke, decision 0205) on linear
+// tetrahedra, fixed time step, semi-implicit Euler (central difference). Two ways to use the same
+// kernel (StepperConfig::relaxation):
 //   quasi_static: fictitious node masses from a Gershgorin bound of the stiffness and the optimal
 //     two-term damping, so the state converges to static equilibrium in the fewest steps
 //     (dynamic relaxation; docs/decisions/0204-quasi-static-relaxation.md). The tracker, the node
