@@ -173,7 +173,8 @@ class Parser {
   std::map<std::string, std::vector<std::int32_t>> nsets_;
   std::map<std::string, std::vector<std::int32_t>> elsets_;
   struct MaterialDef {
-    std::optional<std::pair<double, double>> elastic;
+    std::optional<std::pair<double, double>> elastic;  // E, nu (from *ELASTIC or *HYPERELASTIC)
+    Law law = Law::svk;
     std::optional<double> density;
     int line = 0;
   };
@@ -306,6 +307,30 @@ Deck Parser::run() {
       current_material = upper(required(k, "NAME"));
       if (materials_.count(current_material)) fail(k.line, "material " + current_material + " is defined twice");
       materials_[current_material].line = k.line;
+    } else if (k.name == "HYPERELASTIC") {
+      if (current_material.empty()) fail(k.line, "*HYPERELASTIC outside a *MATERIAL");
+      auto& m = materials_[current_material];
+      check_params(k, {"NEO HOOKE"});
+      if (!k.params.count("NEO HOOKE")) {
+        fail(k.line, "*HYPERELASTIC is supported with NEO HOOKE only (*HYPERELASTIC, NEO HOOKE)");
+      }
+      if (m.elastic) fail(k.line, "material " + current_material + " has both *ELASTIC and *HYPERELASTIC");
+      if (data_end - data_begin != 1) fail(k.line, "*HYPERELASTIC, NEO HOOKE needs one data line: C10, D1");
+      const auto f = data(data_begin);
+      const int ln = lines[data_begin].first;
+      if (f.size() < 2) fail(ln, "*HYPERELASTIC, NEO HOOKE line needs: C10, D1");
+      if (f.size() > 2 && !f[2].empty()) fail(ln, "temperature-dependent *HYPERELASTIC is not supported");
+      const double c10 = to_double(f[0], ln, "C10");
+      const double d1 = to_double(f[1], ln, "D1");
+      if (!(c10 > 0.0)) fail(ln, "NEO HOOKE needs C10 > 0 (C10 = mu / 2), got " + f[0]);
+      if (!(d1 > 0.0)) {
+        fail(ln, "NEO HOOKE needs D1 > 0 (D1 = 2 / K; D1 = 0 is incompressible, which explicit dynamics "
+                 "cannot model), got " + f[1]);
+      }
+      // Back to E and nu (decision 0205): mu = 2 C10, K = 2 / D1.
+      const double mu = 2.0 * c10, bulk = 2.0 / d1;
+      m.elastic = {9.0 * bulk * mu / (3.0 * bulk + mu), (3.0 * bulk - 2.0 * mu) / (2.0 * (3.0 * bulk + mu))};
+      m.law = Law::neo_hookean;
     } else if (k.name == "ELASTIC" || k.name == "DENSITY") {
       if (current_material.empty()) fail(k.line, "*" + k.name + " outside a *MATERIAL");
       auto& m = materials_[current_material];
@@ -315,6 +340,7 @@ Deck Parser::run() {
             upper(k.params.at("TYPE")) != "ISOTROPIC") {
           fail(k.line, "*ELASTIC TYPE=" + k.params.at("TYPE") + " is not supported (only isotropic)");
         }
+        if (m.elastic) fail(k.line, "material " + current_material + " has both *ELASTIC and *HYPERELASTIC");
         if (data_end - data_begin != 1) fail(k.line, "*ELASTIC needs one data line: E, nu");
         const auto f = data(data_begin);
         const int ln = lines[data_begin].first;
@@ -383,7 +409,9 @@ Deck Parser::run() {
     if (set == elsets_.end()) fail(s.line, "element set '" + s.elset + "' is not defined");
     const auto mat = materials_.find(s.material);
     if (mat == materials_.end()) fail(s.line, "material '" + s.material + "' is not defined");
-    if (!mat->second.elastic) fail(mat->second.line, "material '" + s.material + "' has no *ELASTIC");
+    if (!mat->second.elastic) {
+      fail(mat->second.line, "material '" + s.material + "' has no *ELASTIC or *HYPERELASTIC, NEO HOOKE");
+    }
     if (!material_name.empty() && material_name != s.material) {
       fail(s.line, "sections use materials " + material_name + " and " + s.material +
                        "; one material per model is supported");
@@ -401,6 +429,7 @@ Deck Parser::run() {
   deck_.material.name = material_name;
   deck_.material.youngs_modulus_pa = md.elastic->first;
   deck_.material.poisson_ratio = md.elastic->second;
+  deck_.material.law = md.law;
   deck_.has_density = md.density.has_value();
   deck_.material.density_kg_m3 = md.density.value_or(1000.0);
   try {

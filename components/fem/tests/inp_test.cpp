@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -122,6 +124,37 @@ TEST(InpReader, BadMaterialAndElementsAreRefused) {
   // Four coplanar nodes: degenerate.
   expect_error(replace_line(kDeck, 15, "2, 1, 2, 3, 4"), {"case.inp:15", "element 2", "degenerate"});
   expect_error(replace_line(kDeck, 15, "2, 2, 2, 3, 8"), {"case.inp:15", "element 2", "twice"});
+}
+
+// *HYPERELASTIC, NEO HOOKE with the kidney's constants: C10 = mu / 2, D1 = 2 / K.
+TEST(InpReader, NeoHookeIsMappedBackToYoungsModulusAndPoissonsRatio) {
+  const Material kidney{"kidney", 1000.0, 1500.0, 0.45};
+  std::ostringstream line;
+  line << std::setprecision(17) << kidney.neo_hooke_c10_pa() << ", " << kidney.neo_hooke_d1_per_pa();
+  const std::string deck = replace_line(replace_line(kDeck, 24, "*HYPERELASTIC, NEO HOOKE"), 25, line.str());
+  const Deck d = parse_inp(deck, "case.inp");
+  EXPECT_EQ(d.material.law, Law::neo_hookean);
+  EXPECT_NEAR(d.material.youngs_modulus_pa, 1500.0, 1e-9);
+  EXPECT_NEAR(d.material.poisson_ratio, 0.45, 1e-12);
+  EXPECT_NEAR(d.material.lame_mu_pa(), 2.0 * kidney.neo_hooke_c10_pa(), 1e-9);
+  EXPECT_NEAR(d.material.bulk_modulus_pa(), 2.0 / kidney.neo_hooke_d1_per_pa(), 1e-6);
+  EXPECT_EQ(build_deck_model(d, BuildOptions{}).material.law, Law::neo_hookean);
+  // Keyword case and spacing as other tools write them; *ELASTIC stays Saint-Venant-Kirchhoff.
+  EXPECT_EQ(parse_inp(replace_line(deck, 24, "*Hyperelastic, neo hooke"), "case.inp").material.law, Law::neo_hookean);
+  EXPECT_EQ(parse_inp(kDeck, "case.inp").material.law, Law::svk);
+}
+
+TEST(InpReader, BadHyperelasticIsRefused) {
+  const std::string nh = replace_line(kDeck, 24, "*HYPERELASTIC, NEO HOOKE");
+  expect_error(replace_line(kDeck, 24, "*HYPERELASTIC, MOONEY RIVLIN"), {"case.inp:24", "MOONEY RIVLIN"});
+  expect_error(replace_line(kDeck, 24, "*HYPERELASTIC"), {"case.inp:24", "NEO HOOKE only"});
+  expect_error(replace_line(nh, 25, "258.6"), {"case.inp:25", "C10, D1"});
+  expect_error(replace_line(nh, 25, "258.6, 0"), {"case.inp:25", "D1 > 0", "incompressible"});
+  expect_error(replace_line(nh, 25, "-1, 0.0004"), {"case.inp:25", "C10 > 0"});
+  expect_error(replace_line(nh, 25, "258.6, 0.0004, 20"), {"case.inp:25", "temperature"});
+  // Both laws for one material.
+  expect_error(replace_line(kDeck, 26, "*HYPERELASTIC, NEO HOOKE\n258.6, 0.0004\n*DENSITY"),
+               {"case.inp", "both *ELASTIC and *HYPERELASTIC"});
 }
 
 TEST(InpReader, EmptyTruncatedAndMissingFiles) {

@@ -1,7 +1,8 @@
 #pragma once
 // Reader for the Abaqus/CalculiX input-deck subset that describes a static problem on a C3D4 mesh:
 // *NODE, *ELEMENT (TYPE=C3D4), *NSET and *ELSET (lists, nested set names, GENERATE), *MATERIAL,
-// *ELASTIC (isotropic), *DENSITY, *SOLID SECTION, *BOUNDARY (fixed and prescribed values, node ids
+// *ELASTIC (isotropic; Saint-Venant-Kirchhoff under NLGEOM), *HYPERELASTIC, NEO HOOKE (C10, D1; the
+// neo-Hookean law, mapped to E and nu by mu = 2 C10, K = 2 / D1), *DENSITY, *SOLID SECTION, *BOUNDARY (fixed and prescribed values, node ids
 // or set names, dof ranges 1..3), *STEP / *STATIC / *END STEP. Output requests (*NODE PRINT,
 // *EL PRINT, *NODE FILE, *EL FILE, *OUTPUT, *NODE OUTPUT, *ELEMENT OUTPUT) and ** comments are
 // ignored; any other keyword is an error naming its line. Not real-time safe.
