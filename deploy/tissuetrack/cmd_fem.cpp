@@ -71,7 +71,7 @@ int run_solve(const SolveArgs& a) {
   }
   if (!deck.nlgeom) {
     std::fprintf(stderr, "tissuetrack fem solve: note: the deck has no NLGEOM; solving it geometrically "
-                         "nonlinear (Saint-Venant-Kirchhoff) anyway\n");
+                         "nonlinear (%s) anyway\n", to_string(model.material.law));
   }
   StaticSolveOptions opt;
   opt.tolerance = a.tolerance;
@@ -98,6 +98,7 @@ int run_solve(const SolveArgs& a) {
   js << "  \"final_residual\": " << r.residual << ",\n";
   js << "  \"tolerance\": " << a.tolerance << ",\n";
   js << "  \"relaxation\": \"" << to_string(r.relaxation) << "\",\n";
+  js << "  \"law\": \"" << to_string(model.material.law) << "\",\n";
   js << "  \"error_bound_m\": " << r.error_bound_m << ",\n";
   js << "  \"tolerance_m\": " << a.tolerance_m << ",\n";
   js << "  \"convergence_rate\": " << r.convergence_rate << ",\n";
@@ -187,6 +188,7 @@ void register_fem(CLI::App& root, Action& action) {
   bench->add_option("--seconds", bopt->seconds_per_case, "measuring time per case")->capture_default_str();
   auto no_large = std::make_shared<bool>(false);
   bench->add_flag("--no-large", *no_large, "skip the ~100k-element mesh");
+  bench->add_flag("--speed-only", bopt->speed_only, "only the ns per element-step tables (both laws)");
   auto config_dir = std::make_shared<std::string>();
   bench->add_option("--config-dir", *config_dir, "configuration directory with phantoms/kidney.off "
                                                  "(default: the shipped config)");

@@ -165,6 +165,44 @@ void print_speed(std::ostream& out, const std::vector<Case>& cases, double secon
   out << "load average after the runs: " << load_average() << "\n";
 }
 
+// Both laws on the same meshes in one run, alternating per mesh and thread count, so the load of a
+// shared machine falls on both alike. Only the kernel differs (the model's law); the state is the
+// free vibration of print_speed.
+void print_law_speed(std::ostream& out, const std::vector<Case>& cases, double seconds) {
+  out << "\nlaws: ns per element-step, best batch (median batch); same meshes, same run\n";
+  out << std::setw(14) << "mesh" << std::setw(9) << "elements" << std::setw(9) << "threads" << std::setw(17)
+      << "svk" << std::setw(17) << "neo_hookean" << std::setw(10) << "nh/svk" << "\n";
+  for (const auto& c : cases) {
+    const std::size_t ne = c.model.mesh.tets.size();
+    const auto bottom = lowest_nodes(c.model);
+    for (int threads = 1; threads <= 2; ++threads) {
+      Timing t[2];
+      for (int law = 0; law < 2; ++law) {
+        Model m = c.model;
+        m.material.law = law == 0 ? Law::svk : Law::neo_hookean;
+        StepperConfig cfg;
+        cfg.threads = threads;
+        cfg.sets = {{"support", bottom.size()}};
+        Stepper s;
+        s.configure(m, cfg);
+        (void)s.fix_at_rest(0, bottom, kAllAxes);
+        s.add_velocity(static_cast<std::int32_t>(m.mesh.nodes_m.size() / 2), Eigen::Vector3f(0.01f, 0, 0));
+        t[law] = time_steps([&](int k) { (void)s.step_n(k); }, ne, seconds);
+      }
+      auto cell = [](const Timing& x) {
+        std::ostringstream os;
+        os << std::fixed << std::setprecision(2) << x.best_ns << " (" << x.median_ns << ")";
+        return os.str();
+      };
+      out << std::setw(14) << c.name << std::setw(9) << ne << std::setw(9) << threads << std::setw(17) << cell(t[0])
+          << std::setw(17) << cell(t[1]) << std::setw(9) << std::setprecision(2) << t[1].best_ns / t[0].best_ns
+          << "x\n";
+      out.flush();
+    }
+  }
+  out << "load average after the runs: " << load_average() << "\n";
+}
+
 // A round indenter of radius 15 mm pressed 4 mm into the top of the body: the surface nodes of the
 // top cap within the radius follow its paraboloid profile, depth (1 - (r/R)^2), in z.
 struct Tool {
@@ -433,10 +471,13 @@ void print_press(std::ostream& out, const Model& k, const std::string& what, int
 
 void run_benchmark(std::ostream& out, const BenchmarkOptions& options) {
   out << std::fixed;
-  out << "tissuetrack fem bench: TLED Saint-Venant-Kirchhoff, kidney material (E 1500 Pa, nu 0.45)\n";
+  out << "tissuetrack fem bench: TLED Saint-Venant-Kirchhoff (and neo-Hooke in the laws table), kidney material "
+         "(E 1500 Pa, nu 0.45)\n";
   out << "load average before the runs: " << load_average() << "\n";
   const auto cases = benchmark_meshes(options, out);
   print_speed(out, cases, options.seconds_per_case);
+  print_law_speed(out, cases, options.seconds_per_case);
+  if (options.speed_only) return;
   if (!cases.empty() && cases.front().name.rfind("kidney", 0) == 0) {
     // The tracker-sized default mesh of the phantom, as `tissuetrack prepare` makes it.
     PrepareOptions o = load_prepare_options(options.config_dir);
