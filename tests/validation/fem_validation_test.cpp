@@ -1,6 +1,6 @@
 // Validation of `tissuetrack fem solve` against CalculiX (ccx, static, NLGEOM: *ELASTIC is then
-// Saint-Venant-Kirchhoff, as in our stepper) on generated decks, and of the stepper against analytic
-// solutions.
+// Saint-Venant-Kirchhoff, *HYPERELASTIC, NEO HOOKE the compressible neo-Hooke law, as in our
+// stepper) on generated decks, and of the stepper against analytic solutions.
 #include <algorithm>
 #include <array>
 #include <iomanip>
@@ -68,8 +68,13 @@ std::string make_deck(const Problem& p, bool for_ccx) {
     os << e + 1 << ", " << t[0] + 1 << ", " << t[1] + 1 << ", " << t[2] + 1 << ", " << t[3] + 1 << "\n";
   }
   os << nset("FIXED", p.fixed) << nset("TOOL", p.tool);
-  os << "*MATERIAL, NAME=" << p.material.name << "\n*ELASTIC\n" << p.material.youngs_modulus_pa << ", "
-     << p.material.poisson_ratio << "\n*DENSITY\n" << p.material.density_kg_m3 << "\n";
+  os << "*MATERIAL, NAME=" << p.material.name << "\n";
+  if (p.material.law == Law::neo_hookean) {
+    os << "*HYPERELASTIC, NEO HOOKE\n" << p.material.neo_hooke_c10_pa() << ", " << p.material.neo_hooke_d1_per_pa() << "\n";
+  } else {
+    os << "*ELASTIC\n" << p.material.youngs_modulus_pa << ", " << p.material.poisson_ratio << "\n";
+  }
+  os << "*DENSITY\n" << p.material.density_kg_m3 << "\n";
   os << "*SOLID SECTION, ELSET=EALL, MATERIAL=" << p.material.name << "\n";
   os << "*STEP, NLGEOM, INC=1000\n*STATIC\n0.05, 1.0, 1e-6, 0.1\n*BOUNDARY\nFIXED, 1, 3\n";
   for (int a = 0; a < 3; ++a) {
@@ -181,40 +186,42 @@ std::vector<std::int32_t> select(const TetMesh& m, auto pred) {
   return out;
 }
 
-TEST(CalculiX, IndentedBlock) {
+Material with_law(Material m, Law law) {
+  m.law = law;
+  return m;
+}
+
+Problem indented_block(Law law) {
   Problem p;
   p.mesh = box_mesh({0.03, 0.03, 0.02}, 6, 6, 4);
-  p.material = kKidney;
+  p.material = with_law(kKidney, law);
   p.fixed = select(p.mesh, [](const Eigen::Vector3d& x) { return x.z() < 1e-9; });
   p.tool = select(p.mesh, [](const Eigen::Vector3d& x) {
     return x.z() > 0.02 - 1e-9 && std::fabs(x.x() - 0.015) < 0.006 && std::fabs(x.y() - 0.015) < 0.006;
   });
   p.tool_u = {0, 0, -0.003};
   p.tool_axes = kAxisZ;
-  compare_with_ccx("indented_block", p, 1e-6);
+  return p;
 }
 
 // A slender bar: its bending mode is far below a shear-wave estimate, so this checks that the damping
 // follows the slowest mode (decision 0201) as well as large-rotation accuracy.
-TEST(CalculiX, CantileverLargeTipDisplacement) {
+Problem cantilever(Law law) {
   Problem p;
   p.mesh = box_mesh({0.06, 0.01, 0.01}, 12, 2, 2);
-  p.material = kSponge;
+  p.material = with_law(kSponge, law);
   p.fixed = select(p.mesh, [](const Eigen::Vector3d& x) { return x.x() < 1e-9; });
   p.tool = select(p.mesh, [](const Eigen::Vector3d& x) { return x.x() > 0.06 - 1e-9; });
   p.tool_u = {0, 0, 0.012};  // 20% of the length: clearly geometrically nonlinear
   p.tool_axes = kAxisZ;
-  // Settle tolerance 5e-5: in float32 the tip displacement (12 mm) is quantised to ~1e-9 m, which
-  // moves the out-of-balance force of this stiff bar by ~1.5e-5 of the tip force: the floor of the
-  // residual. The accuracy criteria below are the full ones.
-  compare_with_ccx("cantilever", p, 5e-5);
+  return p;
 }
 
 // An organ-like ellipsoid on its flattened base, indented at the top.
-TEST(CalculiX, IndentedOrganShape) {
+Problem organ(Law law) {
   Problem p;
   p.mesh = ellipsoid_mesh({0.04, 0.025, 0.018}, 10);
-  p.material = kKidney;
+  p.material = with_law(kKidney, law);
   double z0 = 1e9, z1 = -1e9;
   for (const auto& x : p.mesh.nodes_m) {
     z0 = std::min(z0, x.z());
@@ -222,10 +229,86 @@ TEST(CalculiX, IndentedOrganShape) {
   }
   p.fixed = select(p.mesh, [z0](const Eigen::Vector3d& x) { return x.z() < z0 + 1e-9; });
   p.tool = select(p.mesh, [z1](const Eigen::Vector3d& x) { return x.z() > z1 - 1e-9 && std::hypot(x.x(), x.y()) < 0.006; });
-  ASSERT_FALSE(p.tool.empty());
   p.tool_u = {0, 0, -0.004};
   p.tool_axes = kAxisZ;
+  return p;
+}
+
+// A 20 mm kidney block bonded to the floor, its top pressed down 35% by a frictionless plate
+// (z prescribed, x and y free): barrelling, J down to about 0.75 and strong shear at the bonded rim.
+Problem deep_compression(Law law) {
+  Problem p;
+  p.mesh = box_mesh({0.02, 0.02, 0.02}, 5, 5, 5);
+  p.material = with_law(kKidney, law);
+  p.fixed = select(p.mesh, [](const Eigen::Vector3d& x) { return x.z() < 1e-9; });
+  p.tool = select(p.mesh, [](const Eigen::Vector3d& x) { return x.z() > 0.02 - 1e-9; });
+  p.tool_u = {0, 0, -0.007};
+  p.tool_axes = kAxisZ;
+  return p;
+}
+
+TEST(CalculiX, IndentedBlock) { compare_with_ccx("indented_block", indented_block(Law::svk), 1e-6); }
+
+TEST(CalculiX, CantileverLargeTipDisplacement) {
+  // Settle tolerance 5e-5: in float32 the tip displacement (12 mm) is quantised to ~1e-9 m, which
+  // moves the out-of-balance force of this stiff bar by ~1.5e-5 of the tip force: the floor of the
+  // residual. The accuracy criteria below are the full ones.
+  compare_with_ccx("cantilever", cantilever(Law::svk), 5e-5);
+}
+
+TEST(CalculiX, IndentedOrganShape) {
+  const Problem p = organ(Law::svk);
+  ASSERT_FALSE(p.tool.empty());
   compare_with_ccx("organ", p, 1e-5);
+}
+
+// The same problems with *HYPERELASTIC, NEO HOOKE (C10 = mu / 2, D1 = 2 / K of the same E and nu).
+TEST(CalculiXNeoHooke, IndentedBlock) { compare_with_ccx("nh_indented_block", indented_block(Law::neo_hookean), 1e-6); }
+
+TEST(CalculiXNeoHooke, CantileverLargeTipDisplacement) {
+  compare_with_ccx("nh_cantilever", cantilever(Law::neo_hookean), 5e-5);
+}
+
+TEST(CalculiXNeoHooke, IndentedOrganShape) { compare_with_ccx("nh_organ", organ(Law::neo_hookean), 1e-5); }
+
+TEST(CalculiXNeoHooke, DeepCompression) {
+  // Settle tolerance 2e-5: the residual of this stiffened block stalls at ~6e-6 in float32 (as the
+  // cantilever's does); the accuracy criteria are the full ones.
+  compare_with_ccx("nh_deep_compression", deep_compression(Law::neo_hookean), 2e-5);
+}
+
+// The same 35% compression with *ELASTIC (Saint-Venant-Kirchhoff): its stress in compression has a
+// maximum (at a stretch of 1/sqrt(3) in uniaxial strain), so the bonded block's rim collapses. CalculiX
+// stops at about 74% of the load (increment size below the minimum) and fem solve reports the
+// inverted element instead of a result; neo-Hooke holds the full load (above).
+TEST(CalculiX, DeepCompressionIsBeyondSaintVenantKirchhoff) {
+  const Problem p = deep_compression(Law::svk);
+  const fs::path dir = work_dir("svk_deep_compression");
+  { std::ofstream(dir / "ours.inp") << make_deck(p, false); }
+  std::ostringstream cmd;
+  cmd << TT_EXE << " fem solve '" << (dir / "ours.inp").string() << "' --report '" << (dir / "ours.json").string()
+      << "' --max-steps 300000 --tolerance 2e-5 > '" << (dir / "ours.log").string() << "' 2>&1";
+  EXPECT_NE(0, run(cmd.str()));
+  std::ifstream rj(dir / "ours.json");
+  std::stringstream js;
+  js << rj.rdbuf();
+  EXPECT_NE(js.str().find("\"converged\": false"), std::string::npos) << js.str();
+  EXPECT_NE(js.str().find("inverted"), std::string::npos) << js.str();
+  std::string ccx = "not run (ccx is not installed)";
+  if (run("command -v ccx > /dev/null 2>&1") == 0) {
+    { std::ofstream(dir / "ccx_job.inp") << make_deck(p, true); }
+    ccx = run("cd '" + dir.string() + "' && ccx -i ccx_job > ccx.log 2>&1") == 0 ? "finished" : "failed";
+    std::ifstream sta(dir / "ccx_job.sta");
+    std::string line, last;
+    while (std::getline(sta, line)) {
+      if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+    }
+    ccx += ", last increment (step inc att iter dt time): " + last;
+  }
+  const auto at = js.str().find("\"failure\": ");
+  const std::string failure = at == std::string::npos ? "none" : js.str().substr(at, js.str().find('\n', at) - at);
+  std::printf("[ figures  ] svk deep compression: fem solve %s; CalculiX %s\n", failure.c_str(), ccx.c_str());
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
 
 // Settles `s` to the residual tolerance (after the ramp).
