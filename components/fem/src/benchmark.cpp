@@ -124,6 +124,18 @@ std::vector<Case> benchmark_meshes(const BenchmarkOptions& options, std::ostream
   return cases;
 }
 
+// The stepper's speed on a free vibration: support held, one node kicked.
+Timing time_free_vibration(const Model& m, const std::vector<std::int32_t>& bottom, int threads, double seconds) {
+  StepperConfig cfg;
+  cfg.threads = threads;
+  cfg.sets = {{"support", bottom.size()}};
+  Stepper s;
+  s.configure(m, cfg);
+  (void)s.fix_at_rest(0, bottom, kAllAxes);
+  s.add_velocity(static_cast<std::int32_t>(m.mesh.nodes_m.size() / 2), Eigen::Vector3f(0.01f, 0, 0));
+  return time_steps([&](int k) { (void)s.step_n(k); }, m.mesh.tets.size(), seconds);
+}
+
 void print_speed(std::ostream& out, const std::vector<Case>& cases, double seconds) {
   out << "ns per element-step: best batch (median batch), 2 ms batches; cpu = CPU time of all threads\n";
   out << std::setw(14) << "mesh" << std::setw(9) << "elements" << std::setw(17) << "1 thread"
@@ -134,16 +146,7 @@ void print_speed(std::ostream& out, const std::vector<Case>& cases, double secon
     const std::size_t ne = m.mesh.tets.size();
     const auto bottom = lowest_nodes(m);
     Timing t[2];
-    for (int threads = 1; threads <= 2; ++threads) {
-      StepperConfig cfg;
-      cfg.threads = threads;
-      cfg.sets = {{"support", bottom.size()}};
-      Stepper s;
-      s.configure(m, cfg);
-      (void)s.fix_at_rest(0, bottom, kAllAxes);
-      s.add_velocity(static_cast<std::int32_t>(m.mesh.nodes_m.size() / 2), Eigen::Vector3f(0.01f, 0, 0));
-      t[threads - 1] = time_steps([&](int k) { (void)s.step_n(k); }, ne, seconds);
-    }
+    for (int threads = 1; threads <= 2; ++threads) t[threads - 1] = time_free_vibration(m, bottom, threads, seconds);
     ReferenceStepper<float> ref(m, m.time_step_s, 0.0);
     for (auto n : bottom) ref.prescribe(n, kAllAxes, Eigen::Vector3f::Zero());
     const Timing r = time_steps(
@@ -180,14 +183,7 @@ void print_law_speed(std::ostream& out, const std::vector<Case>& cases, double s
       for (int law = 0; law < 2; ++law) {
         Model m = c.model;
         m.material.law = law == 0 ? Law::svk : Law::neo_hookean;
-        StepperConfig cfg;
-        cfg.threads = threads;
-        cfg.sets = {{"support", bottom.size()}};
-        Stepper s;
-        s.configure(m, cfg);
-        (void)s.fix_at_rest(0, bottom, kAllAxes);
-        s.add_velocity(static_cast<std::int32_t>(m.mesh.nodes_m.size() / 2), Eigen::Vector3f(0.01f, 0, 0));
-        t[law] = time_steps([&](int k) { (void)s.step_n(k); }, ne, seconds);
+        t[law] = time_free_vibration(m, bottom, threads, seconds);
       }
       auto cell = [](const Timing& x) {
         std::ostringstream os;

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "stepper_forces.hpp"
 #include "tissuetrack/fem/reference_stepper.hpp"
 #include "tissuetrack/fem/stepper.hpp"
 #include "tissuetrack/fem/structured_mesh.hpp"
@@ -110,25 +111,6 @@ Model nh_box(int n = 2, double size = 0.01) {
   return build_model("box", box_mesh({size, size, size}, n, n, n), kKidneyNh, {});
 }
 
-// Every node driven to u (one set per node); the node forces the fast stepper computes there.
-std::vector<Eigen::Vector3d> stepper_forces(const Model& m, const std::vector<Eigen::Vector3d>& u, double* energy) {
-  StepperConfig cfg;
-  cfg.threads = 1;
-  cfg.ramp_steps = 0;
-  for (std::size_t i = 0; i < u.size(); ++i) cfg.sets.push_back({"n" + std::to_string(i), 1});
-  Stepper s;
-  s.configure(m, cfg);
-  for (std::size_t i = 0; i < u.size(); ++i) {
-    const NodeTarget t{static_cast<std::int32_t>(i), (m.mesh.nodes_m[i] + u[i]).cast<float>(), kAllAxes};
-    EXPECT_EQ(s.set_targets(static_cast<int>(i), std::span(&t, 1)), TargetStatus::ok);
-  }
-  EXPECT_TRUE(s.step_n(2)) << s.describe_invalid();  // the first step moves the nodes, the second computes forces
-  *energy = s.stats().strain_energy_j;
-  std::vector<Eigen::Vector3d> f(u.size());
-  for (std::size_t i = 0; i < u.size(); ++i) f[i] = -s.reaction_n(static_cast<int>(i));
-  return f;
-}
-
 void expect_kernel_matches_reference(const Model& m, std::vector<Eigen::Vector3d> u, double tolerance) {
   // The stepper takes targets as float positions and stores u = target - rest in float: give the
   // reference the same displacements, so that only the kernel is compared (at 1e-5 strain the
@@ -140,7 +122,7 @@ void expect_kernel_matches_reference(const Model& m, std::vector<Eigen::Vector3d
   std::vector<Eigen::Vector3d> fr;
   const double wr = ref.internal_forces(u, fr);
   double ws = 0.0;
-  const auto fs = stepper_forces(m, u, &ws);
+  const auto fs = test::stepper_forces(m, u, 1, &ws);
   double max_f = 0.0, max_err = 0.0;
   for (std::size_t i = 0; i < u.size(); ++i) {
     max_f = std::max(max_f, fr[i].cwiseAbs().maxCoeff());
@@ -187,7 +169,7 @@ TEST(NeoHookeanKernel, RigidRotationGivesNoForce) {
   std::vector<Eigen::Vector3d> u(m.mesh.nodes_m.size());
   for (std::size_t i = 0; i < u.size(); ++i) u[i] = r * m.mesh.nodes_m[i] - m.mesh.nodes_m[i] + Eigen::Vector3d(0.01, 0, 0);
   double w = 0.0;
-  const auto f = stepper_forces(m, u, &w);
+  const auto f = test::stepper_forces(m, u, 1, &w);
   // Scale: the force of a 1% strain on these elements.
   const double scale = kKidneyNh.youngs_modulus_pa * 0.01 * 0.005 * 0.005;
   for (const auto& v : f) EXPECT_LT(v.norm(), 1e-3 * scale);

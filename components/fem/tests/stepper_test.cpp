@@ -10,6 +10,7 @@
 #include <xmmintrin.h>
 #endif
 
+#include "stepper_forces.hpp"
 #include "tissuetrack/fem/reference_stepper.hpp"
 #include "tissuetrack/fem/structured_mesh.hpp"
 
@@ -59,25 +60,7 @@ TEST(ReferenceElement, ForcesAreMinusEnergyGradient) {
   EXPECT_LT(max_err, 1e-6 * max_f);
 }
 
-// Drives every node of `m` to displacement `u` (one set per node) and returns the node forces the
-// fast stepper computes there (minus the per-node reactions).
-std::vector<Eigen::Vector3d> stepper_forces(const Model& m, const std::vector<Eigen::Vector3d>& u,
-                                            int threads) {
-  StepperConfig cfg;
-  cfg.threads = threads;
-  cfg.ramp_steps = 0;
-  for (std::size_t i = 0; i < u.size(); ++i) cfg.sets.push_back({"n" + std::to_string(i), 1});
-  Stepper s;
-  s.configure(m, cfg);
-  for (std::size_t i = 0; i < u.size(); ++i) {
-    const NodeTarget t{static_cast<std::int32_t>(i), (m.mesh.nodes_m[i] + u[i]).cast<float>(), kAllAxes};
-    EXPECT_EQ(s.set_targets(static_cast<int>(i), std::span(&t, 1)), TargetStatus::ok);
-  }
-  EXPECT_TRUE(s.step_n(2));  // first step moves the nodes, second computes forces there
-  std::vector<Eigen::Vector3d> f(u.size());
-  for (std::size_t i = 0; i < u.size(); ++i) f[i] = -s.reaction_n(static_cast<int>(i));
-  return f;
-}
+using test::stepper_forces;
 
 TEST(Stepper, ForcesMatchReferenceImplementation) {
   const Model m = small_box();
