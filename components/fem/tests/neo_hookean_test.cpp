@@ -261,6 +261,9 @@ TEST(NeoHookeanKernel, FortyPercentCompressionMatchesTheHomogeneousSolution) {
               "error %.4f%%\n", got, expected, lat, 100.0 * std::fabs(got / expected - 1.0));
   EXPECT_LT(expected, 0.0);
   EXPECT_NEAR(got, expected, 2e-3 * std::fabs(expected));
+  // The stress output of the last step: uniaxial Cauchy stress, so von Mises = |sigma_33| everywhere.
+  const Mat3 sigma = F * nh_stress(F) * F.transpose() / F.determinant();
+  for (const float vm : s.von_mises_pa()) EXPECT_NEAR(vm, std::fabs(sigma(2, 2)), 2e-3 * std::fabs(sigma(2, 2)));
 }
 
 }  // namespace
