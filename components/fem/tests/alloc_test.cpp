@@ -1,5 +1,5 @@
-// The stepper's real-time calls allocate nothing after configure(), with 1 and 2 threads (counted on
-// every thread by rt's allocation counter).
+// The stepper's real-time calls allocate nothing after configure(), with 1 and 2 threads and either
+// law (counted on every thread by rt's allocation counter).
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -15,7 +15,7 @@ using tt::rt::testing::AllocationCounter;
 
 TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
   ASSERT_TRUE(tt::rt::testing::interposer_active());
-  const Model m = build_model("box", box_mesh({0.03, 0.03, 0.03}, 6, 6, 6), Material{"k", 1000.0, 1500.0, 0.45}, {});
+  Model m = build_model("box", box_mesh({0.03, 0.03, 0.03}, 6, 6, 6), Material{"k", 1000.0, 1500.0, 0.45}, {});
   std::vector<std::int32_t> bottom;
   std::vector<NodeTarget> top;
   for (std::size_t i = 0; i < m.mesh.nodes_m.size(); ++i) {
@@ -23,11 +23,13 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
     if (x.z() < 1e-9) bottom.push_back(static_cast<std::int32_t>(i));
     if (x.z() > 0.03 - 1e-9) top.push_back({static_cast<std::int32_t>(i), (x - Eigen::Vector3d(0, 0, 0.002)).cast<float>(), kAxisZ});
   }
-  for (int run = 0; run < 4; ++run) {
+  // Runs 0-3 Saint-Venant-Kirchhoff, 4-7 neo-Hooke (its own element loop).
+  for (int run = 0; run < 8; ++run) {
+    m.material.law = run < 4 ? Law::svk : Law::neo_hookean;
     const int threads = 1 + run % 2;
     StepperConfig cfg;
     cfg.threads = threads;
-    if (run >= 2) {  // quasi-static relaxation: the same calls, plus its convergence bound
+    if (run % 4 >= 2) {  // quasi-static relaxation: the same calls, plus its convergence bound
       cfg.relaxation = Relaxation::quasi_static;
       cfg.quasi_static.held_nodes = bottom;
     }
@@ -55,7 +57,8 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
       guard.stop();
       allocations = guard.allocations();
     }
-    EXPECT_EQ(allocations, 0u) << threads << " thread(s), " << to_string(cfg.relaxation);
+    EXPECT_EQ(allocations, 0u) << threads << " thread(s), " << to_string(cfg.relaxation) << ", "
+                               << to_string(m.material.law);
     EXPECT_NE(checksum, 0.0);
   }
 }
