@@ -40,7 +40,7 @@ tracking:
   relaxation: quasi_static      # quasi_static (fictitious masses: equilibrium in the fewest steps, decision 0204) | dynamic (physical masses)
   mass_safety: 1.25             # quasi-static: frequency margin of the fictitious masses for stiffening under stretch (>= 1)
   settle_residual: 0.1          # out-of-balance force / driving force below which a frame is settled (quasi-static: a force error < 1%, decision 0204)
-  settle_tolerance_m: 2.0e-4    # m; quasi-static: and the estimated distance to equilibrium this small (a bound 5-17x the true error)
+  settle_tolerance_m: 3.0e-4    # m; quasi-static: and the estimated distance to equilibrium this small (a bound 5-17x the true error: 0.02-0.06 mm; decision 0204)
   settle_max_speed_m_per_s: 0.001  # m/s; dynamic: and the free nodes this still: sqrt(2 KE / mass)
   settle_rest_displacement_m: 1.0e-4  # m; no node displaced more than this: near rest, the residual (a ratio of vanishing forces) is not asked
   ramp_steps: 40                # new targets blend in over this many steps (quasi-static: 20 carry a 4 mm press from rest without inversion)

@@ -22,6 +22,7 @@ tt_add_test(rt_test
   SOURCES
     tests/clock_test.cpp
     tests/fixed_pool_test.cpp
+    tests/latest_test.cpp
     tests/mailbox_test.cpp
     tests/scheduler_test.cpp
     tests/spsc_queue_test.cpp

@@ -14,7 +14,7 @@ tt_add_library(v4l2
     src/registration.cpp
     src/spec.cpp
     src/v4l2_source.cpp
-  PUBLIC_LIBS tissuetrack::frame tissuetrack::config Threads::Threads
+  PUBLIC_LIBS tissuetrack::frame tissuetrack::config tissuetrack::rt Threads::Threads
   PRIVATE_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(tt_v4l2 SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

@@ -29,6 +29,7 @@
 #include "tissuetrack/replay/replay_source.hpp"
 #include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/rt/fixed_pool.hpp"
+#include "tissuetrack/rt/latest.hpp"
 #include "tissuetrack/rt/process_setup.hpp"
 #include "tissuetrack/rt/scheduler.hpp"
 #include "tissuetrack/rt/spsc_queue.hpp"
@@ -53,9 +54,6 @@ volatile std::sig_atomic_t g_stop = 0;
 
 constexpr std::uint32_t kNone = ~0U;
 constexpr std::uint64_t kNoSeq = ~0ULL;
-constexpr std::size_t kFrames = 4;      // capture spare + pending + vision + one in the source copy
-constexpr std::size_t kPackets = 3;     // vision writing + latest + FEM reading
-constexpr std::size_t kSnapshots = 4;   // FEM writing + latest + labelling holding + spare
 constexpr std::size_t kRecords = 64;    // labelling -> observer
 
 using labelling::Level;
@@ -176,14 +174,10 @@ class Node {
   std::int64_t frame_period_ns_ = 33'333'333;
   std::int64_t start_ns_ = 0;
 
-  // pools and hand-offs
-  std::unique_ptr<rt::FixedPool<frame::RgbdFrame, kFrames>> frames_;
-  std::atomic<std::uint32_t> pending_frame_{kNone};
-  std::uint32_t capture_spare_ = kNone;
-  std::unique_ptr<rt::FixedPool<TargetPacket, kPackets>> packets_;
-  std::atomic<std::uint32_t> latest_packet_{kNone};
-  std::unique_ptr<rt::FixedPool<FemSnapshot, kSnapshots>> snaps_;
-  std::atomic<std::uint32_t> latest_snap_{kNone};
+  // hand-offs: the newest value of each, in place (rt::Latest: capture -> vision -> fem -> labelling)
+  std::unique_ptr<rt::Latest<frame::RgbdFrame>> frames_;
+  std::unique_ptr<rt::Latest<TargetPacket>> packets_;
+  std::unique_ptr<rt::Latest<FemSnapshot>> snaps_;
   std::unique_ptr<rt::FixedPool<detail::FrameRecord, kRecords>> records_;
   std::unique_ptr<rt::SpscQueue<std::uint32_t, kRecords>> record_queue_;
   std::array<detail::ImageSlot, 2> images_;
@@ -198,7 +192,7 @@ class Node {
   std::atomic<std::uint64_t> frames_in_{0}, frames_dropped_{0}, source_drops_{0}, camera_lost_events_{0};
 
   // vision state (vision thread)
-  std::uint32_t vision_frame_ = kNone;
+  bool vision_frame_ = false;  // pose took frames_->read_slot(); correspondence hands it on
   pose::PoseResult last_pose_;
   std::atomic<std::uint64_t> superseded_{0}, pose_valid_{0}, pose_invalid_{0};
   std::uint64_t vision_frames_ = 0;
@@ -209,7 +203,7 @@ class Node {
   std::atomic<std::uint64_t> fem_resets_{0}, fem_invalid_{0};
 
   // labelling state (labelling thread)
-  std::uint32_t held_snap_ = kNone;
+  bool have_snap_ = false;  // snaps_->read_slot() holds a snapshot
   std::uint64_t last_seq_ = kNoSeq;
   std::uint64_t force_seq_ = 0;
   std::atomic<std::int64_t> last_publish_ns_{0};
@@ -273,19 +267,32 @@ void Node::load_model() {
                               surface.string() + " to prepare for tissue '" + tissue_ + "'");
   }
   const std::filesystem::path cached = cache_dir() / "models" / (tissue_ + ".ttm");
-  if (std::filesystem::exists(cached) &&
-      std::filesystem::last_write_time(cached) >= std::filesystem::last_write_time(surface)) {
+  const fem::Material material = fem::load_material(tissue_, cfg_.config_dir);
+  // A cached model is used while it is newer than everything it was made from, and of the material
+  // (law and constants) the configuration names now.
+  const auto newer_than = [&](const std::filesystem::path& input) {
+    std::error_code ec;
+    const auto t = std::filesystem::last_write_time(input, ec);
+    return ec || std::filesystem::last_write_time(cached) >= t;
+  };
+  if (std::filesystem::exists(cached) && newer_than(surface) && newer_than(cfg_.config_dir / "materials.yaml") &&
+      newer_than(cfg_.config_dir / "prepare.yaml")) {
     try {
       model_ = fem::load_model(cached);
-      log("model: %s (cached)\n", cached.string().c_str());
-      return;
+      const fem::Material& m = model_.material;
+      if (m.law == material.law && m.density_kg_m3 == material.density_kg_m3 &&
+          m.youngs_modulus_pa == material.youngs_modulus_pa && m.poisson_ratio == material.poisson_ratio) {
+        log("model: %s (cached)\n", cached.string().c_str());
+        return;
+      }
+      log("model: cached %s is of another material; preparing again\n", cached.string().c_str());
     } catch (const std::exception& e) {
       log("model: cached %s unreadable (%s); preparing again\n", cached.string().c_str(), e.what());
     }
   }
   log("model: preparing %s once into %s ...\n", surface.string().c_str(), cached.string().c_str());
   fem::PrepareOptions po = fem::load_prepare_options(cfg_.config_dir);
-  po.material = fem::load_material(tissue_, cfg_.config_dir);
+  po.material = material;
   po.id = tissue_;
   model_ = fem::prepare_model(surface, po);
   std::filesystem::create_directories(cached.parent_path());
@@ -355,6 +362,20 @@ void Node::configure() {
   for (const auto& t : table.tasks) {
     if (t.name == "pose") frame_period_ns_ = table.task_period_ns(t);
   }
+  // Pose hands the frame and its pose to correspondence through plain members of the vision stage:
+  // that is safe only while both run on one thread, pose first, at the same rate.
+  {
+    const int pi = table.task_index("pose"), ci = table.task_index("correspondence");
+    if (pi >= 0 && ci >= 0) {
+      const rt::TaskSpec& p = table.tasks[static_cast<std::size_t>(pi)];
+      const rt::TaskSpec& c = table.tasks[static_cast<std::size_t>(ci)];
+      if (p.group != c.group || pi > ci || p.divisor != c.divisor || p.offset != c.offset) {
+        throw config::ConfigError(cfg_.tasks.string() + ": tasks 'pose' and 'correspondence' must be in one group, pose " +
+                                  "listed first, with the same rate and offset (they share the vision stage's state); " +
+                                  "got groups '" + p.group + "' and '" + c.group + "'");
+      }
+    }
+  }
 
   open_source();
   if (track_cfg_.tool.diameter_m <= 0.0) {
@@ -411,21 +432,23 @@ void Node::configure() {
 
   // Pools, sized now so the tasks never allocate.
   const int w = intr_.width_px, h = intr_.height_px;
-  frames_ = std::make_unique<rt::FixedPool<frame::RgbdFrame, kFrames>>([&](frame::RgbdFrame& f, std::uint32_t) { f.allocate(w, h); });
   const std::size_t kp = vision_.max_targets();
-  packets_ = std::make_unique<rt::FixedPool<TargetPacket, kPackets>>([&](TargetPacket& p, std::uint32_t) { p.targets.resize(kp); });
   const std::size_t sv = surface_nodes_.size();
-  snaps_ = std::make_unique<rt::FixedPool<FemSnapshot, kSnapshots>>([&](FemSnapshot& s, std::uint32_t) {
-    s.positions_m.assign(3 * sv, 0.0F);
-    s.displacement_m.assign(sv, 0.0F);
-  });
+  frames_ = std::make_unique<rt::Latest<frame::RgbdFrame>>();
+  packets_ = std::make_unique<rt::Latest<TargetPacket>>();
+  snaps_ = std::make_unique<rt::Latest<FemSnapshot>>();
+  for (int i = 0; i < 3; ++i) {
+    frames_->slot(i).allocate(w, h);
+    packets_->slot(i).targets.resize(kp);
+    snaps_->slot(i).positions_m.assign(3 * sv, 0.0F);
+    snaps_->slot(i).displacement_m.assign(sv, 0.0F);
+  }
   records_ = std::make_unique<rt::FixedPool<detail::FrameRecord, kRecords>>([&](detail::FrameRecord& r, std::uint32_t) {
     r.positions_m.assign(3 * sv, 0.0F);
     r.displacement_m.assign(sv, 0.0F);
   });
   record_queue_ = std::make_unique<rt::SpscQueue<std::uint32_t, kRecords>>();
   for (auto& im : images_) im.bgr.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0);
-  capture_spare_ = frames_->acquire();
 
   // DDS on its own thread; a node without DDS still runs and reports.
   if (cfg_.dds) {
@@ -489,28 +512,24 @@ void Node::bind_tasks() {
 // ---- capture: every base tick, never blocks (the source's read timeout is 0 in live mode) ----
 void Node::capture_task(const rt::TickContext& c) noexcept {
   if (end_of_stream_.load(std::memory_order_relaxed)) return;
-  if (capture_spare_ == kNone) capture_spare_ = frames_->acquire();
-  if (capture_spare_ == kNone) return;  // cannot happen with kFrames slots; counted by the pool
+  frame::RgbdFrame& spare = frames_->write_slot();
   const std::int64_t now = clock_->now_ns();
-  frame::ReadStatus st = source_->read((*frames_)[capture_spare_]);
+  frame::ReadStatus st = source_->read(spare);
   // Frames captured before the node's first tick (the camera started first) could never have been
   // processed in time: counted apart and passed over (a bounded number per tick), never processed late.
   for (int i = 0; i < 16 && st == frame::ReadStatus::kFrame &&
-                  (*frames_)[capture_spare_].capture_time_ns < start_ns_ - frame_period_ns_ / 2;
+                  spare.capture_time_ns < start_ns_ - frame_period_ns_ / 2;
        ++i) {
     startup_skipped_.fetch_add(1, std::memory_order_relaxed);
-    st = source_->read((*frames_)[capture_spare_]);
+    st = source_->read(spare);
   }
   switch (st) {
     case frame::ReadStatus::kFrame: {
-      if ((*frames_)[capture_spare_].capture_time_ns < start_ns_ - frame_period_ns_ / 2) return;
+      if (spare.capture_time_ns < start_ns_ - frame_period_ns_ / 2) return;
       frames_in_.fetch_add(1, std::memory_order_relaxed);
       last_frame_ns_.store(now, std::memory_order_relaxed);
       if (camera_lost_.load(std::memory_order_relaxed)) camera_lost_.store(false, std::memory_order_relaxed);
-      const std::uint32_t old = pending_frame_.exchange(capture_spare_, std::memory_order_acq_rel);
-      capture_spare_ = kNone;
-      if (old != kNone) {  // vision has not taken the previous frame: it is dropped, never queued
-        frames_->release(old);
+      if (frames_->publish()) {  // vision has not taken the previous frame: it is dropped, never queued
         frames_dropped_.fetch_add(1, std::memory_order_relaxed);
         last_drop_ns_.store(now, std::memory_order_relaxed);
       }
@@ -539,9 +558,9 @@ void Node::capture_task(const rt::TickContext& c) noexcept {
 
 // ---- vision: pose, then correspondences, for the newest frame ----
 void Node::pose_task(const rt::TickContext&) noexcept {
-  vision_frame_ = pending_frame_.exchange(kNone, std::memory_order_acq_rel);
-  if (vision_frame_ == kNone) return;
-  const frame::RgbdFrame& f = (*frames_)[vision_frame_];
+  vision_frame_ = frames_->take();
+  if (!vision_frame_) return;
+  const frame::RgbdFrame& f = frames_->read_slot();
   last_pose_ = vision_.estimate_pose(f);
   (last_pose_.valid() ? pose_valid_ : pose_invalid_).fetch_add(1, std::memory_order_relaxed);
   if (pub_) {
@@ -560,11 +579,10 @@ void Node::pose_task(const rt::TickContext&) noexcept {
 }
 
 void Node::correspondence_task(const rt::TickContext&) noexcept {
-  if (vision_frame_ == kNone) return;
-  const frame::RgbdFrame& f = (*frames_)[vision_frame_];
-  const std::uint32_t pi = packets_->acquire();
-  if (pi != kNone) {
-    TargetPacket& p = (*packets_)[pi];
+  if (!vision_frame_) return;
+  const frame::RgbdFrame& f = frames_->read_slot();
+  {
+    TargetPacket& p = packets_->write_slot();
     tracking::FrameSummary summary;
     vision_.make_targets(f, summary);
     const auto targets = vision_.targets();
@@ -593,21 +611,17 @@ void Node::correspondence_task(const rt::TickContext&) noexcept {
       im.seq.store(f.sequence, std::memory_order_release);
     }
     ++vision_frames_;
-    const std::uint32_t old = latest_packet_.exchange(pi, std::memory_order_acq_rel);
-    if (old != kNone) {  // the FEM never took the previous frame's targets (it always takes the newest)
-      packets_->release(old);
+    if (packets_->publish()) {  // the FEM never took the previous frame's targets (it always takes the newest)
       superseded_.fetch_add(1, std::memory_order_relaxed);
     }
   }
-  frames_->release(vision_frame_);
-  vision_frame_ = kNone;
+  vision_frame_ = false;
 }
 
 // ---- fem_step: every tick, a fixed budget of steps toward the newest targets ----
 void Node::fem_task(const rt::TickContext&) noexcept {
-  const std::uint32_t pi = latest_packet_.exchange(kNone, std::memory_order_acq_rel);
-  if (pi != kNone) {
-    TargetPacket& p = (*packets_)[pi];
+  if (packets_->take()) {
+    const TargetPacket& p = packets_->read_slot();
     cur_.has_frame = true;
     cur_.seq = p.seq;
     cur_.stamp_s = p.stamp_s;
@@ -624,7 +638,6 @@ void Node::fem_task(const rt::TickContext&) noexcept {
     // Held frames (no usable correspondences) keep the previous targets: the tissue keeps its shape.
     cur_.ticks_since_targets = 0;
     cur_.steps_since_targets = 0;
-    packets_->release(pi);
   }
   if (needs_reset_) {
     (void)fem_.restart();  // from the last settled state, else from rest
@@ -641,9 +654,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
     fem_invalid_.fetch_add(1, std::memory_order_relaxed);
   }
 
-  const std::uint32_t si = snaps_->acquire();
-  if (si == kNone) return;
-  FemSnapshot& s = (*snaps_)[si];
+  FemSnapshot& s = snaps_->write_slot();
   const fem::StepStats& st = fem_.stepper().stats();
   s.has_frame = cur_.has_frame;
   s.seq = cur_.seq;
@@ -676,8 +687,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
     std::fill(s.positions_m.begin(), s.positions_m.end(), 0.0F);
     std::fill(s.displacement_m.begin(), s.displacement_m.end(), 0.0F);
   }
-  const std::uint32_t old = latest_snap_.exchange(si, std::memory_order_acq_rel);
-  if (old != kNone) snaps_->release(old);
+  (void)snaps_->publish();  // labelling wants the newest; a snapshot it never took is not missed
 }
 
 HealthState Node::evaluate_state(const FemSnapshot* s, std::int64_t now, const char*& reason) noexcept {
@@ -711,13 +721,9 @@ HealthState Node::evaluate_state(const FemSnapshot* s, std::int64_t now, const c
 
 // ---- labelling: every tick; labels a frame once the FEM has settled on it ----
 void Node::labelling_task(const rt::TickContext&) noexcept {
-  const std::uint32_t si = latest_snap_.exchange(kNone, std::memory_order_acq_rel);
-  if (si != kNone) {
-    if (held_snap_ != kNone) snaps_->release(held_snap_);
-    held_snap_ = si;
-  }
+  if (snaps_->take()) have_snap_ = true;
   const std::int64_t now = clock_->now_ns();
-  const FemSnapshot* s = held_snap_ != kNone ? &(*snaps_)[held_snap_] : nullptr;
+  const FemSnapshot* s = have_snap_ ? &snaps_->read_slot() : nullptr;
   const char* reason = "";
   HealthState st = evaluate_state(s, now, reason);
   if (s && s->has_frame && s->seq != last_seq_ &&
@@ -927,7 +933,7 @@ RunReport Node::run() {
     if (g_stop) { stop_reason = "signal"; return true; }
     if (end_of_stream_.load()) {
       // Let the last frame through the pipeline before stopping.
-      return pending_frame_.load() == kNone && latest_packet_.load() == kNone && (now - last_publish_ns_.load() > 4 * frame_period_ns_);
+      return !frames_->pending() && !packets_->pending() && (now - last_publish_ns_.load() > 4 * frame_period_ns_);
     }
     if (duration_ns > 0 && now - start_ns_ >= duration_ns) { stop_reason = "duration"; return true; }
     if (stop_lost_ns > 0 && camera_lost_.load() && now - last_frame_ns_.load() > stop_lost_ns) {

@@ -196,6 +196,33 @@ TEST(EdgeNode, ABadConfigurationNamesTheFileAndKey) {
   }
 }
 
+// Pose hands its frame to correspondence through the vision stage's own members: a task table that
+// runs them apart (other threads, or correspondence first) is refused before anything starts.
+TEST(EdgeNode, ATaskTableThatSplitsTheVisionStageIsRefused) {
+  std::string table = slurp(tt::config::default_config_dir() / "tasks.yaml");
+  const std::size_t pose = table.find("  - name: pose\n"), corr = table.find("  - name: correspondence\n");
+  ASSERT_NE(pose, std::string::npos);
+  ASSERT_NE(corr, std::string::npos);
+  ASSERT_LT(pose, corr);
+  const std::size_t corr_end = table.find("\n\n", corr);
+  ASSERT_NE(corr_end, std::string::npos);
+  const std::string pose_block = table.substr(pose, corr - pose);
+  const std::string corr_block = table.substr(corr, corr_end + 1 - corr);
+  table.replace(pose, corr_end + 1 - pose, corr_block + pose_block);  // correspondence first
+  const auto f = recording().dir.parent_path() / "swapped_tasks.yaml";
+  std::ofstream(f) << table;
+  RunOptions o = options({});
+  o.config.tasks = f;
+  try {
+    (void)run_node(o);
+    FAIL() << "correspondence before pose was accepted";
+  } catch (const tt::config::ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("swapped_tasks.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("'pose' and 'correspondence'"), std::string::npos) << m;
+  }
+}
+
 TEST(EdgeNode, ShippedConfigurationLoads) {
   const NodeConfig c = load_node_config(default_node_config_file(), tt::config::default_config_dir());
   EXPECT_EQ(c.demo_scene, "kidney");

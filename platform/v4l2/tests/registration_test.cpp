@@ -96,22 +96,5 @@ TEST(Pairing, DecisionRule) {
   EXPECT_EQ(decide_pair(true, 100, false, 100, 5), PairDecision::kWait);
 }
 
-TEST(Latest, NewestWinsAndOverwritesAreReported) {
-  Latest<int> l;
-  EXPECT_FALSE(l.take());
-  l.write_slot() = 1;
-  EXPECT_FALSE(l.publish());
-  l.write_slot() = 2;
-  EXPECT_TRUE(l.publish());  // 1 was never read
-  ASSERT_TRUE(l.take());
-  EXPECT_EQ(l.read_slot(), 2);
-  EXPECT_FALSE(l.take());
-  l.write_slot() = 3;
-  EXPECT_FALSE(l.publish());
-  EXPECT_EQ(l.read_slot(), 2);  // unchanged until the next take
-  ASSERT_TRUE(l.take());
-  EXPECT_EQ(l.read_slot(), 3);
-}
-
 }  // namespace
 }  // namespace tt::v4l2

@@ -40,7 +40,7 @@ struct TrackerConfig {
   double settle_residual = 0.1;         // stepper residual below which the frame is settled
   // Quasi-static relaxation (the default, stepper.relaxation): and the stepper's estimated distance
   // to equilibrium (StepStats::error_bound_m) within this, m.
-  double settle_tolerance_m = 2e-4;
+  double settle_tolerance_m = 3e-4;
   // Dynamic relaxation: and kinetic energy small: sqrt(2 KE / mass).
   double settle_max_speed_m_per_s = 1e-3;
   // A model displaced nowhere more than this is at rest and settled: its residual is then a ratio of
