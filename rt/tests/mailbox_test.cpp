@@ -2,11 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
-#include <atomic>
 #include <cstdint>
-#include <memory>
-#include <thread>
 
 namespace tt::rt {
 
@@ -37,48 +33,6 @@ TEST(Mailbox, ReadsOnlyNewValuesAndAlwaysTheLatest) {
   }
 }
 
-// A value made of many words, all equal: a torn read would show different words.
-struct Block {
-  std::array<std::uint64_t, 16> w{};
-};
-
-TEST(Mailbox, TwoThreadStressNeverTearsAndNeverGoesBack) {
-  auto m = std::make_unique<Mailbox<Block>>();
-  constexpr std::uint64_t kValues = 100'000;
-  std::atomic<bool> done{false};
-  std::thread writer([&] {
-    Block b;
-    for (std::uint64_t v = 1; v <= kValues; ++v) {
-      b.w.fill(v);
-      m->publish(b);
-    }
-    done.store(true, std::memory_order_release);
-  });
-  Block b;
-  std::uint64_t last = 0;
-  std::uint64_t reads = 0;
-  bool torn = false;
-  bool backwards = false;
-  auto check = [&] {
-    for (auto x : b.w) torn = torn || x != b.w[0];
-    backwards = backwards || b.w[0] <= last;
-    last = b.w[0];
-    ++reads;
-  };
-  // Read until the final value arrives; once the writer is done, it must be readable at once.
-  while (last != kValues) {
-    if (m->read_latest(b)) {
-      check();
-    } else if (done.load(std::memory_order_acquire)) {
-      if (m->read_latest(b)) check();
-      break;
-    }
-  }
-  writer.join();
-  EXPECT_FALSE(torn);
-  EXPECT_FALSE(backwards);
-  EXPECT_EQ(last, kValues) << "the final value must always be readable";
-  EXPECT_GT(reads, 0u);
-}
+// Mailbox is Latest with a copy in and out: the two-thread stress test is Latest's (latest_test.cpp).
 
 }  // namespace tt::rt
