@@ -28,7 +28,7 @@ namespace {
 
 constexpr double kTickS = 1.0 / 300.0;       // the fem_step task's period (config/tasks.yaml)
 constexpr double kFemShareOfTick = 0.78;     // the shipped 24 steps of the 6k kidney: 2.6 ms of 3.33 ms
-constexpr double kVisionAndHandoffS = 0.009; // capture to targets (pose ~4 ms) and to the hand-off, p99
+constexpr double kVisionAndHandoffS = 0.012; // capture to targets (pose ~4 ms), tick alignment and hand-off, p99
 constexpr double kFrameS = 1.0 / 30.0;
 
 // Median time of one single-threaded quasi-static step of `model` with its support held, s.
@@ -65,6 +65,8 @@ int main(int argc, char** argv) {
     std::size_t tets = 0;
     int steps_per_tick = 0, ticks = 0;
     double step_ms = 0, fast_fps = 0, p50 = 0, p99 = 0, max = 0, miss = 0, fem_p99 = 0, trusted = 0;
+    edge_node::ForceTrust force;  // live run: why frames had no force
+    std::uint64_t fem_resets = 0;
   };
   std::vector<Row> rows;
   // TetGen with the shipped quality bound gives 2.6 (coarse) to 1.55 (fine) elements per
@@ -115,15 +117,19 @@ int main(int argc, char** argv) {
         row.max = r.latency_max_ms;
         row.miss = r.deadline_miss_fraction;
         row.trusted = r.frames_processed ? static_cast<double>(r.force.trusted) / static_cast<double>(r.frames_processed) : 0.0;
+        row.force = r.force;
+        row.fem_resets = r.fem_resets;
         for (const auto& t : r.tasks)
           if (t.name == "fem_step") row.fem_p99 = t.exec_p99_ms;
       }
     }
     rows.push_back(row);
     std::printf("kidney %6zu tets: step %.3f ms, %3d steps/tick x %d ticks | fast %6.1f frames/s | live p50 %6.2f  p99 %6.2f  "
-                "max %7.2f ms  misses %6.2f %%  trusted force %6.2f %%  fem_step p99 %.3f ms\n",
+                "max %7.2f ms  misses %6.2f %%  trusted force %6.2f %% (none: %llu SAFE, %llu unsettled; %llu FEM resets)  "
+                "fem_step p99 %.3f ms\n",
                 row.tets, row.step_ms, row.steps_per_tick, row.ticks, row.fast_fps, row.p50, row.p99, row.max, 100 * row.miss,
-                100 * row.trusted, row.fem_p99);
+                100 * row.trusted, static_cast<unsigned long long>(row.force.safe), static_cast<unsigned long long>(row.force.unsettled),
+                static_cast<unsigned long long>(row.fem_resets), row.fem_p99);
     std::fflush(stdout);
   }
   std::size_t largest = 0;
