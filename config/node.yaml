@@ -22,7 +22,7 @@ node:
     degraded_window_s: 1.0  # s; a deadline miss, lost pose or unsettled FEM this recent: DEGRADED
     frame_deadline_s: 0.0333333  # s, capture to hand-off for publishing (one frame at 30 Hz)
   output:
-    overlay_every_n_frames: 30   # overlay PNG every N processed frames (0: none)
+    overlay_every_n_frames: 25   # overlay PNG every N processed frames (0: none); not a divisor of the 90-frame loop, so a looped demo shows every phase of its presses
     plot: true              # plot.png: force, level and latency over time
     timeline: true          # timeline.csv: one line per published frame
   labelling:

@@ -136,6 +136,7 @@ void Observer::accuracy(const FrameRecord& r) {
 }
 
 void Observer::overlay(const FrameRecord& r) {
+  constexpr double kScaleM = 0.005;  // displacement colour scale: the depth of a deep press
   if (!s_.images) return;
   const ImageSlot* slot = nullptr;
   for (const auto& im : *s_.images) {
@@ -151,7 +152,8 @@ void Observer::overlay(const FrameRecord& r) {
   if (slot->seq.load(std::memory_order_relaxed) != r.seq) return;
 
   if (r.fem_valid && r.pose_valid) {
-    // Surface projected into the colour frame, triangles coloured by displacement (0..10 mm, jet).
+    // Surface projected into the colour frame, triangles coloured by displacement on a perceptual
+    // scale (viridis, 0..kScaleM), more opaque the more they moved: the tissue stays visible at rest.
     const Eigen::Isometry3d T_cam_model = r.T_board_camera.inverse() * s_.T_board_model;
     const auto& in = s_.intrinsics;
     std::vector<cv::Point> px(s_.surface_nodes.size());
@@ -169,11 +171,12 @@ void Observer::overlay(const FrameRecord& r) {
       order.emplace_back(-(depth[tr[0]] + depth[tr[1]] + depth[tr[2]]), t);
     }
     std::sort(order.begin(), order.end());
-    cv::Mat layer = img.clone();
     cv::Mat lut(1, 256, CV_8UC1);
     for (int i = 0; i < 256; ++i) lut.at<std::uint8_t>(i) = static_cast<std::uint8_t>(i);
-    cv::Mat jet;
-    cv::applyColorMap(lut, jet, cv::COLORMAP_JET);
+    cv::Mat map;
+    cv::applyColorMap(lut, map, cv::COLORMAP_VIRIDIS);
+    cv::Mat layer = img.clone();
+    cv::Mat weight(h, w, CV_8UC1, cv::Scalar(0));  // per pixel: how opaque the surface is drawn
     for (const auto& o : order) {
       const auto& tr = s_.triangles[o.second];
       if (depth[tr[0]] <= 1e-3 || depth[tr[1]] <= 1e-3 || depth[tr[2]] <= 1e-3) continue;
@@ -182,14 +185,36 @@ void Observer::overlay(const FrameRecord& r) {
       const int cross = (pts[1].x - pts[0].x) * (pts[2].y - pts[0].y) - (pts[1].y - pts[0].y) * (pts[2].x - pts[0].x);
       if (cross > 0) continue;
       const double u = (r.displacement_m[tr[0]] + r.displacement_m[tr[1]] + r.displacement_m[tr[2]]) / 3.0;
-      const int k = std::clamp(static_cast<int>(u / 0.010 * 255.0), 0, 255);
-      const cv::Vec3b c = jet.at<cv::Vec3b>(0, k);
+      const int k = std::clamp(static_cast<int>(u / kScaleM * 255.0), 0, 255);
+      const cv::Vec3b c = map.at<cv::Vec3b>(0, k);
       cv::fillConvexPoly(layer, pts, 3, cv::Scalar(c[0], c[1], c[2]), cv::LINE_AA);
+      cv::fillConvexPoly(weight, pts, 3, cv::Scalar(60 + 150 * k / 255), cv::LINE_8);
     }
-    cv::addWeighted(layer, 0.6, img, 0.4, 0.0, img);
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* a = weight.ptr<std::uint8_t>(y);
+      const cv::Vec3b* src = layer.ptr<cv::Vec3b>(y);
+      cv::Vec3b* dst = img.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < w; ++x) {
+        if (a[x] == 0) continue;
+        for (int ch = 0; ch < 3; ++ch) dst[x][ch] = static_cast<std::uint8_t>((src[x][ch] * a[x] + dst[x][ch] * (255 - a[x])) / 255);
+      }
+    }
+    // Legend of the displacement scale (bottom right).
+    const int lx = w - 190, ly = h - 40, lw = 170, lh = 10;
+    for (int i = 0; i < lw; ++i) {
+      const cv::Vec3b c = map.at<cv::Vec3b>(0, i * 255 / (lw - 1));
+      cv::line(img, {lx + i, ly}, {lx + i, ly + lh}, cv::Scalar(c[0], c[1], c[2]), 1);
+    }
+    cv::rectangle(img, {lx, ly}, {lx + lw, ly + lh}, {255, 255, 255}, 1);
+    char legend[64];
+    std::snprintf(legend, sizeof legend, "displacement 0 - %.0f mm", kScaleM * 1e3);
+    cv::putText(img, legend, {lx, ly + lh + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
   }
 
-  // Four-colour force bar (top right): the thresholds' scale, a marker at the current force.
+  // Four-colour force bar (top right): the thresholds' scale, a marker at the current force. While
+  // the level is UNKNOWN the bar is grey and unmarked (no colour that could be read as a level), a
+  // banner says why, and a trusted force is shown as a number only.
+  const bool unknown = r.level == labelling::Level::unknown;
   const int bx = w - 190, by = 12, bw = 170, bh = 16;
   const double f_max = s_.thresholds ? s_.thresholds->risk_n * 1.5 : 5.0;
   const double edges[5] = {0.0, s_.thresholds ? s_.thresholds->minimal_risk_n : f_max * 0.25,
@@ -197,17 +222,34 @@ void Observer::overlay(const FrameRecord& r) {
                            s_.thresholds ? s_.thresholds->risk_n : f_max * 0.75, f_max};
   for (int i = 0; i < 4; ++i) {
     const int x0 = bx + static_cast<int>(bw * edges[i] / f_max), x1 = bx + static_cast<int>(bw * edges[i + 1] / f_max);
-    cv::rectangle(img, {x0, by}, {x1, by + bh}, level_bgr(static_cast<labelling::Level>(i)), cv::FILLED);
+    const bool current = !unknown && static_cast<int>(labelling::level_index(r.level)) == i;
+    const cv::Scalar c = unknown ? cv::Scalar(90, 90, 90) : level_bgr(static_cast<labelling::Level>(i));
+    cv::rectangle(img, {x0, by}, {x1, by + bh}, c, cv::FILLED);
+    if (current) cv::rectangle(img, {x0, by - 3}, {x1, by + bh + 3}, {255, 255, 255}, 2);
+    if (unknown && i > 0) cv::line(img, {x0, by}, {x0, by + bh}, {150, 150, 150}, 1);
   }
   cv::rectangle(img, {bx, by}, {bx + bw, by + bh}, {255, 255, 255}, 1);
-  if (r.force_valid) {
+  if (r.force_valid && !unknown) {
     const int x = bx + static_cast<int>(bw * std::clamp(static_cast<double>(r.force_n), 0.0, f_max) / f_max);
     cv::line(img, {x, by - 4}, {x, by + bh + 4}, {255, 255, 255}, 2);
   }
   char text[160];
-  std::snprintf(text, sizeof text, "%s  %.2f N  %s", labelling::level_name(r.level), static_cast<double>(r.force_n),
-                to_string(r.state));
-  cv::putText(img, text, {bx - 60, by + bh + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, level_bgr(r.level), 1, cv::LINE_AA);
+  if (unknown) {
+    // Banner across the top: the level is not known, and why; the force only if it is trusted.
+    cv::rectangle(img, {0, 0}, {bx - 12, 46}, {40, 40, 40}, cv::FILLED);
+    std::snprintf(text, sizeof text, "LEVEL UNKNOWN: %s", r.reason && r.reason[0] ? r.reason : "no level");
+    cv::putText(img, text, {10, 19}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {255, 255, 255}, 1, cv::LINE_AA);
+    if (r.force_valid) {
+      std::snprintf(text, sizeof text, "force %.3f N   %s", static_cast<double>(r.force_n), to_string(r.state));
+    } else {
+      std::snprintf(text, sizeof text, "force: none (not trusted)   %s", to_string(r.state));
+    }
+    cv::putText(img, text, {10, 39}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
+  } else {
+    std::snprintf(text, sizeof text, "%s  %.2f N  %s", labelling::level_name(r.level), static_cast<double>(r.force_n),
+                  to_string(r.state));
+    cv::putText(img, text, {bx - 60, by + bh + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, level_bgr(r.level), 1, cv::LINE_AA);
+  }
   std::snprintf(text, sizeof text, "frame %llu  latency %.1f ms", static_cast<unsigned long long>(r.seq),
                 static_cast<double>(r.handoff_ns - r.capture_ns) * 1e-6);
   cv::putText(img, text, {10, h - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
