@@ -11,7 +11,6 @@
 #include <stdexcept>
 
 #include "internal.hpp"
-#include "tissuetrack/edge_node/preloaded_source.hpp"
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
 #include "tissuetrack/fem/material_library.hpp"
@@ -305,17 +304,16 @@ void Node::open_source() {
   const std::string& spec = opt_.source;
   if (opt_.make_source) {
     source_ = opt_.make_source(*clock_, opt_.fast, opt_.loop);
-  } else if (!rec_dir_.empty() && opt_.preload) {
-    source_ = std::make_unique<PreloadedSource>(rec_dir_, *clock_, opt_.loop);
-  } else if (!rec_dir_.empty()) {
-    source_ = make_replay_source(rec_dir_, *clock_, opt_.fast, opt_.loop);
   } else {
+    // Every source through the one factory, paced on the node's clock (manual in fast mode).
     sources::SourceOptions so;
     so.clock = clock_.get();
     so.live = true;
     so.loop = opt_.loop;
     so.config_dir = cfg_.config_dir;
-    source_ = sources::make_source(spec, so);
+    so.preload = opt_.preload;
+    so.wait_for_decoder = opt_.fast;
+    source_ = sources::make_source(rec_dir_.empty() ? spec : "replay:" + rec_dir_.string(), so);
   }
   source_->open();
   intr_ = source_->intrinsics();
@@ -1078,17 +1076,14 @@ RunReport Node::run() {
 }  // namespace
 
 std::unique_ptr<frame::FrameSource> make_replay_source(const std::filesystem::path& dir, const rt::Clock& clock,
-                                                       bool fast, bool loop) {
-  replay::ReplayOptions ro;
-  ro.dir = dir;
-  ro.pacing = replay::Pacing::kRecordedTimestamps;
-  ro.clock = &clock;
-  ro.loop = loop;
-  // Fast mode waits for the decoder (a frame is never "not ready" because decoding was slow, so a
-  // run repeats exactly); live mode never waits, the camera decides.
-  ro.read_timeout_ns = fast ? 10'000'000'000LL : 0;
-  ro.read_ahead = 6;
-  return std::make_unique<replay::ReplaySource>(ro);
+                                                       bool fast, bool loop, bool preload) {
+  sources::SourceOptions so;
+  so.clock = &clock;
+  so.live = true;
+  so.loop = loop;
+  so.preload = preload;
+  so.wait_for_decoder = fast;
+  return sources::make_source("replay:" + dir.string(), so);
 }
 
 std::filesystem::path cache_dir() {

@@ -22,7 +22,6 @@
 
 #include "fault_source.hpp"
 #include "tissuetrack/edge_node/node.hpp"
-#include "tissuetrack/edge_node/preloaded_source.hpp"
 
 namespace tt::edge_node {
 namespace {
@@ -125,7 +124,7 @@ TEST(Timing, FaultsDegradeAndRecover) {
   testing::FaultSource* faults = nullptr;
   o.make_source = [&](const rt::Clock& clock, bool fast, bool loop) -> std::unique_ptr<frame::FrameSource> {
     (void)fast;
-    auto s = std::make_unique<testing::FaultSource>(std::make_unique<PreloadedSource>(dir, clock, loop), clock, plan);
+    auto s = std::make_unique<testing::FaultSource>(make_replay_source(dir, clock, false, loop, true), clock, plan);
     faults = s.get();
     return s;
   };

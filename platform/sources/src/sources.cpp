@@ -1,20 +1,33 @@
 #include "tissuetrack/sources/sources.hpp"
 
 #include "tissuetrack/libcamera/libcamera_source.hpp"
+#include "tissuetrack/replay/preloaded_source.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
+#include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/sim/sim_source.hpp"
 #include "tissuetrack/v4l2/spec.hpp"
 
 namespace tt::sources {
 namespace {
 
+const rt::Clock& clock_or_monotonic(const SourceOptions& o) {
+  static const rt::MonotonicClock monotonic;
+  return o.clock ? *o.clock : monotonic;
+}
+
 std::unique_ptr<frame::FrameSource> make_replay(const std::string& dir, const SourceOptions& o) {
+  if (o.preload) return std::make_unique<replay::PreloadedSource>(dir, clock_or_monotonic(o), o.loop);
   replay::ReplayOptions r;
   r.dir = dir;
   r.camera_file = o.camera_file;
   r.pacing = o.live ? replay::Pacing::kRecordedTimestamps : replay::Pacing::kAsFastAsRead;
   r.clock = o.clock;
   r.loop = o.loop;
+  if (o.live) {
+    // Live never waits (the camera decides); waiting for the decoder makes a manual-clock run repeat.
+    r.read_timeout_ns = o.wait_for_decoder ? 10'000'000'000LL : 0;
+    r.read_ahead = 6;
+  }
   return std::make_unique<replay::ReplaySource>(std::move(r));
 }
 

@@ -145,10 +145,11 @@ void request_stop() noexcept;
 // Clears a previous request (tests running several nodes in one process).
 void clear_stop_request() noexcept;
 
-// The replay source the node uses for a recording: paced at its timestamps on `clock`; in fast mode
-// read() waits for the decoder so a run repeats exactly.
+// The replay source the node uses for a recording (from the source factory): paced at its
+// timestamps on `clock`; in fast mode read() waits for the decoder so a run repeats exactly; with
+// `preload` decoded into memory first (replay::PreloadedSource). For tests that wrap it.
 std::unique_ptr<frame::FrameSource> make_replay_source(const std::filesystem::path& dir, const rt::Clock& clock,
-                                                       bool fast, bool loop);
+                                                       bool fast, bool loop, bool preload = false);
 
 // Writes report.json; prints the summary table.
 void write_report_json(const RunReport& r, const std::filesystem::path& file);

@@ -21,6 +21,12 @@ struct SourceOptions {
   std::filesystem::path camera_file;      // replay: camera.yaml to use instead of the recording's
   std::filesystem::path config_dir;       // shipped configuration (empty: tt::config::default_config_dir())
   std::uint64_t seed = 1;                 // sim: noise and dropouts
+  // replay: decode the whole recording into memory at open() and hand over raw frames at their
+  // timestamps, as a camera driver does (replay::PreloadedSource; paced on `clock`).
+  bool preload = false;
+  // replay, live: read() waits for the decoder instead of reporting "not ready", so a run on a
+  // manual clock repeats exactly (the edge node's --fast).
+  bool wait_for_decoder = false;
 };
 
 // A driver's factory: builds (does not open) a source for the text after "scheme:".

@@ -1,20 +1,20 @@
-#include "tissuetrack/edge_node/preloaded_source.hpp"
+#include "tissuetrack/replay/preloaded_source.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "tissuetrack/replay/replay_source.hpp"
 
-namespace tt::edge_node {
+namespace tt::replay {
 
 PreloadedSource::PreloadedSource(std::filesystem::path dir, const rt::Clock& clock, bool loop, std::size_t max_frames)
     : dir_(std::move(dir)), clock_(clock), loop_(loop), max_frames_(max_frames) {}
 
 void PreloadedSource::open() {
-  replay::ReplayOptions ro;
+  ReplayOptions ro;
   ro.dir = dir_;
-  ro.pacing = replay::Pacing::kAsFastAsRead;
-  replay::ReplaySource r(ro);
+  ro.pacing = Pacing::kAsFastAsRead;
+  ReplaySource r(ro);
   r.open();
   intr_ = r.intrinsics();
   if (r.frame_count() > max_frames_) {
@@ -79,4 +79,4 @@ frame::SourceHealth PreloadedSource::health() const noexcept {
   return h;
 }
 
-}  // namespace tt::edge_node
+}  // namespace tt::replay

@@ -12,7 +12,7 @@
 #include "tissuetrack/frame/frame_source.hpp"
 #include "tissuetrack/rt/clock.hpp"
 
-namespace tt::edge_node {
+namespace tt::replay {
 
 class PreloadedSource final : public frame::FrameSource {
  public:
@@ -40,4 +40,4 @@ class PreloadedSource final : public frame::FrameSource {
   std::atomic<std::uint64_t> delivered_{0}, late_{0};
 };
 
-}  // namespace tt::edge_node
+}  // namespace tt::replay
