@@ -131,6 +131,7 @@ class Node {
   void configure();
   void load_model();
   void open_source();
+  void warm_up();
   void bind_tasks();
   void wrap(const char* name, void (Node::*fn)(const rt::TickContext&) noexcept);
 
@@ -300,6 +301,22 @@ void Node::load_model() {
   std::filesystem::rename(tmp, cached);
 }
 
+// The first marker detection pays OpenCV's one-time set-up (its thread pool, the detector's
+// buffers: 18 ms against 4 ms afterwards), and the first FEM steps touch every page of the
+// stepper's arrays: done once here on a blank frame, so the first real frame is not late. The FEM
+// goes back to rest; nothing of this frame is kept or counted.
+void Node::warm_up() {
+  frame::RgbdFrame blank;
+  blank.allocate(intr_.width_px, intr_.height_px);
+  std::fill(blank.bgr.begin(), blank.bgr.end(), std::uint8_t{128});
+  blank.stamp_s = -1.0;
+  (void)vision_.estimate_pose(blank);
+  tracking::FrameSummary summary;
+  vision_.make_targets(blank, summary);
+  (void)fem_.step(cfg_.fem.steps_per_tick);
+  fem_.reset();
+}
+
 void Node::open_source() {
   const std::string& spec = opt_.source;
   if (opt_.make_source) {
@@ -387,6 +404,7 @@ void Node::configure() {
   }
   vision_.configure(model_, board_, intr_, track_cfg_, std::move(traj));
   fem_.configure(model_, track_cfg_, vision_.max_targets());
+  warm_up();
   rep_.fem_threads = fem_.stepper().threads();
   for (const float m : fem_.stepper().node_masses_kg()) fem_mass_kg_ += m;
   rep_.tool_kinematics = track_cfg_.matcher.tool_kinematics && track_cfg_.tool.diameter_m > 0.0;
