@@ -35,11 +35,21 @@ struct Digest {
   void add_value(const T& v) noexcept { add(&v, sizeof v); }
 };
 
-// One published frame, handed from the labelling task to the observer thread (preallocated).
-struct FrameRecord {
+// What a frame carries from the vision stage to the record, as one struct: vision fills it, the FEM
+// keeps it with its state, the snapshot and the record copy it whole.
+struct FrameMeta {
   std::uint64_t seq = 0;
   double stamp_s = 0.0;
   std::int64_t capture_ns = 0;
+  bool pose_valid = false;
+  bool usable = false;        // targets applied to the FEM (from the camera or the tool kinematics)
+  std::uint32_t targets = 0;  // how many
+  Eigen::Isometry3d T_board_camera = Eigen::Isometry3d::Identity();
+};
+
+// One published frame, handed from the labelling task to the observer thread (preallocated).
+struct FrameRecord {
+  FrameMeta meta;
   std::int64_t handoff_ns = 0;
   std::int64_t run_ns = 0;        // handoff relative to the start of the run
   HealthState state = HealthState::kRunning;
@@ -48,16 +58,12 @@ struct FrameRecord {
   float force_n = 0.0F;
   bool force_valid = false;
   float confidence = 0.0F;
-  bool pose_valid = false;
-  bool usable = false;            // correspondences applied to the FEM
   bool fem_valid = false;
   bool settled = false;
   float residual = 0.0F;          // stepper settle residual when labelled
   float error_bound_m = 0.0F;     // stepper's estimated distance to equilibrium when labelled (inf: not yet known)
   float speed_m_per_s = 0.0F;     // free nodes' rms speed when labelled
-  std::uint32_t targets = 0;
   std::int64_t fem_steps = 0;
-  Eigen::Isometry3d T_board_camera = Eigen::Isometry3d::Identity();
   std::vector<float> positions_m;  // 3 per surface vertex, model frame (preallocated)
   std::vector<float> displacement_m;
 };

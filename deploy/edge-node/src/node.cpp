@@ -57,31 +57,26 @@ constexpr std::size_t kRecords = 64;    // labelling -> observer
 
 using labelling::Level;
 
+using detail::FrameMeta;
+
 // vision -> fem_step
 struct TargetPacket {
-  std::uint64_t seq = 0;
-  double stamp_s = 0.0;
-  std::int64_t capture_ns = 0;
-  bool pose_valid = false;
-  bool usable = false;
-  Eigen::Isometry3d T_board_camera = Eigen::Isometry3d::Identity();
-  std::uint32_t count = 0;
+  FrameMeta meta;                        // meta.targets: how many of `targets` are set
   std::uint32_t tool_count = 0;          // the first tool_count targets are the tool's
   std::vector<fem::NodeTarget> targets;  // capacity: keypoints + tool candidates
 };
 
-// fem_step -> labelling
-struct FemSnapshot {
+// The frame the FEM relaxes toward, and how long it has (fem_step's own state).
+struct FemProgress {
   bool has_frame = false;
-  std::uint64_t seq = 0;
-  double stamp_s = 0.0;
-  std::int64_t capture_ns = 0;
-  bool pose_valid = false;
-  bool usable = false;
-  std::uint32_t targets = 0;
-  Eigen::Isometry3d T_board_camera = Eigen::Isometry3d::Identity();
+  FrameMeta meta;                  // meta.usable false: the targets were refused
   int ticks_since_targets = 0;
   std::int64_t steps_since_targets = 0;
+};
+
+// fem_step -> labelling
+struct FemSnapshot {
+  FemProgress frame;
   bool valid = false;
   bool settled = false;
   float residual = 0.0F;          // stepper settle residual (dimensionless) at the last step
@@ -198,7 +193,7 @@ class Node {
   std::uint64_t vision_frames_ = 0;
 
   // fem state (fem thread)
-  FemSnapshot cur_;  // meta of the frame the FEM relaxes toward (vectors unused)
+  FemProgress cur_;
   bool needs_reset_ = false;
   std::atomic<std::uint64_t> fem_resets_{0}, fem_invalid_{0};
 
@@ -602,19 +597,20 @@ void Node::correspondence_task(const rt::TickContext&) noexcept {
     tracking::FrameSummary summary;
     vision_.make_targets(f, summary);
     const auto targets = vision_.targets();
-    p.seq = f.sequence;
-    p.stamp_s = f.stamp_s;
-    p.capture_ns = f.capture_time_ns;
-    p.pose_valid = last_pose_.valid();
-    p.T_board_camera = last_pose_.T_board_camera;
-    p.count = 0;
+    FrameMeta& m = p.meta;
+    m.seq = f.sequence;
+    m.stamp_s = f.stamp_s;
+    m.capture_ns = f.capture_time_ns;
+    m.pose_valid = last_pose_.valid();
+    m.T_board_camera = last_pose_.T_board_camera;
+    m.targets = 0;
     // Usable: targets from the camera or from the tool kinematics (which need no camera pose).
-    p.usable = !targets.empty();
+    m.usable = !targets.empty();
     for (const auto& t : targets) {
-      if (p.count >= p.targets.size()) break;
-      p.targets[p.count++] = t;
+      if (m.targets >= p.targets.size()) break;
+      p.targets[m.targets++] = t;
     }
-    p.tool_count = static_cast<std::uint32_t>(std::min<std::size_t>(vision_.tool_target_count(), p.count));
+    p.tool_count = static_cast<std::uint32_t>(std::min<std::size_t>(vision_.tool_target_count(), m.targets));
     // Colour frame kept for an overlay every N frames (ring of two, tagged by sequence).
     const int n = cfg_.output.overlay_every_n_frames;
     if (n > 0 && !opt_.out_dir.empty() && vision_frames_ % static_cast<std::uint64_t>(n) == 0) {
@@ -639,16 +635,10 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   if (packets_->take()) {
     const TargetPacket& p = packets_->read_slot();
     cur_.has_frame = true;
-    cur_.seq = p.seq;
-    cur_.stamp_s = p.stamp_s;
-    cur_.capture_ns = p.capture_ns;
-    cur_.pose_valid = p.pose_valid;
-    cur_.T_board_camera = p.T_board_camera;
-    cur_.usable = p.usable;
-    cur_.targets = p.count;
-    if (p.usable) {
-      if (fem_.apply(std::span<const fem::NodeTarget>(p.targets.data(), p.count), p.tool_count) != fem::TargetStatus::ok) {
-        cur_.usable = false;
+    cur_.meta = p.meta;
+    if (p.meta.usable) {
+      if (fem_.apply(std::span<const fem::NodeTarget>(p.targets.data(), p.meta.targets), p.tool_count) != fem::TargetStatus::ok) {
+        cur_.meta.usable = false;
       }
     }
     // Held frames (no usable correspondences) keep the previous targets: the tissue keeps its shape.
@@ -672,16 +662,7 @@ void Node::fem_task(const rt::TickContext&) noexcept {
 
   FemSnapshot& s = snaps_->write_slot();
   const fem::StepStats& st = fem_.stepper().stats();
-  s.has_frame = cur_.has_frame;
-  s.seq = cur_.seq;
-  s.stamp_s = cur_.stamp_s;
-  s.capture_ns = cur_.capture_ns;
-  s.pose_valid = cur_.pose_valid;
-  s.usable = cur_.usable;
-  s.targets = cur_.targets;
-  s.T_board_camera = cur_.T_board_camera;
-  s.ticks_since_targets = cur_.ticks_since_targets;
-  s.steps_since_targets = cur_.steps_since_targets;
+  s.frame = cur_;
   s.valid = st.valid;
   const double speed = fem_mass_kg_ > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / fem_mass_kg_) : 0.0;
   s.residual = static_cast<float>(st.residual);
@@ -742,18 +723,19 @@ void Node::labelling_task(const rt::TickContext&) noexcept {
   const FemSnapshot* s = have_snap_ ? &snaps_->read_slot() : nullptr;
   const char* reason = "";
   HealthState st = evaluate_state(s, now, reason);
-  if (s && s->has_frame && s->seq != last_seq_ &&
-      (s->settled || !s->usable || !s->valid || s->ticks_since_targets >= cfg_.fem.max_relax_ticks)) {
-    if (!s->pose_valid) last_no_pose_ns_ = now;
-    if (s->usable && s->valid && !s->settled) {
+  const FrameMeta* m = s ? &s->frame.meta : nullptr;
+  if (s && s->frame.has_frame && m->seq != last_seq_ &&
+      (s->settled || !m->usable || !s->valid || s->frame.ticks_since_targets >= cfg_.fem.max_relax_ticks)) {
+    if (!m->pose_valid) last_no_pose_ns_ = now;
+    if (m->usable && s->valid && !s->settled) {
       last_unsettled_ns_ = now;
       unsettled_.fetch_add(1, std::memory_order_relaxed);
     }
-    if (!s->usable) held_.fetch_add(1, std::memory_order_relaxed);
+    if (!m->usable) held_.fetch_add(1, std::memory_order_relaxed);
     if (s->valid && s->settled) fem_latch_ = false;  // recovered: a settled, valid state on new targets
     st = evaluate_state(s, now, reason);
     publish_frame(*s, st, reason, now, true);
-    last_seq_ = s->seq;
+    last_seq_ = m->seq;
   } else if (st == HealthState::kSafe && s && now - last_publish_ns_.load(std::memory_order_relaxed) >= frame_period_ns_) {
     // In SAFE the console keeps receiving UNKNOWN at the frame rate, never the last colour.
     publish_frame(*s, st, reason, now, false);
@@ -772,6 +754,7 @@ void Node::labelling_task(const rt::TickContext&) noexcept {
 
 void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* state_reason, std::int64_t now,
                          bool new_frame) noexcept {
+  const FrameMeta& m = s.frame.meta;
   labelling::LabelOutput out;
   out.level = Level::unknown;
   const char* reason = "";
@@ -781,26 +764,26 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
     reason = "no label model";
   } else {
     labelling::LabelInput in;
-    in.timestamp_ns = s.capture_ns;
-    in.pose_valid = s.pose_valid;
+    in.timestamp_ns = m.capture_ns;
+    in.pose_valid = m.pose_valid;
     in.fem_valid = s.valid;
     in.fem_settled = s.settled;
-    in.correspondences = static_cast<std::int32_t>(s.targets);
+    in.correspondences = static_cast<std::int32_t>(m.targets);
     in.fem = s.q;
     out = labeller_.label(in);
     reason = out.level == Level::unknown ? labelling::reason_text(out.reason) : "";
   }
   // Without a label model the raw FEM reaction is published, under the same trust rule as the labeller:
   // a frame the FEM has not settled on carries no force (its reaction is that of a model still moving).
-  const bool force_valid = state != HealthState::kSafe && s.valid && (labels_ ? out.force_valid : s.usable && s.settled);
+  const bool force_valid = state != HealthState::kSafe && s.valid && (labels_ ? out.force_valid : m.usable && s.settled);
   const float force = force_valid ? static_cast<float>(labels_ ? out.force_n : s.q.force_n) : 0.0F;
   const bool surface_valid = s.valid && state != HealthState::kSafe;
 
   const std::int64_t handoff = clock_->now_ns();
   if (pub_) {
     publish::DeformedSurfaceView d;
-    d.frame_seq = s.seq;
-    d.capture_ns = s.capture_ns;
+    d.frame_seq = m.seq;
+    d.capture_ns = m.capture_ns;
     d.model_id = 1;
     d.valid = surface_valid;
     d.positions_m = s.positions_m;
@@ -808,8 +791,8 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
     (void)pub_->try_submit(d);
     publish::ForceLevelView f;
     f.seq = force_seq_;
-    f.frame_seq = s.seq;
-    f.capture_ns = s.capture_ns;
+    f.frame_seq = m.seq;
+    f.capture_ns = m.capture_ns;
     f.level = to_code(out.level);
     for (std::size_t i = 0; i < 4; ++i) f.probabilities[i] = static_cast<float>(out.level_probability[i]);
     f.force_n = force;
@@ -821,7 +804,7 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
   last_publish_ns_.store(now, std::memory_order_relaxed);
 
   // The digest covers what was handed off, in order: bit-identical runs give identical digests.
-  digest_.add_value(s.seq);
+  digest_.add_value(m.seq);
   digest_.add_value(static_cast<std::uint8_t>(out.level));
   digest_.add_value(static_cast<std::uint8_t>(state));
   digest_.add_value(force);
@@ -838,11 +821,11 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
   const std::size_t trust = force_valid ? 0
                             : state == HealthState::kSafe ? 1
                             : !s.valid                    ? 2
-                            : !s.usable                   ? 3
+                            : !m.usable                   ? 3
                             : !s.settled                  ? 4
                                                           : 5;
   force_trust_[trust].fetch_add(1, std::memory_order_relaxed);
-  const std::int64_t latency = handoff - s.capture_ns;
+  const std::int64_t latency = handoff - m.capture_ns;
   if (latency > static_cast<std::int64_t>(cfg_.health.frame_deadline_s * 1e9)) {
     late_.fetch_add(1, std::memory_order_relaxed);
     last_miss_ns_ = now;
@@ -853,9 +836,7 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
     return;
   }
   detail::FrameRecord& r = (*records_)[ri];
-  r.seq = s.seq;
-  r.stamp_s = s.stamp_s;
-  r.capture_ns = s.capture_ns;
+  r.meta = s.frame.meta;
   r.handoff_ns = handoff;
   r.run_ns = handoff - start_ns_;
   r.state = state;
@@ -864,16 +845,12 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
   r.force_n = force;
   r.force_valid = force_valid;
   r.confidence = static_cast<float>(out.confidence);
-  r.pose_valid = s.pose_valid;
-  r.usable = s.usable;
   r.fem_valid = s.valid;
   r.settled = s.settled;
   r.residual = s.residual;
   r.error_bound_m = s.error_bound_m;
   r.speed_m_per_s = s.speed_m_per_s;
-  r.targets = s.targets;
-  r.fem_steps = s.steps_since_targets;
-  r.T_board_camera = s.T_board_camera;
+  r.fem_steps = s.frame.steps_since_targets;
   std::copy(s.positions_m.begin(), s.positions_m.end(), r.positions_m.begin());
   std::copy(s.displacement_m.begin(), s.displacement_m.end(), r.displacement_m.begin());
   if (!record_queue_->try_push(ri)) {

@@ -78,15 +78,15 @@ Observer::~Observer() {
 }
 
 void Observer::consume(const FrameRecord& r) {
-  const double latency_ms = static_cast<double>(r.handoff_ns - r.capture_ns) * 1e-6;
+  const double latency_ms = static_cast<double>(r.handoff_ns - r.meta.capture_ns) * 1e-6;
   latencies_ms_.push_back(latency_ms);
   const int level = r.level == labelling::Level::unknown ? -1 : static_cast<int>(labelling::level_index(r.level));
   points_.push_back({static_cast<double>(r.run_ns) * 1e-9, static_cast<double>(r.force_n), latency_ms, level, r.force_valid});
   if (timeline_) {
     std::fprintf(timeline_, "%llu,%.6f,%.6f,%.3f,%s,%s,%.5f,%d,%.4f,%d,%u,%d,%d,%lld,%.3e,%.3e,%.3e,%s\n",
-                 static_cast<unsigned long long>(r.seq), r.stamp_s, static_cast<double>(r.run_ns) * 1e-9, latency_ms,
+                 static_cast<unsigned long long>(r.meta.seq), r.meta.stamp_s, static_cast<double>(r.run_ns) * 1e-9, latency_ms,
                  to_string(r.state), labelling::level_name(r.level), static_cast<double>(r.force_n), r.force_valid ? 1 : 0,
-                 static_cast<double>(r.confidence), r.pose_valid ? 1 : 0, r.targets, r.fem_valid ? 1 : 0, r.settled ? 1 : 0,
+                 static_cast<double>(r.confidence), r.meta.pose_valid ? 1 : 0, r.meta.targets, r.fem_valid ? 1 : 0, r.settled ? 1 : 0,
                  static_cast<long long>(r.fem_steps), static_cast<double>(r.residual),
                  static_cast<double>(r.error_bound_m), static_cast<double>(r.speed_m_per_s), r.reason);
   }
@@ -98,7 +98,7 @@ void Observer::consume(const FrameRecord& r) {
 void Observer::accuracy(const FrameRecord& r) {
   if (!truth_ || truth_vertex_of_.empty()) return;
   // A looped replay keeps its timestamps increasing by one recording length per pass.
-  double stamp = r.stamp_s;
+  double stamp = r.meta.stamp_s;
   const std::size_t n = truth_->size();
   const double first = truth_->stamp_s(0), last = truth_->stamp_s(n - 1);
   if (n > 1 && stamp > last + 1e-3) {
@@ -140,7 +140,7 @@ void Observer::overlay(const FrameRecord& r) {
   if (!s_.images) return;
   const ImageSlot* slot = nullptr;
   for (const auto& im : *s_.images) {
-    if (im.seq.load(std::memory_order_acquire) == r.seq) slot = &im;
+    if (im.seq.load(std::memory_order_acquire) == r.meta.seq) slot = &im;
   }
   if (!slot) return;
   const int w = s_.intrinsics.width_px, h = s_.intrinsics.height_px;
@@ -149,12 +149,12 @@ void Observer::overlay(const FrameRecord& r) {
   // Seqlock read: the fence keeps the copy before the second tag load; a changed tag means the
   // vision task overwrote the slot while we copied, and the torn image is dropped.
   std::atomic_thread_fence(std::memory_order_acquire);
-  if (slot->seq.load(std::memory_order_relaxed) != r.seq) return;
+  if (slot->seq.load(std::memory_order_relaxed) != r.meta.seq) return;
 
-  if (r.fem_valid && r.pose_valid) {
+  if (r.fem_valid && r.meta.pose_valid) {
     // Surface projected into the colour frame, triangles coloured by displacement on a perceptual
     // scale (viridis, 0..kScaleM), more opaque the more they moved: the tissue stays visible at rest.
-    const Eigen::Isometry3d T_cam_model = r.T_board_camera.inverse() * s_.T_board_model;
+    const Eigen::Isometry3d T_cam_model = r.meta.T_board_camera.inverse() * s_.T_board_model;
     const auto& in = s_.intrinsics;
     std::vector<cv::Point> px(s_.surface_nodes.size());
     std::vector<double> depth(s_.surface_nodes.size());
@@ -250,11 +250,11 @@ void Observer::overlay(const FrameRecord& r) {
                   to_string(r.state));
     cv::putText(img, text, {bx - 60, by + bh + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, level_bgr(r.level), 1, cv::LINE_AA);
   }
-  std::snprintf(text, sizeof text, "frame %llu  latency %.1f ms", static_cast<unsigned long long>(r.seq),
-                static_cast<double>(r.handoff_ns - r.capture_ns) * 1e-6);
+  std::snprintf(text, sizeof text, "frame %llu  latency %.1f ms", static_cast<unsigned long long>(r.meta.seq),
+                static_cast<double>(r.handoff_ns - r.meta.capture_ns) * 1e-6);
   cv::putText(img, text, {10, h - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1, cv::LINE_AA);
   char name[64];
-  std::snprintf(name, sizeof name, "overlay_%06llu.png", static_cast<unsigned long long>(r.seq));
+  std::snprintf(name, sizeof name, "overlay_%06llu.png", static_cast<unsigned long long>(r.meta.seq));
   const auto file = s_.out_dir / "overlays" / name;
   if (cv::imwrite(file.string(), img)) {
     ++overlays_;
