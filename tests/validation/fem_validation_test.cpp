@@ -21,6 +21,7 @@
 #include "tissuetrack/fem/stepper.hpp"
 #include "tissuetrack/fem/structured_mesh.hpp"
 #include "ccx_dat.hpp"
+#include "../../components/fem/tests/homogeneous_cube.hpp"
 
 namespace fs = std::filesystem;
 namespace tt::fem {
@@ -323,26 +324,9 @@ TEST(Analytic, UniaxialStretchOf30Percent) {
   // homogeneous: P11 = E a (a^2 - 1) / 2 exactly.
   const double L = 0.01, a = 1.3, E = 5000.0;
   const Model m = build_model("cube", box_mesh({L, L, L}, 3, 3, 3), Material{"nu0", 1000.0, E, 0.0}, {});
-  std::vector<NodeTarget> sym, pull;
-  for (std::size_t i = 0; i < m.mesh.nodes_m.size(); ++i) {
-    const auto& x = m.mesh.nodes_m[i];
-    std::uint8_t axes = 0;
-    if (x.x() < 1e-12) axes |= kAxisX;
-    if (x.y() < 1e-12) axes |= kAxisY;
-    if (x.z() < 1e-12) axes |= kAxisZ;
-    if (x.x() > L - 1e-12) {
-      pull.push_back({static_cast<std::int32_t>(i), Eigen::Vector3f(static_cast<float>(a * L), 0, 0), kAxisX});
-    }
-    if (axes) sym.push_back({static_cast<std::int32_t>(i), x.cast<float>(), axes});
-  }
-  StepperConfig cfg;
-  cfg.ramp_steps = 300;
-  cfg.sets = {{"symmetry", sym.size()}, {"pull", pull.size()}};
   Stepper s;
-  s.configure(m, cfg);
-  ASSERT_EQ(s.set_targets(0, sym), TargetStatus::ok);
-  ASSERT_EQ(s.set_targets(1, pull), TargetStatus::ok);
-  settle(s, 1e-6, cfg.ramp_steps);
+  test::relax_uniaxial_cube(s, m, L, 0, a * L);
+  if (HasFatalFailure()) return;
   const double expected = E * a * (a * a - 1.0) / 2.0 * L * L;  // P11 times the reference area
   const double got = s.reaction_n(1).x();
   std::printf("[ figures  ] uniaxial 30%%: force %.6g N, analytic %.6g N, error %.4f%%\n", got, expected,

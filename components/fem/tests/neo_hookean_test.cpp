@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "homogeneous_cube.hpp"
 #include "stepper_forces.hpp"
 #include "tissuetrack/fem/reference_stepper.hpp"
 #include "tissuetrack/fem/stepper.hpp"
@@ -223,28 +224,9 @@ TEST(NeoHookeanKernel, FortyPercentCompressionMatchesTheHomogeneousSolution) {
   // uniaxial stress, so the lid force is P_33 L^2 of the analytic state.
   const double L = 0.01, squeeze = 0.4;
   const Model m = build_model("cube", box_mesh({L, L, L}, 3, 3, 3), kKidneyNh, {});
-  std::vector<NodeTarget> floor, lid;
-  for (std::size_t i = 0; i < m.mesh.nodes_m.size(); ++i) {
-    const auto& x = m.mesh.nodes_m[i];
-    std::uint8_t axes = 0;
-    if (x.x() < 1e-12) axes |= kAxisX;
-    if (x.y() < 1e-12) axes |= kAxisY;
-    if (x.z() < 1e-12) axes |= kAxisZ;
-    if (x.z() > L - 1e-12) {
-      lid.push_back({static_cast<std::int32_t>(i), Eigen::Vector3f(0, 0, static_cast<float>((1.0 - squeeze) * L)), kAxisZ});
-    }
-    if (axes) floor.push_back({static_cast<std::int32_t>(i), x.cast<float>(), axes});
-  }
-  StepperConfig cfg;
-  cfg.ramp_steps = 300;
-  cfg.sets = {{"floor", floor.size()}, {"lid", lid.size()}};
   Stepper s;
-  s.configure(m, cfg);
-  ASSERT_EQ(s.set_targets(0, floor), TargetStatus::ok);
-  ASSERT_EQ(s.set_targets(1, lid), TargetStatus::ok);
-  while (s.stats().step < 2'000'000 && (s.stats().step <= cfg.ramp_steps || s.stats().residual > 1e-6)) {
-    ASSERT_TRUE(s.step_n(50)) << s.describe_invalid();
-  }
+  test::relax_uniaxial_cube(s, m, L, 2, (1.0 - squeeze) * L);
+  if (HasFatalFailure()) return;
   // Lateral stretch from S_11 = 0 (bisection), then P_33 = (F S)_33.
   const double l3 = 1.0 - squeeze;
   double lo = 1.0, hi = 2.0;
