@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace tt::config {
@@ -213,6 +214,30 @@ void Section::finish() const {
   }
 }
 
+namespace {
+void check_duplicates(const YAML::Node& n, const std::string& path, const std::string& name) {
+  if (n.IsMap()) {
+    std::map<std::string, int> seen;  // key -> line
+    for (const auto& kv : n) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+      const int line = kv.first.Mark().line + 1;
+      const std::string p = path.empty() ? key : path + "." + key;
+      if (const auto it = seen.find(key); it != seen.end()) {
+        throw ConfigError(name + ":" + std::to_string(line) + ": key '" + p + "': duplicate key (first given on line " +
+                          std::to_string(it->second) + ")");
+      }
+      seen.emplace(key, line);
+      check_duplicates(kv.second, p, name);
+    }
+  } else if (n.IsSequence()) {
+    std::size_t i = 0;
+    for (const auto& e : n) check_duplicates(e, path + "[" + std::to_string(i++) + "]", name);
+  }
+}
+}  // namespace
+
+void check_no_duplicate_keys(const YAML::Node& root, const std::string& name) { check_duplicates(root, "", name); }
+
 Section load_file(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw ConfigError(file.string() + ": cannot open configuration file");
@@ -230,6 +255,7 @@ Section load_text(const std::string& text, const std::string& name) {
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw ConfigError(name + ": expected a mapping at the top level");
+  check_no_duplicate_keys(root, name);
   return Section(name, "", root);
 }
 

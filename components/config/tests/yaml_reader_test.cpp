@@ -76,3 +76,22 @@ TEST(YamlReader, NonFiniteNumbersAreRejected) {
   EXPECT_NE(message_of([&] { s.number("x", 0.0, "m"); }).find("finite"), std::string::npos);
   EXPECT_NE(message_of([&] { s.number("y", 0.0, "m"); }).find("finite"), std::string::npos);
 }
+
+// yaml-cpp keeps the first of two equal keys and drops the second without a word; a duplicate is an
+// error naming the file, the line of the second and the key's path, at any depth.
+TEST(YamlReader, DuplicateKeysAreErrorsNamingFileLineAndKey) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"a: 1\nb: 2\na: 3\n", "dup.yaml:3: key 'a': duplicate key (first given on line 1)"},
+      {"top:\n  x: 1\n  y: 2\n  x: 5\n", "dup.yaml:4: key 'top.x': duplicate key (first given on line 2)"},
+      {"list:\n  - {n: 1, n: 2}\n", "key 'list[0].n': duplicate key"},
+  };
+  for (const auto& [text, expect] : cases) {
+    try {
+      (void)load_text(text, "dup.yaml");
+      ADD_FAILURE() << "accepted:\n" << text;
+    } catch (const tt::config::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW((void)load_text("a: 1\nb:\n  a: 2\n", "ok.yaml"));  // the same key in another mapping
+}

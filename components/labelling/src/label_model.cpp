@@ -173,6 +173,7 @@ LabelModel load_label_model(const std::filesystem::path& file) {
     throw config::ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   if (!doc.IsMap()) throw config::ConfigError(file.string() + ": a label model must be a YAML mapping");
+  config::check_no_duplicate_keys(doc, file.string());
   // The feature list is a list of names, which Section does not read; take it out first.
   std::vector<std::string> feature_names;
   const int features_line = doc["features"].IsDefined() ? doc["features"].Mark().line + 1 : 0;

@@ -461,7 +461,7 @@ void Node::configure() {
   record_queue_ = std::make_unique<rt::SpscQueue<std::uint32_t, kRecords>>();
   for (auto& im : images_) im.bgr.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3, 0);
 
-  // DDS on its own thread; a node without DDS still runs and reports.
+  // DDS on its own thread (off with --no-dds); a DDS that cannot start is a configuration error.
   if (cfg_.dds) {
     try {
       publish::PublishConfig pc = publish::load_publish_config(cfg_.publish);
@@ -479,14 +479,25 @@ void Node::configure() {
       pub_->start();
       rep_.dds = true;
       log("dds: publishing on domain %u\n", pc.domain_id);
+    } catch (const config::ConfigError&) {
+      throw;  // names publish.yaml's line and key already
     } catch (const std::exception& e) {
-      log("dds: not publishing (%s)\n", e.what());
-      pub_.reset();
+      // The console refuses the same files; a node the console cannot hear must not carry on silently.
+      throw config::ConfigError(cfg_.publish.string() + ": DDS could not start: " + e.what() +
+                                " (fix the DDS configuration, or run with --no-dds)");
     }
   }
 
   sched_ = std::make_unique<rt::Scheduler>(table, *clock_);
   bind_tasks();
+  // A task in the table the node has no code for is a configuration error: raised here, before any
+  // thread (the source's reader, the scheduler's) exists.
+  try {
+    sched_->check_bound();
+  } catch (const config::ConfigError& e) {
+    throw config::ConfigError(cfg_.tasks.string() + ": " + e.what() +
+                              " (the node runs capture, pose, correspondence, fem_step, labelling and health)");
+  }
   for (const auto& t : sched_->table().tasks) task_names_.push_back(t.name);
   task_views_.resize(task_names_.size());
 

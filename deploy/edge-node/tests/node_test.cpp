@@ -1,6 +1,7 @@
 // The whole node on a short synthetic recording, in fast mode (manual clock): every frame through,
 // the report, identical digests, faults handled with the counts they must give.
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -220,6 +221,64 @@ TEST(EdgeNode, ATaskTableThatSplitsTheVisionStageIsRefused) {
     const std::string m = e.what();
     EXPECT_NE(m.find("swapped_tasks.yaml"), std::string::npos) << m;
     EXPECT_NE(m.find("'pose' and 'correspondence'"), std::string::npos) << m;
+  }
+}
+
+// A task the node has no code for is a configuration error raised before any thread starts (it
+// used to be thrown after the source's reader thread had started: std::terminate, exit 134).
+TEST(EdgeNode, ATaskTableWithATaskTheNodeDoesNotRunIsRefusedBeforeAnyThreadStarts) {
+  const std::string table = slurp(tt::config::default_config_dir() / "tasks.yaml") +
+                            "\n  - name: espresso\n    group: health\n    rate_hz: 1\n    budget_ns: 1000\n";
+  const auto f = recording().dir.parent_path() / "extra_task.yaml";
+  std::ofstream(f) << table;
+  for (const bool fast : {true, false}) {
+    RunOptions o = options({});
+    o.config.tasks = f;
+    o.fast = fast;
+    o.realtime_setup = false;
+    o.duration_s = 1.0;
+    try {
+      (void)run_node(o);
+      FAIL() << "a task the node does not run was accepted (fast " << fast << ")";
+    } catch (const tt::config::ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("extra_task.yaml"), std::string::npos) << m;
+      EXPECT_NE(m.find("espresso"), std::string::npos) << m;
+    }
+  }
+}
+
+// Errors in the DDS configuration stop the node with a configuration error (the console refuses
+// the same files); they used to turn DDS off silently, the node carrying on and exiting 0.
+TEST(EdgeNode, ABrokenDdsConfigurationIsAConfigurationError) {
+  const std::string shipped = slurp(tt::config::default_config_dir() / "publish.yaml");
+  const auto dir = recording().dir.parent_path() / "bad_dds";
+  std::filesystem::create_directories(dir);
+  struct Case {
+    std::string name, publish_yaml, xml, expect;
+  };
+  std::string misspelt = shipped;
+  misspelt.replace(misspelt.find("  domain_id:"), 12, "  domian_id:");
+  const std::vector<Case> cases = {
+      {"misspelt key", misspelt, "", "domian_id"},
+      {"domain out of range", std::regex_replace(shipped, std::regex("domain_id: 0"), "domain_id: 250"), "", "domain_id"},
+      {"XML garbage", shipped, "garbage<<", "DDS could not start"},
+  };
+  for (const Case& c : cases) {
+    const auto f = dir / (std::to_string(&c - cases.data()) + "_publish.yaml");
+    std::ofstream(f) << c.publish_yaml;
+    if (!c.xml.empty()) std::ofstream(dir / "cyclonedds.xml") << c.xml;
+    RunOptions o = options({});
+    o.config.dds = true;
+    o.config.publish = f;
+    try {
+      (void)run_node(o);
+      ADD_FAILURE() << c.name << ": accepted";
+    } catch (const tt::config::ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(f.filename().string()), std::string::npos) << c.name << ": " << m;
+      EXPECT_NE(m.find(c.expect), std::string::npos) << c.name << ": " << m;
+    }
   }
 }
 

@@ -80,6 +80,10 @@ Section load_file(const std::filesystem::path& file);
 // Parses YAML text; `name` stands in for the file name in messages.
 Section load_text(const std::string& text, const std::string& name);
 
+// Throws ConfigError naming `name`, the line and the key path of the first key that appears twice in
+// one mapping anywhere in `root` (yaml-cpp keeps the first value and ignores the second silently).
+void check_no_duplicate_keys(const YAML::Node& root, const std::string& name);
+
 // The directory holding the shipped configuration: $TISSUETRACK_CONFIG_DIR if set, else the
 // installed location, else the source tree's config/.
 std::filesystem::path default_config_dir();
