@@ -30,6 +30,17 @@ tt_add_test(fem_inp_test
   LIBS tissuetrack::fem
   LABELS unit)
 
+tt_add_test(fem_solve_cli_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/solve_cli_test.cpp
+  LIBS tissuetrack::fem
+  LABELS integration
+  TIMEOUT 120)
+if(TARGET fem_solve_cli_test)
+  add_dependencies(fem_solve_cli_test tissuetrack)
+  target_include_directories(fem_solve_cli_test PRIVATE ${TT_SOURCE_DIR}/components/labelling/tests)
+  target_compile_definitions(fem_solve_cli_test PRIVATE TT_TISSUETRACK_EXE="$<TARGET_FILE:tissuetrack>")
+endif()
+
 tt_add_test(fem_modes_test
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/modes_test.cpp
   LIBS tissuetrack::fem

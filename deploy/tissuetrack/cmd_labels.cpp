@@ -147,6 +147,12 @@ int run_evaluate(const EvaluateArgs& a) {
   lo.hysteresis_frames = a.hysteresis_frames;
   const auto sequences = load_sequences(*source, a.source);
   const tl::Evaluation e = tl::evaluate(model, lo, sequences);
+  if (e.frames == 0) {
+    // A labelling error of 0 % over no frames would pass any --max-error.
+    std::fprintf(stderr, "tissuetrack labels evaluate: no frames to evaluate in the given %s\n",
+                 a.source.frames.empty() ? "recordings" : "frames tables (only a header?)");
+    return kExitFailure;
+  }
   std::printf("model: %s (tissue %s, %d components, features %s), %zu recordings\n", a.model.c_str(), model.tissue.c_str(),
               model.mixture.components(), model.features.to_string().c_str(), sequences.size());
   std::printf("%s", tl::format_evaluation(e, model.thresholds).c_str());

@@ -361,6 +361,7 @@ Deck Parser::run() {
       if (in_step) fail(k.line, "*STEP inside a step (missing *END STEP)");
       if (had_step) fail(k.line, "only one *STEP is supported");
       in_step = had_step = true;
+      deck_.has_step = true;
       if (k.params.count("NLGEOM")) {
         const auto v = upper(k.params.at("NLGEOM"));
         deck_.nlgeom = v.empty() || v == "YES";

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
 
@@ -68,4 +69,16 @@ TEST(LabelsCli, TrainThenEvaluateOnHeldOutTables) {
   EXPECT_EQ(run("labels train --tissue brain --features force_n,pressure --frames" + train + " --out " +
                 (dir / "x.yaml").string()).rc, 2);
   EXPECT_EQ(run("labels train --tissue brain --out " + (dir / "x.yaml").string()).rc, 2) << "no source";
+
+  // A frames table with only its header: no frames is an error, not a labelling error of 0 % that
+  // passes any --max-error.
+  const std::string first = held.substr(1, held.find(' ', 1) == std::string::npos ? std::string::npos : held.find(' ', 1) - 1);
+  std::string header;
+  std::getline(std::ifstream(first) >> std::ws, header);
+  const fs::path empty = dir / "header_only.csv";
+  std::ofstream(empty) << header << "\n";
+  const CliRun none = run("labels evaluate --model " + model.string() + " --max-error 5 --frames " + empty.string());
+  EXPECT_EQ(none.rc, 1) << none.out;
+  EXPECT_NE(none.out.find("no frames to evaluate"), std::string::npos) << none.out;
+  EXPECT_EQ(none.out.find("labelling error: 0.00%"), std::string::npos) << none.out;
 }

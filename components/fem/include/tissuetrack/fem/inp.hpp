@@ -40,6 +40,7 @@ struct Deck {
   TetMesh mesh;                           // as written (orientation unchanged)
   Material material;
   bool has_density = false;               // *DENSITY given (a static solution does not need it)
+  bool has_step = false;                  // a *STEP was given (a deck cut off before it has none)
   bool nlgeom = false;                    // *STEP, NLGEOM given
   std::vector<NodeSet> node_sets;         // every *NSET, names upper case
   std::vector<DeckConstraint> constraints;
