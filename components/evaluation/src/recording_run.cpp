@@ -414,6 +414,7 @@ std::string format_track_report(const std::vector<TrackReport>& reports) {
     std::snprintf(buf, sizeof buf, "%-*s %zu frames: %zu tracked, %zu held, %zu FEM invalid, %zu unsettled; pose valid %zu",
                   w, r.name.c_str(), r.counts.frames, r.tracked, r.held, r.fem_invalid, r.unsettled, r.pose_valid);
     o << buf;
+    if (r.counts.dropped) o << "; " << r.counts.dropped << " undecodable frames skipped (not tracked)";
     if (r.pose_translation_m.size()) {
       const ErrorSummary te = r.pose_translation_m.summary(1e3), re = r.pose_rotation_deg.summary();
       std::snprintf(buf, sizeof buf, "; pose error median %.3f mm / %.3f deg, max %.3f mm / %.3f deg", te.median, re.median,
@@ -484,6 +485,7 @@ std::string track_report_json(const std::vector<TrackReport>& reports) {
     o << (k ? ",\n" : "\n") << "    {\"recording\": " << json_string(r.name) << ", \"frames\": " << r.counts.frames
       << ", \"tracked\": " << r.tracked << ", \"held\": " << r.held << ", \"fem_invalid\": " << r.fem_invalid
       << ", \"unsettled\": " << r.unsettled << ", \"pose_valid\": " << r.pose_valid
+      << ", \"undecodable_frames\": " << r.counts.dropped
       << ", \"has_truth\": " << (r.has_truth ? "true" : "false") << ",\n";
     if (r.has_truth) {
       o << "     \"evaluated_frames\": " << r.evaluated_frames << ", \"surface_nodes\": " << r.surface_nodes << ",\n"

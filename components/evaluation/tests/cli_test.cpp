@@ -92,6 +92,25 @@ TEST_F(Cli, TrackWritesMeshesAndErrorTables) {
   const std::string frames = read_all(out / "frames.csv");
   EXPECT_NE(frames.find("no board marker found"), std::string::npos);
 
+  // A truncated colour image (the second frame; the first sizes the stream and must decode): the
+  // frame is skipped, counted and reported, not silently lost.
+  std::ifstream index(rec / "rgb.txt");
+  std::string line, image;
+  for (int listed = 0; std::getline(index, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    if (++listed < 2) continue;
+    image = line.substr(line.find(' ') + 1);
+    break;
+  }
+  ASSERT_FALSE(image.empty());
+  fs::resize_file(rec / image, fs::file_size(rec / image) / 3);
+  const CliRun cut = run("track --recording " + rec.string() + " --model " + model_file.string() + " --out " +
+                         (root / "track_cut").string());
+  ASSERT_EQ(cut.rc, 0) << cut.out;
+  EXPECT_NE(cut.out.find("3 frames:"), std::string::npos) << cut.out;
+  EXPECT_NE(cut.out.find("1 undecodable frames skipped"), std::string::npos) << cut.out;
+  EXPECT_NE(read_all(root / "track_cut" / "errors.json").find("\"undecodable_frames\": 1"), std::string::npos);
+
   const CliRun bad = run("track --recording " + rec.string() + " --model " + rec.string() + "/camera.yaml");
   EXPECT_EQ(bad.rc, 1) << bad.out;
   EXPECT_NE(bad.out.find("camera.yaml"), std::string::npos) << bad.out;
