@@ -27,8 +27,26 @@ struct PrepareArgs {
   bool refine_surface = false;
 };
 
+// Whether two paths name the same file (or would, once written).
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (std::filesystem::exists(b, ec) && std::filesystem::equivalent(a, b, ec)) return true;
+  return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
+}
+
 int run_prepare(const PrepareArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
+  // Writing the model over the surface it is made from would destroy the input.
+  for (const auto& [flag, path] : {std::pair<const char*, const std::string&>{"--out", a.out}, {"--vtu", a.vtu}}) {
+    if (!path.empty() && same_file(a.surface, path)) {
+      std::fprintf(stderr, "tissuetrack prepare: %s %s is the input surface; refusing to overwrite it\n", flag, path.c_str());
+      return kExitUsage;
+    }
+  }
+  if (!a.vtu.empty() && same_file(a.out, a.vtu)) {
+    std::fprintf(stderr, "tissuetrack prepare: --out and --vtu name the same file %s\n", a.out.c_str());
+    return kExitUsage;
+  }
   const std::filesystem::path config = a.config_dir.empty() ? tt::config::default_config_dir() : std::filesystem::path(a.config_dir);
   tt::fem::PrepareOptions o = tt::fem::load_prepare_options(config);
   o.material = tt::fem::load_material(a.material, config);

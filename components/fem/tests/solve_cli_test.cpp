@@ -1,8 +1,9 @@
-// `tissuetrack fem solve` on decks that give it nothing to solve: a deck cut off before *STEP, a step
+// `tissuetrack fem solve` and `prepare` refusing input they cannot honour. fem solve on decks that give it nothing to solve: a deck cut off before *STEP, a step
 // that prescribes no motion, and a step budget that is not positive fail with the reason, instead
 // of reporting a converged solution of zeros.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -54,6 +55,22 @@ TEST(FemSolveCli, ADeckWithNothingToSolveFailsWithTheReason) {
   const fs::path ok = write_deck("ok.inp", kModel + step + "TOP, 3, 3, -0.001\n*END STEP\n");
   const auto r = tt::testing::run_tissuetrack("fem solve " + ok.string());
   EXPECT_EQ(r.rc, 0) << r.out;
+}
+
+// `prepare --out` or `--vtu` naming the input surface used to overwrite it with the binary model.
+TEST(PrepareCli, RefusesToWriteOverItsInputSurface) {
+  const std::string off = "OFF\n4 4 0\n0 0 0\n0.02 0 0\n0 0.02 0\n0 0 0.02\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const fs::path surface = write_deck("tet.off", off);
+  const fs::path other_spelling = surface.parent_path() / "." / surface.filename();
+  for (const std::string& args : {"--out " + surface.string(), "--out " + other_spelling.string(),
+                                  "--out " + (surface.parent_path() / "m.ttm").string() + " --vtu " + surface.string()}) {
+    const auto r = tt::testing::run_tissuetrack("prepare " + surface.string() + " " + args);
+    EXPECT_EQ(r.rc, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("is the input surface"), std::string::npos) << args << "\n" << r.out;
+    std::ifstream in(surface);
+    const std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(kept, off) << args << ": the input surface was changed";
+  }
 }
 
 }  // namespace
