@@ -49,6 +49,7 @@ Counts replay_frames(const std::filesystem::path& dir, std::size_t max_frames,
   ro.read_timeout_ns = 2'000'000'000;
   replay::ReplaySource src(ro);
   src.open();
+  for (const auto& w : src.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());  // names the file
   const frame::CameraIntrinsics intr = src.intrinsics();
   frame::RgbdFrame f;
   f.allocate(intr.width_px, intr.height_px);

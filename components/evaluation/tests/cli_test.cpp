@@ -110,6 +110,13 @@ TEST_F(Cli, TrackWritesMeshesAndErrorTables) {
   EXPECT_NE(cut.out.find("3 frames:"), std::string::npos) << cut.out;
   EXPECT_NE(cut.out.find("1 undecodable frames skipped"), std::string::npos) << cut.out;
   EXPECT_NE(read_all(root / "track_cut" / "errors.json").find("\"undecodable_frames\": 1"), std::string::npos);
+  // A last index line cut off inside its file name (a crash while recording): dropped with the
+  // warning docs/recording-format.md promises.
+  std::ofstream(rec / "rgb.txt", std::ios::app) << "200.000000 rgb/200.0";
+  const CliRun tail = run("track --recording " + rec.string() + " --model " + model_file.string());
+  ASSERT_EQ(tail.rc, 0) << tail.out;
+  EXPECT_NE(tail.out.find("rgb.txt: incomplete last line ignored"), std::string::npos) << tail.out;
+  EXPECT_NE(tail.out.find("3 frames:"), std::string::npos) << tail.out;
 
   const CliRun bad = run("track --recording " + rec.string() + " --model " + rec.string() + "/camera.yaml");
   EXPECT_EQ(bad.rc, 1) << bad.out;

@@ -328,6 +328,7 @@ void Node::open_source() {
     source_ = sources::make_source(rec_dir_.empty() ? spec : "replay:" + rec_dir_.string(), so);
   }
   source_->open();
+  for (const auto& w : source_->warnings()) log("source: warning: %s\n", w.c_str());  // names the file
   intr_ = source_->intrinsics();
 }
 

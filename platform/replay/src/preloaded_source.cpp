@@ -17,6 +17,7 @@ void PreloadedSource::open() {
   ReplaySource r(ro);
   r.open();
   intr_ = r.intrinsics();
+  warnings_ = r.warnings();
   if (r.frame_count() > max_frames_) {
     throw frame::SourceError("preloaded:" + dir_.string() + ": " + std::to_string(r.frame_count()) +
                              " frames, more than the " + std::to_string(max_frames_) + " it may hold in memory");

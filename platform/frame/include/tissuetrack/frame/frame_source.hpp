@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "tissuetrack/frame/rgbd_frame.hpp"
 
@@ -54,6 +55,9 @@ class FrameSource {
   [[nodiscard]] virtual SourceHealth health() const noexcept = 0;
   // Human-readable description, e.g. "replay:/data/rec1" or "v4l2:/dev/video0".
   [[nodiscard]] virtual std::string describe() const = 0;
+  // What open() noticed and accepted (a recording's cut-off last index line, ...), to be shown to
+  // the user; empty by default.
+  [[nodiscard]] virtual std::vector<std::string> warnings() const { return {}; }
 };
 
 }  // namespace tt::frame

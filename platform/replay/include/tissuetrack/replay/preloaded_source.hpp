@@ -25,6 +25,7 @@ class PreloadedSource final : public frame::FrameSource {
   [[nodiscard]] frame::SourceHealth health() const noexcept override;
   [[nodiscard]] std::string describe() const override { return "preloaded:" + dir_.string(); }
   [[nodiscard]] std::size_t frame_count() const noexcept { return frames_.size(); }
+  [[nodiscard]] std::vector<std::string> warnings() const override { return warnings_; }
 
  private:
   std::filesystem::path dir_;
@@ -33,6 +34,7 @@ class PreloadedSource final : public frame::FrameSource {
   std::size_t max_frames_;
   frame::CameraIntrinsics intr_;
   std::vector<frame::RgbdFrame> frames_;
+  std::vector<std::string> warnings_;  // the recording's, from ReplaySource::open()
   double pass_s_ = 0.0;  // one pass of the recording including the last frame's period
   std::int64_t start_ns_ = 0;
   std::uint64_t next_ = 0;

@@ -76,7 +76,7 @@ class ReplaySource final : public frame::FrameSource, public recording::Kinemati
   [[nodiscard]] std::size_t unmatched_colour() const { return colour_.entries.size() - pairs_.size(); }
   [[nodiscard]] std::size_t unmatched_depth() const { return depth_.entries.size() - pairs_.size(); }
   // Notes from open() that are not errors (e.g. an index cut off mid-line by a crash).
-  [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
+  [[nodiscard]] std::vector<std::string> warnings() const override { return warnings_; }
 
  private:
   struct Impl;
