@@ -1,5 +1,4 @@
 // `tissuetrack fem solve DECK.inp` and `tissuetrack fem bench`.
-#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -72,16 +71,6 @@ int run_solve(const SolveArgs& a) {
     model = build_deck_model(deck, BuildOptions{});
   } catch (const ModelError& e) {
     std::fprintf(stderr, "tissuetrack fem solve: %s\n", e.what());
-    return kExitFailure;
-  }
-  // Nothing to solve is not a converged solution: say why and fail.
-  if (!deck.has_step) {
-    std::fprintf(stderr, "tissuetrack fem solve: %s: the deck has no *STEP (cut off?): nothing to solve\n", a.deck.c_str());
-    return kExitFailure;
-  }
-  if (std::none_of(deck.constraints.begin(), deck.constraints.end(), [](const DeckConstraint& c) { return c.prescribes_motion; })) {
-    std::fprintf(stderr, "tissuetrack fem solve: %s: the *STEP prescribes no motion (no *BOUNDARY with a nonzero "
-                         "displacement): nothing to solve\n", a.deck.c_str());
     return kExitFailure;
   }
   if (!deck.nlgeom) {

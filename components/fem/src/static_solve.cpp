@@ -22,6 +22,11 @@ int default_quasi_static_ramp_steps(double rate) {
 }
 
 StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticSolveOptions& options) {
+  // Nothing to solve is not a converged solution of zeros.
+  if (!deck.has_step) throw DeckError(deck.file + ": the deck has no *STEP (cut off?): nothing to solve");
+  if (std::none_of(deck.constraints.begin(), deck.constraints.end(), [](const DeckConstraint& c) { return c.prescribes_motion; })) {
+    throw DeckError(deck.file + ": the *STEP prescribes no motion (no *BOUNDARY with a nonzero displacement): nothing to solve");
+  }
   StaticSolveResult r;
   r.relaxation = options.relaxation;
   StepperConfig cfg;

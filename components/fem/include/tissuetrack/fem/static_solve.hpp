@@ -54,7 +54,8 @@ struct StaticSolveResult {
   std::vector<float> von_mises_pa;               // per element
 };
 
-// Solves the deck's static problem on `model` (built from the deck).
+// Solves the deck's static problem on `model` (built from the deck). Throws DeckError when there is
+// nothing to solve: no *STEP, no prescribed motion, or nothing held.
 StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticSolveOptions& options);
 
 // Ramp length that solve_deck picks for dynamic relaxation: one period of the estimated slowest
