@@ -119,6 +119,17 @@ double ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
 class Node {
  public:
   explicit Node(RunOptions& o) : opt_(o), cfg_(o.config) {}
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+  // A run that threw after its threads started (the scheduler refusing to start, a camera failing to
+  // stream) stops them here, before the members go: a joinable std::thread would call std::terminate.
+  ~Node() {
+    if (sched_) sched_->stop();
+    if (source_) source_->stop();
+    if (pub_) pub_->stop();
+    observer_stop_.store(true, std::memory_order_release);
+    if (observer_thread_.joinable()) observer_thread_.join();
+  }
   RunReport run();
 
  private:

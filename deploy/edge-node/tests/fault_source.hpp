@@ -17,6 +17,7 @@ struct FaultPlan {
   std::uint64_t corrupt_count = 0;
   std::uint64_t stall_after = 0;         // after this many frames the camera stops ...
   std::int64_t stall_ns = 0;             // ... for this long (frames due meanwhile are lost)
+  bool fail_start = false;               // start() throws, as a camera refusing to stream does
 };
 
 class FaultSource final : public frame::FrameSource {
@@ -25,7 +26,10 @@ class FaultSource final : public frame::FrameSource {
       : inner_(std::move(inner)), clock_(clock), plan_(plan) {}
   void open() override { inner_->open(); }
   [[nodiscard]] frame::CameraIntrinsics intrinsics() const override { return inner_->intrinsics(); }
-  void start() override { inner_->start(); }
+  void start() override {
+    if (plan_.fail_start) throw frame::SourceError("faults: the camera refused to start streaming");
+    inner_->start();
+  }
   void stop() noexcept override { inner_->stop(); }
   [[nodiscard]] frame::SourceHealth health() const noexcept override {
     frame::SourceHealth h = inner_->health();

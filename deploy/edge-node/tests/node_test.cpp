@@ -282,6 +282,29 @@ TEST(EdgeNode, ABrokenDdsConfigurationIsAConfigurationError) {
   }
 }
 
+// A source that fails when it is started (after the node's observer thread is up) is an error the
+// caller sees, not std::terminate from a joinable thread.
+TEST(EdgeNode, ASourceThatFailsToStartIsReportedNotACrash) {
+  const auto dir = recording().dir;
+  for (const bool fast : {true, false}) {
+    RunOptions o = options({});
+    o.fast = fast;
+    o.realtime_setup = false;
+    o.duration_s = 1.0;
+    testing::FaultPlan plan;
+    plan.fail_start = true;
+    o.make_source = [&](const rt::Clock& clock, bool f, bool loop) -> std::unique_ptr<frame::FrameSource> {
+      return std::make_unique<testing::FaultSource>(make_replay_source(dir, clock, f, loop), clock, plan);
+    };
+    try {
+      (void)run_node(o);
+      FAIL() << "a source that cannot start was accepted (fast " << fast << ")";
+    } catch (const frame::SourceError& e) {
+      EXPECT_NE(std::string(e.what()).find("refused to start"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(EdgeNode, ShippedConfigurationLoads) {
   const NodeConfig c = load_node_config(default_node_config_file(), tt::config::default_config_dir());
   EXPECT_EQ(c.demo_scene, "kidney");
