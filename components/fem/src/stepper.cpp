@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <sstream>
 #include <thread>
 
@@ -119,6 +120,7 @@ struct Stepper::Impl {
   std::vector<float> mass;
   std::vector<std::int32_t> gather_offset;  // sliced-ELL incidence (detail::NodeArrays)
   std::vector<std::int32_t> gather;
+  std::vector<std::int32_t> gather_node;  // node summed in each gather lane
   double dt = 0.0;
   float dtf = 0.0f;
 
@@ -594,18 +596,29 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     }
     const std::int32_t zero_corner = 12 * s.n_padded;
     const std::int32_t groups = (s.n_nodes + detail::kTile - 1) / detail::kTile;
+    // Lanes hold the nodes of each node block by falling degree, so a group's nodes have about the
+    // same number of corners: in node order the padding added 72% to the kidney's corners (a
+    // surface node has half the corners of an interior one), and the gather is most of a step. A lane past the last node
+    // stands for itself (f is padded to whole groups).
+    s.gather_node.resize(static_cast<std::size_t>(groups) * detail::kTile);
+    std::iota(s.gather_node.begin(), s.gather_node.end(), 0);
+    for (std::int32_t b = 0; b < s.n_nodes; b += kNodeBlock) {
+      const auto first = s.gather_node.begin() + b;
+      const auto last = s.gather_node.begin() + std::min(s.n_nodes, b + kNodeBlock);
+      std::stable_sort(first, last, [&](std::int32_t x, std::int32_t y) { return degree[x] > degree[y]; });
+    }
     s.gather_offset.assign(static_cast<std::size_t>(groups) + 1, 0);
     for (std::int32_t g = 0; g < groups; ++g) {
       std::int32_t width = 0;
       for (std::int32_t l = 0; l < detail::kTile; ++l) {
-        const std::int32_t n = g * detail::kTile + l;
+        const std::int32_t n = s.gather_node[g * detail::kTile + l];
         if (n < s.n_nodes) width = std::max(width, degree[n]);
       }
       s.gather_offset[g + 1] = s.gather_offset[g] + width * detail::kTile;
     }
     s.gather.assign(static_cast<std::size_t>(s.gather_offset[groups]), zero_corner);
-    for (std::int32_t n = 0; n < s.n_nodes; ++n) {
-      const std::int32_t g = n / detail::kTile, l = n % detail::kTile;
+    for (std::int32_t lane = 0; lane < s.n_nodes; ++lane) {
+      const std::int32_t g = lane / detail::kTile, l = lane % detail::kTile, n = s.gather_node[lane];
       for (std::int32_t j = 0; j < degree[n]; ++j) {
         s.gather[s.gather_offset[g] + j * detail::kTile + l] = corners[offset[n] + j];
       }
@@ -713,6 +726,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   auto& nd = s.nodes;
   nd.gather_offset = s.gather_offset.data();
   nd.gather = s.gather.data();
+  nd.gather_node = s.gather_node.data();
   nd.corner = s.corner.data();
   for (int a = 0; a < 3; ++a) {
     nd.f[a] = s.f[a].data();

@@ -260,6 +260,17 @@ template <bool kStress, bool kNeoHooke>
   return BlockSums{energy, min_det};
 }
 
+// A group's sums to the nodes its lanes stand for.
+[[gnu::always_inline]] inline void scatter_lanes(const NodeArrays& nd, std::int32_t g, const float* x,
+                                                 const float* y, const float* z) noexcept {
+  const std::int32_t* __restrict node = nd.gather_node + g * kTile;
+  for (std::int32_t l = 0; l < kTile; ++l) {
+    nd.f[0][node[l]] = x[l];
+    nd.f[1][node[l]] = y[l];
+    nd.f[2][node[l]] = z[l];
+  }
+}
+
 #if defined(TT_FEM_HW_GATHER)
 // The node gather with AVX2 gather instructions: per slot three 8-lane gathers instead of 24 scalar
 // loads and 21 lane inserts (the shuffle port bounded the portable loop). Same loads, same order
@@ -278,9 +289,11 @@ __attribute__((target("avx2"), noinline)) void gather_avx2(const NodeArrays& nd,
       sy = _mm256_add_ps(sy, _mm256_i32gather_ps(c + kTile, id, 4));
       sz = _mm256_add_ps(sz, _mm256_i32gather_ps(c + 2 * kTile, id, 4));
     }
-    _mm256_storeu_ps(nd.f[0] + g * kTile, sx);
-    _mm256_storeu_ps(nd.f[1] + g * kTile, sy);
-    _mm256_storeu_ps(nd.f[2] + g * kTile, sz);
+    alignas(32) float ox[kTile], oy[kTile], oz[kTile];
+    _mm256_store_ps(ox, sx);
+    _mm256_store_ps(oy, sy);
+    _mm256_store_ps(oz, sz);
+    scatter_lanes(nd, g, ox, oy, oz);
   }
 }
 #endif
@@ -311,9 +324,11 @@ __attribute__((target("avx2"), noinline)) void gather_avx2(const NodeArrays& nd,
       sy += VecT{y[id[0]], y[id[1]], y[id[2]], y[id[3]], y[id[4]], y[id[5]], y[id[6]], y[id[7]]};
       sz += VecT{z[id[0]], z[id[1]], z[id[2]], z[id[3]], z[id[4]], z[id[5]], z[id[6]], z[id[7]]};
     }
-    std::memcpy(nd.f[0] + g * kTile, &sx, sizeof sx);
-    std::memcpy(nd.f[1] + g * kTile, &sy, sizeof sy);
-    std::memcpy(nd.f[2] + g * kTile, &sz, sizeof sz);
+    float ox[kTile], oy[kTile], oz[kTile];
+    std::memcpy(ox, &sx, sizeof sx);
+    std::memcpy(oy, &sy, sizeof sy);
+    std::memcpy(oz, &sz, sizeof sz);
+    scatter_lanes(nd, g, ox, oy, oz);
   }
 
   // Update, vectorised over nodes: free and prescribed components are both computed and selected.

@@ -63,6 +63,8 @@ struct NodeArrays {
   // whose forces are zero. The gather is then a vector loop over the nodes of a group.
   const std::int32_t* gather_offset;
   const std::int32_t* gather;
+  const std::int32_t* gather_node;  // node of lane l of group g at g * kTile + l: a permutation of
+                                    // the nodes within each node block
   const float* corner;
   float* f[3];  // padded to whole groups
   float* u[3];
