@@ -24,7 +24,7 @@ struct PeriodRun {
   std::uint64_t lost = 0;
 };
 
-PeriodRun run_one_kilohertz_for_two_seconds(std::int64_t period_ns, std::uint64_t ticks) {
+PeriodRun run_control_group(std::int64_t period_ns, std::uint64_t ticks) {
   TaskTable t;
   t.period_ns = period_ns;
   t.groups.push_back({"control", 80, -1});
@@ -47,7 +47,8 @@ PeriodRun run_one_kilohertz_for_two_seconds(std::int64_t period_ns, std::uint64_
   r.task = s.task_stats("control");
   r.group = s.group_stats("control");
   r.lost = r.task.deadline_misses + r.task.skipped;
-  std::printf("1 kHz group, 2 s: runs %llu, overruns %llu, deadline misses %llu, skipped %llu\n",
+  std::printf("%.0f Hz group, %llu periods: runs %llu, overruns %llu, deadline misses %llu, skipped %llu\n",
+              1e9 / static_cast<double>(period_ns), static_cast<unsigned long long>(ticks),
               static_cast<unsigned long long>(r.task.runs), static_cast<unsigned long long>(r.task.overruns),
               static_cast<unsigned long long>(r.task.deadline_misses), static_cast<unsigned long long>(r.task.skipped));
   std::printf("wake-up latency: min %.1f us, p50 %.1f us, p99 %.1f us, max %.1f us\n", r.group.wakeup.min_ns * 1e-3,
@@ -66,7 +67,7 @@ TEST(Timing, OneKilohertzGroupForTwoSecondsStaysInTheToleranceBand) {
   };
   PeriodRun best;
   for (int attempt = 1; attempt <= 3; ++attempt) {
-    const PeriodRun r = run_one_kilohertz_for_two_seconds(kPeriodNs, kTicks);
+    const PeriodRun r = run_control_group(kPeriodNs, kTicks);
     EXPECT_GE(r.task.runs + r.task.skipped, kTicks - 2) << "every release is either run or skipped";
     if (attempt == 1 || r.lost < best.lost) best = r;
     if (within_band(r)) break;

@@ -598,8 +598,8 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     const std::int32_t groups = (s.n_nodes + detail::kTile - 1) / detail::kTile;
     // Lanes hold the nodes of each node block by falling degree, so a group's nodes have about the
     // same number of corners: in node order the padding added 72% to the kidney's corners (a
-    // surface node has half the corners of an interior one), and the gather is most of a step. A lane past the last node
-    // stands for itself (f is padded to whole groups).
+    // surface node has half the corners of an interior one), and the gather is most of a step. A
+    // lane past the last node stands for itself (f is padded to whole groups).
     s.gather_node.resize(static_cast<std::size_t>(groups) * detail::kTile);
     std::iota(s.gather_node.begin(), s.gather_node.end(), 0);
     for (std::int32_t b = 0; b < s.n_nodes; b += kNodeBlock) {

@@ -123,16 +123,18 @@ class Node {
   Node& operator=(const Node&) = delete;
   // A run that threw after its threads started (the scheduler refusing to start, a camera failing to
   // stream) stops them here, before the members go: a joinable std::thread would call std::terminate.
-  ~Node() {
+  ~Node() { stop_threads(); }
+  RunReport run();
+
+ private:
+  // Stops the scheduler, source, publisher and observer threads; each stop is idempotent.
+  void stop_threads() noexcept {
     if (sched_) sched_->stop();
     if (source_) source_->stop();
     if (pub_) pub_->stop();
     observer_stop_.store(true, std::memory_order_release);
     if (observer_thread_.joinable()) observer_thread_.join();
   }
-  RunReport run();
-
- private:
   void log(const char* fmt, ...) const __attribute__((format(printf, 2, 3)));
   void configure();
   void load_model();
@@ -1021,10 +1023,7 @@ RunReport Node::run() {
     sched_->stop();
   }
   const std::int64_t end_ns = clock_->now_ns();
-  source_->stop();
-  if (pub_) pub_->stop();
-  observer_stop_.store(true, std::memory_order_release);
-  observer_thread_.join();
+  stop_threads();
 
   // Figures.
   rep_.stop_reason = stop_reason;
