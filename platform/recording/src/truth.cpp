@@ -134,6 +134,7 @@ TruthWriter::TruthWriter(const fs::path& recording_dir, const TruthInfo& info) :
   std::snprintf(buf, sizeof buf, "fem:\n  truth_elements: %zu\n  tracker_elements: %zu\n  mass_scaling: %.9g\n",
                 info.truth_elements, info.tracker_elements, info.mass_scaling);
   y << buf;
+  y << "  law: " << info.law << "\n";
   const std::string text = y.str();
   write_file(dir_ / layout::kTruthInfo, text.data(), text.size());
   surface_index_ = AppendFile(dir_ / layout::kTruthSurfaceIndex);
@@ -200,6 +201,7 @@ TruthReader::TruthReader(const fs::path& recording_dir) : dir_(recording_dir) {
     info_.truth_elements = static_cast<std::size_t>(fem.integer_in_range("truth_elements", 0, 0, INT64_MAX, ""));
     info_.tracker_elements = static_cast<std::size_t>(fem.integer_in_range("tracker_elements", 0, 0, INT64_MAX, ""));
     info_.mass_scaling = fem.in_range("mass_scaling", 1.0, 1.0, 1e9, "");
+    info_.law = fem.choice("law", "svk", {"svk", "neo_hookean"});
     fem.finish();
     y.finish();
   } catch (const config::ConfigError& e) {

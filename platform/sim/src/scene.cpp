@@ -99,6 +99,9 @@ Scene load_scene(const std::string& name_or_file, const fs::path& config_dir) {
   sc.surface_file = resolve(ph.required_text("surface"), config_dir);
   if (!fs::exists(sc.surface_file)) throw ph.error("surface", "file " + sc.surface_file.string() + " does not exist");
   sc.material = ph.required_text("material");
+  const std::string truth_law = ph.choice("truth_law", fem::to_string(sc.truth_law),
+                                          {fem::to_string(fem::Law::neo_hookean), fem::to_string(fem::Law::svk)});
+  (void)fem::parse_law(truth_law, sc.truth_law);
   sc.truth_refinement = ph.in_range("truth_refinement", 4.0, 4.0, 64.0, "x tracker elements");
   sc.settle_residual = ph.in_range("settle_residual", sc.settle_residual, 1e-6, 0.1, "");
   sc.settle_speed_m_per_s = ph.in_range("settle_speed", sc.settle_speed_m_per_s, 1e-7, 0.1, "m/s");

@@ -359,6 +359,7 @@ void SimSource::open() {
     write_subdivided_surface(sc.surface_file, fine_surface, 1);
     fem::PrepareOptions truth_prep = prep;
     truth_prep.id = sc.name + "-truth";
+    truth_prep.material.law = sc.truth_law;  // the truth's law (phantom.truth_law), not the tracker's
     truth_prep.meshing.preserve_surface = true;
     truth_prep.meshing.max_tet_volume_m3 = 2.0 * mean_volume;
     for (int attempt = 0;; ++attempt) {
@@ -445,6 +446,7 @@ void SimSource::open() {
     m.info.truth_elements = m.model.mesh.tets.size();
     m.info.tracker_elements = m.tracker_elements;
     m.info.mass_scaling = m.mass_scaling;
+    m.info.law = fem::to_string(m.model.material.law);
     m.truth.surface_m.resize(m.surface_nodes.size());
     m.truth.camera_pose = recording::PoseStamped{};
     m.truth.stamp_text.reserve(32);

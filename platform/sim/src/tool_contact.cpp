@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 
+#include "tissuetrack/fem/reference_stepper.hpp"
+
 namespace tt::sim {
 
 namespace {
@@ -33,6 +35,7 @@ ToolContact::ToolContact(const fem::Model& model, const ToolSpec& tool)
       head_m_(tool.head_length_m),
       lambda_(model.material.lame_lambda_pa()),
       mu_(model.material.lame_mu_pa()),
+      law_(model.material.law),
       model_(&model) {
   const std::size_t n_nodes = model.mesh.nodes_m.size();
   std::vector<char> fixed(n_nodes, 0);
@@ -134,8 +137,8 @@ Eigen::Vector3d ToolContact::reaction_n(std::size_t i, std::span<const Eigen::Ve
     const Eigen::Matrix<double, 4, 3>& g = m.shape_gradients_per_m[e];
     Eigen::Matrix3d F = Eigen::Matrix3d::Zero();
     for (std::size_t b = 0; b < 4; ++b) F += pos[static_cast<std::size_t>(t[b])].cast<double>() * g.row(static_cast<Eigen::Index>(b));
-    const Eigen::Matrix3d E = 0.5 * (F.transpose() * F - Eigen::Matrix3d::Identity());
-    const Eigen::Matrix3d S = lambda_ * E.trace() * Eigen::Matrix3d::Identity() + 2.0 * mu_ * E;
+    // The model's own law (svk or neo_hookean), as the stepper; NaN for an inverted element.
+    const Eigen::Matrix3d S = fem::ReferenceStepper<double>::second_piola_kirchhoff(law_, lambda_, mu_, F, nullptr);
     // The element's restoring force on the node is -V0 P dN/dX; the tool holds it with the opposite.
     r += m.rest_volume_m3[e] * (F * S) * g.row(incident_corner_[s]).transpose();
   }

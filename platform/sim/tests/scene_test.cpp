@@ -24,6 +24,7 @@ TEST(Scene, ShippedScenesLoad) {
     EXPECT_GE(s.camera.distance_m, 0.4);
     EXPECT_LE(s.camera.distance_m, 0.7);
     EXPECT_GE(s.truth_refinement, 4.0);
+    EXPECT_EQ(s.truth_law, fem::Law::neo_hookean) << "the truth tolerates deep presses";
     EXPECT_TRUE(fs::exists(s.surface_file)) << s.surface_file;
     EXPECT_GT(s.frame_count(), 150);
   }
@@ -61,6 +62,17 @@ TEST(Scene, ErrorsNameFileLineAndKey) {
   EXPECT_NE(e.find("phantom"), std::string::npos) << e;
   e = error_of(base + "presses:\n  - {start: 0.1}\npress_jitter: {depth: 2}\n");
   EXPECT_NE(e.find("depth"), std::string::npos) << e;
+  const std::string with_law =
+      "phantom: {surface: phantoms/sponge.off, material: sponge, truth_law: mooney}\ntool: {diameter: 0.015}\n"
+      "camera: {fps: 30}\npresses:\n  - {start: 0.1}\n";
+  e = error_of(with_law);
+  EXPECT_NE(e.find("tt_scene_"), std::string::npos) << e;
+  EXPECT_NE(e.find("phantom.truth_law"), std::string::npos) << e;
+  EXPECT_NE(e.find("{neo_hookean, svk}"), std::string::npos) << e;
+  std::ofstream(f) << "phantom: {surface: phantoms/sponge.off, material: sponge, truth_law: svk}\ntool: {diameter: 0.015}\n"
+                      "camera: {fps: 30}\npresses:\n  - {start: 0.1}\n";
+  EXPECT_EQ(load_scene(f.string(), TT_TEST_CONFIG_DIR).truth_law, fem::Law::svk);
+  fs::remove(f);
   EXPECT_THROW((void)load_scene("no_such_scene", TT_TEST_CONFIG_DIR), config::ConfigError);
 }
 

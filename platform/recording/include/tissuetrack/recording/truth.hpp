@@ -34,6 +34,7 @@ struct TruthInfo {
   std::size_t truth_elements = 0;
   std::size_t tracker_elements = 0;
   double mass_scaling = 1.0;
+  std::string law = "svk";  // elastic law of the truth FEM (absent in older recordings: svk)
 };
 
 struct TruthFrame {

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "tissuetrack/fem/model.hpp"
 #include "tissuetrack/frame/rgbd_frame.hpp"
 #include "tissuetrack/pose/board.hpp"
 #include "tissuetrack/sim/depth_noise.hpp"
@@ -89,6 +90,9 @@ struct Scene {
   std::filesystem::path file;
   std::filesystem::path surface_file;  // phantom surface (config/phantoms/*.off)
   std::string material;                // config/materials.yaml name
+  // Law of the truth FEM (phantom.truth_law); the material's own law (materials.yaml) stays the
+  // tracker's. Neo-Hookean by default: it tolerates the compression of deep presses.
+  fem::Law truth_law = fem::Law::neo_hookean;
   double truth_refinement = 4.0;       // truth mesh has at least this many times the tracker's elements
   // Quasi-static truth: per frame, step until the residual and the mean speed are below these.
   double settle_residual = 0.05;

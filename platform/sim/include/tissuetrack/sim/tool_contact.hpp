@@ -46,7 +46,7 @@ class ToolContact {
   // count too, as they are at their targets only after the stepper has ramped them in.
   [[nodiscard]] double max_penetration_m(const ToolState& tool, std::span<const Eigen::Vector3f> positions_m) const noexcept;
   // Force the tool applies to surface node `i` (index into surface_nodes()), N, from the elastic
-  // forces of its elements at `positions_m` (Saint-Venant-Kirchhoff, as the stepper).
+  // forces of its elements at `positions_m` (the model material's law, as the stepper).
   [[nodiscard]] Eigen::Vector3d reaction_n(std::size_t i, std::span<const Eigen::Vector3f> positions_m) const noexcept;
   [[nodiscard]] std::span<const std::int32_t> surface_nodes() const noexcept { return nodes_; }
   [[nodiscard]] bool active(std::size_t i) const noexcept { return active_[i] != 0; }
@@ -73,6 +73,7 @@ class ToolContact {
   double head_m_ = 0.0;
   double lambda_ = 0.0;
   double mu_ = 0.0;
+  fem::Law law_ = fem::Law::svk;
   std::vector<std::int32_t> nodes_;              // surface nodes that can touch the tool
   std::vector<std::uint8_t> active_;            // free, stuck to the tool, or pinning a cap
   std::vector<Eigen::Vector3d> anchor_;          // contact point, tool frame
