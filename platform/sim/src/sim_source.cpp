@@ -242,6 +242,7 @@ struct SimSource::Impl {
   ToolContact contact;
   std::uint64_t fem_steps = 0;
   std::uint64_t unsettled = 0;
+  SimSource::FrameStats frame_stats;
   std::size_t tracker_elements = 0;
   std::size_t surface_caps_removed = 0;
   Eigen::Isometry3d T_board_model = Eigen::Isometry3d::Identity();
@@ -298,6 +299,7 @@ struct SimSource::Impl {
       steps += steps_per_check;
       fem_steps += static_cast<std::uint64_t>(steps_per_check);
       const fem::StepStats& st = stepper.stats();
+      frame_stats.min_det_f = std::min(frame_stats.min_det_f, st.min_det_f);
       const double speed = total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg) : 0.0;
       if (check + 1 >= move_checks && !changed && st.residual <= scene.settle_residual && speed <= scene.settle_speed_m_per_s) {
         settled = true;
@@ -495,7 +497,12 @@ ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept {
   // (tool_contact.hpp: unilateral, from the current positions).
   const ToolState tool = m.motion.at(t);
   const ToolState previous = m.frame_index == 0 ? tool : m.motion.at((m.frame_index - 1) / sc.fps);
-  if (!m.settle(previous, tool)) {
+  m.frame_stats = {};
+  m.frame_stats.tool_depth_m = tool.depth_m;
+  const bool truth_ok = m.settle(previous, tool);
+  m.frame_stats.contact_nodes = m.contact.active_count();
+  m.frame_stats.settled = m.settled;
+  if (!truth_ok) {
     std::lock_guard<std::mutex> lock(m.error_mutex);
     m.failed = true;
     try {
@@ -598,6 +605,7 @@ const Scene& SimSource::scene() const { return impl_->scene; }
 int SimSource::frame_count() const { return impl_->frames; }
 std::uint64_t SimSource::fem_steps() const { return impl_->fem_steps; }
 std::uint64_t SimSource::unsettled_frames() const { return impl_->unsettled; }
+const SimSource::FrameStats& SimSource::last_frame_stats() const { return impl_->frame_stats; }
 std::span<const float> SimSource::clean_depth_m() const { return impl_->clean_depth; }
 
 }  // namespace tt::sim

@@ -7,3 +7,7 @@ tt_add_bench(sim_bench
   SOURCES sim_bench.cpp
   LIBS tissuetrack::sim)
 target_compile_definitions(sim_bench PRIVATE TT_BENCH_CONFIG_DIR="${TT_CONFIG_DIR}")
+tt_add_bench(sim_probe
+  SOURCES sim_probe.cpp
+  LIBS tissuetrack::sim)
+target_compile_definitions(sim_probe PRIVATE TT_BENCH_CONFIG_DIR="${TT_CONFIG_DIR}")

@@ -62,6 +62,16 @@ class SimSource final : public frame::FrameSource, public recording::TruthProvid
   // FEM steps taken so far, and frames whose truth hit the step budget before settling.
   [[nodiscard]] std::uint64_t fem_steps() const;
   [[nodiscard]] std::uint64_t unsettled_frames() const;
+  // The last frame read: the tool's depth below the rest surface (m; < 0 above it), the smallest
+  // det F of the truth over the frame's FEM steps (1 when not stepped), the nodes held by the tool,
+  // and whether the truth settled.
+  struct FrameStats {
+    double tool_depth_m = 0.0;
+    double min_det_f = 1.0;
+    std::size_t contact_nodes = 0;
+    bool settled = true;
+  };
+  [[nodiscard]] const FrameStats& last_frame_stats() const;
   // The clean (noise-free) z-depth of the last frame, for noise statistics.
   [[nodiscard]] std::span<const float> clean_depth_m() const;
 
