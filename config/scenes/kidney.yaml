@@ -5,6 +5,7 @@ phantom:
   surface: phantoms/kidney.off
   material: kidney
   truth_refinement: 4
+  truth_law: neo_hookean           # law of the truth FEM; the tracker keeps materials.yaml's law
 board: board.yaml
 tool:
   diameter: 0.015                  # m (seed: 15 mm tool)
@@ -18,10 +19,10 @@ kinematics:                        # the robot's own estimate of the tool pose -
   offset_rotation: 0.2             # deg, about a seeded axis through the tip
   jitter_translation: 0.0001       # m, per frame and axis (1 sigma)
   jitter_rotation: 0.05            # deg, per frame and axis (1 sigma)
-presses:                           # deep, shallow, middle (force levels: platform/sim/README.md)
-  - {start: 0.2, down: 1.5, hold: 0.3, up: 0.8, depth: 0.0035, position: [0.0, 0.0]}
-  - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.002, position: [-0.022, 0.0], tilt: 12, tilt_azimuth: 0}
-  - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.0025, position: [0.020, -0.004]}
+presses:                           # red, yellow, orange level (force vs depth: platform/sim/README.md)
+  - {start: 0.15, down: 1.3, hold: 0.25, up: 0.7, depth: 0.011, position: [0.0, 0.0]}
+  - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.003, position: [-0.022, 0.0], tilt: 12, tilt_azimuth: 0}
+  - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.0063, position: [0.020, -0.004]}
 press_jitter:                      # seeded variation (--seed): different seeds, different presses
   position: 0.003                  # m, up to +-3 mm in x and y
   depth: 0.1                       # depth scaled by 1 +- 0.1

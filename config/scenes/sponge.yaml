@@ -5,6 +5,7 @@ phantom:
   surface: phantoms/sponge.off     # relative to the configuration directory
   material: sponge                 # config/materials.yaml
   truth_refinement: 4              # truth FEM mesh: at least 4x the tracker model's elements
+  truth_law: neo_hookean           # law of the truth FEM; the tracker keeps materials.yaml's law
 board: board.yaml                  # marker board and where the model lies on it
 tool:
   diameter: 0.008                  # m, flat cylindrical indenter (seed: 8 mm tool)
@@ -18,13 +19,13 @@ kinematics:                        # the robot's own estimate of the tool pose -
   offset_rotation: 0.2             # deg, about a seeded axis through the tip
   jitter_translation: 0.0001       # m, per frame and axis (1 sigma)
   jitter_rotation: 0.05            # deg, per frame and axis (1 sigma)
-presses:                           # deep, shallow, middle (force levels: platform/sim/README.md)
-  - {start: 0.2, down: 1.5, hold: 0.3, up: 0.8, depth: 0.0024, position: [0.0, 0.0]}
-  - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.0015, position: [-0.014, 0.006], tilt: 10, tilt_azimuth: 180}
-  - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.002, position: [0.014, -0.005]}
+presses:                           # red, yellow, orange level (force vs depth: platform/sim/README.md)
+  - {start: 0.15, down: 1.3, hold: 0.25, up: 0.7, depth: 0.0122, position: [0.0, 0.0]}
+  - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.0045, position: [-0.014, 0.006], tilt: 10, tilt_azimuth: 180}
+  - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.0085, position: [0.014, -0.005]}
 press_jitter:                      # seeded variation (--seed): different seeds, different presses
   position: 0.003                  # m, up to +-3 mm in x and y
-  depth: 0.1                       # depth scaled by 1 +- 0.1
+  depth: 0.05                      # depth scaled by 1 +- 0.05 (the red press: 11.6-12.8 mm, inverts near 13.8)
   speed: 0.15                      # down/up speed scaled by 1 +- 0.15
   tilt: 4                          # deg added to the tilt, up to +-4
 camera:
