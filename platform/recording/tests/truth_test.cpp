@@ -35,6 +35,7 @@ class Truth : public ::testing::Test {
     info_.tool_length_m = 0.12;
     info_.surface_vertices = 4;
     info_.triangles = {{0, 1, 2}, {1, 3, 2}};
+    info_.law = "neo_hookean";
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
@@ -53,6 +54,7 @@ TEST_F(Truth, WriteReadRoundTrip) {
   EXPECT_EQ(r.info().seed, 7u);
   EXPECT_DOUBLE_EQ(r.info().tool_diameter_m, 0.015);
   EXPECT_EQ(r.info().triangles, info_.triangles);
+  EXPECT_EQ(r.info().law, "neo_hookean");
   ASSERT_EQ(r.size(), 3u);
   TruthFrame f;
   r.load(2, f);
