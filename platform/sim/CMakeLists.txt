@@ -7,7 +7,7 @@ tt_add_library(sim
   PRIVATE_LIBS tissuetrack::config opencv_imgproc)
 
 tt_add_test(sim_unit_test
-  SOURCES tests/depth_noise_test.cpp tests/rasteriser_test.cpp tests/scene_test.cpp
+  SOURCES tests/depth_noise_test.cpp tests/rasteriser_test.cpp tests/scene_test.cpp tests/tool_contact_test.cpp
   LIBS tissuetrack::sim
   LABELS unit)
 if(TARGET sim_unit_test)
