@@ -11,11 +11,14 @@ materials:
     density_kg_m3: 14.3        # Table 1
     youngs_modulus_pa: 76261   # Table 1
     poisson_ratio: 0.30        # Table 1
+    law: neo_hookean           # decision 0307: SVK inverts under the presses that reach red
   kidney:                      # porcine kidney
     density_kg_m3: 1000        # Table 1
     youngs_modulus_pa: 1500    # Table 1
     poisson_ratio: 0.45        # Table 1
+    law: neo_hookean           # decision 0307
   brain:                       # calf brain
     density_kg_m3: 1000        # Table 1
     youngs_modulus_pa: 1085    # Table 1
     poisson_ratio: 0.48        # Table 1
+    law: neo_hookean           # decision 0307

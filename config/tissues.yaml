@@ -31,10 +31,11 @@ tissues:
       seed's Young moduli (kidney 1500 Pa / brain 1085 Pa = 1.38, config/materials.yaml) so the same
       tool at the same indentation gives the same level (a strain-equivalence argument), rounded to 0.01 N.
   sponge:
-    minimal_risk_n: 2.0
-    potential_risk_n: 7.0
-    risk_n: 14.0
+    minimal_risk_n: 1.0
+    potential_risk_n: 4.0
+    risk_n: 9.0
     source: >-
-      Engineering choice for the test material (a sponge is not damaged). The brain thresholds scaled
-      by the ratio of the seed's Young moduli (sponge 76261 Pa / brain 1085 Pa = 70), rounded, so a
-      sponge press exercises all four levels at the same indentation depths as the tissues.
+      Engineering choice for the test material (a sponge is not damaged). The forces the simulated
+      sponge (config/materials.yaml) exerts on the seed's 8 mm flat tool at the depths where the kidney
+      under its 15 mm tool crosses its thresholds (1.6, 4.6 and 8.1 mm; platform/sim/README.md), rounded,
+      so a sponge press exercises all four levels at the same indentation depths as the tissues.

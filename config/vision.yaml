@@ -39,6 +39,10 @@ tracking:
   steps_per_check: 16           # steps between settle checks (the stepper's error bound is taken over 16-step blocks)
   relaxation: quasi_static      # quasi_static (fictitious masses: equilibrium in the fewest steps, decision 0204) | dynamic (physical masses)
   mass_safety: 1.25             # quasi-static: frequency margin of the fictitious masses for stiffening under stretch (>= 1)
+  stiffening_det_f: 0.8         # quasi-static: below this det F an element's nodes get heavier fictitious masses, (0.8 / det F)^exponent ...
+  stiffening_exponent: 2.0     # ... so compressed, stiffened elements do not overshoot and invert (decision 0307)
+  max_mass_scale: 64            # ... at most this factor
+  contact_rounds: 4             # settled states re-checked for surface nodes moved into the tool, per frame (decision 0307)
   settle_residual: 0.1          # out-of-balance force / driving force below which a frame is settled (quasi-static: a force error < 1%, decision 0204)
   settle_tolerance_m: 3.0e-4    # m; quasi-static: and the estimated distance to equilibrium this small (a bound 5-17x the true error: 0.02-0.06 mm; decision 0204)
   settle_max_speed_m_per_s: 0.001  # m/s; dynamic: and the free nodes this still: sqrt(2 KE / mass)

@@ -20,12 +20,12 @@ kinematics:                        # the robot's own estimate of the tool pose -
   jitter_translation: 0.0001       # m, per frame and axis (1 sigma)
   jitter_rotation: 0.05            # deg, per frame and axis (1 sigma)
 presses:                           # red, yellow, orange level (force vs depth: platform/sim/README.md)
-  - {start: 0.15, down: 1.3, hold: 0.25, up: 0.7, depth: 0.0122, position: [0.0, 0.0]}
-  - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.0045, position: [-0.014, 0.006], tilt: 10, tilt_azimuth: 180}
-  - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.0085, position: [0.014, -0.005]}
+  - {start: 0.15, down: 1.3, hold: 0.25, up: 0.7, depth: 0.0100, position: [0.0, 0.0]}
+  - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.0030, position: [-0.014, 0.006], tilt: 10, tilt_azimuth: 180}
+  - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.0063, position: [0.014, -0.005]}
 press_jitter:                      # seeded variation (--seed): different seeds, different presses
   position: 0.003                  # m, up to +-3 mm in x and y
-  depth: 0.05                      # depth scaled by 1 +- 0.05 (the red press: 11.6-12.8 mm, inverts near 13.8)
+  depth: 0.05                      # depth scaled by 1 +- 0.05 (the red press: 9.5-10.5 mm)
   speed: 0.15                      # down/up speed scaled by 1 +- 0.15
   tilt: 4                          # deg added to the tilt, up to +-4
 camera:

@@ -46,11 +46,11 @@ std::size_t recorded_frames(const fs::path& dir) {
   return std::min(recording::read_index(dir / "rgb.txt").entries.size(), kFrames);
 }
 
-// The 3 mm target on every scene. Before the robot's kinematic tool pose drove the surface under the
-// tool (decision 0459), the kidney needed 4 mm: the tool hid every keypoint beneath it and the model
-// stayed at rest there (max 3.55 mm, the press depth). Full-length recordings now give max 1.70 mm
-// (kidney), 1.02 mm (sponge), see the decision record for brain and the 90-frame figures.
-double vertex_max_bound_mm(const std::string&) { return 3.0; }
+// 4 mm on every scene: the smallest max error seed 000 reports against a scanner (Table 3, kidney II
+// 4.00 mm), on presses to 10-12 mm that reach red (decision 0306). The largest errors sit beside the
+// tool's rim in the deepest frames: 3.0 mm (kidney), 3.3 mm (brain, sponge held-out), decision 0307.
+// On the shallower presses before (2.4-3.5 mm) the bound was 3 mm and the max 1.7-2.1 mm.
+double vertex_max_bound_mm(const std::string&) { return 4.0; }
 
 class SimScene : public ::testing::TestWithParam<const char*> {};
 

@@ -118,6 +118,9 @@ struct Stepper::Impl {
   std::vector<float> rest[3];
   std::vector<float> inv_mass;
   std::vector<float> mass;
+  std::vector<float> base_mass;  // as configured; mass = base_mass * mass_scale
+  std::vector<float> node_scale;  // stiffen_masses() scratch
+  double mass_scale = 1.0;        // largest node_scale applied
   std::vector<std::int32_t> gather_offset;  // sliced-ELL incidence (detail::NodeArrays)
   std::vector<std::int32_t> gather;
   std::vector<std::int32_t> gather_node;  // node summed in each gather lane
@@ -627,6 +630,9 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
 
   s.inv_mass.resize(n_nodes);
   s.mass.resize(n_nodes);
+  s.base_mass.resize(n_nodes);
+  s.node_scale.assign(n_nodes, 1.0f);
+  s.mass_scale = 1.0;
   for (int a = 0; a < 3; ++a) s.rest[a].resize(n_nodes);
   s.relaxation = config.relaxation;
   std::vector<double> fictitious;
@@ -662,6 +668,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     if (!(m > 0.0)) throw ModelError("stepper: node " + std::to_string(n) + " has no mass");
     s.mass[n] = static_cast<float>(m);
     s.inv_mass[n] = static_cast<float>(1.0 / m);
+    s.base_mass[n] = s.mass[n];
     for (int a = 0; a < 3; ++a) s.rest[a][n] = static_cast<float>(model.mesh.nodes_m[n][a]);
   }
   s.dt = dt;
@@ -843,9 +850,48 @@ TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
 
 bool Stepper::step_n(int n) noexcept { return impl_->run(n); }
 
+double Stepper::stiffen_masses(double det_ref, double exponent, double max_scale) noexcept {
+  Impl& s = *impl_;
+  if (s.n_nodes == 0 || s.relaxation != Relaxation::quasi_static || !(det_ref > 0.0) || !(exponent >= 0.0) ||
+      !(max_scale >= 1.0)) {
+    return s.mass_scale;
+  }
+  std::fill(s.node_scale.begin(), s.node_scale.end(), 1.0f);
+  const float* det = s.det_f[s.det_parity].data();
+  const auto ref = static_cast<float>(det_ref);
+  for (std::int32_t e = 0; e < s.n_elements; ++e) {
+    const float j = det[e];
+    if (!(j < ref)) continue;
+    const float f = j > 0.0f ? std::min(static_cast<float>(max_scale), std::pow(ref / j, static_cast<float>(exponent)))
+                             : static_cast<float>(max_scale);
+    for (int a = 0; a < 4; ++a) {
+      float& k = s.node_scale[static_cast<std::size_t>(s.node_index[a][e])];
+      k = std::max(k, f);
+    }
+  }
+  float largest = 1.0f;
+  for (std::size_t n = 0; n < s.node_scale.size(); ++n) {
+    const float m = s.base_mass[n] * s.node_scale[n];
+    largest = std::max(largest, s.node_scale[n]);
+    if (m == s.mass[n]) continue;
+    // Momentum kept: a node made heavier slows down, and the kinetic energy never grows by it.
+    const float keep = s.mass[n] / m;
+    for (int ax = 0; ax < 3; ++ax) s.v[ax][n] *= keep;
+    s.mass[n] = m;
+    s.inv_mass[n] = 1.0f / m;
+  }
+  s.mass_scale = largest;
+  return largest;
+}
+
+double Stepper::mass_scale() const noexcept { return impl_->mass_scale; }
+
 void Stepper::reset() noexcept {
   Impl& s = *impl_;
   if (s.n_nodes == 0) return;
+  std::copy(s.base_mass.begin(), s.base_mass.end(), s.mass.begin());
+  for (std::size_t n = 0; n < s.mass.size(); ++n) s.inv_mass[n] = 1.0f / s.mass[n];
+  s.mass_scale = 1.0;
   for (int a = 0; a < 3; ++a) {
     std::fill(s.u[a].begin(), s.u[a].end(), 0.0f);
     std::fill(s.u4.begin(), s.u4.end(), 0.0f);

@@ -35,6 +35,10 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
                              ? fem::Relaxation::dynamic
                              : fem::Relaxation::quasi_static;
   c.stepper.quasi_static.mass_safety = s.in_range("mass_safety", c.stepper.quasi_static.mass_safety, 1.0, 10.0, "");
+  c.contact_rounds = static_cast<int>(s.integer_in_range("contact_rounds", c.contact_rounds, 0, 100, "rounds"));
+  c.stiffening_det_f = s.in_range("stiffening_det_f", c.stiffening_det_f, 0.01, 1.0, "");
+  c.stiffening_exponent = s.in_range("stiffening_exponent", c.stiffening_exponent, 0.0, 8.0, "");
+  c.max_mass_scale = s.in_range("max_mass_scale", c.max_mass_scale, 1.0, 10000.0, "");
   c.damping = s.choice("damping", "model", {"model", "slowest_mode"}) == "slowest_mode"
                   ? TrackerConfig::Damping::kSlowestMode
                   : TrackerConfig::Damping::kModel;
@@ -150,7 +154,13 @@ void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s
 
 // ---- FemRelaxer ----
 
-void FemRelaxer::configure(const fem::Model& model, const TrackerConfig& config, std::size_t max_targets) {
+void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_board_model,
+                           const TrackerConfig& config, std::size_t max_targets) {
+  if (config.contact_rounds < 0) throw std::invalid_argument("tracker: contact_rounds must be >= 0");
+  if (!(config.stiffening_det_f > 0.0 && config.stiffening_det_f <= 1.0) || !(config.stiffening_exponent >= 0.0) ||
+      !(config.max_mass_scale >= 1.0)) {
+    throw std::invalid_argument("tracker: need 0 < stiffening_det_f <= 1, stiffening_exponent >= 0, max_mass_scale >= 1");
+  }
   config_ = config;
   const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
   fem::StepperConfig sc = config.stepper;
@@ -178,7 +188,20 @@ void FemRelaxer::configure(const fem::Model& model, const TrackerConfig& config,
     }
   }
   total_mass_kg_ = std::accumulate(model.node_mass_kg.begin(), model.node_mass_kg.end(), 0.0);
-  driven_.assign(std::max<std::size_t>(1, max_targets), 0);
+  contact_ = correspondence::ToolTargets{};
+  if (config.matcher.tool_kinematics && config.tool.diameter_m > 0.0 && config.contact_rounds > 0) {
+    const std::span<const std::int32_t> held = support ? std::span<const std::int32_t>(support->nodes) : std::span<const std::int32_t>();
+    contact_.configure(model, T_board_model, config.tool, config.matcher.tool_contact_margin_m, held);
+  }
+  contacts_ = correspondence::TargetList{};
+  contacts_.reserve(contact_.candidate_count());
+  input_.assign(std::max<std::size_t>(1, max_targets), fem::NodeTarget{});
+  merged_.assign(std::max<std::size_t>(1, max_targets) + contact_.candidate_count(), fem::NodeTarget{});
+  input_count_ = input_tool_count_ = 0;
+  node_mask_.assign(model.mesh.nodes_m.size(), 0);
+  tool_pose_valid_ = false;
+  contact_rounds_left_ = 0;
+  driven_.assign(merged_.size(), 0);
   driven_count_ = 0;
   steps_on_targets_ = 0;
   last_settled_ = stepper_.make_saved_state();
@@ -186,13 +209,50 @@ void FemRelaxer::configure(const fem::Model& model, const TrackerConfig& config,
   resumed_unsettled_ = false;
 }
 
-fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count) noexcept {
+fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count,
+                                    const std::array<double, 7>* tool_pose) noexcept {
   if (!stepper_.stats().valid) (void)restart();
-  tool_count = std::min(tool_count, targets.size());
+  input_count_ = std::min(targets.size(), input_.size());
+  input_tool_count_ = std::min(tool_count, input_count_);
+  std::copy_n(targets.begin(), input_count_, input_.begin());
+  tool_pose_valid_ = tool_pose != nullptr && contact_.enabled();
+  if (tool_pose_valid_) tool_pose_ = *tool_pose;
+  contacts_.clear();
+  contact_rounds_left_ = config_.contact_rounds;
+  if (tool_pose_valid_) (void)find_contacts();  // the tissue already touching where the tool is now
+  return load_targets();
+}
+
+std::size_t FemRelaxer::find_contacts() noexcept {
+  for (std::size_t i = 0; i < input_tool_count_; ++i) node_mask_[static_cast<std::size_t>(input_[i].node)] = 1;
+  for (const auto& c : contacts_) node_mask_[static_cast<std::size_t>(c.node)] = 1;
+  const std::size_t added = contact_.process_deformed(tool_pose_, true, stepper_.positions_m(), node_mask_, contacts_);
+  for (std::size_t i = 0; i < input_tool_count_; ++i) node_mask_[static_cast<std::size_t>(input_[i].node)] = 0;
+  for (const auto& c : contacts_) node_mask_[static_cast<std::size_t>(c.node)] = 0;
+  return added;
+}
+
+fem::TargetStatus FemRelaxer::load_targets() noexcept {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < input_tool_count_; ++i) {
+    merged_[n++] = input_[i];
+    node_mask_[static_cast<std::size_t>(input_[i].node)] = 1;
+  }
+  for (const auto& c : contacts_) {
+    merged_[n++] = {c.node, c.position_m, fem::kAllAxes};
+    node_mask_[static_cast<std::size_t>(c.node)] = 1;
+  }
+  const std::size_t tool_total = n;
+  // A visual target for a node the tool now drives is dropped: the tool's face is where it is.
+  for (std::size_t i = input_tool_count_; i < input_count_ && n < merged_.size(); ++i) {
+    if (node_mask_[static_cast<std::size_t>(input_[i].node)] == 0) merged_[n++] = input_[i];
+  }
+  for (std::size_t i = 0; i < tool_total; ++i) node_mask_[static_cast<std::size_t>(merged_[i].node)] = 0;
+  const std::span<const fem::NodeTarget> all(merged_.data(), n);
   // Both sets released first: a node may move from one to the other between frames.
   (void)stepper_.set_targets(tool_set_, {});
-  fem::TargetStatus status = stepper_.set_targets(driven_set_, targets.subspan(tool_count));
-  if (status == fem::TargetStatus::ok) status = stepper_.set_targets(tool_set_, targets.first(tool_count));
+  fem::TargetStatus status = stepper_.set_targets(driven_set_, all.subspan(tool_total));
+  if (status == fem::TargetStatus::ok) status = stepper_.set_targets(tool_set_, all.first(tool_total));
   if (status != fem::TargetStatus::ok) {
     (void)stepper_.set_targets(driven_set_, {});
     (void)stepper_.set_targets(tool_set_, {});
@@ -200,9 +260,9 @@ fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, st
     driven_count_ = 0;
     return status;
   }
-  tool_driven_ = tool_count > 0;
-  driven_count_ = std::min(targets.size(), driven_.size());
-  for (std::size_t i = 0; i < driven_count_; ++i) driven_[i] = targets[i].node;
+  tool_driven_ = tool_total > 0;
+  driven_count_ = std::min(n, driven_.size());
+  for (std::size_t i = 0; i < driven_count_; ++i) driven_[i] = merged_[i].node;
   steps_on_targets_ = 0;
   saved_on_targets_ = false;
   return status;
@@ -212,12 +272,20 @@ bool FemRelaxer::step(int n) noexcept {
   if (!stepper_.stats().valid) return false;
   const bool valid = stepper_.step_n(n);
   steps_on_targets_ += n;
+  // Heavier where the tissue has stiffened under the press (Stepper::stiffen_masses).
+  if (valid) (void)stepper_.stiffen_masses(config_.stiffening_det_f, config_.stiffening_exponent, config_.max_mass_scale);
   return valid;
 }
 
 bool FemRelaxer::check_settled() noexcept {
   const bool settled = steps_on_targets_ >= config_.min_steps_per_frame &&
                        settle_rule(config_, stepper_.relaxation(), total_mass_kg_, stepper_.stats());
+  // Settled, but the surface may have moved into the tool beside its footprint: that tissue is in
+  // contact too, and the FEM relaxes again with it driven.
+  if (settled && tool_pose_valid_ && contact_rounds_left_ > 0) {
+    --contact_rounds_left_;
+    if (find_contacts() > 0 && load_targets() == fem::TargetStatus::ok) return false;
+  }
   if (settled && !saved_on_targets_) {
     stepper_.save_state(last_settled_);
     saved_on_targets_ = true;
@@ -229,6 +297,7 @@ bool FemRelaxer::check_settled() noexcept {
 bool FemRelaxer::restart() noexcept {
   // The same kept state twice in a row without settling in between would fail the same way.
   if (last_settled_.present && !resumed_unsettled_ && stepper_.restore_state(last_settled_)) {
+    (void)stepper_.stiffen_masses(config_.stiffening_det_f, config_.stiffening_exponent, config_.max_mass_scale);
     resumed_unsettled_ = true;
     steps_on_targets_ = 0;
     return true;
@@ -269,7 +338,7 @@ void Tracker::configure(const fem::Model& model, const pose::BoardSpec& board,
   auto& m = *impl_;
   m.config = config;
   m.vision.configure(model, board, intrinsics, config, std::move(ground_truth));
-  m.fem.configure(model, config, m.vision.max_targets());
+  m.fem.configure(model, board.T_board_model, config, m.vision.max_targets());
   health_ = TrackerHealth{};
 }
 
@@ -297,7 +366,8 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
     s.max_displacement_m = m.fem.stepper().stats().max_displacement_m;
     return s;
   }
-  if (m.fem.apply(targets, m.vision.tool_target_count()) != fem::TargetStatus::ok) {
+  if (m.fem.apply(targets, m.vision.tool_target_count(), frame.tool_pose_valid ? &frame.tool_pose : nullptr) !=
+      fem::TargetStatus::ok) {
     s.outcome = FrameOutcome::kHeld;
     ++health_.held;
     return s;
@@ -315,6 +385,8 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   }
   const fem::StepStats& st = m.fem.stepper().stats();
   s.fem_steps = steps;
+  s.contact_targets = static_cast<std::uint32_t>(m.fem.contact_count());
+  s.mass_scale = m.fem.stepper().mass_scale();
   s.residual = st.residual;
   s.max_displacement_m = st.max_displacement_m;
   s.fem_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - t2).count();

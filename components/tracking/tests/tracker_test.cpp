@@ -267,7 +267,7 @@ TEST(FemRelaxer, RestartsFromTheLastSettledStateThenFromRest) {
   TrackerConfig c;
   c.stepper.threads = 1;
   FemRelaxer fem;
-  fem.configure(model, c, 8);
+  fem.configure(model, Eigen::Isometry3d::Identity(), c, 8);
   const std::int32_t centre = correspondence::testing::slab_node(kNx / 2, kNy / 2, kNz);
   auto press = [&](double depth_m) {
     Eigen::Vector3f p = model.mesh.nodes_m[static_cast<std::size_t>(centre)].cast<float>();

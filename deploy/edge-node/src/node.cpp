@@ -64,6 +64,8 @@ struct TargetPacket {
   FrameMeta meta;                        // meta.targets: how many of `targets` are set
   std::uint32_t tool_count = 0;          // the first tool_count targets are the tool's
   std::vector<fem::NodeTarget> targets;  // capacity: keypoints + tool candidates
+  bool tool_pose_valid = false;          // the frame's kinematic tool pose, for contact in the FEM
+  std::array<double, 7> tool_pose{};
 };
 
 // The frame the FEM relaxes toward, and how long it has (fem_step's own state).
@@ -412,7 +414,7 @@ void Node::configure() {
     traj = pose::Trajectory::load(rec_dir_ / "groundtruth.txt");
   }
   vision_.configure(model_, board_, intr_, track_cfg_, std::move(traj));
-  fem_.configure(model_, track_cfg_, vision_.max_targets());
+  fem_.configure(model_, board_.T_board_model, track_cfg_, vision_.max_targets());
   warm_up();
   rep_.fem_threads = fem_.stepper().threads();
   for (const float m : fem_.stepper().node_masses_kg()) fem_mass_kg_ += m;
@@ -636,6 +638,8 @@ void Node::correspondence_task(const rt::TickContext&) noexcept {
       p.targets[m.targets++] = t;
     }
     p.tool_count = static_cast<std::uint32_t>(std::min<std::size_t>(vision_.tool_target_count(), m.targets));
+    p.tool_pose_valid = f.tool_pose_valid;
+    p.tool_pose = f.tool_pose;
     // Colour frame kept for an overlay every N frames (ring of two, tagged by sequence).
     const int n = cfg_.output.overlay_every_n_frames;
     if (n > 0 && !opt_.out_dir.empty() && vision_frames_ % static_cast<std::uint64_t>(n) == 0) {
@@ -662,7 +666,8 @@ void Node::fem_task(const rt::TickContext&) noexcept {
     cur_.has_frame = true;
     cur_.meta = p.meta;
     if (p.meta.usable) {
-      if (fem_.apply(std::span<const fem::NodeTarget>(p.targets.data(), p.meta.targets), p.tool_count) != fem::TargetStatus::ok) {
+      if (fem_.apply(std::span<const fem::NodeTarget>(p.targets.data(), p.meta.targets), p.tool_count,
+                     p.tool_pose_valid ? &p.tool_pose : nullptr) != fem::TargetStatus::ok) {
         cur_.meta.usable = false;
       }
     }

@@ -42,6 +42,15 @@ class ToolTargets {
   // `tx ty tz qx qy qz qw`. An invalid or non-finite pose, or no instrument configured, gives none.
   std::size_t process(const std::array<double, 7>& T_board_tool, bool valid, TargetList& out) noexcept;
 
+  // Contact of the DEFORMED surface (model frame, one position per mesh node): every candidate whose
+  // current position lies inside the tool by more than the margin and whose `skip` entry is 0 gets a
+  // target, its current position projected along the axis onto the face or rim (where it touches,
+  // it sticks). Appended to `out` (not cleared); returns how many were added. Tissue dragged down
+  // beside the footprint would otherwise pass through the tool and fold the elements at its rim.
+  std::size_t process_deformed(const std::array<double, 7>& T_board_tool, bool valid,
+                               std::span<const Eigen::Vector3f> positions_m, std::span<const std::uint8_t> skip,
+                               TargetList& out) noexcept;
+
   [[nodiscard]] bool enabled() const noexcept { return radius_m_ > 0.0; }
   // Capacity a TargetList for process() needs.
   [[nodiscard]] std::size_t candidate_count() const noexcept { return nodes_.size(); }
@@ -51,6 +60,11 @@ class ToolTargets {
   Eigen::Isometry3d T_model_board_ = Eigen::Isometry3d::Identity();
   std::vector<std::int32_t> nodes_;
   std::vector<Eigen::Vector3d> rest_m_;
+
+  // The tool's pose in the model frame from `tx ty tz qx qy qz qw`; false if invalid or not finite.
+  bool model_from_tool(const std::array<double, 7>& pose, bool valid, Eigen::Isometry3d& T_model_tool) const noexcept;
+  // Target for a point p (tool frame) inside the tool, else false.
+  bool project(const Eigen::Isometry3d& T_model_tool, const Eigen::Vector3d& p_tool, Eigen::Vector3f& target_m) const noexcept;
 };
 
 }  // namespace tt::correspondence

@@ -194,6 +194,16 @@ class Stepper {
   [[nodiscard]] double predicted_rate() const noexcept;
   // The node masses stepped with (physical or fictitious), kg.
   [[nodiscard]] std::span<const float> node_masses_kg() const noexcept;
+
+  // Real-time safe, quasi-static only, between steps. Compressed elements stiffen (neo-Hookean)
+  // far beyond the small-strain stiffness the fictitious masses were sized for, and the precomputed
+  // step would then overshoot and invert them. Every node of an element whose det F is below
+  // `det_ref` gets its configured mass times (det_ref / det F)^exponent (at most max_scale; the
+  // largest over its elements), every other node its configured mass; momentum is kept. The
+  // equilibrium does not depend on fictitious masses: this changes only how it is reached, and
+  // only near the compressed elements. Returns the largest factor applied (1 for dynamic relaxation).
+  double stiffen_masses(double det_ref, double exponent, double max_scale) noexcept;
+  [[nodiscard]] double mass_scale() const noexcept;
   [[nodiscard]] int threads() const noexcept;
 
   // Real-time safe. Replaces the targets of set `set` (nodes no longer listed become free, keeping

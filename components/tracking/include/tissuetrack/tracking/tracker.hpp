@@ -10,6 +10,7 @@
 // configure() allocates and may throw. process_frame() is noexcept and keeps to preallocated
 // buffers of its own; the pose detector (OpenCV) and the correspondence octree (PCL) allocate
 // inside (docs/decisions/0452-vision-stage-allocation.md), so it runs on the vision stage.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -54,6 +55,17 @@ struct TrackerConfig {
   // The instrument whose kinematic pose frames carry (tool.yaml of a recording); diameter 0: none.
   // Used when matcher.tool_kinematics is on.
   correspondence::ToolShape tool;
+  // Tool contact on the deformed surface (FemRelaxer): on a settled state, surface nodes that have
+  // moved into the tool join the tool's targets and the FEM relaxes again, at most this many times
+  // per frame (0: only nodes whose rest position the tool occupies are driven).
+  int contact_rounds = 4;
+  // Quasi-static: compressed elements stiffen (neo-Hookean) beyond the small-strain stiffness the
+  // fictitious masses were sized for, and the precomputed step would overshoot and invert them. Once
+  // an element's det F falls below stiffening_det_f the masses of its nodes are scaled by
+  // (stiffening_det_f / det F)^stiffening_exponent, at most max_mass_scale (Stepper::stiffen_masses).
+  double stiffening_det_f = 0.8;
+  double stiffening_exponent = 2.0;
+  double max_mass_scale = 64.0;
 };
 
 enum class FrameOutcome : std::uint8_t {
@@ -71,6 +83,8 @@ struct FrameSummary {
   std::uint32_t deformed_targets = 0;
   std::uint32_t tool_targets = 0;     // nodes driven by the kinematic tool pose (also in targets)
   std::uint32_t replaced_targets = 0; // visual targets dropped for nodes a tool target drives
+  std::uint32_t contact_targets = 0;  // nodes the tool drove by contact with the deformed surface (FemRelaxer)
+  double mass_scale = 1.0;            // fictitious mass scale the FEM ended the frame with
   int fem_steps = 0;
   bool settled = false;
   double residual = 0.0;
@@ -152,17 +166,26 @@ class VisionFrontEnd {
 // settle rule. configure() allocates and may throw; the rest is real-time safe.
 class FemRelaxer {
  public:
-  void configure(const fem::Model& model, const TrackerConfig& config, std::size_t max_targets);
+  // `T_board_model` places the model on the board, where the tool pose is given (contact).
+  void configure(const fem::Model& model, const Eigen::Isometry3d& T_board_model, const TrackerConfig& config,
+                 std::size_t max_targets);
   // New targets (nodes no longer listed become free); the previous state is the warm start. The
   // first `tool_count` are the tool's, held in a set of their own: with the tool kinematics the
   // force of the tool is the reaction of the nodes it drives, not of the visual anchors around it
   // (which carry part of the load back). After an invalid state the stepper first restarts
   // (restart()), and the targets ramp in from there.
-  fem::TargetStatus apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count = 0) noexcept;
+  // With the frame's tool pose (board frame, `tx ty tz qx qy qz qw`) and the tool configured, the
+  // tool also drives every surface node of the current (deformed) state inside it, and later ones
+  // that move into it before the frame settles (TrackerConfig::contact_rounds); a visual target for
+  // such a node is dropped.
+  fem::TargetStatus apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count = 0,
+                          const std::array<double, 7>* tool_pose = nullptr) noexcept;
   // Steps n steps; false once invalid.
   bool step(int n) noexcept;
-  // Steps taken on the current targets satisfy the settle rule (settle_rule()). The first settled
-  // state on each set of targets is kept as the state to restart from.
+  // Steps taken on the current targets satisfy the settle rule (settle_rule()) and no surface node
+  // has moved into the tool (or the frame's contact rounds are spent); on new contact the targets
+  // grow and it is false. The first settled state on each set of targets is kept as the state to
+  // restart from.
   bool check_settled() noexcept;
   // Valid again after an invalid state: from the last settled state (a deep press goes on from
   // where it was instead of ramping in again from rest), or from rest if there is none or if the
@@ -177,10 +200,27 @@ class FemRelaxer {
   // visual targets' (what the measured surface exerts on the model).
   [[nodiscard]] int force_set() const noexcept { return tool_driven_ ? tool_set_ : driven_set_; }
   [[nodiscard]] std::span<const std::int32_t> driven_nodes() const noexcept { return {driven_.data(), driven_count_}; }
+  // Tool-driven nodes of the current targets found by contact with the deformed surface.
+  [[nodiscard]] std::size_t contact_count() const noexcept { return contacts_.size(); }
 
  private:
+  // The frame's targets with the contact nodes into the stepper's sets.
+  fem::TargetStatus load_targets() noexcept;
+  // Adds the surface nodes now inside the tool; how many.
+  std::size_t find_contacts() noexcept;
+
   TrackerConfig config_;
   fem::Stepper stepper_;
+  correspondence::ToolTargets contact_;
+  correspondence::TargetList contacts_;        // this frame's contact targets
+  std::vector<fem::NodeTarget> input_;         // this frame's targets as given
+  std::size_t input_count_ = 0, input_tool_count_ = 0;
+  std::vector<fem::NodeTarget> merged_;        // input tool targets, contacts, then visual ones
+  std::vector<std::uint8_t> node_mask_;        // per mesh node: tool-driven (scratch, all 0 between uses)
+  std::array<double, 7> tool_pose_{};
+  bool tool_pose_valid_ = false;
+  int contact_rounds_left_ = 0;
+
   int driven_set_ = -1;
   int tool_set_ = -1;
   bool tool_driven_ = false;
