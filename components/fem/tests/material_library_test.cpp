@@ -21,10 +21,10 @@ TEST(Materials, ShippedFileHoldsSeedTableOne) {
   EXPECT_EQ(b.youngs_modulus_pa, 1085.0);
   EXPECT_EQ(b.poisson_ratio, 0.48);
   EXPECT_EQ(k.name, "kidney");
-  // No law given: Saint-Venant-Kirchhoff, as before the choice existed.
-  EXPECT_EQ(s.law, Law::svk);
-  EXPECT_EQ(k.law, Law::svk);
-  EXPECT_EQ(b.law, Law::svk);
+  // Neo-Hookean: SVK inverts under the presses that reach red (decision 0307).
+  EXPECT_EQ(s.law, Law::neo_hookean);
+  EXPECT_EQ(k.law, Law::neo_hookean);
+  EXPECT_EQ(b.law, Law::neo_hookean);
 }
 
 std::filesystem::path write_materials(const std::string& body) {

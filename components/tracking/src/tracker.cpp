@@ -189,7 +189,7 @@ void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_b
   }
   total_mass_kg_ = std::accumulate(model.node_mass_kg.begin(), model.node_mass_kg.end(), 0.0);
   contact_ = correspondence::ToolTargets{};
-  if (config.matcher.tool_kinematics && config.tool.diameter_m > 0.0 && config.contact_rounds > 0) {
+  if (config.matcher.tool_kinematics && config.tool.diameter_m > 0.0) {
     const std::span<const std::int32_t> held = support ? std::span<const std::int32_t>(support->nodes) : std::span<const std::int32_t>();
     contact_.configure(model, T_board_model, config.tool, config.matcher.tool_contact_margin_m, held);
   }
@@ -284,7 +284,12 @@ bool FemRelaxer::check_settled() noexcept {
   // contact too, and the FEM relaxes again with it driven.
   if (settled && tool_pose_valid_ && contact_rounds_left_ > 0) {
     --contact_rounds_left_;
-    if (find_contacts() > 0 && load_targets() == fem::TargetStatus::ok) return false;
+    // The frame's minimum steps are already done: only the new contacts' ramp and the settle rule remain.
+    const std::int64_t steps = steps_on_targets_;
+    if (find_contacts() > 0 && load_targets() == fem::TargetStatus::ok) {
+      steps_on_targets_ = steps;
+      return false;
+    }
   }
   if (settled && !saved_on_targets_) {
     stepper_.save_state(last_settled_);
