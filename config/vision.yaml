@@ -42,6 +42,7 @@ tracking:
   stiffening_det_f: 0.8         # quasi-static: below this det F an element's nodes get heavier fictitious masses, (0.8 / det F)^exponent ...
   stiffening_exponent: 2.0     # ... so compressed, stiffened elements do not overshoot and invert (decision 0307)
   max_mass_scale: 64            # ... at most this factor
+  stiffening_interval_steps: 8  # ... updated every this many steps, in the node (24 a tick) as in `track` (decision 0307)
   contact_rounds: 4             # settled states re-checked for surface nodes moved into the tool, per frame (decision 0307)
   settle_residual: 0.1          # out-of-balance force / driving force below which a frame is settled (quasi-static: a force error < 1%, decision 0204)
   settle_tolerance_m: 3.0e-4    # m; quasi-static: and the estimated distance to equilibrium this small (a bound 5-17x the true error: 0.02-0.06 mm; decision 0204)

@@ -39,6 +39,8 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
   c.stiffening_det_f = s.in_range("stiffening_det_f", c.stiffening_det_f, 0.01, 1.0, "");
   c.stiffening_exponent = s.in_range("stiffening_exponent", c.stiffening_exponent, 0.0, 8.0, "");
   c.max_mass_scale = s.in_range("max_mass_scale", c.max_mass_scale, 1.0, 10000.0, "");
+  c.stiffening_interval_steps = static_cast<int>(
+      s.integer_in_range("stiffening_interval_steps", c.stiffening_interval_steps, 1, 10000, "steps"));
   c.damping = s.choice("damping", "model", {"model", "slowest_mode"}) == "slowest_mode"
                   ? TrackerConfig::Damping::kSlowestMode
                   : TrackerConfig::Damping::kModel;
@@ -270,11 +272,17 @@ fem::TargetStatus FemRelaxer::load_targets() noexcept {
 
 bool FemRelaxer::step(int n) noexcept {
   if (!stepper_.stats().valid) return false;
-  const bool valid = stepper_.step_n(n);
-  steps_on_targets_ += n;
-  // Heavier where the tissue has stiffened under the press (Stepper::stiffen_masses).
-  if (valid) (void)stepper_.stiffen_masses(config_.stiffening_det_f, config_.stiffening_exponent, config_.max_mass_scale);
-  return valid;
+  const int interval = std::max(1, config_.stiffening_interval_steps);
+  for (int done = 0; done < n;) {
+    const int k = std::min(interval, n - done);
+    const bool valid = stepper_.step_n(k);
+    steps_on_targets_ += k;
+    done += k;
+    if (!valid) return false;
+    // Heavier where the tissue has stiffened under the press (Stepper::stiffen_masses).
+    (void)stepper_.stiffen_masses(config_.stiffening_det_f, config_.stiffening_exponent, config_.max_mass_scale);
+  }
+  return true;
 }
 
 bool FemRelaxer::check_settled() noexcept {

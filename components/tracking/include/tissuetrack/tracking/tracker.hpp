@@ -66,6 +66,9 @@ struct TrackerConfig {
   double stiffening_det_f = 0.8;
   double stiffening_exponent = 2.0;
   double max_mass_scale = 64.0;
+  // Steps between those mass updates, whatever the caller's step count per call: the node (24
+  // steps a tick) and `track` (16 between settle checks) then step the same way.
+  int stiffening_interval_steps = 8;
 };
 
 enum class FrameOutcome : std::uint8_t {
