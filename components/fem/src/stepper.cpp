@@ -761,7 +761,10 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   s.n_threads = config.threads;
   s.arrivals = std::make_unique<Arrival[]>(static_cast<std::size_t>(s.n_threads));
   for (int t = 1; t < s.n_threads; ++t) {
-    s.workers.emplace_back([&s, t] { s.worker_main(t); });
+    s.workers.emplace_back([&s, t, start = config.on_worker_start] {
+      if (start) start(t);
+      s.worker_main(t);
+    });
   }
 }
 

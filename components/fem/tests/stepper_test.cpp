@@ -1,7 +1,10 @@
 #include "tissuetrack/fem/stepper.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -153,6 +156,29 @@ TEST(Stepper, BitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(reaction[0], reaction[1]);
   EXPECT_GT(st[0].strain_energy_j, 0.0);
   EXPECT_LT(reaction[0].z(), 0.0);  // the tool pushes down
+}
+
+TEST(Stepper, EachWorkerRunsTheStartHookInItsOwnThreadBeforeItSteps) {
+  const Indent ind;
+  auto cfg = ind.config(3);
+  std::mutex m;
+  std::vector<int> workers;
+  std::vector<std::thread::id> ids;
+  cfg.on_worker_start = [&](int worker) {
+    const std::lock_guard<std::mutex> lock(m);
+    workers.push_back(worker);
+    ids.push_back(std::this_thread::get_id());
+  };
+  Stepper s;
+  s.configure(ind.model, cfg);
+  ind.apply(s, 0.001f);
+  ASSERT_TRUE(s.step_n(4));  // needs every worker, so each has run the hook
+  const std::lock_guard<std::mutex> lock(m);
+  std::sort(workers.begin(), workers.end());
+  EXPECT_EQ(workers, (std::vector<int>{1, 2}));
+  ASSERT_EQ(ids.size(), 2u);
+  EXPECT_NE(ids[0], ids[1]);
+  for (const auto& id : ids) EXPECT_NE(id, std::this_thread::get_id());
 }
 
 TEST(Stepper, RampBlendsTargetsInLinearly) {

@@ -5,9 +5,10 @@
 #include <cmath>
 #include <csignal>
 #include <cstdarg>
-#include <thread>
 #include <cstdlib>
+#include <mutex>
 #include <numeric>
+#include <thread>
 #include <stdexcept>
 
 #include "internal.hpp"
@@ -210,7 +211,10 @@ class Node {
   // fem state (fem thread)
   FemProgress cur_;
   bool needs_reset_ = false;
-  std::atomic<std::uint64_t> fem_resets_{0}, fem_invalid_{0};
+  bool fem_idle_ = false;  // settled on the current targets (every contact round done): no stepping until new ones
+  std::atomic<std::uint64_t> fem_resets_{0}, fem_invalid_{0}, fem_ticks_{0}, fem_idle_ticks_{0};
+  std::mutex worker_setup_mutex_;  // start-up only: the stepper's workers report their real-time setup
+  std::vector<rt::SetupStep> worker_setup_;
 
   // labelling state (labelling thread)
   bool have_snap_ = false;  // snaps_->read_slot() holds a snapshot
@@ -414,6 +418,18 @@ void Node::configure() {
     traj = pose::Trajectory::load(rec_dir_ / "groundtruth.txt");
   }
   vision_.configure(model_, board_, intr_, track_cfg_, std::move(traj));
+  if (!opt_.fast && opt_.realtime_setup && (cfg_.fem.worker_priority > 0 || cfg_.fem.worker_cpu >= 0)) {
+    track_cfg_.stepper.on_worker_start = [this](int worker) {
+      const std::string who = "fem worker " + std::to_string(worker);
+      try {
+        rt::SetupReport r = rt::setup_current_thread(who, cfg_.fem.worker_priority, cfg_.fem.worker_cpu);
+        const std::lock_guard<std::mutex> lock(worker_setup_mutex_);
+        for (auto& s : r.steps) worker_setup_.push_back(std::move(s));
+      } catch (...) {
+        // Out of memory while reporting: the worker runs with the default policy.
+      }
+    };
+  }
   fem_.configure(model_, board_.T_board_model, track_cfg_, vision_.max_targets());
   warm_up();
   rep_.fem_threads = fem_.stepper().threads();
@@ -674,14 +690,24 @@ void Node::fem_task(const rt::TickContext&) noexcept {
     // Held frames (no usable correspondences) keep the previous targets: the tissue keeps its shape.
     cur_.ticks_since_targets = 0;
     cur_.steps_since_targets = 0;
+    fem_idle_ = false;
   }
   if (needs_reset_) {
     (void)fem_.restart();  // from the last settled state, else from rest
     needs_reset_ = false;
+    fem_idle_ = false;
     fem_resets_.fetch_add(1, std::memory_order_relaxed);
   }
-  const bool valid = fem_.step(cfg_.fem.steps_per_tick);
-  cur_.steps_since_targets += cfg_.fem.steps_per_tick;
+  // Once settled the state is the equilibrium within the settle rule; more steps would only spend
+  // the CPU the other stages (and a second FEM thread) need.
+  bool valid = fem_.stepper().stats().valid;
+  fem_ticks_.fetch_add(1, std::memory_order_relaxed);
+  if (!fem_idle_) {
+    valid = fem_.step(cfg_.fem.steps_per_tick);
+    cur_.steps_since_targets += cfg_.fem.steps_per_tick;
+  } else {
+    fem_idle_ticks_.fetch_add(1, std::memory_order_relaxed);
+  }
   ++cur_.ticks_since_targets;
   if (valid) {
     if (pub_) pub_->assert_liveliness();
@@ -698,7 +724,8 @@ void Node::fem_task(const rt::TickContext&) noexcept {
   s.residual = static_cast<float>(st.residual);
   s.error_bound_m = static_cast<float>(st.error_bound_m);
   s.speed_m_per_s = static_cast<float>(speed);
-  s.settled = fem_.check_settled();  // the tracker's settle rule (vision.yaml, tracking)
+  s.settled = fem_idle_ || fem_.check_settled();  // the tracker's settle rule (vision.yaml, tracking)
+  fem_idle_ = s.settled && valid;
   s.q = labelling::fem_quantities(fem_.stepper(), fem_.force_set(), fem_.driven_nodes());
   const auto pos = fem_.stepper().positions_m();
   const auto disp = fem_.stepper().displacements_m();
@@ -999,6 +1026,11 @@ RunReport Node::run() {
     last_publish_ns_ = last_frame_ns_.load();
     start_ns_ = last_frame_ns_;
     rt::SetupReport tr = sched_->start_threads(to);  // start_ns_ stays as set: the threads read it
+    {
+      // The workers ran their setup before the warm-up's first step, which needs them.
+      const std::lock_guard<std::mutex> lock(worker_setup_mutex_);
+      tr.steps.insert(tr.steps.end(), worker_setup_.begin(), worker_setup_.end());
+    }
     bool all_prio = true, all_aff = true;
     for (const auto& s : tr.steps) {
       rep_.rt_setup.push_back((s.ok ? "ok: " : "refused: ") + s.what + (s.detail.empty() ? "" : " (" + s.detail + ")"));
@@ -1052,6 +1084,8 @@ RunReport Node::run() {
   rep_.unsettled = unsettled_.load();
   rep_.fem_invalid = fem_invalid_.load();
   rep_.fem_resets = fem_resets_.load();
+  rep_.fem_ticks = fem_ticks_.load();
+  rep_.fem_idle_ticks = fem_idle_ticks_.load();
   rep_.camera_lost_events = camera_lost_events_.load();
   rep_.safe_entries = safe_entries_.load();
   rep_.degraded_entries = degraded_entries_.load();

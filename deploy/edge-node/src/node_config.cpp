@@ -38,6 +38,8 @@ NodeConfig load_node_config(const std::filesystem::path& file, const std::filesy
   c.fem.threads = static_cast<int>(f.integer_in_range("threads", c.fem.threads, 1, 8, ""));
   c.fem.steps_per_tick = static_cast<int>(f.integer_in_range("steps_per_tick", c.fem.steps_per_tick, 1, 100000, "steps"));
   c.fem.max_relax_ticks = static_cast<int>(f.integer_in_range("max_relax_ticks", c.fem.max_relax_ticks, 1, 1000, "ticks"));
+  c.fem.worker_cpu = static_cast<int>(f.integer_in_range("worker_cpu", c.fem.worker_cpu, -1, 1023, "CPU number"));
+  c.fem.worker_priority = static_cast<int>(f.integer_in_range("worker_priority", c.fem.worker_priority, 0, 99, "SCHED_FIFO priority"));
   f.finish();
 
   tt::config::Section h = n.section("health");

@@ -30,8 +30,10 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
                esc(r.source).c_str(), r.mode.c_str(), esc(r.stop_reason).c_str(), r.exit_code);
   std::fprintf(f, "  \"model\": {\"id\": \"%s\", \"elements\": %zu, \"nodes\": %zu, \"surface_vertices\": %zu},\n",
                esc(r.model_id).c_str(), r.model_elements, r.model_nodes, r.surface_vertices);
-  std::fprintf(f, "  \"fem\": {\"threads\": %d, \"steps_per_tick\": %d, \"tool_kinematics\": %s, \"invalid_steps\": %" PRIu64 ", \"resets\": %" PRIu64 "},\n",
-               r.fem_threads, r.steps_per_tick, r.tool_kinematics ? "true" : "false", r.fem_invalid, r.fem_resets);
+  std::fprintf(f, "  \"fem\": {\"threads\": %d, \"steps_per_tick\": %d, \"tool_kinematics\": %s, \"invalid_steps\": %" PRIu64
+                 ", \"resets\": %" PRIu64 ", \"ticks\": %" PRIu64 ", \"idle_ticks\": %" PRIu64 "},\n",
+               r.fem_threads, r.steps_per_tick, r.tool_kinematics ? "true" : "false", r.fem_invalid, r.fem_resets, r.fem_ticks,
+               r.fem_idle_ticks);
   std::fprintf(f, "  \"wall_s\": %.3f,\n  \"run_s\": %.3f,\n  \"processed_fps\": %.2f,\n", r.wall_s, r.run_s, r.fps);
   std::fprintf(f, "  \"end_to_end_latency_ms\": {\"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f},\n", r.latency_p50_ms,
                r.latency_p99_ms, r.latency_max_ms);
@@ -110,9 +112,9 @@ void print_summary(const RunReport& r, std::FILE* out) {
                100.0 * r.deadline_miss_fraction, r.source_dropped);
   std::fprintf(out, "health: %" PRIu64 " camera-lost, %" PRIu64 " SAFE (%" PRIu64 " left), %" PRIu64 " DEGRADED, %" PRIu64
                " back to RUNNING; pose %" PRIu64 " valid / %" PRIu64 " not; FEM %" PRIu64 " resets, %" PRIu64
-               " frames labelled before it settled\n",
+               " frames labelled before it settled, idle (settled) on %.1f %% of its ticks\n",
                r.camera_lost_events, r.safe_entries, r.safe_exits, r.degraded_entries, r.recoveries, r.pose_valid, r.pose_invalid,
-               r.fem_resets, r.unsettled);
+               r.fem_resets, r.unsettled, r.fem_ticks > 0 ? 100.0 * static_cast<double>(r.fem_idle_ticks) / static_cast<double>(r.fem_ticks) : 0.0);
   std::fprintf(out, "labels (%s): risk-free %" PRIu64 ", minimal %" PRIu64 ", potential %" PRIu64 ", risk %" PRIu64
                ", unknown %" PRIu64 "\n",
                r.label_model.empty() ? "no label model" : r.label_model.c_str(), r.level_counts[0], r.level_counts[1],

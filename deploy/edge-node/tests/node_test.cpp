@@ -24,6 +24,8 @@ const testing::SyntheticRecording& recording() {
 RunOptions options(const std::filesystem::path& out) {
   RunOptions o;
   o.config = load_node_config(recording().node_yaml, tt::config::default_config_dir());
+  // The slab is no kidney: the shipped kidney label model does not apply to it.
+  o.config.label_model = recording().dir.parent_path() / "no_label_model_for_the_slab.yaml";
   o.source = "replay:" + recording().dir.string();
   o.fast = true;
   o.out_dir = out;
@@ -49,13 +51,16 @@ TEST(EdgeNode, FastRunProcessesEveryFrameAndWritesTheReport) {
   EXPECT_EQ(r.frames_dropped + r.frames_superseded, 0u);
   EXPECT_EQ(r.pose_valid, static_cast<std::uint64_t>(kFrames));
   EXPECT_EQ(r.fem_resets, 0u);
-  // No label model for the slab's tissue in this configuration: every level UNKNOWN, said why.
+  // No label model for the slab: every level UNKNOWN, said why.
   EXPECT_EQ(r.level_counts[4], static_cast<std::uint64_t>(kFrames));
   // Every frame is counted once: with a trusted force, or under the reason it had none.
   const ForceTrust& ft = r.force;
   EXPECT_EQ(ft.trusted + ft.safe + ft.fem_invalid + ft.no_targets + ft.unsettled + ft.refused, r.frames_processed);
   EXPECT_GT(ft.trusted, 0u);
   EXPECT_EQ(ft.safe + ft.fem_invalid, 0u);
+  // Settled frames leave the FEM idle until the next targets (the slab settles well within a frame).
+  EXPECT_GT(r.fem_idle_ticks, 0u);
+  EXPECT_LT(r.fem_idle_ticks, r.fem_ticks);
   // On the manual clock a frame is handed off a whole number of ticks after capture, within its period.
   EXPECT_GT(r.latency_p50_ms, 0.0);
   EXPECT_LE(r.latency_max_ms, 33.4);
@@ -63,7 +68,7 @@ TEST(EdgeNode, FastRunProcessesEveryFrameAndWritesTheReport) {
   for (const auto& t : r.tasks) EXPECT_GT(t.runs, 0u) << t.name;
   const std::string json = slurp(out / "report.json");
   for (const char* key : {"\"end_to_end_latency_ms\"", "\"p50\"", "\"p99\"", "\"max\"", "\"deadline_miss_fraction\"",
-                          "\"fem_step\"", "\"frames\"", "\"digest\"", "\"force\": {\"trusted\""}) {
+                          "\"fem_step\"", "\"frames\"", "\"digest\"", "\"force\": {\"trusted\"", "\"idle_ticks\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " missing in\n" << json;
   }
   EXPECT_TRUE(std::filesystem::exists(out / "plot.png"));

@@ -14,6 +14,7 @@
 // step_n, outputs); with threads > 1 the stepper runs its own persistent worker threads, started in
 // configure(), and results are bit-identical for any thread count.
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <span>
@@ -87,6 +88,9 @@ struct QuasiStaticConfig {
 
 struct StepperConfig {
   int threads = 2;  // 1..8, including the calling thread
+  // Runs first in each worker thread (1 .. threads - 1), before its first step: where a real-time
+  // caller gives the workers their priority and CPU. Must not throw.
+  std::function<void(int worker)> on_worker_start;
   Relaxation relaxation = Relaxation::dynamic;
   QuasiStaticConfig quasi_static;  // used when relaxation == quasi_static
   Damping damping;                 // used when relaxation == dynamic (kind also for quasi_static)

@@ -114,6 +114,7 @@ struct RunReport {
   std::vector<TaskFigures> tasks;
   std::uint64_t pose_valid = 0, pose_invalid = 0, held_frames = 0, unsettled = 0;
   std::uint64_t fem_invalid = 0, fem_resets = 0;
+  std::uint64_t fem_ticks = 0, fem_idle_ticks = 0;  // fem_step runs, and those that did not step (settled)
   std::uint64_t camera_lost_events = 0, safe_entries = 0, degraded_entries = 0, recoveries = 0;
   std::uint64_t safe_exits = 0;  // SAFE left for DEGRADED or RUNNING: labels computed again (recoveries: back to RUNNING)
   std::uint64_t unknown_labels = 0, safe_unknown_published = 0;

@@ -18,6 +18,11 @@ struct FemTaskConfig {
   int threads = 1;                        // stepper threads incl. the fem_step thread (1..8); overrides tracking.fem_threads
   int steps_per_tick = 24;                // TLED steps per fem_step run (the budget)
   int max_relax_ticks = 6;                // label a frame at the latest this many ticks after its targets
+  // Where the stepper's other threads run (live, with real-time setup); the fem_step thread has its
+  // group's CPU and priority. The workers step in lockstep with it, so a worker left at the default
+  // policy stalls every step whenever a real-time task holds its CPU.
+  int worker_cpu = -1;                    // -1: any CPU
+  int worker_priority = 0;                // SCHED_FIFO 1..99; 0: the default policy
 };
 
 struct HealthConfig {
