@@ -24,8 +24,6 @@ const testing::SyntheticRecording& recording() {
 RunOptions options(const std::filesystem::path& out) {
   RunOptions o;
   o.config = load_node_config(recording().node_yaml, tt::config::default_config_dir());
-  // The slab is no kidney: the shipped kidney label model does not apply to it.
-  o.config.label_model = recording().dir.parent_path() / "no_label_model_for_the_slab.yaml";
   o.source = "replay:" + recording().dir.string();
   o.fast = true;
   o.out_dir = out;

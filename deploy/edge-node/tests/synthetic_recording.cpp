@@ -88,7 +88,9 @@ SyntheticRecording make_synthetic_recording(const std::filesystem::path& root, i
   write_text(root / "vision.yaml", "pose:\n  source: groundtruth\ncorrespondence:\n  crop_margin_m: 0.010\n");
   const std::filesystem::path cfg = tt::config::default_config_dir();
   r.node_yaml = root / "node.yaml";
-  write_text(r.node_yaml, "node:\n  tissue: kidney\n  model: slab.ttm\n  board: board.yaml\n  vision: vision.yaml\n"
+  write_text(r.node_yaml, "node:\n  tissue: kidney\n  model: slab.ttm\n"
+                          // The slab is no kidney: the shipped kidney label model does not apply to it.
+                          "  label_model: no_label_model_for_the_slab.yaml\n  board: board.yaml\n  vision: vision.yaml\n"
                           "  tasks: " + (cfg / "tasks.yaml").string() + "\n  publish: " + (cfg / "publish.yaml").string() +
                           "\n  dds: " + std::string(dds ? "true" : "false") + "\n  output:\n    overlay_every_n_frames: 10\n");
   return r;
