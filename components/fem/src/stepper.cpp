@@ -877,8 +877,11 @@ double Stepper::stiffen_masses(double det_ref, double exponent, double max_scale
     const float m = s.base_mass[n] * s.node_scale[n];
     largest = std::max(largest, s.node_scale[n]);
     if (m == s.mass[n]) continue;
-    // Momentum kept: a node made heavier slows down, and the kinetic energy never grows by it.
-    const float keep = s.mass[n] / m;
+    // The kinetic energy must never grow by it: a node made heavier keeps its momentum (slows
+    // down), one made lighter keeps its velocity. Momentum kept there too would multiply the
+    // energy of a decompressing node by the mass ratio (up to max_scale), which the energy check
+    // rightly reports as unstable.
+    const float keep = std::min(1.0f, s.mass[n] / m);
     for (int ax = 0; ax < 3; ++ax) s.v[ax][n] *= keep;
     s.mass[n] = m;
     s.inv_mass[n] = 1.0f / m;

@@ -214,6 +214,25 @@ TEST(QuasiStatic, WarmStartSettlesASmallChangeQuickly) {
   EXPECT_LT(warm * 10, cold * 7) << "warm " << warm << ", cold " << cold;
 }
 
+TEST(QuasiStatic, MassesMadeLighterNeverAddKineticEnergy) {
+  const Block b;
+  Stepper s;
+  s.configure(b.model, b.config(Relaxation::quasi_static, 1, 20, b.tool));
+  b.drive(s, b.tool, -0.003);
+  ASSERT_TRUE(s.step_n(10));
+  // Every compressed element's nodes 64x heavier, then the press moving on with them.
+  EXPECT_EQ(s.stiffen_masses(0.999, 60.0, 64.0), 64.0);
+  ASSERT_TRUE(s.step_n(30));
+  const double moving = s.stats().kinetic_energy_j;
+  ASSERT_GT(moving, 0.0);
+  // Back to the configured masses (the tissue decompressed): the nodes keep their velocity. Kept
+  // momentum would be 64x the speed and energy, and the state reported unstable.
+  EXPECT_EQ(s.stiffen_masses(0.999, 0.0, 64.0), 1.0);
+  ASSERT_TRUE(s.step()) << to_string(s.stats().reason);
+  EXPECT_LT(s.stats().kinetic_energy_j, moving);
+  EXPECT_GT(settle(s, 1e-6, 20000), 0);
+}
+
 TEST(QuasiStatic, BitIdenticalForOneAndTwoThreads) {
   const Block b;
   std::vector<Eigen::Vector3f> pos[2];
