@@ -13,9 +13,11 @@ node:
     scene: kidney           # `tissuetrack run` without arguments: this simulated scene, recorded once
     duration_s: 20          # s, in live mode
   fem:                      # the FEM task's budget; what it relaxes and the settle rule: vision.yaml, section tracking (as `track`)
-    threads: 1              # stepper threads incl. the fem_step thread; 1 leaves a core to vision
-    steps_per_tick: 24      # TLED steps per fem_step run (300 Hz): the budget per period
-    max_relax_ticks: 6      # ticks; a frame is labelled at the latest this long after its targets (144 steps: contact made or broken needs up to 128)
+    threads: 2              # stepper threads incl. the fem_step thread (decision 0307: deep presses need the second core)
+    worker_cpu: 0           # the second stepper thread on the vision core ...
+    worker_priority: 85     # ... above capture (80) and vision (70): it steps in lockstep with fem_step, and the FEM idles once settled
+    steps_per_tick: 32      # TLED steps per fem_step run (300 Hz): the budget per period (2 threads: about 2.6 ms)
+    max_relax_ticks: 8      # ticks; a frame is labelled at the latest this long after its targets (256 steps: a red press needs up to 240)
   health:
     camera_lost_s: 0.5      # s without a frame: camera lost, SAFE (label UNKNOWN)
     camera_lost_stop_s: 0   # s without a frame before the node stops with a failure (0: never)
