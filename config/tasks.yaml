@@ -24,8 +24,8 @@
 # that period, and the tasks due on one tick must fit before the group's next release.
 #
 # This table: base tick 300 Hz (3.333 ms). The camera delivers 30 Hz. Capture polls the camera every
-# tick (a frame waits at most one tick); pose and correspondence run once per frame period, one tick
-# after the tick on which the node expects the frame. The FEM stepper runs every tick (a fixed budget
+# tick (a frame waits at most one tick); pose and correspondence run once per frame period, on the tick
+# on which the node expects the frame, after capture. The FEM stepper runs every tick (a fixed budget
 # of explicit TLED steps, relaxing toward the newest targets). Labelling checks every tick and labels
 # a frame as soon as the FEM has settled on its targets (deploy/edge-node/README.md,
 # docs/decisions/0600-edge-node-frame-flow.md).
@@ -66,13 +66,13 @@ tasks:
   - name: pose
     group: vision
     rate_hz: 30
-    offset: 1               # one tick after capture
+    offset: 0               # the capture tick: capture (higher priority, same CPU) has copied the frame first (decision 0307)
     budget_ns: 8000000      # 8 ms: ArUco board detection and pose
     deadline_ns: 12000000
   - name: correspondence
     group: vision
     rate_hz: 30
-    offset: 1               # right after pose, same activation
+    offset: 0               # right after pose, same activation
     budget_ns: 10000000     # 10 ms: visible keypoints, OBB tests on the octree
     deadline_ns: 25000000
 
