@@ -45,7 +45,7 @@ tracking:
   stiffening_interval_steps: 8  # ... updated every this many steps, in the node (24 a tick) as in `track` (decision 0307)
   contact_rounds: 4             # settled states re-checked for surface nodes moved into the tool, per frame (decision 0307)
   settle_residual: 0.1          # out-of-balance force / driving force below which a frame is settled (quasi-static: a force error < 1%, decision 0204)
-  settle_tolerance_m: 3.0e-4    # m; quasi-static: and the estimated distance to equilibrium this small (a bound 5-17x the true error: 0.02-0.06 mm; decision 0204)
+  settle_tolerance_m: 5.0e-4    # m; quasi-static: and the estimated distance to equilibrium this small (a bound 5-17x the true error: 0.03-0.1 mm; decision 0204, 0307)
   settle_max_speed_m_per_s: 0.001  # m/s; dynamic: and the free nodes this still: sqrt(2 KE / mass)
   settle_rest_displacement_m: 1.0e-4  # m; no node displaced more than this: near rest, the residual (a ratio of vanishing forces) is not asked
   ramp_steps: 40                # new targets blend in over this many steps (quasi-static: 20 carry a 4 mm press from rest without inversion)
