@@ -13,7 +13,6 @@
 // frames, PNG decoding of a recording is not work the node does in the operating room.
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -56,10 +55,13 @@ Timeline read_timeline(const std::filesystem::path& file) {
   Timeline t;
   std::ifstream in(file);
   std::string line;
+  // Every comma separates two cells: a row whose last cell (the reason) is empty keeps it.
   const auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream ss(l);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    std::vector<std::string> cells(1);
+    for (const char ch : l) {
+      if (ch == ',') cells.emplace_back();
+      else cells.back() += ch;
+    }
     return cells;
   };
   if (std::getline(in, line)) t.header = split(line);
@@ -145,8 +147,8 @@ TEST(Timing, FaultsDegradeAndRecover) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_GT(r.frames_processed, 100u);         // and it kept working after the faults
 
-  // Without a label model the force is the raw FEM reaction: never published from a frame the FEM
-  // had not settled on (the presses of this recording give such frames).
+  // A force is never published from a frame the FEM had not settled on (the faults of this run
+  // give such frames), with or without a label model.
   const Timeline t = read_timeline(o.out_dir / "timeline.csv");
   const std::size_t settled = t.column("settled"), force_valid = t.column("force_valid");
   ASSERT_LT(settled, t.header.size());
