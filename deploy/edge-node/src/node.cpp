@@ -39,14 +39,10 @@
 
 namespace tt::edge_node {
 
-const char* to_string(HealthState s) noexcept {
-  switch (s) {
-    case HealthState::kRunning: return "RUNNING";
-    case HealthState::kDegraded: return "DEGRADED";
-    case HealthState::kSafe: return "SAFE";
-  }
-  return "?";
-}
+namespace {
+// How long before its capture tick a replayed or simulated frame is due (live and fast mode alike).
+constexpr std::int64_t kFrameLeadNs = 1'000'000;
+}  // namespace
 
 namespace {
 
@@ -236,8 +232,6 @@ class Node {
   std::atomic<std::uint64_t> digest_value_{0};
 
   // health state (health thread)
-  std::atomic<std::int64_t> last_task_miss_ns_{INT64_MIN / 2};
-  std::uint64_t task_misses_seen_ = 0;
   std::vector<std::string> task_names_;
   std::vector<publish::TaskStatisticsView> task_views_;
   publish::RtCapabilitiesView rt_caps_;
@@ -745,32 +739,16 @@ void Node::fem_task(const rt::TickContext&) noexcept {
 }
 
 HealthState Node::evaluate_state(const FemSnapshot* s, std::int64_t now, const char*& reason) noexcept {
-  const auto window = static_cast<std::int64_t>(cfg_.health.degraded_window_s * 1e9);
   if (s && !s->valid) fem_latch_ = true;
-  if (camera_lost_.load(std::memory_order_relaxed)) {
-    reason = source_failed_.load(std::memory_order_relaxed) ? "camera failed" : "camera lost";
-    return HealthState::kSafe;
-  }
-  if (fem_latch_) {
-    reason = "FEM invalid";
-    return HealthState::kSafe;
-  }
-  const std::int64_t miss = std::max({last_miss_ns_, last_task_miss_ns_.load(std::memory_order_relaxed),
-                                      last_drop_ns_.load(std::memory_order_relaxed)});
-  if (now - miss < window) {
-    reason = "deadline misses";
-    return HealthState::kDegraded;
-  }
-  if (now - last_no_pose_ns_ < window) {
-    reason = "no pose";
-    return HealthState::kDegraded;
-  }
-  if (now - last_unsettled_ns_ < window) {
-    reason = "FEM unsettled";
-    return HealthState::kDegraded;
-  }
-  reason = "";
-  return HealthState::kRunning;
+  HealthEvents e;
+  e.camera_lost = camera_lost_.load(std::memory_order_relaxed);
+  e.camera_failed = source_failed_.load(std::memory_order_relaxed);
+  e.fem_invalid = fem_latch_;
+  e.last_late_frame_ns = last_miss_ns_;
+  e.last_dropped_frame_ns = last_drop_ns_.load(std::memory_order_relaxed);
+  e.last_no_pose_ns = last_no_pose_ns_;
+  e.last_unsettled_ns = last_unsettled_ns_;
+  return health_state(e, now, static_cast<std::int64_t>(cfg_.health.degraded_window_s * 1e9), reason);
 }
 
 // ---- labelling: every tick; labels a frame once the FEM has settled on it ----
@@ -918,10 +896,8 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
 
 // ---- health: 1 Hz, NodeHealth with the per-task statistics ----
 void Node::health_task(const rt::TickContext& c) noexcept {
-  std::uint64_t misses = 0;
   for (std::size_t i = 0; i < task_names_.size(); ++i) {
     const rt::TaskStats ts = sched_->task_stats(i);
-    misses += ts.deadline_misses;
     auto& v = task_views_[i];
     v.name = task_names_[i];
     v.runs = ts.runs;
@@ -934,8 +910,6 @@ void Node::health_task(const rt::TickContext& c) noexcept {
     v.wakeup_max_ns = ts.wakeup.max_ns;
   }
   const std::int64_t now = clock_->now_ns();
-  if (misses > task_misses_seen_) last_task_miss_ns_.store(now, std::memory_order_relaxed);
-  task_misses_seen_ = misses;
   if (!pub_) return;
   publish::NodeHealthView h;
   h.timestamp_ns = now;
@@ -996,6 +970,9 @@ RunReport Node::run() {
 
   if (opt_.fast) {
     source_->start();
+    // As live: frame k is due kFrameLeadNs before capture tick 10k, so the capture tick finds it
+    // and vision (on that tick, decision 0307) takes it.
+    manual_->advance_ns(kFrameLeadNs);
     sched_->start_stepping();
     start_ns_ = sched_->epoch_ns();
     last_frame_ns_ = start_ns_;
@@ -1013,13 +990,13 @@ RunReport Node::run() {
         if (s.what.find("prefault") != std::string::npos) rt_caps_.heap_prefaulted = s.ok;
       }
     }
-    // The camera's frame phase is fixed to the ticks: frame k is due 1 ms before capture tick 10k.
+    // The camera's frame phase is fixed to the ticks: frame k is due kFrameLeadNs before capture tick 10k.
     source_->start();
     const std::int64_t source_start = clock_->now_ns();
     rt::ThreadOptions to;
     to.apply_priority = opt_.realtime_setup;
     to.apply_affinity = opt_.realtime_setup;
-    std::int64_t delay = source_start + 1'000'000 - clock_->now_ns();
+    std::int64_t delay = source_start + kFrameLeadNs - clock_->now_ns();
     while (delay < 150'000'000) delay += frame_period_ns_;  // the source gets a head start to fill its read-ahead
     to.start_delay_ns = delay;
     last_frame_ns_ = source_start + delay;

@@ -4,6 +4,11 @@ set(_tt_node_fixture synthetic_recording.cpp ${PROJECT_SOURCE_DIR}/components/co
 set(_tt_node_libs tissuetrack::edge_node tissuetrack::fem tissuetrack::recorder tissuetrack::replay tissuetrack::pose
     tissuetrack::rt tissuetrack::correspondence)
 
+tt_add_test(edge_node_health_rule_test
+  SOURCES health_rule_test.cpp
+  LIBS tissuetrack::edge_node
+  LABELS unit)
+
 tt_add_test(edge_node_test
   SOURCES node_test.cpp ${_tt_node_fixture}
   LIBS ${_tt_node_libs}

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "tissuetrack/edge_node/health_rule.hpp"
 #include "tissuetrack/edge_node/node_config.hpp"
 #include "tissuetrack/frame/frame_source.hpp"
 
@@ -38,9 +39,6 @@ class TaskProbe {
   virtual void before(std::uint32_t task_index, std::uint64_t tick) noexcept = 0;
   virtual void after(std::uint32_t task_index, std::uint64_t tick) noexcept = 0;
 };
-
-enum class HealthState : std::uint8_t { kRunning, kDegraded, kSafe };
-const char* to_string(HealthState s) noexcept;
 
 struct RunOptions {
   NodeConfig config;
