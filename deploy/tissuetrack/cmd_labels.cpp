@@ -72,9 +72,12 @@ std::unique_ptr<tl::FeatureSource> make_source(const SourceArgs& a, const char* 
   return std::make_unique<evaluation::RecordingFeatureSource>(model, std::move(dirs), o, true);
 }
 
-// Loads the sequences, writing their frames tables when asked.
-std::vector<tl::Sequence> load_sequences(tl::FeatureSource& source, const SourceArgs& a) {
+// Loads the sequences (tracked as `tissue` when from recordings), writing their frames tables when asked.
+std::vector<tl::Sequence> load_sequences(tl::FeatureSource& source, const SourceArgs& a, const std::string& tissue) {
   auto sequences = source.load();
+  if (!a.recordings.empty()) {
+    for (auto& s : sequences) s.tissue = tissue;
+  }
   if (!a.export_frames.empty() && !a.recordings.empty()) {
     std::filesystem::create_directories(a.export_frames);
     for (std::size_t i = 0; i < sequences.size(); ++i) {
@@ -84,6 +87,19 @@ std::vector<tl::Sequence> load_sequences(tl::FeatureSource& source, const Source
     }
   }
   return sequences;
+}
+
+// Frames tracked as another tissue than the model's are refused: its thresholds and stiffness do not
+// apply to them. A table that does not say (hand-made) is taken as it is.
+bool same_tissue(const std::vector<tl::Sequence>& sequences, const std::string& tissue, const char* verb) {
+  for (const auto& s : sequences) {
+    if (!s.tissue.empty() && s.tissue != tissue) {
+      std::fprintf(stderr, "tissuetrack labels %s: refused: %s holds frames tracked as '%s', the model is for '%s'\n", verb,
+                   s.name.c_str(), s.tissue.c_str(), tissue.c_str());
+      return false;
+    }
+  }
+  return true;
 }
 
 struct TrainArgs {
@@ -116,7 +132,8 @@ int run_train(const TrainArgs& a) {
   o.em.components = a.components;
   o.em.seed = a.seed;
   o.em.restarts = a.restarts;
-  const auto sequences = load_sequences(*source, a.source);
+  const auto sequences = load_sequences(*source, a.source, a.tissue);
+  if (!same_tissue(sequences, a.tissue, "train")) return kExitUsage;
   const tl::LabelModel model = tl::train_label_model(a.tissue, tissue.thresholds, sequences, o);
   tl::save_label_model(model, a.out);
   const auto& t = model.training;
@@ -124,6 +141,15 @@ int run_train(const TrainArgs& a) {
               t.fit.c_str(), model.features.to_string().c_str());
   std::printf("training frames: %zu from %zu recordings (risk-free %zu, minimal %zu, potential %zu, risk %zu)\n", t.frames,
               t.recordings, t.level_frames[0], t.level_frames[1], t.level_frames[2], t.level_frames[3]);
+  // A level with no training frame is one the model can never show: say which, before anyone ships it.
+  for (std::size_t l = 0; l < tl::kLevelCount; ++l) {
+    if (t.level_frames[l] == 0) {
+      std::fprintf(stderr,
+                   "tissuetrack labels train: WARNING: no training frame is of level '%s' (true force in its range): "
+                   "the model cannot show it; record presses that reach it\n",
+                   tl::level_name(static_cast<tl::Level>(l)));
+    }
+  }
   std::printf("force calibration: gain %.6g, offset %.6g N\n", model.force.gain, model.force.offset_n);
   std::printf("on the training frames: labelling error %.2f%%, force RMS %.4g N (peak true force %.4g N)\n",
               100.0 * t.training_labelling_error, t.training_force_rms_n, t.peak_true_force_n);
@@ -145,7 +171,8 @@ int run_evaluate(const EvaluateArgs& a) {
   if (!source) return kExitUsage;
   tl::LabellerOptions lo;
   lo.hysteresis_frames = a.hysteresis_frames;
-  const auto sequences = load_sequences(*source, a.source);
+  const auto sequences = load_sequences(*source, a.source, model.tissue);
+  if (!same_tissue(sequences, model.tissue, "evaluate")) return kExitUsage;
   const tl::Evaluation e = tl::evaluate(model, lo, sequences);
   if (e.frames == 0) {
     // A labelling error of 0 % over no frames would pass any --max-error.

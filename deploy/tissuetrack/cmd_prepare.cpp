@@ -1,6 +1,8 @@
 // tissuetrack prepare: closed surface -> tetrahedral model file (and optionally a .vtu).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -9,6 +11,7 @@
 #include "tissuetrack/fem/material_library.hpp"
 #include "tissuetrack/fem/model_file.hpp"
 #include "tissuetrack/fem/prepare.hpp"
+#include "tissuetrack/fem/surface_io.hpp"
 #include "tissuetrack/fem/vtu.hpp"
 
 namespace tt::app {
@@ -22,6 +25,7 @@ struct PrepareArgs {
   std::string fixed = "plane";
   std::string id;
   std::string config_dir;
+  std::string unit = "m";
   double max_tet_volume_m3 = 0.0;
   double quality = 0.0;
   bool refine_surface = false;
@@ -51,10 +55,29 @@ int run_prepare(const PrepareArgs& a) {
   tt::fem::PrepareOptions o = tt::fem::load_prepare_options(config);
   o.material = tt::fem::load_material(a.material, config);
   o.id = a.id;
+  o.unit_m = a.unit == "mm" ? 0.001 : a.unit == "cm" ? 0.01 : 1.0;
   o.fixed = a.fixed;
   if (a.max_tet_volume_m3 > 0.0) o.meshing.max_tet_volume_m3 = a.max_tet_volume_m3;
   if (a.quality > 0.0) o.meshing.quality_radius_edge = a.quality;
   if (a.refine_surface) o.meshing.preserve_surface = false;
+  // A surface in the wrong unit (millimetres read as metres) makes a phantom the size of a building:
+  // tissue models are millimetres to decimetres across. Said before meshing, which may fail on it.
+  {
+    const tt::fem::PolygonSurface surface = tt::fem::read_surface(a.surface);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const auto& p : surface.vertices_m) {
+      if (!p.allFinite()) continue;  // prepare_model names such a vertex
+      lo = lo.cwiseMin(p * o.unit_m);
+      hi = hi.cwiseMax(p * o.unit_m);
+    }
+    const double extent_m = surface.vertices_m.empty() ? 0.0 : (hi - lo).maxCoeff();
+    if (std::isfinite(extent_m) && (extent_m > 1.0 || extent_m < 0.001)) {
+      std::fprintf(stderr,
+                   "tissuetrack prepare: WARNING: %s is %.4g m across (--unit %s), implausible for tissue (1 mm to 1 m); "
+                   "is the surface in %s? (--unit m | cm | mm)\n",
+                   a.surface.c_str(), extent_m, a.unit.c_str(), extent_m > 1.0 ? "millimetres" : "metres");
+    }
+  }
   const tt::fem::Model m = tt::fem::prepare_model(a.surface, o);
   tt::fem::save_model(a.out, m);
   if (!a.vtu.empty()) {
@@ -82,7 +105,7 @@ int run_prepare(const PrepareArgs& a) {
 void register_prepare(CLI::App& root, Action& action) {
   auto args = std::make_shared<PrepareArgs>();
   auto* cmd = root.add_subcommand("prepare", "mesh a closed surface into a tissue model file (offline, once per model)");
-  cmd->add_option("surface", args->surface, "closed surface: .off, .ply, .stl, .poly, .smesh or .mesh (metres, z up)")
+  cmd->add_option("surface", args->surface, "closed surface: .off, .ply, .stl, .poly, .smesh or .mesh (in --unit, metres by default; z up)")
       ->required();
   cmd->add_option("--material", args->material, "material name from materials.yaml")->capture_default_str();
   cmd->add_option("--out", args->out, "model file to write")->required();
@@ -94,6 +117,9 @@ void register_prepare(CLI::App& root, Action& action) {
   cmd->add_flag("--refine-surface", args->refine_surface,
                 "let TetGen split surface triangles too (finer ground-truth meshes; default keeps them, -Y)");
   cmd->add_option("--fixed", args->fixed, "fixed support: plane (lowest z), none, or marker:N")->capture_default_str();
+  cmd->add_option("--unit", args->unit, "length unit of the surface file: m, cm or mm")
+      ->check(CLI::IsMember({"m", "cm", "mm"}))
+      ->capture_default_str();
   cmd->add_option("--id", args->id, "model id (default: the surface file's name)");
   cmd->add_option("--vtu", args->vtu, "also write the mesh as a ParaView .vtu");
   cmd->add_option("--config-dir", args->config_dir, "configuration directory (default: the shipped config)");

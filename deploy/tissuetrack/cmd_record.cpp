@@ -60,6 +60,7 @@ int run_record(const RecordArgs& a) {
   recording::CameraFile camera;
   camera.intrinsics = src->intrinsics();
   std::optional<recorder::Recorder> rec_storage;
+  std::string left_out;  // what of the source the copy does not hold, said at the end
   // A source that knows its ground truth (the simulated camera) also writes truth/ and the board
   // file it rendered, so the recording describes itself.
   const auto* truth = dynamic_cast<const recording::TruthProvider*>(src.get());
@@ -69,6 +70,18 @@ int run_record(const RecordArgs& a) {
     if (truth != nullptr) {
       rec_storage->enable_truth(truth->truth_info());
       rec_storage->copy_in(truth->board_file(), "board.yaml");
+    }
+    // A replayed recording's own description comes along: its board and the camera poses of its
+    // frames. Its per-frame truth/ does not (only a simulated source writes truth frame by frame),
+    // and the copy says so.
+    if (a.source.rfind("replay:", 0) == 0) {
+      const std::filesystem::path from = a.source.substr(7);
+      for (const char* name : {"board.yaml", "groundtruth.txt"}) {
+        if (std::filesystem::is_regular_file(from / name) && truth == nullptr) rec_storage->copy_in(from / name, name);
+      }
+      if (std::filesystem::exists(from / "truth")) {
+        left_out = (from / "truth").string() + " (per-frame truth) is not copied: the copy has no truth/";
+      }
     }
     // A source that knows the robot's kinematics writes tool.yaml and tool.txt.
     if (const auto* kin = dynamic_cast<const recording::KinematicsProvider*>(src.get()); kin != nullptr) {
@@ -142,6 +155,7 @@ int run_record(const RecordArgs& a) {
               static_cast<unsigned long long>(h.dropped), static_cast<unsigned long long>(h.late),
               static_cast<unsigned long long>(rec.refused()));
   if (h.last_error[0] != '\0') std::printf("last source error: %s\n", h.last_error);
+  if (!left_out.empty()) std::printf("note: %s\n", left_out.c_str());
   if (g_interrupted.load()) std::printf("interrupted; the recording is complete up to the last frame\n");
   return rc;
 }

@@ -96,10 +96,10 @@ int run(const RunArgs& a) {
   o.duration_s = a.duration_s >= 0 ? a.duration_s : 0.0;
   if (o.source.empty()) {
     o.source = "replay:" + demo_recording(o.config.demo_scene);
-    if (a.duration_s < 0) {
-      o.duration_s = o.config.demo_duration_s;
-      o.loop = true;  // the recorded scene is shorter than the demo
-    }
+    if (a.duration_s < 0) o.duration_s = o.config.demo_duration_s;
+    // The recorded scene (a few seconds) is shorter than the run asked for: it loops for the whole
+    // duration (--duration 0: played once, until it ends).
+    if (o.duration_s > 0) o.loop = true;
     o.preload = true;  // the recording stands in for the camera: raw frames, no PNG decoding on the way
   }
   o.out_dir = a.out.empty() ? std::filesystem::path("tissuetrack-run") : std::filesystem::path(a.out);
@@ -122,7 +122,7 @@ void register_run(CLI::App& root, Action& action) {
   auto* cmd = root.add_subcommand("run", "the real-time edge node (no arguments: the built-in demo on the simulated kidney)");
   cmd->add_option("--config", args->config, "node configuration (default: config/node.yaml)");
   cmd->add_option("--source", args->source, "replay:DIR | sim:SCENE | v4l2:DEV | libcamera:ID (default: the demo recording)");
-  cmd->add_option("--duration", args->duration_s, "seconds to run (default: until the source ends; demo 20 s)")
+  cmd->add_option("--duration", args->duration_s, "seconds to run (default: until the source ends; the demo: node.demo.duration_s, its recording looped)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--fast", args->fast, "manual clock, as fast as the machine allows; bit-identical outputs (digest)");
   cmd->add_flag("--loop", args->loop, "replay: start again at the end");

@@ -66,6 +66,34 @@ TEST(RecordCli, RecordingAReplayReproducesIt) {
   fs::remove_all(out);
 }
 
+// The copy of a replayed recording takes its board and camera poses along, and says that its
+// per-frame truth/ is left out (it used to leave all three out without a word).
+TEST(RecordCli, ACopyOfARecordingKeepsItsBoardAndPosesAndSaysWhatItLeavesOut) {
+  testing::TumWriter w("cli_desc");
+  w.camera();
+  w.frames(3);
+  const std::string board = "type: grid\ndictionary: DICT_4X4_50\nmarkers_x: 6\nmarkers_y: 5\nmarker_length: 0.040\n";
+  const std::string poses = "# timestamp tx ty tz qx qy qz qw\n1305031102.175304 0 0 0.5 0 0 0 1\n";
+  std::ofstream(w.dir / "board.yaml") << board;
+  std::ofstream(w.dir / "groundtruth.txt") << poses;
+  fs::create_directories(w.dir / "truth");
+  const fs::path out = w.dir.string() + "_copy";
+  fs::remove_all(out);
+  std::string log;
+  ASSERT_EQ(run("record --source replay:" + w.dir.string() + " --out " + out.string(), &log), 0) << log;
+  const auto slurp = [](const fs::path& f) {
+    std::stringstream ss;
+    ss << std::ifstream(f).rdbuf();
+    return ss.str();
+  };
+  EXPECT_EQ(slurp(out / "board.yaml"), board);
+  EXPECT_EQ(slurp(out / "groundtruth.txt"), poses);
+  EXPECT_FALSE(fs::exists(out / "truth"));
+  EXPECT_NE(log.find("truth"), std::string::npos) << log;
+  EXPECT_NE(log.find("not copied"), std::string::npos) << log;
+  fs::remove_all(out);
+}
+
 TEST(RecordCli, BadSourcesAreClearErrors) {
   std::string log;
   EXPECT_EQ(run("record --source webcam:0 --out /tmp/never", &log), 1);

@@ -239,6 +239,10 @@ void check_duplicates(const YAML::Node& n, const std::string& path, const std::s
 void check_no_duplicate_keys(const YAML::Node& root, const std::string& name) { check_duplicates(root, "", name); }
 
 Section load_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    throw ConfigError(file.string() + ": is a directory; expected a YAML configuration file");
+  }
   std::ifstream in(file);
   if (!in) throw ConfigError(file.string() + ": cannot open configuration file");
   std::stringstream ss;

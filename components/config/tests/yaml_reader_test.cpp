@@ -69,6 +69,11 @@ TEST(YamlReader, MissingRequiredAndMalformedFiles) {
   EXPECT_NE(message_of([] { load_text("a: [1, 2\n", "bad.yaml"); }).find("bad.yaml"), std::string::npos);
   EXPECT_NE(message_of([] { tt::config::load_file("/nonexistent/dir/x.yaml"); }).find("cannot open"), std::string::npos);
   EXPECT_NE(message_of([] { load_text("- 1\n- 2\n", "list.yaml"); }).find("mapping at the top level"), std::string::npos);
+  // A directory where a file is expected (`run --config DIR`) is named as such, not read as empty.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  const std::string m = message_of([&] { tt::config::load_file(dir); });
+  EXPECT_NE(m.find(dir.string()), std::string::npos) << m;
+  EXPECT_NE(m.find("is a directory"), std::string::npos) << m;
 }
 
 TEST(YamlReader, NonFiniteNumbersAreRejected) {

@@ -224,8 +224,10 @@ Deck Parser::run() {
 
   std::size_t i = 0;
   if (lines[0].second[0] != '*') fail(lines[0].first, "expected a keyword line starting with '*'");
+  std::string last_block;  // keyword of the block the file ends in
   while (i < lines.size()) {
     const Keyword k = parse_keyword(lines[i].second, lines[i].first);
+    last_block = k.name;
     ++i;
     const std::size_t data_begin = i;
     while (i < lines.size() && lines[i].second[0] != '*') ++i;
@@ -402,7 +404,13 @@ Deck Parser::run() {
   if (deck_.mesh.tets.empty()) fail(lines.back().first, "the deck defines no C3D4 elements (*ELEMENT)");
 
   // Material: every element needs a section, all sections one material.
-  if (sections.empty()) fail(lines.back().first, "no *SOLID SECTION assigns a material to the elements");
+  if (sections.empty()) {
+    // A file that ends in its mesh data was most likely cut off there.
+    const std::string cut = last_block == "ELEMENT" || last_block == "NODE"
+                                ? "the deck ends inside its *" + last_block + " data (cut off?): "
+                                : "";
+    fail(lines.back().first, cut + "no *SOLID SECTION assigns a material to the elements");
+  }
   std::vector<int> covered(deck_.mesh.tets.size(), 0);
   std::string material_name;
   for (const auto& s : sections) {

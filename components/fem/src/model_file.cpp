@@ -204,8 +204,11 @@ void save_model(const std::filesystem::path& file, const Model& model) {
   std::error_code ec;
   std::filesystem::rename(tmp, file, ec);
   if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw ModelError(file.string() + ": cannot be written (" + ec.message() + ")");
+    const std::string why = std::filesystem::is_directory(file) ? "it is a directory; give a file name for the model"
+                                                                 : ec.message();
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw ModelError(file.string() + ": cannot be written (" + why + ")");
   }
 }
 

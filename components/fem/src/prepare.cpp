@@ -3,11 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <sstream>
 
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/fem/surface_io.hpp"
 
 namespace tt::fem {
+
+namespace {
+// No tissue surface has a coordinate this far from its origin, in metres (a surface in micrometres
+// read as metres has).
+constexpr double kMaxCoordinateM = 1e4;
+}  // namespace
 
 PrepareOptions load_prepare_options(const std::filesystem::path& config_dir) {
   PrepareOptions o;
@@ -44,6 +51,22 @@ PrepareOptions load_prepare_options(const std::filesystem::path& config_dir) {
 Model prepare_model(const std::filesystem::path& surface_file, const PrepareOptions& options) {
   const std::string what = surface_file.string();
   PolygonSurface surface = read_surface(surface_file);
+  if (!(options.unit_m > 0.0) || !std::isfinite(options.unit_m)) {
+    throw ModelError(what + ": length unit " + std::to_string(options.unit_m) + " m: expected a positive length");
+  }
+  if (options.unit_m != 1.0) {
+    for (auto& v : surface.vertices_m) v *= options.unit_m;
+  }
+  // A wild coordinate (1e30) would surface later as a degenerate face: name the vertex instead.
+  for (std::size_t i = 0; i < surface.vertices_m.size(); ++i) {
+    const Eigen::Vector3d& v = surface.vertices_m[i];
+    if (!v.allFinite() || v.cwiseAbs().maxCoeff() > kMaxCoordinateM) {
+      std::ostringstream os;
+      os << what << ": vertex " << i << " at (" << v.x() << ", " << v.y() << ", " << v.z()
+         << ") m is out of range (every coordinate within +-" << kMaxCoordinateM << " m)";
+      throw ModelError(os.str());
+    }
+  }
   check_closed_manifold(surface, what);
   const double enclosed = std::abs(enclosed_volume_m3(surface));
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "tissuetrack/fem/modes.hpp"
 #include "tissuetrack/fem/relaxation.hpp"
@@ -112,6 +113,18 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
   if (!s.stats().valid) {
     r.converged = false;
     r.failure = s.describe_invalid();
+    const StepStats& st = s.stats();
+    const auto e = static_cast<std::size_t>(st.reason_element);
+    // The deck's own element id, line and nodes, not the solver's index (the model keeps the deck's
+    // element order).
+    if (st.reason == InvalidReason::inverted && st.reason_element >= 0 && e < deck.element_ids.size() &&
+        e < deck.mesh.tets.size()) {
+      std::ostringstream os;
+      os << deck.file << ":" << deck.element_lines[e] << ": element " << deck.element_ids[e] << " (nodes";
+      for (const auto n : deck.mesh.tets[e]) os << " " << deck.node_ids[static_cast<std::size_t>(n)];
+      os << ") inverted at step " << st.step << " (det F " << st.min_det_f << ")";
+      r.failure = os.str();
+    }
     return r;
   }
   if (!r.converged) {

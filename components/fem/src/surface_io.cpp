@@ -227,7 +227,11 @@ PolygonSurface read_ply(const std::filesystem::path& file) {
       }
     } else if (kw == "element") {
       PlyElement e;
-      if (!(is >> e.name >> e.count) || e.count < 0 || e.count > kMaxCount) throw bad("expected 'element NAME COUNT'");
+      if (!(is >> e.name >> e.count)) throw bad("expected 'element NAME COUNT'");
+      if (e.count < 0 || e.count > kMaxCount) {
+        throw bad("element '" + e.name + "' count " + std::to_string(e.count) + " is out of range (0 to " +
+                  std::to_string(kMaxCount) + ")");
+      }
       elements.push_back(e);
     } else if (kw == "property") {
       if (elements.empty()) throw bad("property before any element");

@@ -164,6 +164,10 @@ TEST(InpReader, EmptyTruncatedAndMissingFiles) {
   std::string cut(kDeck);
   cut = cut.substr(0, cut.find("*ELEMENT"));
   expect_error(cut, {"case.inp"});
+  // Cut inside the element list (after line 16): the message says where the file ends.
+  std::string in_elements(kDeck);
+  in_elements = in_elements.substr(0, in_elements.find("4, 2, 6, 8, 5\n"));
+  expect_error(in_elements, {"case.inp:16", "ends inside its *ELEMENT data (cut off?)"});
   const auto missing = std::filesystem::temp_directory_path() / ("tt_no_such_deck_" + std::to_string(::getpid()) + ".inp");
   try {
     (void)read_inp(missing);

@@ -45,6 +45,25 @@ TEST(ModelFile, MaterialLawIsKept) {
   EXPECT_EQ(load_model(d / "nh.ttm").material.law, Law::neo_hookean);
 }
 
+// `prepare --out DIR`: the message says the path is a directory (it used to end "(Success)"), and
+// nothing is left beside it.
+TEST(ModelFile, SavingOntoADirectorySaysSoAndLeavesNothingBehind) {
+  const auto d = test::temp_dir();
+  const auto target = d / "models";
+  std::filesystem::create_directories(target);
+  try {
+    save_model(target, small_model());
+    ADD_FAILURE() << "a directory was accepted as the model file";
+  } catch (const ModelError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(target.string()), std::string::npos) << msg;
+    EXPECT_NE(msg.find("is a directory"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("Success"), std::string::npos) << msg;
+  }
+  EXPECT_FALSE(std::filesystem::exists(target.string() + ".partial"));
+  EXPECT_TRUE(std::filesystem::is_directory(target));
+}
+
 TEST(ModelFile, RoundTripIsBitExact) {
   const auto d = test::temp_dir();
   const Model m = small_model();

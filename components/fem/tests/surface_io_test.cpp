@@ -61,6 +61,9 @@ TEST(SurfaceIo, PlyAsciiAndBinaryReadTheSameCube) {
   }
   write_text(d / "t.ply", bin.substr(0, bin.size() - 3));
   expect_error([&] { read_surface(d / "t.ply"); }, {"t.ply", "truncated"});
+  // A count no surface has is named as such, not as a malformed header line.
+  write_text(d / "huge.ply", "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\nend_header\n");
+  expect_error([&] { read_surface(d / "huge.ply"); }, {"huge.ply:3", "count 1000000000 is out of range"});
 }
 
 TEST(SurfaceIo, StlAsciiAndBinaryAreWelded) {

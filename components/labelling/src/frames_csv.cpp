@@ -41,6 +41,12 @@ Sequence read_frames_csv(const std::filesystem::path& file) {
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    // "# tissue: NAME" says what the frames were tracked as (written by write_frames_csv).
+    if (!header && line.rfind("# tissue:", 0) == 0) {
+      seq.tissue = line.substr(9);
+      seq.tissue.erase(0, seq.tissue.find_first_not_of(' '));
+      continue;
+    }
     if (line.empty() || line[0] == '#') continue;
     const std::string where = file.string() + ":" + std::to_string(lineno) + ": ";
     if (!header) {
@@ -97,6 +103,7 @@ Sequence read_frames_csv(const std::filesystem::path& file) {
 void write_frames_csv(const Sequence& seq, const std::filesystem::path& file) {
   std::FILE* f = std::fopen(file.string().c_str(), "w");
   if (f == nullptr) throw std::runtime_error(file.string() + ": cannot write frames table");
+  if (!seq.tissue.empty()) std::fprintf(f, "# tissue: %s\n", seq.tissue.c_str());
   std::fprintf(f, "%s\n", kFramesCsvHeader);
   for (const auto& fr : seq.frames) {
     const auto& q = fr.input.fem;

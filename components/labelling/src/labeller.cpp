@@ -28,6 +28,19 @@ const char* reason_text(UnknownReason r) noexcept {
   return "invalid reason";
 }
 
+UnknownReason upstream_reason(const LabelInput& in) noexcept {
+  const FemQuantities& q = in.fem;
+  if (!in.pose_valid) return UnknownReason::no_pose;
+  if (!in.fem_valid) return UnknownReason::fem_invalid;
+  if (!in.fem_settled) return UnknownReason::fem_not_settled;
+  if (in.correspondences <= 0) return UnknownReason::no_correspondences;
+  if (!std::isfinite(q.force_n) || !std::isfinite(q.depth_m) || !std::isfinite(q.von_mises_pa) ||
+      !std::isfinite(q.strain_energy_j)) {
+    return UnknownReason::non_finite_input;
+  }
+  return UnknownReason::none;
+}
+
 LabellerOptions read_labeller_options(config::Section& s) {
   LabellerOptions o;
   o.hysteresis_frames = static_cast<int>(s.integer_in_range("hysteresis_frames", 0, 0, 1000, "frames"));
@@ -96,19 +109,7 @@ LabelOutput Labeller::decide(const LabelInput& in) noexcept {
   };
   if (!configured_) return unknown(UnknownReason::not_configured);
   const FemQuantities& q = in.fem;
-  UnknownReason upstream = UnknownReason::none;
-  if (!in.pose_valid) {
-    upstream = UnknownReason::no_pose;
-  } else if (!in.fem_valid) {
-    upstream = UnknownReason::fem_invalid;
-  } else if (!in.fem_settled) {
-    upstream = UnknownReason::fem_not_settled;
-  } else if (in.correspondences <= 0) {
-    upstream = UnknownReason::no_correspondences;
-  } else if (!std::isfinite(q.force_n) || !std::isfinite(q.depth_m) || !std::isfinite(q.von_mises_pa) ||
-             !std::isfinite(q.strain_energy_j)) {
-    upstream = UnknownReason::non_finite_input;
-  }
+  const UnknownReason upstream = upstream_reason(in);
   if (upstream != UnknownReason::none) {
     tracker_.reset();  // no first difference may span an untrusted frame
     posterior_.fill(0.0);

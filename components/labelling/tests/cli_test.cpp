@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include "cli_run.hpp"
@@ -69,6 +70,29 @@ TEST(LabelsCli, TrainThenEvaluateOnHeldOutTables) {
   EXPECT_EQ(run("labels train --tissue brain --features force_n,pressure --frames" + train + " --out " +
                 (dir / "x.yaml").string()).rc, 2);
   EXPECT_EQ(run("labels train --tissue brain --out " + (dir / "x.yaml").string()).rc, 2) << "no source";
+
+  // Training frames that never reach a level (the brain's presses under the sponge's 1 / 4 / 9 N
+  // thresholds are all risk-free) name each missing level.
+  const CliRun partial = run("labels train --tissue sponge --frames" + train + " --out " + (dir / "sponge.yaml").string());
+  for (const char* level : {"'minimal risk'", "'potential risk'", "'risk'"}) {
+    EXPECT_NE(partial.out.find(std::string("no training frame is of level ") + level), std::string::npos) << level << "\n" << partial.out;
+  }
+  EXPECT_EQ(partial.out.find("level 'risk-free'"), std::string::npos) << partial.out;
+
+  // A table that says it was tracked as another tissue is refused with --frames too.
+  std::string brain_table;
+  {
+    std::ifstream in(held.substr(1, held.find(' ', 1) == std::string::npos ? std::string::npos : held.find(' ', 1) - 1));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    brain_table = "# tissue: brain\n" + ss.str();
+  }
+  const fs::path tagged = dir / "tagged_brain.csv";
+  std::ofstream(tagged) << brain_table;
+  EXPECT_EQ(run("labels evaluate --model " + model.string() + " --frames " + tagged.string()).rc, 0);
+  const CliRun other = run("labels train --tissue kidney --frames " + tagged.string() + " --out " + (dir / "k.yaml").string());
+  EXPECT_EQ(other.rc, 2) << other.out;
+  EXPECT_NE(other.out.find("tracked as 'brain'"), std::string::npos) << other.out;
 
   // A frames table with only its header: no frames is an error, not a labelling error of 0 % that
   // passes any --max-error.

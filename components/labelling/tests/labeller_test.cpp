@@ -213,3 +213,20 @@ TEST(Labeller, ConfigureRejectsBadModels) {
   m = two_feature_model();
   EXPECT_THROW(lab.configure(m, {-1, true}), std::invalid_argument);
 }
+
+// The reason that explains the most comes first, whatever else is wrong with the frame (a node
+// without a label model shows the same reason).
+TEST(Labeller, UpstreamReasonNamesTheFirstCauseInOrder) {
+  tl::LabelInput in = valid_input(0.2, 0.004);
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::none);
+  in.fem.force_n = NAN;
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::non_finite_input);
+  in.correspondences = 0;
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::no_correspondences);
+  in.fem_settled = false;
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::fem_not_settled);
+  in.fem_valid = false;
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::fem_invalid);
+  in.pose_valid = false;
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::no_pose);
+}

@@ -107,6 +107,7 @@ class Observer {
   std::vector<std::int32_t> truth_vertex_of_;  // per published vertex: nearest truth vertex at rest
   double rest_mapping_mm_ = 0.0;
   std::FILE* timeline_ = nullptr;
+  std::string timeline_file_;
   struct Point {
     double t_s, force_n, latency_ms;
     int level;
@@ -119,9 +120,10 @@ class Observer {
   std::uint64_t label_frames_ = 0, label_wrong_ = 0, force_frames_ = 0;
   double force_sq_ = 0.0;
   double peak_true_force_n_ = 0.0;
-  std::uint64_t overlays_ = 0;
+  std::uint64_t overlays_ = 0, overlay_failures_ = 0;
   std::uint64_t processed_ = 0;
   std::vector<std::string> files_;
+  std::vector<std::string> errors_;  // outputs that could not be written (RunReport::output_errors)
 };
 
 }  // namespace tt::edge_node::detail

@@ -793,18 +793,20 @@ void Node::publish_frame(const FemSnapshot& s, HealthState state, const char* st
   labelling::LabelOutput out;
   out.level = Level::unknown;
   const char* reason = "";
+  labelling::LabelInput in;
+  in.timestamp_ns = m.capture_ns;
+  in.pose_valid = m.pose_valid;
+  in.fem_valid = s.valid;
+  in.fem_settled = s.settled;
+  in.correspondences = static_cast<std::int32_t>(m.targets);
+  in.fem = s.q;
   if (state == HealthState::kSafe) {
     reason = state_reason;  // the label is UNKNOWN until the cause clears
   } else if (!labels_) {
-    reason = "no label model";
+    // What is wrong with the frame explains more than the missing model (all-black images: no pose).
+    const labelling::UnknownReason upstream = labelling::upstream_reason(in);
+    reason = upstream != labelling::UnknownReason::none ? labelling::reason_text(upstream) : "no label model";
   } else {
-    labelling::LabelInput in;
-    in.timestamp_ns = m.capture_ns;
-    in.pose_valid = m.pose_valid;
-    in.fem_valid = s.valid;
-    in.fem_settled = s.settled;
-    in.correspondences = static_cast<std::int32_t>(m.targets);
-    in.fem = s.q;
     out = labeller_.label(in);
     reason = out.level == Level::unknown ? labelling::reason_text(out.reason) : "";
   }
@@ -1039,11 +1041,21 @@ RunReport Node::run() {
   const std::int64_t end_ns = clock_->now_ns();
   stop_threads();
 
+  // A run that ended before its first frame was processed did nothing the user asked for: it says
+  // why and fails (a stop request is the user's own choice).
+  if (exit_code == 0 && stop_reason != "signal" && processed_.load() == 0) {
+    const std::uint64_t in = frames_in_.load(), skipped = startup_skipped_.load();
+    stop_reason += "; no frame was processed: the source delivered " + std::to_string(in + skipped) + " frame(s)";
+    if (skipped > 0) stop_reason += ", " + std::to_string(skipped) + " of them before the node's first tick (passed over at start-up)";
+    exit_code = 1;
+  }
+
   // Figures.
   rep_.stop_reason = stop_reason;
   rep_.exit_code = exit_code;
   rep_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  rep_.run_s = ms(end_ns - start_ns_) / 1000.0;
+  // A stop during the start-up delay ends before the first tick: no time has run.
+  rep_.run_s = std::max(0.0, ms(end_ns - start_ns_) / 1000.0);
   rep_.frames_in = frames_in_.load();
   rep_.frames_processed = processed_.load();
   rep_.frames_dropped = frames_dropped_.load();
@@ -1098,10 +1110,17 @@ RunReport Node::run() {
   if (record_overflow_.load() > 0) log("observer: %llu frame records not kept (observer behind)\n", static_cast<unsigned long long>(record_overflow_.load()));
   observer_->finish(rep_, cfg_.output.plot && !opt_.out_dir.empty());
   rep_.fps = rep_.wall_s > 0 ? static_cast<double>(rep_.frames_processed) / rep_.wall_s : 0.0;
+  // Outputs the user asked for and did not get fail the run; the summary says which.
+  if (!rep_.output_errors.empty() && rep_.exit_code == 0) rep_.exit_code = 1;
   if (!opt_.out_dir.empty()) {
     const auto file = opt_.out_dir / "report.json";
-    write_report_json(rep_, file);
-    rep_.outputs.insert(rep_.outputs.begin(), file.string());
+    try {
+      write_report_json(rep_, file);
+      rep_.outputs.insert(rep_.outputs.begin(), file.string());
+    } catch (const std::exception& e) {
+      rep_.output_errors.push_back(e.what());
+      rep_.exit_code = 1;
+    }
   }
   return rep_;
 }

@@ -1,7 +1,9 @@
 // The node's non-real-time observer: latencies, timeline, accuracy against the truth, overlays, plot.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 #include <opencv2/core.hpp>
@@ -64,7 +66,9 @@ Observer::Observer(ObserverSetup setup) : s_(std::move(setup)) {
   }
   if (s_.timeline && !s_.out_dir.empty()) {
     const auto file = s_.out_dir / "timeline.csv";
+    timeline_file_ = file.string();
     timeline_ = std::fopen(file.c_str(), "w");
+    if (!timeline_) errors_.push_back(timeline_file_ + ": cannot be opened for writing (" + std::strerror(errno) + ")");
     if (timeline_) {
       std::fprintf(timeline_, "seq,stamp_s,run_s,latency_ms,state,level,force_n,force_valid,confidence,pose_valid,targets,fem_valid,settled,fem_steps,residual,error_bound_m,speed_m_per_s,reason\n");
       files_.push_back(file.string());
@@ -256,16 +260,31 @@ void Observer::overlay(const FrameRecord& r) {
   char name[64];
   std::snprintf(name, sizeof name, "overlay_%06llu.png", static_cast<unsigned long long>(r.meta.seq));
   const auto file = s_.out_dir / "overlays" / name;
-  if (cv::imwrite(file.string(), img)) {
+  bool written = false;
+  try {
+    written = cv::imwrite(file.string(), img);
+  } catch (const cv::Exception&) {
+    written = false;  // counted below, said once at the end
+  }
+  if (written) {
     ++overlays_;
     if (overlays_ == 1) files_.push_back((s_.out_dir / "overlays").string() + "/");
+  } else {
+    ++overlay_failures_;
   }
 }
 
 void Observer::finish(RunReport& rep, bool plot) {
   if (timeline_) {
-    std::fclose(timeline_);
+    // A full disk shows here: buffered lines that never reached the file.
+    const bool write_error = std::fflush(timeline_) != 0 || std::ferror(timeline_) != 0;
+    const bool closed = std::fclose(timeline_) == 0;
     timeline_ = nullptr;
+    if (write_error || !closed) errors_.push_back(timeline_file_ + ": write error (disk full?); the file is incomplete");
+  }
+  if (overlay_failures_ > 0) {
+    errors_.push_back((s_.out_dir / "overlays").string() + "/: " + std::to_string(overlay_failures_) + " of " +
+                      std::to_string(overlay_failures_ + overlays_) + " overlay images could not be written (disk full?)");
   }
   rep.latency_p50_ms = percentile(latencies_ms_, 0.50);
   rep.latency_p99_ms = percentile(latencies_ms_, 0.99);
@@ -332,9 +351,20 @@ void Observer::finish(RunReport& rep, bool plot) {
     std::snprintf(lab, sizeof lab, "time (s): %.1f .. %.1f", t0, t1);
     cv::putText(img, lab, {L, H - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
     const auto file = s_.out_dir / "plot.png";
-    if (cv::imwrite(file.string(), img)) files_.push_back(file.string());
+    bool written = false;
+    try {
+      written = cv::imwrite(file.string(), img);
+    } catch (const cv::Exception&) {
+      written = false;
+    }
+    if (written) {
+      files_.push_back(file.string());
+    } else {
+      errors_.push_back(file.string() + ": could not be written (disk full?)");
+    }
   }
   for (auto& f : files_) rep.outputs.push_back(f);
+  for (auto& e : errors_) rep.output_errors.push_back(e);
 }
 
 }  // namespace tt::edge_node::detail

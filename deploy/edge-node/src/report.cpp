@@ -1,6 +1,8 @@
 // report.json and the summary table.
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 
@@ -23,8 +25,10 @@ std::string esc(const std::string& s) {
 }  // namespace
 
 void write_report_json(const RunReport& r, const std::filesystem::path& file) {
-  std::FILE* f = std::fopen(file.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + file.string());
+  // Written beside and renamed: a full disk leaves the previous report or none, never a cut one.
+  const std::filesystem::path tmp = file.string() + ".partial";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw std::runtime_error(file.string() + ": cannot be opened for writing (" + std::strerror(errno) + ")");
   std::fprintf(f, "{\n");
   std::fprintf(f, "  \"source\": \"%s\",\n  \"mode\": \"%s\",\n  \"stop_reason\": \"%s\",\n  \"exit_code\": %d,\n",
                esc(r.source).c_str(), r.mode.c_str(), esc(r.stop_reason).c_str(), r.exit_code);
@@ -86,8 +90,15 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
   for (std::size_t i = 0; i < r.rt_setup.size(); ++i) std::fprintf(f, "%s\"%s\"", i ? ", " : "", esc(r.rt_setup[i]).c_str());
   std::fprintf(f, "],\n");
   std::fprintf(f, "  \"published_outputs\": %" PRIu64 ",\n  \"digest\": \"%016" PRIx64 "\"\n}\n", r.published_outputs, r.digest);
-  const bool ok = std::fclose(f) == 0;
-  if (!ok) throw std::runtime_error("cannot write " + file.string());
+  const bool write_error = std::fflush(f) != 0 || std::ferror(f) != 0;
+  const bool ok = std::fclose(f) == 0 && !write_error;
+  std::error_code ec;
+  if (ok) std::filesystem::rename(tmp, file, ec);
+  if (!ok || ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error(file.string() + ": could not be written (" + (ok ? ec.message() : std::string("disk full?")) + ")");
+  }
 }
 
 void print_summary(const RunReport& r, std::FILE* out) {
@@ -141,6 +152,7 @@ void print_summary(const RunReport& r, std::FILE* out) {
   if (r.dds) std::fprintf(out, "dds: %" PRIu64 " samples written, %" PRIu64 " dropped\n", r.dds_written, r.dds_dropped);
   std::fprintf(out, "digest of %" PRIu64 " published outputs: %016" PRIx64 "\n", r.published_outputs, r.digest);
   for (const auto& o : r.outputs) std::fprintf(out, "wrote %s\n", o.c_str());
+  for (const auto& e : r.output_errors) std::fprintf(out, "NOT WRITTEN: %s\n", e.c_str());
 }
 
 }  // namespace tt::edge_node

@@ -5,6 +5,10 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <sched.h>
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "fault_source.hpp"
 #include "synthetic_recording.hpp"
@@ -306,6 +310,92 @@ TEST(EdgeNode, ASourceThatFailsToStartIsReportedNotACrash) {
       EXPECT_NE(std::string(e.what()).find("refused to start"), std::string::npos) << e.what();
     }
   }
+}
+
+// A live run that processes nothing (a one-frame recording: its frame came before the node's first
+// tick) says so and fails, instead of `frames: 0 in` and exit 0.
+TEST(EdgeNode, ALiveRunThatProcessesNoFrameSaysWhyAndFails) {
+  const auto one = testing::make_synthetic_recording(recording().dir.parent_path() / "one_frame", 1, false);
+  const auto out = recording().dir.parent_path() / "one_frame_run";
+  RunOptions o = options(out);
+  o.source = "replay:" + one.dir.string();
+  o.fast = false;
+  o.realtime_setup = false;
+  o.config.dds = false;
+  const RunReport r = run_node(o);
+  EXPECT_EQ(r.frames_processed, 0u);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.stop_reason.find("no frame was processed"), std::string::npos) << r.stop_reason;
+  EXPECT_NE(r.stop_reason.find("before the node's first tick"), std::string::npos) << r.stop_reason;
+  EXPECT_NE(slurp(out / "report.json").find("no frame was processed"), std::string::npos);
+}
+
+// Images without the marker board (as all-black ones): without a label model the level's reason is
+// the missing camera pose, which explains more than the missing model.
+TEST(EdgeNode, FramesWithoutACameraPoseSaySoBeforeTheMissingLabelModel) {
+  const auto dir = recording().dir.parent_path();
+  std::ofstream(dir / "vision_markers.yaml") << "pose:\n  source: markers\ncorrespondence:\n  crop_margin_m: 0.010\n";
+  const auto out = dir / "no_pose_run";
+  RunOptions o = options(out);
+  o.config.vision = dir / "vision_markers.yaml";
+  const RunReport r = run_node(o);
+  EXPECT_EQ(r.exit_code, 0) << r.stop_reason;
+  EXPECT_EQ(r.pose_valid, 0u);
+  const std::string timeline = slurp(out / "timeline.csv");
+  EXPECT_NE(timeline.find("no camera pose"), std::string::npos);
+  EXPECT_EQ(timeline.find("no label model"), std::string::npos);
+}
+
+// A full disk under --out (a 16 KiB tmpfs in a child's private mount namespace): the report is
+// written whole or not at all, the summary names what could not be written, and the run fails.
+TEST(EdgeNode, AFullDiskUnderTheOutputIsReportedAndFailsTheRun) {
+  constexpr int kOk = 0, kNoMount = 77, kWrong = 10;
+  const auto out = recording().dir.parent_path() / "full_disk";
+  std::filesystem::create_directories(out);
+  RunOptions o = options(out);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (::unshare(CLONE_NEWNS) != 0 && ::unshare(CLONE_NEWUSER | CLONE_NEWNS) != 0) ::_exit(kNoMount);
+    if (::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0) ::_exit(kNoMount);
+    if (::mount("tmpfs", out.c_str(), "tmpfs", 0, "size=16k") != 0) ::_exit(kNoMount);
+    try {
+      const RunReport r = run_node(o);
+      print_summary(r, stderr);
+      bool overlays_named = false;
+      for (const auto& e : r.output_errors) overlays_named = overlays_named || e.find("overlay images could not be written") != std::string::npos;
+      const std::string report = slurp(out / "report.json");
+      const bool report_whole = report.empty() || (report.find("\"exit_code\": 1") != std::string::npos && report.back() == '\n');
+      const bool no_partial = !std::filesystem::exists(out / "report.json.partial");
+      ::_exit(r.exit_code == 1 && overlays_named && report_whole && no_partial ? kOk : kWrong);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "child: %s\n", e.what());
+      ::_exit(kWrong);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == kNoMount) GTEST_SKIP() << "cannot mount a private tmpfs here (needs CAP_SYS_ADMIN or user namespaces)";
+  EXPECT_EQ(WEXITSTATUS(status), kOk) << "the full disk was not reported, did not fail the run, or left a cut report";
+}
+
+// A stop request during the start-up delay (before the first tick) ends the run at once with no
+// negative run time.
+TEST(EdgeNode, AStopBeforeTheFirstTickReportsNoNegativeRunTime) {
+  const auto out = recording().dir.parent_path() / "stopped_early";
+  RunOptions o = options(out);
+  o.fast = false;
+  o.realtime_setup = false;
+  o.config.dds = false;
+  o.loop = true;
+  clear_stop_request();
+  request_stop();
+  const RunReport r = run_node(o);
+  clear_stop_request();
+  EXPECT_EQ(r.stop_reason, "signal");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_GE(r.run_s, 0.0);
 }
 
 TEST(EdgeNode, ShippedConfigurationLoads) {

@@ -86,9 +86,6 @@ bool Recorder::write(const frame::RgbdFrame& f, const recording::TruthFrame* tru
   if (colour_png.empty() || depth_png.empty()) throw RecordingError(opt_.dir.string() + ": PNG encoding failed at " + stamp);
   recording::write_file(opt_.dir / colour_file, colour_png.data(), colour_png.size());
   recording::write_file(opt_.dir / depth_file, depth_png.data(), depth_png.size());
-  // The index lines last: a frame is part of the recording only once its images are complete.
-  rgb_.append(stamp + " " + colour_file + "\n");
-  depth_.append(stamp + " " + depth_file + "\n");
   if (truth_ && truth != nullptr) {
     recording::TruthFrame t = *truth;
     t.stamp_s = rounded;
@@ -114,6 +111,10 @@ bool Recorder::write(const frame::RgbdFrame& f, const recording::TruthFrame* tru
                   p[5], p[6]);
     tool_.append(buf);
   }
+  // The index lines last: a frame is part of the recording only once its images, truth and poses
+  // are complete (a disk that fills up on the truth leaves the frame out of the index too).
+  rgb_.append(stamp + " " + colour_file + "\n");
+  depth_.append(stamp + " " + depth_file + "\n");
   ++frames_;
   last_stamp_s_ = rounded;
   const auto now = std::chrono::steady_clock::now();

@@ -11,8 +11,10 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 
 #include "tissuetrack/recording/layout.hpp"
+#include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
 
 namespace tt::recorder {
@@ -161,36 +163,96 @@ constexpr int kChildNoMount = 77;
 constexpr int kChildWrongError = 10;
 constexpr int kChildBadReplay = 11;
 
+// Runs `child` in a child process that sees a tmpfs of `size` (e.g. "256k") mounted on `dir` in a
+// private mount namespace: a real full disk. Returns the child's exit code (kChildNoMount when no
+// tmpfs could be mounted here); an exception in the child is kChildBadReplay.
+int on_full_disk(const fs::path& dir, const char* size, const std::function<int()>& child) {
+  fs::create_directories(dir);
+  const pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    if (::unshare(CLONE_NEWNS) != 0 && ::unshare(CLONE_NEWUSER | CLONE_NEWNS) != 0) ::_exit(kChildNoMount);
+    if (::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0) ::_exit(kChildNoMount);
+    const std::string options = std::string("size=") + size;
+    if (::mount("tmpfs", dir.c_str(), "tmpfs", 0, options.c_str()) != 0) ::_exit(kChildNoMount);
+    try {
+      ::_exit(child());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "child: %s\n", e.what());
+      ::_exit(kChildBadReplay);
+    }
+  }
+  int status = 0;
+  if (::waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
+  fs::remove_all(dir);
+  return WEXITSTATUS(status);
+}
+
 // A real full disk: a 256 KiB tmpfs in a private mount namespace of a child process.
 TEST(Recorder, FullDiskIsReportedAndTheRecordingStaysValid) {
   const fs::path dir = temp_dir("enospc");
-  fs::create_directories(dir);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) try {
-    if (::unshare(CLONE_NEWNS) != 0 && ::unshare(CLONE_NEWUSER | CLONE_NEWNS) != 0) ::_exit(kChildNoMount);
-    if (::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0) ::_exit(kChildNoMount);
-    if (::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=256k") != 0) ::_exit(kChildNoMount);
+  const int rc = on_full_disk(dir, "256k", [&] {
     std::uint64_t frames = 0;
     const std::string e = record_until_failure(dir / "rec", &frames);
     std::fprintf(stderr, "recorder reported: %s (after %llu frames)\n", e.c_str(),
                  static_cast<unsigned long long>(frames));
     if (e.find("No space left on device") == std::string::npos || e.find(dir.string()) == std::string::npos) {
-      ::_exit(kChildWrongError);
+      return kChildWrongError;
     }
     bool ok = false;
     const int n = replay_and_check(dir / "rec", &ok);
-    ::_exit(ok && n == static_cast<int>(frames) && n > 0 ? kChildOk : kChildBadReplay);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "child: %s\n", e.what());
-    ::_exit(kChildBadReplay);
+    return ok && n == static_cast<int>(frames) && n > 0 ? kChildOk : kChildBadReplay;
+  });
+  if (rc == kChildNoMount) GTEST_SKIP() << "cannot mount a private tmpfs here (needs CAP_SYS_ADMIN or user namespaces)";
+  EXPECT_EQ(rc, kChildOk) << "10: wrong or missing error, 11: recording not valid after ENOSPC";
+}
+
+// Records frames with truth into `dir` until a write fails; returns the error text.
+std::string record_with_truth_until_failure(const fs::path& dir, std::uint64_t* frames) {
+  Recorder r({.dir = dir, .sync_interval_s = 1.0, .png_compression = 0}, camera());
+  recording::TruthInfo info;
+  info.scene = "test";
+  info.surface_vertices = 8000;  // a truth frame much larger than its images: the disk fills on the truth
+  info.triangles = {{0, 1, 2}};
+  info.tool_diameter_m = 0.015;
+  info.tool_length_m = 0.1;
+  r.enable_truth(info);
+  try {
+    for (int i = 0; i < 10000; ++i) {
+      recording::TruthFrame t;
+      t.surface_m.assign(info.surface_vertices, {0.001f * static_cast<float>(i), 0.0f, 0.0f});
+      r.write(synthetic(i), &t);
+      *frames = r.frames();
+    }
+  } catch (const recording::RecordingError& e) {
+    return e.what();
   }
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  fs::remove_all(dir);
-  ASSERT_TRUE(WIFEXITED(status));
-  if (WEXITSTATUS(status) == kChildNoMount) GTEST_SKIP() << "cannot mount a private tmpfs here (needs CAP_SYS_ADMIN or user namespaces)";
-  EXPECT_EQ(WEXITSTATUS(status), kChildOk) << "10: wrong or missing error, 11: recording not valid after ENOSPC";
+  return "(no error)";
+}
+
+// A disk that fills up while frames and their truth are written: every frame in the index has its
+// truth, and the count the recorder reports is what replays (it used to index a frame whose truth
+// was never written, and `track` then failed on the truth).
+TEST(Recorder, FullDiskWithTruthKeepsIndexAndTruthConsistent) {
+  const fs::path dir = temp_dir("enospc_truth");
+  const int rc = on_full_disk(dir, "512k", [&] {
+    std::uint64_t frames = 0;
+    const std::string e = record_with_truth_until_failure(dir / "rec", &frames);
+    std::fprintf(stderr, "recorder reported: %s (after %llu frames)\n", e.c_str(), static_cast<unsigned long long>(frames));
+    if (e.find("No space left on device") == std::string::npos) return kChildWrongError;
+    bool ok = false;
+    const int n = replay_and_check(dir / "rec", &ok);
+    const recording::TruthReader truth(dir / "rec");
+    std::fprintf(stderr, "replayed %d frames, truth for %zu\n", n, truth.size());
+    bool all_have_truth = true;
+    for (int i = 0; i < n; ++i) all_have_truth = all_have_truth && truth.find(synthetic(i).stamp_s).has_value();
+    // The frame being written when the disk filled may have its truth without its index lines: a
+    // truth frame no image refers to is never read.
+    const bool truth_count_ok = truth.size() == static_cast<std::size_t>(n) || truth.size() == static_cast<std::size_t>(n) + 1;
+    return ok && n == static_cast<int>(frames) && all_have_truth && truth_count_ok ? kChildOk : kChildBadReplay;
+  });
+  if (rc == kChildNoMount) GTEST_SKIP() << "cannot mount a private tmpfs here (needs CAP_SYS_ADMIN or user namespaces)";
+  EXPECT_EQ(rc, kChildOk) << "10: wrong or missing error, 11: index and truth disagree after ENOSPC";
 }
 
 // A write error that needs no privileges: the file size limit (EFBIG) in a child process.

@@ -13,6 +13,7 @@ namespace tt::fem {
 
 struct PrepareOptions {
   std::string id;  // model id; empty: the surface file's stem
+  double unit_m = 1.0;  // length of one unit of the surface file in metres (0.001: a surface in millimetres)
   Material material;
   MeshingOptions meshing;
   // When meshing.max_tet_volume_m3 is 0: enclosed volume / auto_volume_divisor (about 2x as many

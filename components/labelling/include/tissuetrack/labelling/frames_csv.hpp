@@ -6,7 +6,8 @@
 // Header line (exact, comma separated), then one line per frame in time order:
 //   timestamp_ns,pose_valid,fem_valid,fem_settled,correspondences,force_n,depth_m,von_mises_pa,strain_energy_j,true_force_n
 // Flags are 0 or 1; FEM quantities may be "nan" on frames whose state is not valid; lines starting
-// with '#' are comments.
+// with '#' are comments. A comment "# tissue: NAME" before the header says what tissue the frames
+// were tracked as (Sequence::tissue); `labels` refuses tables of another tissue than the model's.
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -40,6 +40,11 @@ struct LabelInput {
   FemQuantities fem;
 };
 
+// Why a frame cannot be labelled whatever the model, in the order that explains the most (no
+// pose, FEM invalid, not settled, no correspondences, non-finite quantities); none if it can be.
+// The labeller and a node without a label model give the same reason.
+[[nodiscard]] UnknownReason upstream_reason(const LabelInput& input) noexcept;
+
 struct LabelOutput {
   std::int64_t timestamp_ns = 0;
   Level level = Level::unknown;      // what to show (after hysteresis)

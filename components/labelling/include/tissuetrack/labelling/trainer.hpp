@@ -25,6 +25,7 @@ struct TruthFrame {
 struct Sequence {
   std::string name;
   std::vector<TruthFrame> frames;
+  std::string tissue;  // the tissue it was tracked as, when known ("": not known)
 };
 
 // Where training and evaluation get their sequences from (the offline tracker on recordings with

@@ -128,6 +128,7 @@ struct RunReport {
   std::string stop_reason;                      // "end of stream", "duration", "signal", ...
   int exit_code = 0;
   std::vector<std::string> outputs;             // files written
+  std::vector<std::string> output_errors;       // outputs that could not be written, and why (exit code 1)
 };
 
 // Runs the node to completion (source end, duration, request_stop() or a fatal fault) and writes
