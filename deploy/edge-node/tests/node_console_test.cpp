@@ -79,7 +79,12 @@ TEST(NodeAndConsole, TheConsoleReceivesEveryTopicFromTheRunningNode) {
   const long vertices = number_after(report, "surface_vertices");
   ASSERT_GT(vertices, 0) << report;
   EXPECT_NE(summary.find("\"vertices\": " + std::to_string(vertices)), std::string::npos) << summary;
-  EXPECT_NE(summary.find("no label model"), std::string::npos) << summary;  // the node's reason, verbatim
+  // The level's reason as the node gave it, verbatim: the slab has no label model, and the looped
+  // replay outruns its ground-truth poses ("no camera pose").
+  std::smatch reason;
+  ASSERT_TRUE(std::regex_search(summary, reason, std::regex(R"re("force": \{[^}]*"reason": "([^"]+)")re"))) << summary;
+  EXPECT_TRUE(reason[1] == "no label model" || reason[1] == "no camera pose") << reason[1];
+  EXPECT_NE(slurp(root / "node" / "timeline.csv").find("," + reason[1].str() + "\n"), std::string::npos) << reason[1];
   EXPECT_GT(number_after(report, "written"), 100) << report;
 }
 
