@@ -42,24 +42,16 @@ if(TT_BUILD_TESTS)
     ENVIRONMENT "TT_RECORDING=${CMAKE_BINARY_DIR}/recordings/kidney;TT_SCENE=kidney")
 endif()
 
-# The demo command line: its recording loops for the duration asked.
-tt_add_test(edge_node_demo_cli_test
-  SOURCES demo_cli_test.cpp ${_tt_node_fixture}
-  LIBS ${_tt_node_libs}
-  LABELS integration
-  TIMEOUT 300)
-if(TARGET edge_node_demo_cli_test)
-  target_compile_definitions(edge_node_demo_cli_test PRIVATE TT_TISSUETRACK_BIN="$<TARGET_FILE:tissuetrack>")
-  add_dependencies(edge_node_demo_cli_test tissuetrack)
-endif()
+# Tests that run the tissuetrack executable (TT_TISSUETRACK_BIN) in child processes.
+function(tt_add_node_cli_test name source timeout)
+  tt_add_test(${name} SOURCES ${source} ${_tt_node_fixture} LIBS ${_tt_node_libs} LABELS integration TIMEOUT ${timeout})
+  if(TARGET ${name})
+    target_compile_definitions(${name} PRIVATE TT_TISSUETRACK_BIN="$<TARGET_FILE:tissuetrack>")
+    add_dependencies(${name} tissuetrack)
+  endif()
+endfunction()
 
+# The demo command line: its recording loops for the duration asked.
+tt_add_node_cli_test(edge_node_demo_cli_test demo_cli_test.cpp 300)
 # Node and console in two processes over DDS (loopback, own domain).
-tt_add_test(edge_node_console_test
-  SOURCES node_console_test.cpp ${_tt_node_fixture}
-  LIBS ${_tt_node_libs}
-  LABELS integration
-  TIMEOUT 120)
-if(TARGET edge_node_console_test)
-  target_compile_definitions(edge_node_console_test PRIVATE TT_TISSUETRACK_BIN="$<TARGET_FILE:tissuetrack>")
-  add_dependencies(edge_node_console_test tissuetrack)
-endif()
+tt_add_node_cli_test(edge_node_console_test node_console_test.cpp 120)
