@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
+
 #include "tissuetrack/fem/modes.hpp"
 #include "tissuetrack/fem/relaxation.hpp"
 
@@ -22,11 +24,65 @@ int default_quasi_static_ramp_steps(double rate) {
   return static_cast<int>(std::clamp(1.0 / (1.0 - rate), 20.0, 1e6));
 }
 
+namespace {
+
+// The six rigid-body motions of the model (translations along and rotations about x, y, z through
+// its centroid, scaled by its size) that the deck's constraints leave free, as the eigenvectors of
+// the constraint Gram matrix with a negligible eigenvalue. A deck that leaves one free has no static
+// solution: explicit relaxation would drift for its whole step budget instead of converging.
+std::string free_rigid_motion(const Deck& deck, const Model& model) {
+  const auto& x = model.mesh.nodes_m;
+  if (x.empty()) return "";
+  Eigen::Vector3d lo = x.front(), hi = x.front(), c = Eigen::Vector3d::Zero();
+  for (const auto& p : x) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    c += p;
+  }
+  c /= static_cast<double>(x.size());
+  const double size = std::max((hi - lo).maxCoeff(), 1e-12);
+  Eigen::Matrix<double, 6, 6> gram = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const auto& k : deck.constraints) {
+    for (std::size_t i = 0; i < k.nodes.size(); ++i) {
+      const Eigen::Vector3d d = (x[static_cast<std::size_t>(k.nodes[i])] - c) / size;
+      for (int a = 0; a < 3; ++a) {
+        if (!(k.axes[i] & (1u << a))) continue;
+        // Component a of each rigid motion at this node: e_a for translations, (e_j x d)_a for rotations.
+        Eigen::Matrix<double, 6, 1> row = Eigen::Matrix<double, 6, 1>::Zero();
+        row(a) = 1.0;
+        for (int j = 0; j < 3; ++j) row(3 + j) = Eigen::Vector3d::Unit(j).cross(d)(a);
+        gram += row * row.transpose();
+      }
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(gram);
+  const double largest = std::max(eig.eigenvalues().maxCoeff(), 1e-300);
+  if (eig.eigenvalues()(0) > 1e-9 * largest) return "";
+  const Eigen::Matrix<double, 6, 1> v = eig.eigenvectors().col(0);
+  const bool translation = v.head<3>().squaredNorm() >= v.tail<3>().squaredNorm();
+  Eigen::Vector3d dir = (translation ? v.head<3>() : v.tail<3>()).normalized();
+  Eigen::Index largest_axis = 0;
+  (void)dir.cwiseAbs().maxCoeff(&largest_axis);
+  if (dir(largest_axis) < 0.0) dir = -dir;          // the sign of an eigenvector is arbitrary
+  dir = dir.unaryExpr([](double e) { return std::abs(e) < 5e-3 ? 0.0 : e; });  // no "-0.00"
+  std::ostringstream os;
+  os.precision(2);
+  os << std::fixed << (translation ? "a translation along (" : "a rotation about (") << dir.x() << ", " << dir.y() << ", "
+     << dir.z() << ")";
+  return os.str();
+}
+
+}  // namespace
+
 StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticSolveOptions& options) {
   // Nothing to solve is not a converged solution of zeros.
   if (!deck.has_step) throw DeckError(deck.file + ": the deck has no *STEP (cut off?): nothing to solve");
   if (std::none_of(deck.constraints.begin(), deck.constraints.end(), [](const DeckConstraint& c) { return c.prescribes_motion; })) {
     throw DeckError(deck.file + ": the *STEP prescribes no motion (no *BOUNDARY with a nonzero displacement): nothing to solve");
+  }
+  if (const std::string free = free_rigid_motion(deck, model); !free.empty()) {
+    throw DeckError(deck.file + ": the *BOUNDARY conditions leave the model free to move as a rigid body (" + free +
+                    "): the static problem has no unique solution; hold a support in all three directions");
   }
   StaticSolveResult r;
   r.relaxation = options.relaxation;

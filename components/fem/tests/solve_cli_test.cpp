@@ -57,6 +57,26 @@ TEST(FemSolveCli, ADeckWithNothingToSolveFailsWithTheReason) {
   EXPECT_EQ(r.rc, 0) << r.out;
 }
 
+// Constraints that leave a rigid-body motion free (no support; one held node) are refused at once
+// with the motion named; such a deck used to step for its whole budget (about 14 minutes).
+TEST(FemSolveCli, ADeckWithoutASupportIsRefusedWithTheFreeMotion) {
+  struct Case {
+    std::string name, boundary, motion;
+  };
+  const Case cases[] = {
+      {"no_support.inp", "TOP, 3, 3, -0.001\n", "a translation along (1.00, 0.00, 0.00)"},
+      {"one_node.inp", "ONE, 1, 3\nTOP, 3, 3, -0.001\n", "a rotation about (0.00, 0.00, 1.00)"},
+  };
+  for (const Case& c : cases) {
+    const fs::path deck =
+        write_deck(c.name, kModel + "*NSET, NSET=ONE\n1\n*STEP, NLGEOM\n*STATIC\n*BOUNDARY\n" + c.boundary + "*END STEP\n");
+    const auto r = tt::testing::run_tissuetrack("fem solve " + deck.string());
+    EXPECT_NE(r.rc, 0) << c.name << "\n" << r.out;
+    EXPECT_NE(r.out.find("free to move as a rigid body"), std::string::npos) << c.name << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.motion), std::string::npos) << c.name << "\n" << r.out;
+  }
+}
+
 // An element that inverts is named by the deck's own id, line and nodes (every id shifted by
 // 100000 here), not by the solver's index.
 TEST(FemSolveCli, AnInvertedElementIsNamedByItsDeckIdAndNodes) {
