@@ -12,8 +12,9 @@
 //                          max_relax_ticks), health state, hand-off to the publisher and the observer
 //   health (1 Hz)          NodeHealth with per-task statistics
 //
-// configure/run allocate; the task bodies are noexcept and allocation-free after warm-up
-// (tests/node: allocation test over a whole replay).
+// Each task is a stage object of its own (src/*_stage.hpp); run_node is the composition root that
+// wires them. configure/run allocate; the task bodies are noexcept and allocation-free after
+// warm-up (tests: allocation test over a whole replay).
 #include <array>
 #include <atomic>
 #include <cstdint>

@@ -1,0 +1,74 @@
+#include "model_cache.hpp"
+
+#include <cstdarg>
+#include <exception>
+
+#include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/edge_node/node.hpp"
+#include "tissuetrack/fem/material_library.hpp"
+#include "tissuetrack/fem/model_file.hpp"
+#include "tissuetrack/fem/prepare.hpp"
+
+namespace tt::edge_node::detail {
+
+namespace {
+
+void log(std::FILE* out, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+void log(std::FILE* out, const char* fmt, ...) {
+  if (!out) return;
+  va_list ap;
+  va_start(ap, fmt);
+  std::vfprintf(out, fmt, ap);
+  va_end(ap);
+  std::fflush(out);
+}
+
+}  // namespace
+
+fem::Model load_or_prepare_model(const NodeConfig& cfg, const std::string& tissue, std::FILE* log_file) {
+  if (!cfg.model.empty()) {
+    return fem::load_model(cfg.model);
+  }
+  // Prepared once per tissue and material, then cached: meshing takes seconds, loading milliseconds.
+  const std::filesystem::path surface = cfg.config_dir / "phantoms" / (tissue + ".off");
+  if (!std::filesystem::exists(surface)) {
+    throw config::ConfigError(cfg.file.string() + ": key 'node.model': empty and there is no phantom " +
+                              surface.string() + " to prepare for tissue '" + tissue + "'");
+  }
+  const std::filesystem::path cached = cache_dir() / "models" / (tissue + ".ttm");
+  const fem::Material material = fem::load_material(tissue, cfg.config_dir);
+  // A cached model is used while it is newer than everything it was made from, and of the material
+  // (law and constants) the configuration names now.
+  const auto newer_than = [&](const std::filesystem::path& input) {
+    std::error_code ec;
+    const auto t = std::filesystem::last_write_time(input, ec);
+    return ec || std::filesystem::last_write_time(cached) >= t;
+  };
+  if (std::filesystem::exists(cached) && newer_than(surface) && newer_than(cfg.config_dir / "materials.yaml") &&
+      newer_than(cfg.config_dir / "prepare.yaml")) {
+    try {
+      fem::Model model = fem::load_model(cached);
+      const fem::Material& m = model.material;
+      if (m.law == material.law && m.density_kg_m3 == material.density_kg_m3 &&
+          m.youngs_modulus_pa == material.youngs_modulus_pa && m.poisson_ratio == material.poisson_ratio) {
+        log(log_file, "model: %s (cached)\n", cached.string().c_str());
+        return model;
+      }
+      log(log_file, "model: cached %s is of another material; preparing again\n", cached.string().c_str());
+    } catch (const std::exception& e) {
+      log(log_file, "model: cached %s unreadable (%s); preparing again\n", cached.string().c_str(), e.what());
+    }
+  }
+  log(log_file, "model: preparing %s once into %s ...\n", surface.string().c_str(), cached.string().c_str());
+  fem::PrepareOptions po = fem::load_prepare_options(cfg.config_dir);
+  po.material = material;
+  po.id = tissue;
+  fem::Model model = fem::prepare_model(surface, po);
+  std::filesystem::create_directories(cached.parent_path());
+  const std::filesystem::path tmp = cached.string() + ".tmp";
+  fem::save_model(tmp, model);
+  std::filesystem::rename(tmp, cached);
+  return model;
+}
+
+}  // namespace tt::edge_node::detail
