@@ -88,7 +88,7 @@ int run_solve(const SolveArgs& a) {
   try {
     r = solve_deck(deck, model, opt);
   } catch (const ModelError& e) {
-    std::fprintf(stderr, "tissuetrack fem solve: %s: %s\n", a.deck.c_str(), e.what());
+    std::fprintf(stderr, "tissuetrack fem solve: %s\n", e.what());  // names the deck already
     return kExitFailure;
   }
 

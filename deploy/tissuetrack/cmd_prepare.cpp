@@ -5,6 +5,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "command.hpp"
 #include "tissuetrack/config/yaml_reader.hpp"
@@ -62,8 +63,8 @@ int run_prepare(const PrepareArgs& a) {
   if (a.refine_surface) o.meshing.preserve_surface = false;
   // A surface in the wrong unit (millimetres read as metres) makes a phantom the size of a building:
   // tissue models are millimetres to decimetres across. Said before meshing, which may fail on it.
+  tt::fem::PolygonSurface surface = tt::fem::read_surface(a.surface);
   {
-    const tt::fem::PolygonSurface surface = tt::fem::read_surface(a.surface);
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
     for (const auto& p : surface.vertices_m) {
       if (!p.allFinite()) continue;  // prepare_model names such a vertex
@@ -78,7 +79,7 @@ int run_prepare(const PrepareArgs& a) {
                    a.surface.c_str(), extent_m, a.unit.c_str(), extent_m > 1.0 ? "millimetres" : "metres");
     }
   }
-  const tt::fem::Model m = tt::fem::prepare_model(a.surface, o);
+  const tt::fem::Model m = tt::fem::prepare_model(std::move(surface), a.surface, o);
   tt::fem::save_model(a.out, m);
   if (!a.vtu.empty()) {
     std::vector<double> mass(m.node_mass_kg), fixed(m.mesh.nodes_m.size(), 0.0), key(m.mesh.nodes_m.size(), 0.0);

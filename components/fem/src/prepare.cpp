@@ -49,8 +49,10 @@ PrepareOptions load_prepare_options(const std::filesystem::path& config_dir) {
 }
 
 Model prepare_model(const std::filesystem::path& surface_file, const PrepareOptions& options) {
-  const std::string what = surface_file.string();
-  PolygonSurface surface = read_surface(surface_file);
+  return prepare_model(read_surface(surface_file), surface_file.string(), options);
+}
+
+Model prepare_model(PolygonSurface surface, const std::string& what, const PrepareOptions& options) {
   if (!(options.unit_m > 0.0) || !std::isfinite(options.unit_m)) {
     throw ModelError(what + ": length unit " + std::to_string(options.unit_m) + " m: expected a positive length");
   }
@@ -80,7 +82,7 @@ Model prepare_model(const std::filesystem::path& surface_file, const PrepareOpti
 
   BuildOptions build;
   build.time_step_safety = options.time_step_safety;
-  const std::string id = options.id.empty() ? surface_file.stem().string() : options.id;
+  const std::string id = options.id.empty() ? std::filesystem::path(what).stem().string() : options.id;
   Model model = build_model(id, std::move(mesh), options.material, build);
 
   model.surface = extract_surface(model.mesh);

@@ -100,8 +100,11 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
     // Computed once here: the ramp follows from the rate, and the stepper takes both as given.
     q.node_mass_kg = gershgorin_masses(model, model.time_step_s, q.mass_safety);
     q.omega_min_rad_s = quasi_static_slowest_mode(model, q.held_nodes, q.held_axes, q.node_mass_kg);
+    // The rigid-motion test above refuses decks that hold too little; this catches a free mode it
+    // cannot see (a mechanism inside the mesh, a part held by no node).
     if (!(q.omega_min_rad_s > 0.0)) {
-      throw DeckError(deck.file + ": nothing is held (no *BOUNDARY): the static problem has no solution");
+      throw DeckError(deck.file + ": the model has a deformation mode no *BOUNDARY holds (a loose part or mechanism): "
+                      "the static problem has no unique solution");
     }
     r.slowest_mode_rad_s = q.omega_min_rad_s;
     r.time_step_s = model.time_step_s;

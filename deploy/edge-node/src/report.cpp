@@ -89,6 +89,14 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
   std::fprintf(f, "  \"rt_setup\": [");
   for (std::size_t i = 0; i < r.rt_setup.size(); ++i) std::fprintf(f, "%s\"%s\"", i ? ", " : "", esc(r.rt_setup[i]).c_str());
   std::fprintf(f, "],\n");
+  // What else was written, and what could not be (report.json itself is not listed: it is this file).
+  const auto list = [&](const char* key, const std::vector<std::string>& items) {
+    std::fprintf(f, "  \"%s\": [", key);
+    for (std::size_t i = 0; i < items.size(); ++i) std::fprintf(f, "%s\"%s\"", i ? ", " : "", esc(items[i]).c_str());
+    std::fprintf(f, "],\n");
+  };
+  list("outputs", r.outputs);
+  list("output_errors", r.output_errors);
   std::fprintf(f, "  \"published_outputs\": %" PRIu64 ",\n  \"digest\": \"%016" PRIx64 "\"\n}\n", r.published_outputs, r.digest);
   const bool write_error = std::fflush(f) != 0 || std::ferror(f) != 0;
   const bool ok = std::fclose(f) == 0 && !write_error;

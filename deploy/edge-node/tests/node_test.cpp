@@ -73,6 +73,8 @@ TEST(EdgeNode, FastRunProcessesEveryFrameAndWritesTheReport) {
                           "\"fem_step\"", "\"frames\"", "\"digest\"", "\"force\": {\"trusted\"", "\"idle_ticks\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " missing in\n" << json;
   }
+  EXPECT_NE(json.find("\"output_errors\": []"), std::string::npos) << json;
+  EXPECT_NE(json.find("timeline.csv\""), std::string::npos) << "outputs not listed in\n" << json;
   EXPECT_TRUE(std::filesystem::exists(out / "plot.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "timeline.csv"));
   EXPECT_TRUE(std::filesystem::exists(out / "overlays" / "overlay_000000.png"));
@@ -365,7 +367,9 @@ TEST(EdgeNode, AFullDiskUnderTheOutputIsReportedAndFailsTheRun) {
       bool overlays_named = false;
       for (const auto& e : r.output_errors) overlays_named = overlays_named || e.find("overlay images could not be written") != std::string::npos;
       const std::string report = slurp(out / "report.json");
-      const bool report_whole = report.empty() || (report.find("\"exit_code\": 1") != std::string::npos && report.back() == '\n');
+      // A report that made it lists what was not written (the overlays at least).
+      const bool report_whole = report.empty() || (report.find("\"exit_code\": 1") != std::string::npos && report.back() == '\n' &&
+                                                   report.find("\"output_errors\": [\"") != std::string::npos);
       const bool no_partial = !std::filesystem::exists(out / "report.json.partial");
       ::_exit(r.exit_code == 1 && overlays_named && report_whole && no_partial ? kOk : kWrong);
     } catch (const std::exception& e) {

@@ -34,5 +34,8 @@ PrepareOptions load_prepare_options(const std::filesystem::path& config_dir);
 // Throws ModelError naming the surface file for unreadable, open, non-manifold or
 // self-intersecting input, and whatever build_model rejects.
 Model prepare_model(const std::filesystem::path& surface, const PrepareOptions& options);
+// The same for a surface already read (in options.unit_m); `what` is its file: named in errors, its
+// stem the id when options.id is empty.
+Model prepare_model(PolygonSurface surface, const std::string& what, const PrepareOptions& options);
 
 }  // namespace tt::fem
