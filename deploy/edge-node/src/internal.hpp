@@ -106,6 +106,7 @@ class Observer {
   std::unique_ptr<recording::TruthReader> truth_;
   std::vector<std::int32_t> truth_vertex_of_;  // per published vertex: nearest truth vertex at rest
   double rest_mapping_mm_ = 0.0;
+  double scale_m_ = 0.005;  // overlay displacement colour scale (grows in 5 mm steps)
   std::FILE* timeline_ = nullptr;
   std::string timeline_file_;
   struct Point {

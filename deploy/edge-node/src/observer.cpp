@@ -140,8 +140,14 @@ void Observer::accuracy(const FrameRecord& r) {
 }
 
 void Observer::overlay(const FrameRecord& r) {
-  constexpr double kScaleM = 0.005;  // displacement colour scale: the depth of a deep press
   if (!s_.images) return;
+  // Displacement colour scale: 0-5 mm, widened in 5 mm steps to the largest displacement seen in the
+  // run so far, so a deep press is not one saturated colour and shallower frames stay comparable.
+  constexpr double kScaleStepM = 0.005;
+  for (const float u : r.displacement_m) {
+    while (std::isfinite(u) && u > scale_m_ && scale_m_ < 0.1) scale_m_ += kScaleStepM;
+  }
+  const double kScaleM = scale_m_;
   const ImageSlot* slot = nullptr;
   for (const auto& im : *s_.images) {
     if (im.seq.load(std::memory_order_acquire) == r.meta.seq) slot = &im;
@@ -157,7 +163,7 @@ void Observer::overlay(const FrameRecord& r) {
 
   if (r.fem_valid && r.meta.pose_valid) {
     // Surface projected into the colour frame, triangles coloured by displacement on a perceptual
-    // scale (viridis, 0..kScaleM), more opaque the more they moved: the tissue stays visible at rest.
+    // scale (viridis, 0..scale), more opaque the more they moved: the tissue stays visible at rest.
     const Eigen::Isometry3d T_cam_model = r.meta.T_board_camera.inverse() * s_.T_board_model;
     const auto& in = s_.intrinsics;
     std::vector<cv::Point> px(s_.surface_nodes.size());
