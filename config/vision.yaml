@@ -26,7 +26,7 @@ correspondence:
   octree_resolution_m: 0        # m, 0: twice the OBB half width
   test2_outward_m: 0            # m, 0: OBB test 2 starts at the top of OBB test 1
   deepest_first: false          # true: OBB test 2 before test 1, so the tool wall cannot pass for rest tissue (decision 0455)
-  rest_conflict_slope: 0.5      # drop rest anchors a deformed target at distance d is deeper than test-1 half height + this x d (0: off; decision 0458)
+  rest_conflict_slope: 0.1      # drop rest anchors a deformed target at distance d is deeper than test-1 half height + this x d (0: off; decision 0458: 0.1 measured)
   hidden_tool_targets: true     # hidden keypoints: deformed target from the lowest surface in the tall box (the tool wall at the tissue), when below the small box
   tool_kinematics: true         # frames with the robot's kinematic tool pose: surface nodes under the tool follow its face (decision 0459)
   tool_contact_margin_m: 0      # m, a rest position must lie this deep inside the tool to be driven by it
