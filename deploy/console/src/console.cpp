@@ -4,23 +4,30 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tissuetrack/console/display_rules.hpp"
 #include "tissuetrack/console/freshness.hpp"
 #include "tissuetrack/console/render.hpp"
+#include "tissuetrack/labelling/levels.hpp"
 #include "tissuetrack/publish/config.hpp"
 #include "tissuetrack/publish/dds.hpp"
 #include "tissuetrack/publish/topic_qos.hpp"
@@ -31,6 +38,8 @@ namespace tt::console {
 namespace {
 
 using publish::TopicKind;
+
+constexpr const char* kWindowName = "tissuetrack console";
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
@@ -93,7 +102,8 @@ class Console {
       : opts_(o),
         cfg_(load_config(o)),
         participant_(cfg_.domain_id, cfg_.cyclonedds_config),
-        renderer_(640, 480) {
+        thresholds_(load_thresholds(o.tissue)),
+        canvas_(o.size_px) {
     constexpr std::uint32_t mask = DDS_DATA_AVAILABLE_STATUS | DDS_REQUESTED_DEADLINE_MISSED_STATUS |
                                    DDS_LIVELINESS_CHANGED_STATUS | DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS;
     waitset_ = publish::Entity(publish::check(dds_create_waitset(participant_.get()), "creating a waitset"));
@@ -120,32 +130,19 @@ class Console {
     event("start", "domain " + std::to_string(cfg_.domain_id) + " version " + std::to_string(topics::kVersion));
   }
 
+  // DDS on a thread of its own; rendering, the window, files and the status line on the caller's
+  // thread, so a slow frame never delays a sample and highgui stays on one thread.
   int run() {
     const std::int64_t start = now_ns(CLOCK_MONOTONIC);
     const std::int64_t end = opts_.duration_s > 0 ? start + static_cast<std::int64_t>(opts_.duration_s * 1e9) : INT64_MAX;
-    const std::int64_t render_period = static_cast<std::int64_t>(1e9 / std::max(0.5, opts_.render_hz));
-    std::int64_t next_render = start;
-    std::int64_t next_png = start;
-    std::int64_t next_status = start;
-    std::vector<dds_attach_t> triggered(publish::kTopicCount + 1);
-    while (!g_stop.load() && refused_.empty()) {
-      const std::int64_t t = now_ns(CLOCK_MONOTONIC);
-      if (t >= end) break;
-      const std::int64_t wait = std::min({end - t, next_render - t, std::int64_t{50'000'000}});
-      const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered.data(), triggered.size(), std::max<std::int64_t>(wait, 0));
-      for (dds_return_t i = 0; i < n; ++i) handle(triggered[static_cast<std::size_t>(i)]);
-      update_overall();
-      const std::int64_t t2 = now_ns(CLOCK_MONOTONIC);
-      if (t2 >= next_render) {
-        next_render = t2 + render_period;
-        draw(t2 >= next_png);
-        if (t2 >= next_png) next_png = t2 + 1'000'000'000;
-      }
-      if (t2 >= next_status) {
-        next_status = t2 + (tty_ ? 200'000'000 : 1'000'000'000);
-        print_status();
-      }
-    }
+    std::atomic<bool> dds_done{false};
+    std::thread dds([&] {
+      dds_loop(end);
+      dds_done.store(true);
+    });
+    ui_loop(end, dds_done);
+    quit_.store(true);
+    dds.join();
     if (tty_) std::printf("\n");
     if (!refused_.empty()) {
       std::fprintf(stderr, "tissuetrack console: %s\n", refused_.c_str());
@@ -155,6 +152,84 @@ class Console {
   }
 
  private:
+  bool stopping() const { return g_stop.load() || quit_.load(); }
+
+  void dds_loop(std::int64_t end) {
+    std::vector<dds_attach_t> triggered(publish::kTopicCount + 1);
+    while (!stopping()) {
+      const std::int64_t t = now_ns(CLOCK_MONOTONIC);
+      if (t >= end) break;
+      const std::int64_t wait = std::min(end - t, std::int64_t{50'000'000});
+      const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered.data(), triggered.size(), std::max<std::int64_t>(wait, 0));
+      const std::lock_guard lock(state_mutex_);
+      for (dds_return_t i = 0; i < n; ++i) handle(triggered[static_cast<std::size_t>(i)]);
+      update_overall();
+      if (!refused_.empty()) break;
+    }
+  }
+
+  void ui_loop(std::int64_t end, const std::atomic<bool>& dds_done) {
+    const std::int64_t render_period = static_cast<std::int64_t>(1e9 / std::max(0.5, opts_.render_hz));
+    std::int64_t next_png = now_ns(CLOCK_MONOTONIC);
+    std::int64_t next_status = next_png;
+    if (window_) {
+      cv::namedWindow(kWindowName, cv::WINDOW_NORMAL | cv::WINDOW_FREERATIO | cv::WINDOW_GUI_NORMAL);
+      cv::resizeWindow(kWindowName, canvas_.width, canvas_.height);
+    }
+    while (!stopping() && !dds_done.load()) {
+      const std::int64_t t = now_ns(CLOCK_MONOTONIC);
+      if (t >= end) break;
+      const std::int64_t next_render = t + render_period;
+      draw(t, t >= next_png);
+      if (t >= next_png) next_png = t + 1'000'000'000;
+      if (t >= next_status) {
+        next_status = t + (tty_ ? 200'000'000 : 1'000'000'000);
+        print_status();
+      }
+      // Paces the frames; the window's event loop runs meanwhile and reads the keys.
+      const int wait_ms = static_cast<int>(std::max<std::int64_t>(1, (next_render - now_ns(CLOCK_MONOTONIC)) / 1'000'000));
+      if (window_) {
+        on_key(cv::waitKey(wait_ms));
+      } else {
+        std::unique_lock lock(wake_mutex_);
+        wake_.wait_for(lock, std::chrono::milliseconds(wait_ms), [&] { return stopping(); });
+      }
+    }
+    if (window_) cv::destroyAllWindows();
+  }
+
+  // q or Esc: quit; p or space: pause the view; o: displacement colours; v: camera image or 3D view.
+  void on_key(int key) {
+    if (key < 0) return;
+    switch (key & 0xFF) {
+      case 'q': case 27: quit_.store(true); break;
+      case 'p': case ' ': paused_ = !paused_; event("key", paused_ ? "view paused" : "view resumed"); break;
+      case 'o': colour_displacement_ = !colour_displacement_; event("key", "displacement colours toggled"); break;
+      case 'v': camera_view_ = !camera_view_; event("key", camera_view_ ? "camera view" : "3D view"); break;
+      default: break;
+    }
+  }
+
+  static std::optional<LevelThresholds> load_thresholds(const std::string& tissue) {
+    if (tissue.empty()) return std::nullopt;
+    const auto t = labelling::load_tissue(labelling::default_tissues_file(), tissue).thresholds;
+    return LevelThresholds{t.minimal_risk_n, t.potential_risk_n, t.risk_n};
+  }
+
+  // The tissue a model is named after ("kidney_...": kidney), when config/tissues.yaml has it.
+  static std::optional<LevelThresholds> thresholds_of_model(const std::string& model_name) {
+    std::string tissue;
+    for (const char c : model_name) {
+      if (!std::isalpha(static_cast<unsigned char>(c))) break;
+      tissue += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    }
+    try {
+      return load_thresholds(tissue);
+    } catch (const std::exception&) {
+      return std::nullopt;  // not a tissue name: the strip is drawn without thresholds
+    }
+  }
+
   static publish::PublishConfig load_config(const ConsoleOptions& o) {
     const auto file = o.config_file.empty() ? publish::default_publish_config_file() : o.config_file;
     auto c = publish::load_publish_config(file);
@@ -163,6 +238,7 @@ class Console {
   }
 
   void event(const std::string& kind, const std::string& detail) {
+    const std::lock_guard lock(events_mutex_);
     if (events_) {
       events_ << now_ns(CLOCK_MONOTONIC) << '\t' << kind << '\t' << detail << '\n';
       events_.flush();
@@ -236,6 +312,8 @@ class Console {
         model_triangles_ = m.triangles._length / 3;
         renderer_.set_model({m.rest_positions_m._buffer, m.rest_positions_m._length},
                             {m.triangles._buffer, m.triangles._length});
+        ++model_generation_;
+        model_thresholds_ = thresholds_of_model(model_name_);
         event("model_received", std::to_string(m.model_id) + " " + std::to_string(model_vertices_) + " vertices");
         break;
       }
@@ -252,6 +330,11 @@ class Console {
       case TopicKind::kForceLevel: {
         force_ = *static_cast<const tissuetrack_v1_ForceLevel*>(p);
         have_force_ = true;
+        history_.add(now_ns(CLOCK_MONOTONIC), force_.force_n, static_cast<int>(force_.level));
+        if (static_cast<int>(force_.level) != last_level_event_) {
+          last_level_event_ = static_cast<int>(force_.level);
+          event("level", std::string(level_name(last_level_event_)) + " " + cv::format("%.3f N", force_.force_n));
+        }
         force_latency_ms_.push_back(latency_ms(force_.capture_ns, force_.publish_ns, info, recv_rt));
         break;
       }
@@ -325,18 +408,56 @@ class Console {
     }
   }
 
-  ForceDisplay force_display() const {
-    ForceDisplay f;
-    const auto& s = streams_[static_cast<int>(TopicKind::kForceLevel)];
-    f.stale = s.fresh.stale();
-    f.stale_reason = s.fresh.reason();
+  // What one frame shows, copied under the state lock (the DDS thread keeps writing).
+  ConsoleInput snapshot(std::int64_t now) {
+    const std::lock_guard lock(state_mutex_);
+    ConsoleInput in;
+    const auto& fl = streams_[static_cast<int>(TopicKind::kForceLevel)];
+    in.level.stale = fl.fresh.stale();
+    in.level.stale_reason = incompatible_.empty() ? fl.fresh.reason() : incompatible_;
     if (have_force_) {
-      f.level = static_cast<int>(force_.level);
-      f.force_n = force_.force_n;
-      f.confidence = force_.confidence;
+      in.level.level = static_cast<int>(force_.level);
+      in.level.level_reason = force_.reason;
+      in.have_force = true;
+      in.force_n = force_.force_n;
+      in.confidence = force_.confidence;
     }
-    f.health = health_text();
-    return f;
+    history_.drop_before(now - ForceHistory::kWindowNs);
+    history_copy_ = history_;
+    in.history = &history_copy_;
+    in.thresholds = thresholds_ ? thresholds_ : model_thresholds_;
+    in.now_ns = now;
+    in.node_name = node_name_;
+    in.health_state = health_state_;
+    in.health_reason = health_reason_;
+    in.health_old = !health_state_.empty() && now - health_rx_ns_ > 3'000'000'000;
+    if (!force_latency_ms_.empty()) in.latency_ms = force_latency_ms_.back();
+    // A paused view keeps its surface and image; the force panel stays live.
+    if (!paused_ || frozen_positions_.empty()) {
+      frozen_positions_ = positions_;
+      frozen_displacement_ = displacement_;
+      surface_stale_ = streams_[static_cast<int>(TopicKind::kDeformedSurface)].fresh.stale();
+      const bool camera_recent = !camera_.empty() && now - camera_rx_ns_ < 2'000'000'000;
+      frozen_camera_ = camera_recent ? camera_ : cv::Mat();
+      if (model_generation_ != scale_generation_) {
+        scale_generation_ = model_generation_;
+        scale_.reset();
+        renderer_copy_ = renderer_;
+      }
+    }
+    float peak = 0.0F;
+    for (const float d : frozen_displacement_) peak = std::max(peak, d);
+    scale_.observe(peak);
+    in.positions_m = frozen_positions_;
+    in.displacement_m = frozen_displacement_;
+    in.surface_stale = surface_stale_;
+    in.camera = frozen_camera_;
+    in.scale_max_m = scale_.max_m();
+    in.scale_tick_m = scale_.tick_m();
+    in.camera_view = camera_view_;
+    in.colour_displacement = colour_displacement_;
+    in.paused = paused_;
+    return in;
   }
 
   std::string health_text() const {
@@ -359,44 +480,74 @@ class Console {
     }
   }
 
-  void draw(bool png) {
-    if (!window_ && opts_.out_dir.empty()) return;
-    const auto& ss = streams_[static_cast<int>(TopicKind::kDeformedSurface)];
-    const bool cam_recent = !camera_.empty() && now_ns(CLOCK_MONOTONIC) - camera_rx_ns_ < 2'000'000'000;
-    const cv::Mat img = renderer_.render(positions_, displacement_, ss.fresh.stale(), force_display(),
-                                         cam_recent ? camera_ : cv::Mat());
-    if (window_) {
-      cv::imshow("tissuetrack console", img);
-      (void)cv::waitKey(1);
+  void draw(std::int64_t now, bool png) {
+    ConsoleInput in = snapshot(now);
+    const int shown = shown_level(in.level);
+    if (alarm_.observe(shown, now) && opts_.sound) {
+      std::fputc('\a', stderr);  // the terminal's bell: the optional audible cue
+      std::fflush(stderr);
     }
+    in.border_level = alarm_.border_level(now);
+    if (!window_ && opts_.out_dir.empty()) return;
+    if (window_) {
+      // Drawn at the window's own size so the layout follows it (nothing scaled or cut).
+      const cv::Rect shown_rect = cv::getWindowImageRect(kWindowName);
+      if (shown_rect.width >= 320 && shown_rect.height >= 240) canvas_ = shown_rect.size();
+    }
+    const RenderedFrame frame = render_console(canvas_, renderer_copy_, in);
+    if (window_) cv::imshow(kWindowName, frame.image);
     if (opts_.out_dir.empty()) return;
-    if (!video_.isOpened() || img.size() != video_size_) {
-      video_size_ = img.size();
+    write_layout(opts_.out_dir / "window.tsv", frame, shown);
+    if (!video_.isOpened() || frame.image.size() != video_size_) {
+      video_size_ = frame.image.size();
       video_.open((opts_.out_dir / "console.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
                   opts_.render_hz, video_size_);
     }
     if (video_.isOpened()) {
-      video_.write(img);
+      video_.write(frame.image);
       ++video_frames_;
     }
     if (png) {
-      const auto f = opts_.out_dir / cv::format("frame_%05d.png", png_frames_++);
-      cv::imwrite(f.string(), img);
+      const std::string f = (opts_.out_dir / cv::format("frame_%05d", png_frames_++)).string();
+      cv::imwrite(f + ".png", frame.image);
+      write_layout(f + ".tsv", frame, shown);
     }
   }
 
+  // Where each element of a frame was drawn, for checks on its pixels: a header line (canvas
+  // size, shown level, banner title) and one line per element. Replaced whole, never half written.
+  static void write_layout(const std::filesystem::path& file, const RenderedFrame& frame, int shown) {
+    const auto tmp = std::filesystem::path(file.string() + ".tmp");
+    {
+      std::ofstream o(tmp);
+      const ElementBox* banner = frame.find("banner_title");
+      o << "canvas\t0\t0\t" << frame.image.cols << '\t' << frame.image.rows << "\t0\tlevel " << shown << " banner "
+        << (banner ? banner->content : std::string("none")) << '\n';
+      for (const auto& b : frame.boxes) {
+        std::string content = b.content;
+        std::replace(content.begin(), content.end(), '\t', ' ');
+        o << b.name << '\t' << b.rect.x << '\t' << b.rect.y << '\t' << b.rect.width << '\t' << b.rect.height << '\t'
+          << (b.text ? 1 : 0) << '\t' << content << '\n';
+      }
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, file, ec);
+  }
+
   void print_status() {
-    const auto f = force_display();
+    const std::lock_guard lock(state_mutex_);
+    const auto& fl = streams_[static_cast<int>(TopicKind::kForceLevel)];
     std::string line;
-    if (f.stale) {
-      line = std::string("\033[1;37;45m STALE \033[0m ") + f.stale_reason;
+    if (fl.fresh.stale()) {
+      line = std::string("\033[1;37;45m STALE \033[0m ") + fl.fresh.reason();
     } else {
-      line = std::string(ansi_of(f.level)) + " " + level_name(f.level) + " \033[0m" +
-             cv::format(" %6.2f N  conf %3.0f%%", f.force_n, f.confidence * 100.0F);
+      const int level = static_cast<int>(force_.level);
+      line = std::string(ansi_of(level)) + " " + level_name(level) + " \033[0m" +
+             cv::format(" %6.2f N  conf %3.0f%%", force_.force_n, force_.confidence * 100.0F);
     }
     const double lat = force_latency_ms_.empty() ? 0.0 : force_latency_ms_.back();
     line += cv::format("  latency %.1f ms  surface #%llu", lat, static_cast<unsigned long long>(surface_seq_));
-    line += "  node " + (node_name_.empty() ? std::string("?") : node_name_) + " " + f.health;
+    line += "  node " + (node_name_.empty() ? std::string("?") : node_name_) + " " + health_text();
     if (!incompatible_.empty()) line += "  [" + incompatible_ + "]";
     if (tty_) {
       std::printf("\r\033[K%s", line.c_str());
@@ -456,7 +607,19 @@ class Console {
   publish::Entity waitset_;
   publish::Entity builtin_;
   std::array<Stream, publish::kTopicCount> streams_;
+  std::optional<LevelThresholds> thresholds_;        // from --tissue
+  std::optional<LevelThresholds> model_thresholds_;  // from the tissue the model is named after
+  cv::Size canvas_;
+  // Shared by the DDS thread and the UI thread (under state_mutex_): from here to "UI thread's own".
+  std::mutex state_mutex_;
+  std::mutex events_mutex_;
+  std::mutex wake_mutex_;
+  std::condition_variable wake_;
+  std::atomic<bool> quit_{false};
   SurfaceRenderer renderer_;
+  std::uint64_t model_generation_ = 0;
+  ForceHistory history_;
+  int last_level_event_ = -1;
   std::ofstream events_;
   bool window_ = false;
   bool tty_ = false;
@@ -482,6 +645,16 @@ class Console {
   cv::Mat camera_;
   std::int64_t camera_rx_ns_ = 0;
   std::vector<double> force_latency_ms_, surface_latency_ms_;
+  // The UI thread's own state.
+  SurfaceRenderer renderer_copy_;
+  ForceHistory history_copy_;
+  std::vector<float> frozen_positions_, frozen_displacement_;
+  cv::Mat frozen_camera_;
+  bool surface_stale_ = true;
+  DisplacementScale scale_;
+  std::uint64_t scale_generation_ = 0;
+  AlarmFlash alarm_;
+  bool paused_ = false, colour_displacement_ = true, camera_view_ = true;
   cv::VideoWriter video_;
   cv::Size video_size_;
   int png_frames_ = 0;

@@ -6,6 +6,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "tissuetrack/console/layout.hpp"
+#include "tissuetrack/console/text_fit.hpp"
+
 namespace tt::console {
 
 cv::Scalar level_colour(int level) {
@@ -28,9 +31,17 @@ const char* level_name(int level) {
   }
 }
 
-SurfaceRenderer::SurfaceRenderer(int width_px, int height_px) : width_(width_px), height_(height_px) {}
+cv::Scalar banner_colour(BannerKind kind) {
+  return kind == BannerKind::kStale ? cv::Scalar(150, 40, 120) : cv::Scalar(120, 60, 30);
+}
 
 namespace {
+
+const cv::Scalar kBackground{40, 32, 28};
+const cv::Scalar kPanel{22, 22, 22};
+const cv::Scalar kText{235, 235, 235};
+const cv::Scalar kDim{150, 150, 150};
+
 // Fixed viewpoint: 30 degrees azimuth about z, then 55 degrees elevation about x.
 constexpr float kCa = 0.8660254F, kSa = 0.5F, kCe = 0.5735764F, kSe = 0.8191520F;
 void view(const float* p, const float* c, float& x, float& y, float& depth) {
@@ -41,7 +52,186 @@ void view(const float* p, const float* c, float& x, float& y, float& depth) {
   y = kCe * ry - kSe * dz;  // image y grows downward: higher z goes up
   depth = kSe * ry + kCe * dz;
 }
+
+const cv::Mat& viridis() {
+  static const cv::Mat lut = [] {
+    cv::Mat ramp(1, 256, CV_8UC1), out;
+    for (int i = 0; i < 256; ++i) ramp.at<std::uint8_t>(0, i) = static_cast<std::uint8_t>(i);
+    cv::applyColorMap(ramp, out, cv::COLORMAP_VIRIDIS);
+    return out;
+  }();
+  return lut;
+}
+
+cv::Scalar viridis_at(double u) {
+  const cv::Vec3b c = viridis().at<cv::Vec3b>(0, std::clamp(static_cast<int>(u * 255.0), 0, 255));
+  return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
+}
+
+std::string replace_underscores(std::string s) {
+  std::replace(s.begin(), s.end(), '_', ' ');
+  return s;
+}
+
+class Painter {
+ public:
+  explicit Painter(RenderedFrame& f) : f_(f) {}
+  // Fits `text` into `box` (at most max_scale) and records what was drawn.
+  void text(const std::string& name, const std::string& text, cv::Rect box, double max_scale, const cv::Scalar& colour,
+            bool centre = false) {
+    const FittedText fit = fit_text(text, box.size(), max_scale);
+    cv::Point at = box.tl();
+    if (centre) at.x += (box.width - fit.size.width) / 2;
+    at.y += std::max(0, (box.height - fit.size.height) / 2);
+    const cv::Rect drawn = draw_text(f_.image, fit, at, colour);
+    std::string content;
+    for (const auto& l : fit.lines) content += (content.empty() ? "" : " ") + l;
+    f_.boxes.push_back({name, drawn, true, content});
+  }
+  void box(const std::string& name, cv::Rect r) { f_.boxes.push_back({name, r, false, ""}); }
+  cv::Mat& image() { return f_.image; }
+
+ private:
+  RenderedFrame& f_;
+};
+
+double text_scale_for(int box_height_px) { return box_height_px / 30.0; }
+
+void draw_legend(Painter& p, cv::Rect r, double scale_max_m, double tick_m) {
+  cv::Mat& img = p.image();
+  cv::rectangle(img, r, kPanel, cv::FILLED);
+  const int pad = std::max(3, r.height / 10);
+  const cv::Rect ramp{r.x + pad, r.y + pad, r.width - 2 * pad, std::max(6, r.height / 3)};
+  for (int i = 0; i < ramp.width; ++i) {
+    cv::line(img, {ramp.x + i, ramp.y}, {ramp.x + i, ramp.y + ramp.height}, viridis_at(static_cast<double>(i) / (ramp.width - 1)));
+  }
+  const int ticks = static_cast<int>(std::lround(scale_max_m / tick_m));
+  for (int k = 0; k <= ticks; ++k) {
+    const int x = ramp.x + static_cast<int>(std::lround(ramp.width * (k * tick_m) / scale_max_m));
+    cv::line(img, {x, ramp.y + ramp.height}, {x, ramp.y + ramp.height + pad}, kText, 1);
+  }
+  p.box("legend_ramp", ramp);
+  const int text_y = ramp.y + ramp.height + pad;
+  p.text("legend", cv::format("displacement 0 - %g mm (marks every %g mm)", scale_max_m * 1e3, tick_m * 1e3),
+         {ramp.x, text_y, ramp.width, r.y + r.height - text_y - 1}, 0.6, kText);
+}
+
+void draw_bar(Painter& p, cv::Rect r, int shown) {
+  cv::Mat& img = p.image();
+  const int seg = r.width / 4;
+  const int grow = r.height / 6;
+  for (int i = 1; i <= 4; ++i) {
+    cv::Rect s{r.x + (i - 1) * seg + 2, r.y + grow, seg - 4, r.height - 2 * grow};
+    cv::Scalar c = shown == 0 ? cv::Scalar(80, 80, 80) : level_colour(i) * (shown == i ? 1.0 : 0.3);
+    if (shown == i) {
+      s = {s.x - 2, r.y, s.width + 4, r.height};  // the current level stands out: taller and framed
+      cv::rectangle(img, s, c, cv::FILLED);
+      cv::rectangle(img, s, {255, 255, 255}, std::max(2, r.height / 14));
+      p.box("bar_current", s);
+    } else {
+      cv::rectangle(img, s, c, cv::FILLED);
+    }
+  }
+  p.box("bar", r);
+}
+
+void draw_strip(Painter& p, cv::Rect r, const ConsoleInput& in) {
+  cv::Mat& img = p.image();
+  cv::rectangle(img, r, {12, 12, 12}, cv::FILLED);
+  const int label_h = std::max(12, r.height / 6);
+  const cv::Rect plot{r.x, r.y + label_h, r.width, r.height - label_h};
+  static const ForceHistory kEmpty;
+  const ForceHistory& h = in.history ? *in.history : kEmpty;
+  const double top = strip_top_n(in.thresholds, h);
+  const auto y_of = [&](double f) {
+    return plot.y + plot.height - static_cast<int>(std::lround(plot.height * std::clamp(f / top, 0.0, 1.0)));
+  };
+  if (in.thresholds) {
+    const double edges[5] = {0.0, in.thresholds->minimal_risk_n, in.thresholds->potential_risk_n, in.thresholds->risk_n, top};
+    for (int i = 0; i < 4; ++i) {
+      const cv::Rect band{plot.x, y_of(edges[i + 1]), plot.width, y_of(edges[i]) - y_of(edges[i + 1])};
+      cv::rectangle(img, band, level_colour(i + 1) * 0.28, cv::FILLED);
+      if (i > 0) cv::line(img, {plot.x, y_of(edges[i])}, {plot.x + plot.width - 1, y_of(edges[i])}, level_colour(i + 1), 1);
+    }
+  }
+  std::vector<cv::Point> line;
+  for (const auto& s : h.samples()) {
+    const double age = static_cast<double>(in.now_ns - s.t_ns) / static_cast<double>(ForceHistory::kWindowNs);
+    line.emplace_back(plot.x + plot.width - 1 - static_cast<int>(std::lround((plot.width - 1) * std::clamp(age, 0.0, 1.0))),
+                      y_of(s.force_n));
+  }
+  if (line.size() >= 2) cv::polylines(img, line, false, kText, std::max(1, r.height / 80), cv::LINE_AA);
+  p.box("strip", plot);
+  p.text("strip_label",
+         in.thresholds ? cv::format("force, last 10 s (0 - %.2f N)", top)
+                       : cv::format("force, last 10 s (0 - %.2f N; no tissue thresholds)", top),
+         {r.x, r.y, r.width, label_h}, 0.5, kDim);
+}
+
+void draw_force_panel(Painter& p, const ConsoleLayout& l, const ConsoleInput& in) {
+  cv::Mat& img = p.image();
+  cv::rectangle(img, l.panel, kPanel, cv::FILLED);
+  const int shown = shown_level(in.level);
+  draw_bar(p, l.bar, shown);
+  if (shown != 0) {
+    p.text("level", replace_underscores(level_name(shown)), l.level_text, text_scale_for(l.level_text.height),
+           level_colour(shown), true);
+  } else {
+    p.text("level", in.level.stale ? "no current level" : "level unknown", l.level_text,
+           text_scale_for(l.level_text.height), kDim, true);
+  }
+  // An old force is never shown as if it were current.
+  if (in.have_force && !in.level.stale) {
+    p.text("force", cv::format("%.2f N", in.force_n), l.force_text, text_scale_for(l.force_text.height), kText, true);
+    p.text("confidence", cv::format("confidence %.0f %%", in.confidence * 100.0F), l.confidence_text,
+           text_scale_for(l.confidence_text.height), kText, true);
+  } else {
+    p.text("force", "- N", l.force_text, text_scale_for(l.force_text.height), kDim, true);
+    p.text("confidence", in.level.stale ? "no current force" : "no force yet", l.confidence_text,
+           text_scale_for(l.confidence_text.height), kDim, true);
+  }
+  draw_strip(p, l.strip, in);
+  p.text("latency", in.latency_ms ? cv::format("latency %.1f ms", *in.latency_ms) : std::string("latency -"),
+         l.latency_text, text_scale_for(l.latency_text.height), kText);
+  std::string health = "node " + (in.node_name.empty() ? std::string("?") : in.node_name) + ": ";
+  health += in.health_state.empty() ? "no health report yet" : in.health_state + (in.health_old ? " (old)" : "");
+  if (!in.health_reason.empty()) health += " - " + in.health_reason;
+  // White whatever the state: a coloured health line could be read as a level.
+  p.text("health", health, l.health_text, text_scale_for(l.latency_text.height), kText);
+}
+
+void draw_banner(Painter& p, cv::Rect r, const Banner& b) {
+  cv::rectangle(p.image(), r, banner_colour(b.kind), cv::FILLED);
+  p.box("banner", r);
+  const int pad = std::max(4, r.height / 12);
+  const cv::Rect title{r.x + pad, r.y + pad, r.width / 3 - pad, r.height - 2 * pad};
+  const cv::Rect reason{title.x + title.width + pad, r.y + pad, r.width - title.width - 3 * pad, r.height - 2 * pad};
+  p.text("banner_title", b.title, title, text_scale_for(title.height) * 1.2, {255, 255, 255});
+  p.text("banner_reason", b.reason, reason, text_scale_for(reason.height / 2), {255, 255, 255});
+}
+
+// The image scaled to fit `area`, centred; returns where it went.
+cv::Rect draw_fitted_image(cv::Mat& img, cv::Rect area, const cv::Mat& src) {
+  const double s = std::min(static_cast<double>(area.width) / src.cols, static_cast<double>(area.height) / src.rows);
+  const cv::Size size{std::max(1, static_cast<int>(src.cols * s)), std::max(1, static_cast<int>(src.rows * s))};
+  const cv::Rect at{area.x + (area.width - size.width) / 2, area.y + (area.height - size.height) / 2, size.width, size.height};
+  cv::resize(src, img(at), size, 0, 0, cv::INTER_AREA);
+  return at;
+}
+
+void grey_out(cv::Mat& img, cv::Rect r) {
+  cv::Mat roi = img(r);
+  cv::addWeighted(roi, 0.35, cv::Mat(roi.size(), roi.type(), cv::Scalar(60, 60, 60)), 0.65, 0.0, roi);
+}
+
 }  // namespace
+
+const ElementBox* RenderedFrame::find(const std::string& name) const {
+  for (const auto& b : boxes) {
+    if (b.name == name) return &b;
+  }
+  return nullptr;
+}
 
 void SurfaceRenderer::set_model(std::span<const float> rest, std::span<const std::uint32_t> tris) {
   vertices_ = rest.size() / 3;
@@ -61,97 +251,88 @@ void SurfaceRenderer::set_model(std::span<const float> rest, std::span<const std
     view(&rest[3 * i], centre_, x, y, d);
     ext = std::max({ext, std::abs(x), std::abs(y)});
   }
-  scale_ = ext > 0.0F ? 0.42F * static_cast<float>(std::min(width_, height_)) / ext : 1.0F;
+  extent_ = ext > 0.0F ? ext : 1.0F;
 }
 
-void SurfaceRenderer::draw_surface(cv::Mat& img, std::span<const float> pos,
-                                   std::span<const float> disp) const {
+bool SurfaceRenderer::matches(std::span<const float> pos, std::span<const float> disp) const {
+  return has_model() && pos.size() == 3 * vertices_ && disp.size() == vertices_;
+}
+
+void SurfaceRenderer::draw(cv::Mat& img, cv::Rect area, std::span<const float> pos, std::span<const float> disp,
+                           double scale_max_m, bool colour_displacement) const {
   const std::size_t n = vertices_;
-  std::vector<cv::Point2f> px(n);
-  std::vector<float> depth(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    float x = 0, y = 0, d = 0;
-    view(&pos[3 * i], centre_, x, y, d);
-    px[i] = {0.5F * static_cast<float>(width_) + scale_ * x, 0.5F * static_cast<float>(height_) + scale_ * y};
-    depth[i] = d;
-  }
-  const float max_disp = std::max(0.001F, *std::max_element(disp.begin(), disp.end()));
+  const float scale = 0.46F * static_cast<float>(std::min(area.width, area.height)) / extent_;
+  const float cx = static_cast<float>(area.x) + 0.5F * static_cast<float>(area.width);
+  const float cy = static_cast<float>(area.y) + 0.5F * static_cast<float>(area.height);
+  std::vector<cv::Point3f> v(n);  // x, y in view units; z depth
+  for (std::size_t i = 0; i < n; ++i) view(&pos[3 * i], centre_, v[i].x, v[i].y, v[i].z);
   const std::size_t nt = triangles_.size() / 3;
   std::vector<std::uint32_t> order(nt);
   std::iota(order.begin(), order.end(), 0U);
   std::vector<float> tri_depth(nt);
   for (std::size_t t = 0; t < nt; ++t) {
-    tri_depth[t] = depth[triangles_[3 * t]] + depth[triangles_[3 * t + 1]] + depth[triangles_[3 * t + 2]];
+    tri_depth[t] = v[triangles_[3 * t]].z + v[triangles_[3 * t + 1]].z + v[triangles_[3 * t + 2]].z;
   }
   // Painter's algorithm: far (large depth) first.
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return tri_depth[a] > tri_depth[b]; });
-  cv::Mat lut(1, 256, CV_8UC3);
-  {
-    cv::Mat ramp(1, 256, CV_8UC1);
-    for (int i = 0; i < 256; ++i) ramp.at<std::uint8_t>(0, i) = static_cast<std::uint8_t>(i);
-    cv::applyColorMap(ramp, lut, cv::COLORMAP_TURBO);
-  }
+  const cv::Scalar tissue{120, 130, 200};
+  cv::Mat roi = img(area);
   for (const std::uint32_t t : order) {
     const std::uint32_t a = triangles_[3 * t], b = triangles_[3 * t + 1], c = triangles_[3 * t + 2];
-    const float m = (disp[a] + disp[b] + disp[c]) / (3.0F * max_disp);
-    const int idx = std::clamp(static_cast<int>(m * 255.0F), 0, 255);
-    const cv::Vec3b col = lut.at<cv::Vec3b>(0, idx);
-    const cv::Point pts[3] = {px[a], px[b], px[c]};
-    cv::fillConvexPoly(img, pts, 3, cv::Scalar(col[0], col[1], col[2]), cv::LINE_AA);
-  }
-  cv::putText(img, cv::format("max displacement %.1f mm", max_disp * 1000.0F), {10, height_ - 12},
-              cv::FONT_HERSHEY_SIMPLEX, 0.5, {230, 230, 230}, 1, cv::LINE_AA);
-}
-
-void draw_force_bar(cv::Mat& img, const ForceDisplay& f) {
-  const int seg_w = 46, seg_h = 22, x0 = img.cols - 4 * seg_w - 14, y0 = 12;
-  cv::rectangle(img, {x0 - 6, y0 - 6}, {x0 + 4 * seg_w + 6, y0 + seg_h + 44}, {20, 20, 20}, cv::FILLED);
-  for (int i = 0; i < 4; ++i) {
-    cv::Scalar c = level_colour(i + 1);
-    if (f.stale) c = {90, 90, 90};
-    else if (f.level != i + 1) c *= 0.35;
-    cv::rectangle(img, {x0 + i * seg_w, y0}, {x0 + (i + 1) * seg_w - 3, y0 + seg_h}, c, cv::FILLED);
-  }
-  if (!f.stale && f.level >= 1 && f.level <= 4) {
-    const int x = x0 + (f.level - 1) * seg_w;
-    cv::rectangle(img, {x - 2, y0 - 3}, {x + seg_w - 1, y0 + seg_h + 3}, {255, 255, 255}, 2);
-  }
-  const std::string text = f.stale ? "STALE: " + f.stale_reason
-                                   : cv::format("%s %.2f N (%.0f%%)", level_name(f.level), f.force_n,
-                                                f.confidence * 100.0F);
-  cv::putText(img, text, {x0, y0 + seg_h + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              f.stale ? cv::Scalar(255, 255, 255) : level_colour(f.level), 1, cv::LINE_AA);
-  if (!f.health.empty()) {
-    cv::putText(img, "node " + f.health, {x0, y0 + seg_h + 36}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                {200, 200, 200}, 1, cv::LINE_AA);
+    // Lambert shading with the light at the eye: brightness follows the normal's view component.
+    const cv::Point3f nrm = (v[b] - v[a]).cross(v[c] - v[a]);
+    const float len = std::sqrt(nrm.dot(nrm));
+    const float lambert = len > 0.0F ? std::abs(nrm.z) / len : 1.0F;
+    const double shade = 0.3 + 0.7 * static_cast<double>(lambert);
+    const double u = (disp[a] + disp[b] + disp[c]) / (3.0 * scale_max_m);
+    const cv::Scalar base = colour_displacement ? viridis_at(u) : tissue;
+    const cv::Point pts[3] = {
+        cv::Point(static_cast<int>(cx + scale * v[a].x) - area.x, static_cast<int>(cy + scale * v[a].y) - area.y),
+        cv::Point(static_cast<int>(cx + scale * v[b].x) - area.x, static_cast<int>(cy + scale * v[b].y) - area.y),
+        cv::Point(static_cast<int>(cx + scale * v[c].x) - area.x, static_cast<int>(cy + scale * v[c].y) - area.y)};
+    cv::fillConvexPoly(roi, pts, 3, base * shade, cv::LINE_AA);
   }
 }
 
-cv::Mat SurfaceRenderer::render(std::span<const float> pos, std::span<const float> disp, bool surface_stale,
-                                const ForceDisplay& force, const cv::Mat& camera) const {
-  cv::Mat img(height_, width_, CV_8UC3, cv::Scalar(40, 32, 28));
-  const bool drawable = has_model() && pos.size() == 3 * vertices_ && disp.size() == vertices_;
+RenderedFrame render_console(cv::Size canvas, const SurfaceRenderer& surface, const ConsoleInput& in) {
+  RenderedFrame f;
+  f.image = cv::Mat(canvas, CV_8UC3, kBackground);
+  Painter p(f);
+  const Banner banner = banner_for(in.level);
+  const ConsoleLayout l = layout_console(canvas, banner.kind != BannerKind::kNone);
+  cv::Mat& img = f.image;
+
+  const bool drawable = surface.matches(in.positions_m, in.displacement_m);
+  const bool camera_main = !in.camera.empty() && in.camera_view;
+  cv::Rect surface_area = l.view;
+  if (camera_main) {
+    p.box("camera", draw_fitted_image(img, l.view, in.camera));
+    surface_area = l.inset;
+    cv::rectangle(img, l.inset, kBackground, cv::FILLED);
+  }
   if (drawable) {
-    draw_surface(img, pos, disp);
+    surface.draw(img, surface_area, in.positions_m, in.displacement_m, in.scale_max_m, in.colour_displacement);
+    p.box("surface", surface_area);
+    if (in.surface_stale) {
+      grey_out(img, surface_area);
+      p.text("surface_stale", "surface STALE", surface_area, text_scale_for(surface_area.height / 6), {255, 255, 255}, true);
+    }
   } else {
-    cv::putText(img, has_model() ? "waiting for DeformedSurface" : "waiting for SurfaceModel",
-                {20, height_ / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.7, {200, 200, 200}, 1, cv::LINE_AA);
+    p.text("surface_waiting", surface.has_model() ? "waiting for DeformedSurface" : "waiting for SurfaceModel",
+           surface_area, 0.8, {200, 200, 200}, true);
   }
-  if (drawable && surface_stale) {
-    cv::Mat grey = img.clone();
-    grey.setTo(cv::Scalar(60, 60, 60));
-    cv::addWeighted(img, 0.35, grey, 0.65, 0.0, img);
-    cv::putText(img, "STALE", {width_ / 2 - 70, height_ / 2}, cv::FONT_HERSHEY_DUPLEX, 1.6,
-                {255, 255, 255}, 2, cv::LINE_AA);
+  if (in.paused) {
+    p.text("paused", "view paused (p)", {l.view.x, l.view.y, l.view.width, std::max(14, l.view.height / 14)}, 1.0,
+           {255, 255, 255}, true);
   }
-  draw_force_bar(img, force);
-  if (camera.empty()) return img;
-  cv::Mat cam;
-  cv::resize(camera, cam, {camera.cols * height_ / std::max(1, camera.rows), height_});
-  draw_force_bar(cam, force);
-  cv::Mat both;
-  cv::hconcat(cam, img, both);
-  return both;
+  if (drawable && in.colour_displacement) draw_legend(p, l.legend, in.scale_max_m, in.scale_tick_m);
+  draw_force_panel(p, l, in);
+  if (banner.kind != BannerKind::kNone) draw_banner(p, l.banner, banner);
+  if (in.border_level != 0) {
+    cv::rectangle(img, {0, 0, canvas.width, canvas.height}, level_colour(in.border_level), l.border_px * 2);
+    p.box("border", {0, 0, canvas.width, canvas.height});
+  }
+  return f;
 }
 
 }  // namespace tt::console

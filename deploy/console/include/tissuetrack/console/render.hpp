@@ -1,51 +1,82 @@
 #pragma once
-// Software rendering of what the surgeon looks at: the deformed surface from a fixed viewpoint,
-// coloured by displacement, with the four-colour force bar in a corner. OpenCV only, no GPU.
+// Software rendering of what the surgeon looks at (OpenCV only, no GPU): the camera image or a
+// shaded view of the deformed surface coloured by displacement with its legend in mm, and the force
+// panel (four-colour bar, force and confidence, 10 s strip, node health), laid out by
+// layout_console() with every text fitted by fit_text().
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "tissuetrack/console/display_rules.hpp"
+
 namespace tt::console {
 
-// Level as the console shows it: 0 UNKNOWN, 1 RISK_FREE, 2 MINIMAL_RISK, 3 POTENTIAL_RISK, 4 RISK.
-struct ForceDisplay {
-  int level = 0;
-  bool stale = true;
-  std::string stale_reason = "no data yet";
-  float force_n = 0.0F;
-  float confidence = 0.0F;
-  std::string health;  // e.g. "RUNNING"
-};
-
 // BGR colour of a level (UNKNOWN grey, RISK_FREE green, MINIMAL_RISK yellow, POTENTIAL_RISK
-// orange, RISK red).
+// orange, RISK red) and its name ("RISK_FREE", ...).
 cv::Scalar level_colour(int level);
 const char* level_name(int level);
+// Banner backgrounds: a blue and a violet that no level uses.
+cv::Scalar banner_colour(BannerKind kind);
 
+// The deformed surface seen from a fixed viewpoint above it, with Lambert shading.
 class SurfaceRenderer {
  public:
-  SurfaceRenderer(int width_px, int height_px);
   // The rest geometry fixes the viewpoint (fitted to its bounding box).
   void set_model(std::span<const float> rest_positions_m, std::span<const std::uint32_t> triangles);
   [[nodiscard]] bool has_model() const { return !triangles_.empty(); }
-  // Draws the surface (if positions match the model) and the force bar; `camera` (BGR, may be
-  // empty) is shown beside it.
-  cv::Mat render(std::span<const float> positions_m, std::span<const float> displacement_m,
-                 bool surface_stale, const ForceDisplay& force, const cv::Mat& camera) const;
+  [[nodiscard]] bool matches(std::span<const float> positions_m, std::span<const float> displacement_m) const;
+  // Draws into `area` of `img`; displacement coloured on viridis over 0..scale_max_m, or plain
+  // tissue colour when `colour_displacement` is off.
+  void draw(cv::Mat& img, cv::Rect area, std::span<const float> positions_m, std::span<const float> displacement_m,
+            double scale_max_m, bool colour_displacement) const;
 
  private:
-  void draw_surface(cv::Mat& img, std::span<const float> pos, std::span<const float> disp) const;
-  int width_, height_;
   std::vector<std::uint32_t> triangles_;
   std::size_t vertices_ = 0;
   float centre_[3] = {0, 0, 0};
-  float scale_ = 1.0F;
+  float extent_ = 1.0F;  // largest projected half-size at rest (m)
 };
 
-// Draws the four-colour bar with the current level marked (greyed with STALE when stale).
-void draw_force_bar(cv::Mat& img, const ForceDisplay& force);
+// Everything one frame of the console shows.
+struct ConsoleInput {
+  LevelState level;
+  bool have_force = false;
+  float force_n = 0.0F;
+  float confidence = 0.0F;
+  std::optional<LevelThresholds> thresholds;
+  const ForceHistory* history = nullptr;
+  std::int64_t now_ns = 0;
+  std::string node_name, health_state, health_reason;  // health_state empty: no NodeHealth yet
+  bool health_old = false;
+  std::optional<double> latency_ms;
+  int border_level = 0;  // AlarmFlash::border_level
+  std::span<const float> positions_m, displacement_m;
+  bool surface_stale = true;
+  double scale_max_m = 0.005, scale_tick_m = 0.001;
+  cv::Mat camera;                 // BGR, empty when none is current
+  bool camera_view = true;        // the camera image as the main view when there is one
+  bool colour_displacement = true;
+  bool paused = false;
+};
+
+// A drawn element, for tests and for layout checks on screenshots.
+struct ElementBox {
+  std::string name;
+  cv::Rect rect;
+  bool text = false;
+  std::string content;  // the text drawn (text boxes)
+};
+
+struct RenderedFrame {
+  cv::Mat image;
+  std::vector<ElementBox> boxes;
+  [[nodiscard]] const ElementBox* find(const std::string& name) const;
+};
+
+RenderedFrame render_console(cv::Size canvas, const SurfaceRenderer& surface, const ConsoleInput& in);
 
 }  // namespace tt::console

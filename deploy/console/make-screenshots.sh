@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Makes the console screenshots of docs/console.md: the console's own PNG frames (the same view as
+# its window) next to the stand-in node of the DDS tests, one run per state, each on a domain of its
+# own. Usage: deploy/console/make-screenshots.sh [BUILD_DIR] [OUT_DIR]
+#   (defaults: build, docs/images/console). Screenshots of the real window under Xvfb:
+#   TT_CONSOLE_SHOTS_DIR=docs/images/console ctest --test-dir build -R ConsoleWindow
+set -euo pipefail
+
+build=${1:-build}
+out=${2:-docs/images/console}
+node="$build/tests/integration/dds/tt_dds_test_node"
+console="$build/bin/tissuetrack"
+for exe in "$node" "$console"; do
+  [ -x "$exe" ] || { echo "make-screenshots.sh: $exe not built (ninja -C $build tissuetrack tt_dds_test_node)" >&2; exit 1; }
+done
+mkdir -p "$out"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+unset CYCLONEDDS_URI
+
+# shot NAME DOMAIN NODE_SECONDS CONSOLE_SECONDS NODE_OPTIONS...: the console's last frame of the run.
+shot() {
+  local name=$1 domain=$2 node_s=$3 console_s=$4
+  shift 4
+  cat > "$work/publish.yaml" <<YAML
+publish:
+  domain_id: $domain
+  cyclonedds_config: $(realpath config/cyclonedds.xml)
+  camera_image:
+    enabled: true
+    every_n_frames: 2
+YAML
+  "$node" --config "$work/publish.yaml" --duration "$node_s" --vertices 2500 --ready-file "$work/$name.ready" "$@" \
+    > "$work/$name.node.log" 2>&1 &
+  local pid=$!
+  "$console" console --config "$work/publish.yaml" --no-window --size 1280x720 --duration "$console_s" \
+    --out "$work/$name" > "$work/$name.console.log" 2>&1
+  wait "$pid" || true
+  local last
+  last=$(ls "$work/$name"/frame_*.png | tail -n 1)
+  cp "$last" "$out/console_$name.png"
+  echo "make-screenshots.sh: $out/console_$name.png"
+}
+
+shot risk_free      141 5 4 --force 0.5
+shot minimal_risk   142 5 4 --force 1.5
+shot potential_risk 143 5 4 --force 2.5
+shot risk           144 5 4 --force 3.5
+shot unknown        145 5 4 --force 0.8 --unknown "no label model"
+shot stale          146 2 5 --force 2.5

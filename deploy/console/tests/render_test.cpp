@@ -1,0 +1,183 @@
+// The console's frames drawn without a window: every text inside the window at every supported
+// size, the bar in the level's colour, the banner never in one, the camera image when given.
+#include "tissuetrack/console/render.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace tt::console {
+namespace {
+
+// A 20x20 grid patch pressed 11 mm in the middle.
+struct Patch {
+  std::vector<float> rest, pos, disp;
+  std::vector<std::uint32_t> tris;
+  Patch() {
+    const int n = 20;
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        const float x = 0.08F * (static_cast<float>(i) / (n - 1) - 0.5F), y = 0.08F * (static_cast<float>(j) / (n - 1) - 0.5F);
+        const float dz = -0.011F * std::exp(-(x * x + y * y) / (2.0F * 0.015F * 0.015F));
+        rest.insert(rest.end(), {x, y, 0.0F});
+        pos.insert(pos.end(), {x, y, dz});
+        disp.push_back(std::fabs(dz));
+      }
+    }
+    for (int j = 0; j + 1 < n; ++j) {
+      for (int i = 0; i + 1 < n; ++i) {
+        const auto a = static_cast<std::uint32_t>(j * n + i), b = a + 1, c = a + n, d = c + 1;
+        tris.insert(tris.end(), {a, b, d, a, d, c});
+      }
+    }
+  }
+};
+
+ConsoleInput fresh_input(const Patch& p, int level, const ForceHistory& history) {
+  ConsoleInput in;
+  in.level.stale = false;
+  in.level.level = level;
+  in.have_force = true;
+  in.force_n = 0.21F;
+  in.confidence = 0.87F;
+  in.thresholds = LevelThresholds{0.04, 0.14, 0.28};
+  in.history = &history;
+  in.now_ns = 10'000'000'000;
+  in.node_name = "tissuetrack-node";
+  in.health_state = "DEGRADED";
+  in.health_reason = "FEM unsettled for 14 frames; 3 frames dropped in the last second; no camera pose";
+  in.latency_ms = 23.4;
+  in.positions_m = p.pos;
+  in.displacement_m = p.disp;
+  in.surface_stale = false;
+  DisplacementScale s;
+  s.observe(0.011);
+  in.scale_max_m = s.max_m();
+  in.scale_tick_m = s.tick_m();
+  return in;
+}
+
+cv::Scalar mean_in(const cv::Mat& img, cv::Rect r) {
+  const int m = std::max(1, std::min(r.width, r.height) / 4);  // inside the frame line
+  return cv::mean(img(cv::Rect(r.x + m, r.y + m, r.width - 2 * m, r.height - 2 * m)));
+}
+
+double distance(const cv::Scalar& a, const cv::Scalar& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+// The patch's model loaded, no force history.
+class ConsoleRender : public ::testing::Test {
+ protected:
+  ConsoleRender() { surface.set_model(p.rest, p.tris); }
+  const Patch p;
+  SurfaceRenderer surface;
+  const ForceHistory h;
+};
+
+class ConsoleRenderAtSize : public ::testing::TestWithParam<cv::Size> {};
+
+TEST_P(ConsoleRenderAtSize, EveryTextLiesInsideTheWindowAndNoneOverlaps) {
+  const Patch p;
+  SurfaceRenderer surface;
+  surface.set_model(p.rest, p.tris);
+  ForceHistory h;
+  for (int i = 0; i < 100; ++i) h.add(i * 100'000'000LL, 0.003F * static_cast<float>(i), 2);
+  for (const bool stale : {false, true}) {
+    ConsoleInput in = fresh_input(p, 3, h);
+    in.level.stale = stale;
+    in.level.stale_reason = "liveliness lost: the node's FEM has produced no good step for longer than the lease";
+    const RenderedFrame f = render_console(GetParam(), surface, in);
+    ASSERT_EQ(f.image.size(), GetParam());
+    const cv::Rect window{0, 0, GetParam().width, GetParam().height};
+    std::vector<const ElementBox*> texts;
+    for (const auto& b : f.boxes) {
+      EXPECT_EQ(b.rect & window, b.rect) << b.name << " at " << GetParam();
+      if (!b.text) continue;
+      EXPECT_GT(b.rect.area(), 0) << b.name;
+      texts.push_back(&b);
+    }
+    for (std::size_t i = 0; i < texts.size(); ++i) {
+      for (std::size_t j = i + 1; j < texts.size(); ++j) {
+        EXPECT_EQ((texts[i]->rect & texts[j]->rect).area(), 0) << texts[i]->name << " overlaps " << texts[j]->name;
+      }
+    }
+    const ElementBox* health = f.find("health");
+    ASSERT_NE(health, nullptr);
+    EXPECT_EQ(health->content, "node tissuetrack-node: DEGRADED - " + in.health_reason);  // whole, not cut
+    if (!stale) continue;
+    ASSERT_NE(f.find("banner"), nullptr);
+    EXPECT_NE(f.find("banner_reason")->content.find("lease"), std::string::npos);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(WindowSizes, ConsoleRenderAtSize,
+                         ::testing::Values(cv::Size(640, 480), cv::Size(800, 600), cv::Size(1280, 720),
+                                           cv::Size(1920, 1080), cv::Size(1024, 1024)));
+
+TEST_F(ConsoleRender, TheBarShowsTheCurrentLevelInItsColour) {
+  for (int level = 1; level <= 4; ++level) {
+    const RenderedFrame f = render_console({1280, 720}, surface, fresh_input(p, level, h));
+    const ElementBox* current = f.find("bar_current");
+    ASSERT_NE(current, nullptr);
+    EXPECT_LT(distance(mean_in(f.image, current->rect), level_colour(level)), 8.0) << level;
+    EXPECT_EQ(f.find("banner"), nullptr);
+    EXPECT_EQ(f.find("level")->content, level == 1 ? "RISK FREE" : level == 2 ? "MINIMAL RISK" : level == 3 ? "POTENTIAL RISK" : "RISK");
+  }
+}
+
+TEST_F(ConsoleRender, UnknownAndStaleShowABannerInNoLevelColourAndNoLevelOnTheBar) {
+  ConsoleInput unknown = fresh_input(p, 0, h);
+  unknown.level.level_reason = "no label model";
+  ConsoleInput stale = fresh_input(p, 4, h);
+  stale.level.stale = true;
+  stale.level.stale_reason = "deadline missed";
+  for (const auto* in : {&unknown, &stale}) {
+    const RenderedFrame f = render_console({640, 480}, surface, *in);
+    const ElementBox* banner = f.find("banner");
+    ASSERT_NE(banner, nullptr);
+    EXPECT_EQ(banner->rect.width, 640 - 2 * (banner->rect.x));  // full width inside the border
+    EXPECT_EQ(f.find("bar_current"), nullptr);
+    const cv::Scalar colour = cv::mean(f.image(cv::Rect(banner->rect.x, banner->rect.y, 4, banner->rect.height)));
+    for (int level = 1; level <= 4; ++level) EXPECT_GT(distance(colour, level_colour(level)), 80.0) << level;
+    EXPECT_EQ(f.find("banner_reason")->content, in == &unknown ? "no label model" : "deadline missed");
+    EXPECT_EQ(f.find("force")->content, in == &unknown ? "0.21 N" : "- N");  // an old force is not shown as current
+  }
+}
+
+TEST_F(ConsoleRender, TheCameraImageIsTheViewWithTheSurfaceBesideIt) {
+  ConsoleInput in = fresh_input(p, 2, h);
+  in.camera = cv::Mat(120, 160, CV_8UC3, cv::Scalar(200, 40, 160));
+  const RenderedFrame f = render_console({1280, 720}, surface, in);
+  const ElementBox* camera = f.find("camera");
+  ASSERT_NE(camera, nullptr);
+  EXPECT_LT(distance(cv::mean(f.image(cv::Rect(camera->rect.x + camera->rect.width - 40, camera->rect.y + 10, 30, 30))),
+                     cv::Scalar(200, 40, 160)),
+            3.0);
+  ASSERT_NE(f.find("surface"), nullptr);
+  EXPECT_LT(f.find("surface")->rect.area(), camera->rect.area());
+  in.camera_view = false;  // the 'v' key: the shaded surface fills the view
+  EXPECT_EQ(render_console({1280, 720}, surface, in).find("camera"), nullptr);
+}
+
+TEST_F(ConsoleRender, TheLegendNamesTheScaleInMillimetres) {
+  const RenderedFrame f = render_console({1280, 720}, surface, fresh_input(p, 2, h));
+  ASSERT_NE(f.find("legend"), nullptr);
+  EXPECT_EQ(f.find("legend")->content, "displacement 0 - 12 mm (marks every 2 mm)");
+  // The deepest point is near the top of the viridis map (yellow), not beyond it.
+  const cv::Rect s = f.find("surface")->rect;
+  cv::Mat bright;
+  cv::inRange(f.image(s), cv::Scalar(0, 150, 150), cv::Scalar(120, 255, 255), bright);
+  EXPECT_GT(cv::countNonZero(bright), 0);
+}
+
+TEST_F(ConsoleRender, AlarmBorderInTheLevelColour) {
+  ConsoleInput in = fresh_input(p, 4, h);
+  in.border_level = 4;
+  const RenderedFrame f = render_console({800, 600}, surface, in);
+  EXPECT_LT(distance(cv::mean(f.image(cv::Rect(0, 0, 800, 3))), level_colour(4)), 2.0);
+  EXPECT_LT(distance(cv::mean(f.image(cv::Rect(0, 300, 3, 100))), level_colour(4)), 2.0);
+}
+
+}  // namespace
+}  // namespace tt::console
