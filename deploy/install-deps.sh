@@ -22,6 +22,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   calculix-ccx
   python3
+  xvfb x11-apps                      # the console's window test: a virtual X display and xwd screenshots
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -138,7 +138,7 @@ void draw_bar(Painter& p, cv::Rect r, int shown) {
 void draw_strip(Painter& p, cv::Rect r, const ConsoleInput& in) {
   cv::Mat& img = p.image();
   cv::rectangle(img, r, {12, 12, 12}, cv::FILLED);
-  const int label_h = std::max(12, r.height / 6);
+  const int label_h = std::max(26, r.height / 5);  // two lines of the smallest text
   const cv::Rect plot{r.x, r.y + label_h, r.width, r.height - label_h};
   static const ForceHistory kEmpty;
   const ForceHistory& h = in.history ? *in.history : kEmpty;
@@ -163,8 +163,8 @@ void draw_strip(Painter& p, cv::Rect r, const ConsoleInput& in) {
   if (line.size() >= 2) cv::polylines(img, line, false, kText, std::max(1, r.height / 80), cv::LINE_AA);
   p.box("strip", plot);
   p.text("strip_label",
-         in.thresholds ? cv::format("force, last 10 s (0 - %.2f N)", top)
-                       : cv::format("force, last 10 s (0 - %.2f N; no tissue thresholds)", top),
+         in.thresholds ? cv::format("force, last 10 s, 0 - %.2f N", top)
+                       : cv::format("force, last 10 s, 0 - %.2f N, no thresholds", top),
          {r.x, r.y, r.width, label_h}, 0.5, kDim);
 }
 
@@ -197,7 +197,7 @@ void draw_force_panel(Painter& p, const ConsoleLayout& l, const ConsoleInput& in
   health += in.health_state.empty() ? "no health report yet" : in.health_state + (in.health_old ? " (old)" : "");
   if (!in.health_reason.empty()) health += " - " + in.health_reason;
   // White whatever the state: a coloured health line could be read as a level.
-  p.text("health", health, l.health_text, text_scale_for(l.latency_text.height), kText);
+  p.text("health", health, l.health_text, 0.75 * text_scale_for(l.latency_text.height), kText);
 }
 
 void draw_banner(Painter& p, cv::Rect r, const Banner& b) {

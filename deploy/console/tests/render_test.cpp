@@ -86,6 +86,7 @@ TEST_P(ConsoleRenderAtSize, EveryTextLiesInsideTheWindowAndNoneOverlaps) {
   for (const bool stale : {false, true}) {
     ConsoleInput in = fresh_input(p, 3, h);
     in.level.stale = stale;
+    if (stale) in.thresholds.reset();  // the strip's longer label
     in.level.stale_reason = "liveliness lost: the node's FEM has produced no good step for longer than the lease";
     const RenderedFrame f = render_console(GetParam(), surface, in);
     ASSERT_EQ(f.image.size(), GetParam());
@@ -95,6 +96,7 @@ TEST_P(ConsoleRenderAtSize, EveryTextLiesInsideTheWindowAndNoneOverlaps) {
       EXPECT_EQ(b.rect & window, b.rect) << b.name << " at " << GetParam();
       if (!b.text) continue;
       EXPECT_GT(b.rect.area(), 0) << b.name;
+      EXPECT_FALSE(b.content.ends_with("...")) << b.name << " cut at " << GetParam() << ": " << b.content;
       texts.push_back(&b);
     }
     for (std::size_t i = 0; i < texts.size(); ++i) {

@@ -17,3 +17,13 @@ target_compile_definitions(dds_console_test PRIVATE
   TT_CONSOLE_EXE="$<TARGET_FILE:tissuetrack>"
   TT_CYCLONE_XML="${TT_CONFIG_DIR}/cyclonedds.xml")
 add_dependencies(dds_console_test tt_dds_test_node tt_dds_test_node_v2 tissuetrack)
+
+# The console's window under Xvfb, checked on screenshots (xwd) and on its PNG frames.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+tt_add_test(console_window_test SOURCES console_window_test.cpp LIBS opencv_core opencv_imgproc opencv_imgcodecs
+  LABELS integration TIMEOUT 120)
+target_compile_definitions(console_window_test PRIVATE
+  TT_TEST_NODE="$<TARGET_FILE:tt_dds_test_node>"
+  TT_CONSOLE_EXE="$<TARGET_FILE:tissuetrack>"
+  TT_CYCLONE_XML="${TT_CONFIG_DIR}/cyclonedds.xml")
+add_dependencies(console_window_test tt_dds_test_node tissuetrack)

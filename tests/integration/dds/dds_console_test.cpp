@@ -23,8 +23,13 @@
 #include <gtest/gtest.h>
 
 #include "sim_scene.hpp"
+#include "two_process.hpp"
 
 namespace fs = std::filesystem;
+using tt::dds_test::mono_ns;
+using tt::dds_test::Process;
+using tt::dds_test::slurp;
+using tt::dds_test::wait_until;
 
 namespace {
 
@@ -32,66 +37,6 @@ constexpr double kDeadlineS = 0.2;
 // Longer than the deadline: Cyclone stops deadline monitoring of an instance whose writer lost
 // liveliness, so a lease shorter than the deadline would hide the missed deadline.
 constexpr double kLeaseS = 0.4;
-
-std::int64_t mono_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class Process {
- public:
-  Process(const std::vector<std::string>& args, const fs::path& log) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        dup2(fd, 1);
-        dup2(fd, 2);
-      }
-      std::vector<char*> argv;
-      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-  }
-  ~Process() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      (void)wait_exit();
-    }
-  }
-  void signal(int sig) const { ::kill(pid_, sig); }
-  // Exit status (or 128+signal); waits at most timeout_s, then kills.
-  int wait_exit(double timeout_s = 15.0) {
-    const std::int64_t end = mono_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
-    int status = 0;
-    while (true) {
-      const pid_t r = waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) break;
-      if (mono_ns() > end) {
-        ::kill(pid_, SIGKILL);
-        waitpid(pid_, &status, 0);
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    exited_ = true;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-
- private:
-  pid_t pid_ = -1;
-  bool exited_ = false;
-};
 
 struct Event {
   std::int64_t t_ns;
@@ -112,16 +57,6 @@ std::vector<Event> read_events(const fs::path& file) {
     out.push_back(e);
   }
   return out;
-}
-
-// Polls until `pred` holds (the condition is what the test waits for, not a time).
-bool wait_until(const std::function<bool()>& pred, double timeout_s) {
-  const std::int64_t end = mono_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
-  while (mono_ns() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return pred();
 }
 
 std::optional<Event> find_event(const fs::path& file, const std::string& kind, const std::string& detail_part,

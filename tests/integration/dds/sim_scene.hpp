@@ -62,4 +62,7 @@ inline float force_n(std::uint64_t k) { return 1000.0F * depth_m(k) * 0.5F; }
 inline int level_of(float f) { return f < 1.0F ? 1 : f < 2.0F ? 2 : f < 3.0F ? 3 : 4; }
 inline std::string reason_of(std::uint64_t k) { return "scene frame " + std::to_string(k); }
 
+// Colour of the test node's camera image (B, G, R): a teal no other element of the console uses.
+inline constexpr std::uint8_t kCameraBgr[3] = {170, 150, 30};
+
 }  // namespace tt::dds_test

@@ -1,9 +1,12 @@
 // A stand-in edge node for the DDS tests and benchmark: publishes the scene of sim_scene.hpp through
 // tissuetrack::publish at a fixed rate, the way the real node's tasks will.
 //   tt_dds_test_node --config FILE [--domain N] [--vertices N] [--rate HZ] [--duration S]
-//                    [--stall-fem-after S] [--ready-file PATH]
+//                    [--stall-fem-after S] [--ready-file PATH] [--force N] [--unknown REASON]
 // --stall-fem-after: keep submitting everything but stop asserting FEM liveliness after S seconds.
 // --ready-file: written once the surface model is published (the tests wait for it).
+// --force: publish this force (and its level) on every frame instead of the scene's press.
+// --unknown: publish the level UNKNOWN with this reason (the force still published).
+// The camera image is one flat colour, kCameraBgr, that a test can find on the console's pixels.
 #include <time.h>
 
 #include <atomic>
@@ -30,10 +33,10 @@ std::int64_t mono_ns() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config, ready;
+  std::string config, ready, unknown_reason;
   int domain = -1;
   std::uint32_t vertices = 400;
-  double rate_hz = 50.0, duration_s = 30.0, stall_after_s = -1.0;
+  double rate_hz = 50.0, duration_s = 30.0, stall_after_s = -1.0, fixed_force_n = -1.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     const char* v = argv[i + 1];
@@ -44,6 +47,8 @@ int main(int argc, char** argv) {
     else if (a == "--duration") duration_s = std::atof(v);
     else if (a == "--stall-fem-after") stall_after_s = std::atof(v);
     else if (a == "--ready-file") ready = v;
+    else if (a == "--force") fixed_force_n = std::atof(v);
+    else if (a == "--unknown") unknown_reason = v;
     else {
       std::fprintf(stderr, "tt_dds_test_node: unknown option %s\n", a.c_str());
       return 2;
@@ -61,7 +66,8 @@ int main(int argc, char** argv) {
     if (!ready.empty()) std::ofstream(ready) << "ready\n";
 
     std::vector<float> pos, disp;
-    std::vector<std::uint8_t> bgr(std::size_t{160} * 120 * 3, 90);
+    std::vector<std::uint8_t> bgr(std::size_t{160} * 120 * 3);
+    for (std::size_t i = 0; i < bgr.size(); ++i) bgr[i] = tt::dds_test::kCameraBgr[i % 3];
     const std::int64_t period = static_cast<std::int64_t>(1e9 / rate_hz);
     const std::int64_t start = mono_ns();
     std::int64_t next = start;
@@ -75,18 +81,18 @@ int main(int argc, char** argv) {
       tt::dds_test::deform(scene, k, pos, disp);
       if (fem_good) pub.assert_liveliness();
       (void)pub.try_submit(tt::publish::DeformedSurfaceView{k, capture, 7, fem_good, pos, disp});
-      const float f = tt::dds_test::force_n(k);
+      const float f = fixed_force_n >= 0.0 ? static_cast<float>(fixed_force_n) : tt::dds_test::force_n(k);
       const int level = tt::dds_test::level_of(f);
       tt::publish::ForceLevelView fl;
       fl.seq = k;
       fl.frame_seq = k;
       fl.capture_ns = capture;
-      fl.level = static_cast<tt::publish::ForceLevelCode>(level);
+      fl.level = static_cast<tt::publish::ForceLevelCode>(unknown_reason.empty() ? level : 0);
       fl.probabilities = {0.1F, 0.2F, 0.3F, 0.4F};
       fl.probabilities[static_cast<std::size_t>(level - 1)] += 0.5F;
       fl.force_n = f;
       fl.confidence = 0.9F;
-      const std::string reason = tt::dds_test::reason_of(k);
+      const std::string reason = unknown_reason.empty() ? tt::dds_test::reason_of(k) : unknown_reason;
       fl.reason = reason;
       (void)pub.try_submit(fl);
       tt::publish::CameraPoseView pose;

@@ -1,0 +1,296 @@
+// The console's real window under Xvfb, next to a node on a domain of its own: screenshots of the
+// window (xwd) and the PNG frames it records are checked on their pixels: the bar in the published
+// level's colour, the camera image present, every text inside the window, STALE as a banner.
+// Without Xvfb or xwd the tests are skipped and say why (deploy/install-deps.sh installs both).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "sim_scene.hpp"
+#include "two_process.hpp"
+#include "xwd_image.hpp"
+
+namespace fs = std::filesystem;
+using namespace tt::dds_test;  // processes, polling, the scene and the xwd reader
+
+namespace {
+
+// As the console draws them (deploy/console/src/render.cpp); a test of its own colours would be
+// no test, so they are written out here.
+const std::map<int, cv::Scalar> kLevelBgr = {{1, {60, 180, 60}}, {2, {0, 220, 255}}, {3, {0, 140, 255}}, {4, {40, 40, 230}}};
+const cv::Scalar kStaleBannerBgr{150, 40, 120};
+
+std::optional<std::string> on_path(const std::string& tool) {
+  std::istringstream path(std::getenv("PATH") ? std::getenv("PATH") : "");
+  std::string dir;
+  while (std::getline(path, dir, ':')) {
+    const fs::path p = fs::path(dir) / tool;
+    if (::access(p.c_str(), X_OK) == 0) return p.string();
+  }
+  return std::nullopt;
+}
+
+struct Box {
+  cv::Rect rect;
+  bool text = false;
+  std::string content;
+};
+
+// A layout file the console writes next to each frame (window.tsv, frame_NNNNN.tsv).
+struct Layout {
+  cv::Size canvas;
+  std::string header;
+  std::multimap<std::string, Box> boxes;
+  [[nodiscard]] const Box* find(const std::string& name) const {
+    const auto it = boxes.find(name);
+    return it == boxes.end() ? nullptr : &it->second;
+  }
+};
+
+std::optional<Layout> read_layout(const fs::path& file) {
+  std::istringstream in(slurp(file));
+  std::string line;
+  Layout l;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string name, x, y, w, h, text, content;
+    if (!std::getline(ls, name, '\t') || !std::getline(ls, x, '\t') || !std::getline(ls, y, '\t') ||
+        !std::getline(ls, w, '\t') || !std::getline(ls, h, '\t') || !std::getline(ls, text, '\t')) {
+      return std::nullopt;
+    }
+    std::getline(ls, content);
+    const cv::Rect r{std::stoi(x), std::stoi(y), std::stoi(w), std::stoi(h)};
+    if (name == "canvas") {
+      l.canvas = r.size();
+      l.header = content;
+    } else {
+      l.boxes.emplace(name, Box{r, text == "1", content});
+    }
+  }
+  if (l.canvas.area() == 0) return std::nullopt;
+  return l;
+}
+
+double distance(const cv::Scalar& a, const cv::Scalar& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+cv::Scalar mean_inside(const cv::Mat& img, cv::Rect r) {
+  const int m = std::max(1, std::min(r.width, r.height) / 4);  // away from frame lines and edges
+  return cv::mean(img(cv::Rect(r.x + m, r.y + m, r.width - 2 * m, r.height - 2 * m) & cv::Rect({}, img.size())));
+}
+
+// What the surgeon must see in a frame of a node publishing `level` with a camera image.
+void expect_level_and_camera(const cv::Mat& img, const Layout& l, int level, const std::string& what) {
+  ASSERT_EQ(img.size(), l.canvas) << what << ": the frame is drawn at the window's size";
+  const Box* current = l.find("bar_current");
+  ASSERT_NE(current, nullptr) << what << ": no level on the bar (" << l.header << ")";
+  EXPECT_LT(distance(mean_inside(img, current->rect), kLevelBgr.at(level)), 25.0) << what << ": bar colour";
+  const Box* bar = l.find("bar");
+  ASSERT_NE(bar, nullptr);
+  for (const auto& [other, bgr] : kLevelBgr) {
+    if (other == level) continue;
+    // The other segments are dimmed: the bar does not also say another level.
+    const int seg = bar->rect.width / 4;
+    const cv::Rect r{bar->rect.x + (other - 1) * seg, bar->rect.y, seg, bar->rect.height};
+    EXPECT_GT(distance(mean_inside(img, r), bgr), 60.0) << what << ": segment " << other << " lit";
+  }
+  const Box* camera = l.find("camera");
+  ASSERT_NE(camera, nullptr) << what << ": no camera image drawn";
+  const cv::Scalar cam_bgr(kCameraBgr[0], kCameraBgr[1], kCameraBgr[2]);
+  // The top right of the image: away from the surface inset (bottom left) and the legend.
+  const cv::Rect corner{camera->rect.x + camera->rect.width * 3 / 4, camera->rect.y + 4, camera->rect.width / 4 - 8,
+                        camera->rect.height / 4};
+  EXPECT_LT(distance(cv::mean(img(corner)), cam_bgr), 12.0) << what << ": camera image not on the pixels";
+  const cv::Rect window({}, img.size());
+  int texts = 0;
+  for (const auto& [name, b] : l.boxes) {
+    if (!b.text) continue;
+    ++texts;
+    EXPECT_EQ(b.rect & window, b.rect) << what << ": text '" << name << "' leaves the window";
+    // Ink in the box: the text is really there, drawn where the layout says.
+    cv::Mat grey, ink;
+    cv::cvtColor(img(b.rect & window), grey, cv::COLOR_BGR2GRAY);
+    cv::threshold(grey, ink, 110, 255, cv::THRESH_BINARY);
+    EXPECT_GT(cv::countNonZero(ink), 0) << what << ": no text pixels in '" << name << "' (" << b.content << ")";
+  }
+  EXPECT_GE(texts, 6) << what;
+}
+
+class ConsoleWindow : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    unsetenv("CYCLONEDDS_URI");
+    const auto xvfb = on_path("Xvfb");
+    xwd_ = on_path("xwd").value_or("");
+    if (!xvfb || xwd_.empty()) {
+      GTEST_SKIP() << "SKIPPED: " << (!xvfb ? "Xvfb" : "xwd") << " is not installed (deploy/install-deps.sh installs xvfb and x11-apps)";
+    }
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("tt_window_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // A display of this test's own: the first free number from one that depends on the pid.
+    for (int k = 0; k < 50 && display_ < 0; ++k) {
+      const int n = 200 + (getpid() + k) % 500;
+      if (!fs::exists("/tmp/.X" + std::to_string(n) + "-lock") && !fs::exists("/tmp/.X11-unix/X" + std::to_string(n))) display_ = n;
+    }
+    ASSERT_GE(display_, 0) << "no free X display number";
+    xvfb_ = std::make_unique<Process>(std::vector<std::string>{*xvfb, ":" + std::to_string(display_), "-screen", "0",
+                                                               "1280x1024x24", "-nolisten", "tcp"},
+                                      dir_ / "xvfb.log");
+    if (!wait_until([&] { return fs::exists("/tmp/.X11-unix/X" + std::to_string(display_)); }, 10.0)) {
+      GTEST_SKIP() << "SKIPPED: Xvfb did not start: " << slurp(dir_ / "xvfb.log");
+    }
+    setenv("DISPLAY", (":" + std::to_string(display_)).c_str(), 1);
+  }
+  void TearDown() override {
+    unsetenv("DISPLAY");
+    if (!HasFailure() && !dir_.empty()) fs::remove_all(dir_);
+  }
+
+  fs::path write_config(int domain) {
+    const fs::path f = dir_ / "publish.yaml";
+    std::ofstream(f) << "publish:\n"
+                     << "  domain_id: " << domain << "\n"
+                     << "  cyclonedds_config: " << TT_CYCLONE_XML << "\n"
+                     << "  frame_period_s: 0.02\n"
+                     << "  deadline_s: 0.2\n"
+                     << "  liveliness_lease_s: 0.4\n"
+                     << "  camera_image:\n    enabled: true\n    every_n_frames: 2\n";
+    return f;
+  }
+  std::unique_ptr<Process> start_node(const fs::path& config, float force_n) {
+    auto p = std::make_unique<Process>(
+        std::vector<std::string>{TT_TEST_NODE, "--config", config.string(), "--vertices", "900", "--rate", "50", "--duration",
+                                 "60", "--force", std::to_string(force_n), "--ready-file", (dir_ / "node.ready").string()},
+        dir_ / "node.log");
+    EXPECT_TRUE(wait_until([&] { return fs::exists(dir_ / "node.ready"); }, 10.0)) << slurp(dir_ / "node.log");
+    return p;
+  }
+  std::unique_ptr<Process> start_console(const fs::path& config) {
+    return std::make_unique<Process>(std::vector<std::string>{TT_CONSOLE_EXE, "console", "--config", config.string(), "--duration",
+                                                              "60", "--size", "640x480", "--out", (dir_ / "out").string()},
+                                     dir_ / "console.log");
+  }
+  // A screenshot of the console's window as the X server shows it; empty if there is none yet.
+  cv::Mat screenshot() {
+    const fs::path file = dir_ / "window.xwd";
+    fs::remove(file);
+    Process xwd({xwd_, "-silent", "-name", "tissuetrack console", "-out", file.string()}, dir_ / "xwd.log");
+    if (xwd.wait_exit(10.0) != 0) return {};
+    return read_xwd(file);
+  }
+  // In the test's directory (kept when it fails) and in $TT_CONSOLE_SHOTS_DIR when set (docs/console.md).
+  void keep_screenshot(const cv::Mat& shot, const std::string& name) {
+    cv::imwrite((dir_ / name).string(), shot);
+    if (const char* docs = std::getenv("TT_CONSOLE_SHOTS_DIR"); docs != nullptr && docs[0] != '\0') {
+      fs::create_directories(docs);
+      EXPECT_TRUE(cv::imwrite((fs::path(docs) / name).string(), shot)) << docs;
+    }
+  }
+  // Polls screenshots until the window shows a frame whose layout satisfies `wanted`.
+  bool window_shows(const std::function<bool(const cv::Mat&, const Layout&)>& wanted, double timeout_s, cv::Mat& shot,
+                    Layout& layout) {
+    return wait_until(
+        [&] {
+          const auto l = read_layout(dir_ / "out" / "window.tsv");
+          if (!l) return false;
+          shot = screenshot();
+          if (shot.empty()) return false;
+          cv::Scalar mean, stddev;
+          cv::meanStdDev(shot, mean, stddev);
+          if (stddev[0] + stddev[1] + stddev[2] < 3.0) return false;  // mapped, not painted yet
+          layout = *l;
+          return wanted(shot, layout);
+        },
+        timeout_s);
+  }
+
+  fs::path dir_;
+  std::string xwd_;
+  int display_ = -1;
+  std::unique_ptr<Process> xvfb_;
+};
+
+TEST_F(ConsoleWindow, TheWindowShowsTheCameraImageAndThePublishedLevel) {
+  const auto cfg = write_config(131);
+  constexpr int kLevel = 3;  // 2.5 N: POTENTIAL_RISK in the scene's levels
+  ASSERT_EQ(level_of(2.5F), kLevel);
+  auto node = start_node(cfg, 2.5F);
+  auto console = start_console(cfg);
+  cv::Mat shot;
+  Layout layout;
+  const bool shown = window_shows(
+      [&](const cv::Mat&, const Layout& l) { return l.header.find("level 3") != std::string::npos && l.find("camera"); }, 20.0,
+      shot, layout);
+  ASSERT_TRUE(shown) << "the window never showed level 3 with the camera image\n"
+                     << slurp(dir_ / "console.log") << slurp(dir_ / "out" / "window.tsv");
+  keep_screenshot(shot, "window_level3.png");
+  expect_level_and_camera(shot, layout, kLevel, "window");
+
+  // The recorded frames are the same view: the newest PNG with the camera image, checked the same way.
+  ASSERT_TRUE(wait_until(
+      [&] {
+        for (int i = 0; fs::exists(dir_ / "out" / cv::format("frame_%05d.tsv", i)); ++i) {
+          const auto l = read_layout(dir_ / "out" / cv::format("frame_%05d.tsv", i));
+          if (l && l->find("camera") && l->header.find("level 3") != std::string::npos) return true;
+        }
+        return false;
+      },
+      10.0));
+  for (int i = 0; fs::exists(dir_ / "out" / cv::format("frame_%05d.tsv", i)); ++i) {
+    const auto l = read_layout(dir_ / "out" / cv::format("frame_%05d.tsv", i));
+    if (!l || !l->find("camera") || l->header.find("level 3") == std::string::npos) continue;
+    expect_level_and_camera(cv::imread((dir_ / "out" / cv::format("frame_%05d.png", i)).string()), *l, kLevel,
+                            cv::format("frame_%05d.png", i));
+    break;
+  }
+  console->signal(SIGINT);
+  EXPECT_EQ(console->wait_exit(), 0) << slurp(dir_ / "console.log");
+}
+
+TEST_F(ConsoleWindow, AStoppedNodeShowsTheStaleBannerWithinTheDeadline) {
+  const auto cfg = write_config(132);
+  auto node = start_node(cfg, 0.5F);
+  auto console = start_console(cfg);
+  cv::Mat shot;
+  Layout layout;
+  ASSERT_TRUE(window_shows([](const cv::Mat&, const Layout& l) { return l.find("bar_current") != nullptr; }, 20.0, shot, layout))
+      << slurp(dir_ / "console.log");
+  const std::int64_t t_stop = mono_ns();
+  node->signal(SIGSTOP);
+  // The banner on the screen's pixels, not only in the layout: full width, in no level's colour.
+  const auto banner_on_screen = [](const cv::Mat& img, const Layout& l) {
+    const Box* b = l.find("banner");
+    if (!b || l.find("banner_title") == nullptr || l.find("banner_title")->content != "STALE") return false;
+    const cv::Rect strip{b->rect.x, b->rect.y, 4, b->rect.height};
+    return distance(cv::mean(img(strip & cv::Rect({}, img.size()))), kStaleBannerBgr) < 12.0;
+  };
+  ASSERT_TRUE(window_shows(banner_on_screen, 5.0, shot, layout)) << slurp(dir_ / "out" / "window.tsv");
+  const double after_s = static_cast<double>(mono_ns() - t_stop) * 1e-9;
+  std::printf("STALE banner on the screen %.2f s after the node stopped (deadline 0.2 s)\n", after_s);
+  // The DDS deadline, a frame of the console, and a screenshot or two.
+  EXPECT_LT(after_s, 2.0);
+  keep_screenshot(shot, "window_stale.png");
+  const Box* banner = layout.find("banner");
+  EXPECT_GE(banner->rect.width, shot.cols * 9 / 10);
+  for (const auto& [level, bgr] : kLevelBgr) {
+    EXPECT_GT(distance(mean_inside(shot, banner->rect), bgr), 60.0) << "the banner looks like level " << level;
+  }
+  EXPECT_EQ(layout.find("bar_current"), nullptr) << "a level is still shown while STALE";
+  EXPECT_NE(layout.find("banner_reason")->content.find("deadline missed"), std::string::npos)
+      << layout.find("banner_reason")->content;
+  node->signal(SIGCONT);
+  console->signal(SIGINT);
+  EXPECT_EQ(console->wait_exit(), 0) << slurp(dir_ / "console.log");
+}
+
+}  // namespace
