@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Makes the console screenshots of docs/console.md: the console's own PNG frames (the same view as
 # its window) next to the stand-in node of the DDS tests, one run per state, each on a domain of its
-# own. Usage: deploy/console/make-screenshots.sh [BUILD_DIR] [OUT_DIR]
-#   (defaults: build, docs/images/console). Screenshots of the real window under Xvfb:
+# own. Usage: deploy/console/make-screenshots.sh [BUILD_DIR] [OUT_DIR] [demo]
+#   (defaults: build, docs/images/console). With `demo`, also the console next to the built-in demo
+#   (`tissuetrack run`, the simulated kidney): its frame at the highest level shown, and the first
+#   UNKNOWN one if any. Screenshots of the real window under Xvfb:
 #   TT_CONSOLE_SHOTS_DIR=docs/images/console ctest --test-dir build -R ConsoleWindow
 set -euo pipefail
 
@@ -48,3 +50,23 @@ shot potential_risk 143 5 4 --force 2.5
 shot risk           144 5 4 --force 3.5
 shot unknown        145 5 4 --force 0.8 --unknown "no label model"
 shot stale          146 2 5 --force 2.5
+
+[ "${3:-}" = demo ] || exit 0
+# The demo node: the console's frames (1 Hz) with the level each showed (header of frame_NNNNN.tsv).
+"$console" console --domain 147 --no-window --size 1280x720 --duration 45 --out "$work/demo" > "$work/demo.console.log" 2>&1 &
+cpid=$!
+"$console" run --domain 147 --duration 25 --no-rt --out "$work/demo-run" > "$work/demo.node.log" 2>&1
+wait "$cpid" || true
+best=""
+best_level=0
+for tsv in "$work/demo"/frame_*.tsv; do
+  level=$(head -n 1 "$tsv" | sed -n 's/.*level \([0-4]\) banner.*/\1/p')
+  if [ -n "$level" ] && [ "$level" -gt "$best_level" ]; then best_level=$level; best=$tsv; fi
+  if [ "$level" = 0 ] && head -n 1 "$tsv" | grep -q "banner LEVEL UNKNOWN" && [ ! -e "$out/console_demo_unknown.png" ]; then
+    cp "${tsv%.tsv}.png" "$out/console_demo_unknown.png"
+    echo "make-screenshots.sh: $out/console_demo_unknown.png"
+  fi
+done
+[ -n "$best" ] || { echo "make-screenshots.sh: the demo showed no level (see $work/demo.node.log)" >&2; exit 1; }
+cp "${best%.tsv}.png" "$out/console_demo_kidney.png"
+echo "make-screenshots.sh: $out/console_demo_kidney.png (level $best_level)"

@@ -445,6 +445,7 @@ class Console {
         renderer_copy_ = renderer_;
       }
     }
+    renderer_copy_.aim_at_press(frozen_positions_, frozen_displacement_);
     float peak = 0.0F;
     for (const float d : frozen_displacement_) peak = std::max(peak, d);
     scale_.observe(peak);

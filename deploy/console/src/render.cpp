@@ -42,16 +42,23 @@ const cv::Scalar kPanel{22, 22, 22};
 const cv::Scalar kText{235, 235, 235};
 const cv::Scalar kDim{150, 150, 150};
 
-// Fixed viewpoint: 30 degrees azimuth about z, then 55 degrees elevation about x.
-constexpr float kCa = 0.8660254F, kSa = 0.5F, kCe = 0.5735764F, kSe = 0.8191520F;
-void view(const float* p, const float* c, float& x, float& y, float& depth) {
-  const float dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
-  const float rx = kCa * dx - kSa * dy;
-  const float ry = kSa * dx + kCa * dy;
-  x = rx;
-  y = kCe * ry - kSe * dz;  // image y grows downward: higher z goes up
-  depth = kSe * ry + kCe * dz;
+cv::Vec3f normalised(const cv::Vec3f& v) {
+  const float n = static_cast<float>(cv::norm(v));
+  return n > 0.0F ? v / n : cv::Vec3f(0, 0, 1);
 }
+
+// Rows right, down, forward (right x down = forward) of an eye looking along `forward`, with the
+// model's z (or y, when looking along z) up in the image.
+cv::Matx33f looking_along(const cv::Vec3f& forward) {
+  const cv::Vec3f f = normalised(forward);
+  const cv::Vec3f up_hint = std::abs(f[2]) > 0.9F ? cv::Vec3f(0, 1, 0) : cv::Vec3f(0, 0, 1);
+  const cv::Vec3f down = normalised(-(up_hint - up_hint.dot(f) * f));
+  const cv::Vec3f right = down.cross(f);
+  return {right[0], right[1], right[2], down[0], down[1], down[2], f[0], f[1], f[2]};
+}
+
+// Until a press shows where the tool is: from above, 30 degrees round and 55 degrees up.
+const cv::Vec3f kDefaultForward{-0.5F * 0.5736F, 0.8660F * 0.5736F, -0.8192F};
 
 const cv::Mat& viridis() {
   static const cv::Mat lut = [] {
@@ -245,13 +252,32 @@ void SurfaceRenderer::set_model(std::span<const float> rest, std::span<const std
     }
   }
   for (int k = 0; k < 3; ++k) centre_[k] = 0.5F * (lo[k] + hi[k]);
+  rest_.assign(rest.begin(), rest.end());
+  aimed_ = false;
+  look(kDefaultForward);
+}
+
+void SurfaceRenderer::look(const cv::Vec3f& forward) {
+  view_ = looking_along(forward);
   float ext = 0.0F;
   for (std::size_t i = 0; i < vertices_; ++i) {
-    float x = 0, y = 0, d = 0;
-    view(&rest[3 * i], centre_, x, y, d);
-    ext = std::max({ext, std::abs(x), std::abs(y)});
+    const cv::Vec3f p = view_ * (cv::Vec3f(rest_[3 * i], rest_[3 * i + 1], rest_[3 * i + 2]) - centre_);
+    ext = std::max({ext, std::abs(p[0]), std::abs(p[1])});
   }
   extent_ = ext > 0.0F ? ext : 1.0F;
+}
+
+void SurfaceRenderer::aim_at_press(std::span<const float> pos, std::span<const float> disp) {
+  if (aimed_ || !matches(pos, disp)) return;
+  if (*std::max_element(disp.begin(), disp.end()) < kAimDisplacementM) return;
+  // The tissue moves the way the tool pushes it: look that way, from the tool's side.
+  cv::Vec3f push(0, 0, 0);
+  for (std::size_t i = 0; i < vertices_; ++i) {
+    push += disp[i] * cv::Vec3f(pos[3 * i] - rest_[3 * i], pos[3 * i + 1] - rest_[3 * i + 1], pos[3 * i + 2] - rest_[3 * i + 2]);
+  }
+  if (cv::norm(push) <= 0.0) return;
+  look(push);
+  aimed_ = true;
 }
 
 bool SurfaceRenderer::matches(std::span<const float> pos, std::span<const float> disp) const {
@@ -264,8 +290,11 @@ void SurfaceRenderer::draw(cv::Mat& img, cv::Rect area, std::span<const float> p
   const float scale = 0.46F * static_cast<float>(std::min(area.width, area.height)) / extent_;
   const float cx = static_cast<float>(area.x) + 0.5F * static_cast<float>(area.width);
   const float cy = static_cast<float>(area.y) + 0.5F * static_cast<float>(area.height);
-  std::vector<cv::Point3f> v(n);  // x, y in view units; z depth
-  for (std::size_t i = 0; i < n; ++i) view(&pos[3 * i], centre_, v[i].x, v[i].y, v[i].z);
+  std::vector<cv::Point3f> v(n);  // x right, y down, z depth away from the eye
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Vec3f q = view_ * (cv::Vec3f(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]) - centre_);
+    v[i] = {q[0], q[1], q[2]};
+  }
   const std::size_t nt = triangles_.size() / 3;
   std::vector<std::uint32_t> order(nt);
   std::iota(order.begin(), order.end(), 0U);

@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 namespace tt::console {
 namespace {
 
@@ -179,6 +181,35 @@ TEST_F(ConsoleRender, AlarmBorderInTheLevelColour) {
   const RenderedFrame f = render_console({800, 600}, surface, in);
   EXPECT_LT(distance(cv::mean(f.image(cv::Rect(0, 0, 800, 3))), level_colour(4)), 2.0);
   EXPECT_LT(distance(cv::mean(f.image(cv::Rect(0, 300, 3, 100))), level_colour(4)), 2.0);
+}
+
+TEST(ConsoleSurface, TurnsToLookAlongThePress) {
+  // A patch standing in the y-z plane, pressed along +x: seen from above it is nearly edge-on;
+  // from the tool's side it fills the view.
+  Patch p;
+  for (std::size_t i = 0; i < p.rest.size(); i += 3) {
+    const float x = p.rest[i], y = p.rest[i + 1], dz = p.pos[i + 2];
+    p.rest[i] = 0.0F;
+    p.rest[i + 1] = y;
+    p.rest[i + 2] = x;
+    p.pos[i] = -dz;
+    p.pos[i + 1] = y;
+    p.pos[i + 2] = x;
+  }
+  SurfaceRenderer surface;
+  surface.set_model(p.rest, p.tris);
+  const auto covered = [&] {
+    cv::Mat img(400, 400, CV_8UC3, cv::Scalar(0, 0, 0));
+    surface.draw(img, {0, 0, 400, 400}, p.pos, p.disp, 0.012, false);
+    cv::Mat grey;
+    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+    return cv::countNonZero(grey);
+  };
+  const int from_above = covered();
+  surface.aim_at_press(p.pos, p.disp);
+  const int along_press = covered();
+  EXPECT_GT(along_press, 2 * from_above) << from_above << " px from above, " << along_press << " px along the press";
+  EXPECT_GT(along_press, 400 * 400 / 4);
 }
 
 }  // namespace

@@ -22,11 +22,16 @@ const char* level_name(int level);
 // Banner backgrounds: a blue and a violet that no level uses.
 cv::Scalar banner_colour(BannerKind kind);
 
-// The deformed surface seen from a fixed viewpoint above it, with Lambert shading.
+// The deformed surface with Lambert shading (light at the eye), seen from above until the first
+// press, then from the tool's side: along the direction the press moves the tissue, which is about
+// where the camera looks from.
 class SurfaceRenderer {
  public:
-  // The rest geometry fixes the viewpoint (fitted to its bounding box).
+  static constexpr float kAimDisplacementM = 0.001F;  // a press, not noise
+  // The rest geometry; the view is fitted to it.
   void set_model(std::span<const float> rest_positions_m, std::span<const std::uint32_t> triangles);
+  // Turns the view to look along the first press of at least kAimDisplacementM (once per model).
+  void aim_at_press(std::span<const float> positions_m, std::span<const float> displacement_m);
   [[nodiscard]] bool has_model() const { return !triangles_.empty(); }
   [[nodiscard]] bool matches(std::span<const float> positions_m, std::span<const float> displacement_m) const;
   // Draws into `area` of `img`; displacement coloured on viridis over 0..scale_max_m, or plain
@@ -35,9 +40,13 @@ class SurfaceRenderer {
             double scale_max_m, bool colour_displacement) const;
 
  private:
+  void look(const cv::Vec3f& forward);
+  std::vector<float> rest_;
   std::vector<std::uint32_t> triangles_;
   std::size_t vertices_ = 0;
-  float centre_[3] = {0, 0, 0};
+  cv::Vec3f centre_{0, 0, 0};
+  cv::Matx33f view_ = cv::Matx33f::eye();  // rows: right, down, forward
+  bool aimed_ = false;
   float extent_ = 1.0F;  // largest projected half-size at rest (m)
 };
 
