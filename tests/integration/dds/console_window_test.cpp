@@ -2,6 +2,8 @@
 // window (xwd) and the PNG frames it records are checked on their pixels: the bar in the published
 // level's colour, the camera image present, every text inside the window, STALE as a banner.
 // Without Xvfb or xwd the tests are skipped and say why (deploy/install-deps.sh installs both).
+#include <poll.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -137,22 +139,36 @@ class ConsoleWindow : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("tt_window_" + std::string(info->name()) + "_" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    // A display of this test's own: the first free number from one that depends on the pid.
-    for (int k = 0; k < 50 && display_ < 0; ++k) {
-      const int n = 200 + (getpid() + k) % 500;
-      if (!fs::exists("/tmp/.X" + std::to_string(n) + "-lock") && !fs::exists("/tmp/.X11-unix/X" + std::to_string(n))) display_ = n;
-    }
-    ASSERT_GE(display_, 0) << "no free X display number";
-    xvfb_ = std::make_unique<Process>(std::vector<std::string>{*xvfb, ":" + std::to_string(display_), "-screen", "0",
+    // A display of this test's own: Xvfb picks a free number and writes it to the pipe.
+    int fds[2] = {-1, -1};
+    ASSERT_EQ(::pipe(fds), 0);
+    xvfb_ = std::make_unique<Process>(std::vector<std::string>{*xvfb, "-displayfd", std::to_string(fds[1]), "-screen", "0",
                                                                "1280x1024x24", "-nolisten", "tcp"},
                                       dir_ / "xvfb.log");
-    if (!wait_until([&] { return fs::exists("/tmp/.X11-unix/X" + std::to_string(display_)); }, 10.0)) {
+    ::close(fds[1]);
+    std::string number;
+    pollfd pfd{fds[0], POLLIN, 0};
+    const std::int64_t end = mono_ns() + 10'000'000'000;
+    while (number.find('\n') == std::string::npos && mono_ns() < end) {
+      if (::poll(&pfd, 1, 100) <= 0) continue;
+      char buf[16];
+      const ssize_t n = ::read(fds[0], buf, sizeof buf);
+      if (n <= 0) break;  // Xvfb exited
+      number.append(buf, static_cast<std::size_t>(n));
+    }
+    ::close(fds[0]);
+    if (number.find('\n') == std::string::npos) {
       GTEST_SKIP() << "SKIPPED: Xvfb did not start: " << slurp(dir_ / "xvfb.log");
     }
+    display_ = std::stoi(number);
     setenv("DISPLAY", (":" + std::to_string(display_)).c_str(), 1);
   }
   void TearDown() override {
     unsetenv("DISPLAY");
+    if (xvfb_) {
+      xvfb_->signal(SIGTERM);  // lets Xvfb remove its lock file and socket
+      (void)xvfb_->wait_exit(5.0);
+    }
     if (!HasFailure() && !dir_.empty()) fs::remove_all(dir_);
   }
 
