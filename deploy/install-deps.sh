@@ -22,7 +22,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   calculix-ccx
   python3
-  xvfb x11-apps                      # the console's window test: a virtual X display and xwd screenshots
+  xvfb x11-apps xdotool              # the console's window test: virtual display, screenshots, keys
 )
 
 if [ "$(id -u)" -ne 0 ]; then

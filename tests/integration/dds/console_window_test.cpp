@@ -1,7 +1,8 @@
 // The console's real window under Xvfb, next to a node on a domain of its own: screenshots of the
 // window (xwd) and the PNG frames it records are checked on their pixels: the bar in the published
 // level's colour, the camera image present, every text inside the window, STALE as a banner.
-// Without Xvfb or xwd the tests are skipped and say why (deploy/install-deps.sh installs both).
+// The keys are sent with xdotool. Without Xvfb, xwd or xdotool the tests that need them are
+// skipped and say why (deploy/install-deps.sh installs them).
 #include <poll.h>
 
 #include <gtest/gtest.h>
@@ -204,6 +205,27 @@ class ConsoleWindow : public ::testing::Test {
     if (xwd.wait_exit(10.0) != 0) return {};
     return read_xwd(file);
   }
+  // The node holding `force_n` and the console on `domain`, once the window shows `element`.
+  struct Running {
+    std::unique_ptr<Process> node, console;
+    cv::Mat shot;
+    Layout layout;
+  };
+  void start_both(int domain, float force_n, const std::string& element) {
+    const auto cfg = write_config(domain);
+    running_.node = start_node(cfg, force_n);
+    running_.console = start_console(cfg);
+    ASSERT_TRUE(window_shows([&](const cv::Mat&, const Layout& l) { return l.find(element) != nullptr; }, 20.0,
+                             running_.shot, running_.layout))
+        << "the window never showed " << element << "\n" << slurp(dir_ / "console.log");
+  }
+  // Focuses the console's window and types `key` there, as the surgeon would.
+  bool press(const std::string& key) {
+    const auto xdotool = on_path("xdotool");
+    if (!xdotool) return false;
+    Process p({*xdotool, "search", "--name", "tissuetrack console", "windowfocus", "key", key}, dir_ / "xdotool.log");
+    return p.wait_exit(10.0) == 0;
+  }
   // In the test's directory (kept when it fails) and in $TT_CONSOLE_SHOTS_DIR when set (docs/console.md).
   void keep_screenshot(const cv::Mat& shot, const std::string& name) {
     cv::imwrite((dir_ / name).string(), shot);
@@ -234,6 +256,7 @@ class ConsoleWindow : public ::testing::Test {
   std::string xwd_;
   int display_ = -1;
   std::unique_ptr<Process> xvfb_;
+  Running running_;
 };
 
 TEST_F(ConsoleWindow, TheWindowShowsTheCameraImageAndThePublishedLevel) {
@@ -274,13 +297,8 @@ TEST_F(ConsoleWindow, TheWindowShowsTheCameraImageAndThePublishedLevel) {
 }
 
 TEST_F(ConsoleWindow, AStoppedNodeShowsTheStaleBannerWithinTheDeadline) {
-  const auto cfg = write_config(132);
-  auto node = start_node(cfg, 0.5F);
-  auto console = start_console(cfg);
-  cv::Mat shot;
-  Layout layout;
-  ASSERT_TRUE(window_shows([](const cv::Mat&, const Layout& l) { return l.find("bar_current") != nullptr; }, 20.0, shot, layout))
-      << slurp(dir_ / "console.log");
+  ASSERT_NO_FATAL_FAILURE(start_both(132, 0.5F, "bar_current"));
+  auto& [node, console, shot, layout] = running_;
   const std::int64_t t_stop = mono_ns();
   node->signal(SIGSTOP);
   // The banner on the screen's pixels, not only in the layout: full width, in no level's colour.
@@ -307,6 +325,33 @@ TEST_F(ConsoleWindow, AStoppedNodeShowsTheStaleBannerWithinTheDeadline) {
   node->signal(SIGCONT);
   console->signal(SIGINT);
   EXPECT_EQ(console->wait_exit(), 0) << slurp(dir_ / "console.log");
+}
+
+TEST_F(ConsoleWindow, TheKeysToggleTheViewPauseItAndQuit) {
+  if (!on_path("xdotool")) GTEST_SKIP() << "SKIPPED: xdotool is not installed (deploy/install-deps.sh installs it)";
+  ASSERT_NO_FATAL_FAILURE(start_both(133, 1.5F, "camera"));
+  auto& [node, console, shot, layout] = running_;
+  // v: the shaded surface fills the view instead of the camera image.
+  ASSERT_TRUE(press("v")) << slurp(dir_ / "xdotool.log");
+  ASSERT_TRUE(window_shows(
+      [](const cv::Mat&, const Layout& l) {
+        const Box* s = l.find("surface");
+        return l.find("camera") == nullptr && s != nullptr && s->rect.width > l.canvas.width / 2;
+      },
+      5.0, shot, layout))
+      << slurp(dir_ / "out" / "window.tsv");
+  // p: the view is paused and says so; the force panel stays live (the bar still shows the level).
+  ASSERT_TRUE(press("p"));
+  ASSERT_TRUE(window_shows([](const cv::Mat&, const Layout& l) { return l.find("paused") != nullptr; }, 5.0, shot, layout));
+  ASSERT_NE(layout.find("bar_current"), nullptr);
+  EXPECT_LT(distance(mean_inside(shot, layout.find("bar_current")->rect), kLevelBgr.at(2)), 25.0);
+  // q: the console ends as on Ctrl-C, with its summary.
+  ASSERT_TRUE(press("q"));
+  EXPECT_EQ(console->wait_exit(10.0), 0) << slurp(dir_ / "console.log");
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "summary.json"));
+  const std::string events = slurp(dir_ / "out" / "events.tsv");
+  EXPECT_NE(events.find("key\t3D view"), std::string::npos) << events;
+  EXPECT_NE(events.find("key\tview paused"), std::string::npos) << events;
 }
 
 }  // namespace
