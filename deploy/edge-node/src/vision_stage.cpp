@@ -45,6 +45,16 @@ void VisionStage::pose(const rt::TickContext&) noexcept {
   v.markers_seen = static_cast<std::uint16_t>(p.markers_used);
   v.reprojection_error_px = static_cast<float>(p.reprojection_rms_px);
   (void)pub_->try_submit(v);
+  // The colour frame for the console's view; the publisher takes one in camera_image.every_n_frames
+  // (a copy into its preallocated slot) and encodes it on its own thread.
+  publish::CameraImageView im;
+  im.frame_seq = f.sequence;
+  im.capture_ns = f.capture_time_ns;
+  im.width = static_cast<std::uint32_t>(f.width_px);
+  im.height = static_cast<std::uint32_t>(f.height_px);
+  im.stride_bytes = 3 * im.width;
+  im.bgr = f.bgr;
+  (void)pub_->try_submit(im);
 }
 
 void VisionStage::correspondence(const rt::TickContext&) noexcept {
