@@ -79,9 +79,18 @@ int main(int argc, char** argv) {
               100 * kFemShareOfTick, 1e3 * kTickS, max_ticks, 1e3 * kFrameS, 1e3 * kVisionAndHandoffS);
   for (const double divisor : divisors) {
     const fs::path model_file = work / ("kidney_v2_d" + std::to_string(static_cast<int>(divisor)) + ".ttm");
-    if (!fs::exists(model_file)) {
+    // A model kept from an earlier run is used only while it is of the material configured now
+    // (an SVK model of a tissue now tracked neo-Hookean goes invalid on the deep presses).
+    const fem::Material material = fem::load_material("kidney", cfg);
+    const auto same_material = [&] {
+      if (!fs::exists(model_file)) return false;
+      const fem::Material& m = fem::load_model(model_file).material;
+      return m.law == material.law && m.youngs_modulus_pa == material.youngs_modulus_pa &&
+             m.poisson_ratio == material.poisson_ratio && m.density_kg_m3 == material.density_kg_m3;
+    };
+    if (!same_material()) {
       fem::PrepareOptions po = fem::load_prepare_options(cfg);
-      po.material = fem::load_material("kidney", cfg);
+      po.material = material;
       po.id = "kidney";
       po.auto_volume_divisor = divisor;
       fem::save_model(model_file, fem::prepare_model(cfg / "phantoms" / "kidney.off", po));
