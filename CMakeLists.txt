@@ -34,6 +34,11 @@ function(tt_apply_defaults target)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
   target_compile_options(${target} PRIVATE
     $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Werror>
+    # Release is -O2 (after CMake's -O3, so it wins), as Debian builds its packages and as every
+    # figure in docs/ was measured (RelWithDebInfo). At -O3 GCC 12 inlines libstdc++ deeper and
+    # reports false -Wrestrict and -Wstringop-overflow on correct string and vector code (GCC bugs
+    # 105651, 106199), which -Werror turns into a failed build.
+    $<$<CONFIG:Release>:-O2>
     ${TT_SANITIZER_FLAGS})
   target_link_options(${target} PRIVATE ${TT_SANITIZER_FLAGS})
 endfunction()

@@ -9,6 +9,8 @@ tt_add_test(fem_prepare_test
           ${CMAKE_CURRENT_SOURCE_DIR}/tests/material_library_test.cpp
   LIBS tissuetrack::fem
   LABELS unit)
-target_compile_definitions(fem_prepare_test PRIVATE
-  TT_TEST_CONFIG_DIR="${TT_CONFIG_DIR}"
-  TT_TEST_PHANTOM_SCRIPT="${TT_SOURCE_DIR}/deploy/phantoms/make_phantoms.py")
+if(TT_BUILD_TESTS)
+  target_compile_definitions(fem_prepare_test PRIVATE
+    TT_TEST_CONFIG_DIR="${TT_CONFIG_DIR}"
+    TT_TEST_PHANTOM_SCRIPT="${TT_SOURCE_DIR}/deploy/phantoms/make_phantoms.py")
+endif()

@@ -1,5 +1,8 @@
 # Two-process DDS tests: a stand-in node publishing through tissuetrack::publish and the real
 # `tissuetrack console`, on loopback and on domains of their own.
+if(NOT TT_BUILD_TESTS)
+  return()  # the stand-in nodes exist only for these tests
+endif()
 add_executable(tt_dds_test_node test_node.cpp)
 target_link_libraries(tt_dds_test_node PRIVATE tissuetrack::publish)
 tt_apply_defaults(tt_dds_test_node)
