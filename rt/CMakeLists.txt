@@ -6,6 +6,7 @@ tt_add_library(rt
     src/stats.cpp
     src/system_info.cpp
     src/task_table.cpp
+    src/tuning.cpp
   PUBLIC_LIBS tissuetrack::config Threads::Threads)
 
 # Allocation counter for zero-allocation tests. Interposes malloc/free and operator new/delete, so
@@ -28,6 +29,7 @@ tt_add_test(rt_test
     tests/spsc_queue_test.cpp
     tests/stats_test.cpp
     tests/task_table_test.cpp
+    tests/tuning_test.cpp
   LIBS tissuetrack::rt
   LABELS unit rt)
 
