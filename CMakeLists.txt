@@ -108,6 +108,13 @@ endfunction()
 set(TT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(TT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
 
+# Where the Debian package puts things (deploy/package, docs/deployment.md). An installed binary, which
+# has no source tree beside it, finds its configuration in TT_INSTALL_CONFIG_DIR.
+set(TT_INSTALL_PREFIX /usr)
+set(TT_INSTALL_CONFIG_DIR /etc/tissuetrack)          # editable configuration, conffiles
+set(TT_INSTALL_DATA_DIR /usr/share/tissuetrack)      # shipped phantoms, label models, scenes, cameras
+set(TT_INSTALL_STATE_DIR /var/lib/tissuetrack)       # prepared models, demo recording, run outputs
+
 # Every folder with a CMakeLists.txt is picked up, so a new component needs no edit here. Order does not
 # matter: CMake resolves target names at generate time.
 add_subdirectory(rt)

@@ -23,6 +23,8 @@ packages=(
   calculix-ccx
   python3
   xvfb x11-apps xdotool              # the console's window test: virtual display, screenshots, keys
+  # the Debian package and its service (cpack's dpkg-shlibdeps, systemd-analyze verify, systemd-sysusers)
+  dpkg-dev file systemd
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The two commands of the README.
 #   deploy/quickstart.sh        install dependencies, build, run the main job on the simulated scene
-#   deploy/quickstart.sh test   install dependencies, build, run every test (what CI runs)
+#   deploy/quickstart.sh test   install dependencies, build, run every test, build and check the
+#                               Debian package from a Release build without tests (what CI runs)
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -34,6 +35,12 @@ case "$mode" in
     # Timing-deadline tests measure wall-clock behaviour, so they run alone after the rest.
     (cd build && ctest --output-on-failure --no-tests=error -j "$jobs" -LE timing)
     (cd build && ctest --output-on-failure --no-tests=ignore -L timing)
+    # What ships: a Release build without tests or benchmarks, packed into the .deb and checked.
+    rm -f build-release/tissuetrack_*.deb
+    release_start=$(date +%s)
+    configure_and_build build-release package -DCMAKE_BUILD_TYPE=Release -DTT_BUILD_TESTS=OFF -DTT_BUILD_BENCH=OFF
+    echo "quickstart test: Release build and package in $(( $(date +%s) - release_start )) s"
+    "$here/deploy/package/check-package.sh" build-release/tissuetrack_*.deb
     # Sanitizer builds (only the test executables they run): unit tests under address+undefined,
     # the real-time core's tests under thread.
     configure_and_build build-asan tests_unit "-DSANITIZER=address;undefined" -DTT_BUILD_BENCH=OFF

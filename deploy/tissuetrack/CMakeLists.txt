@@ -6,4 +6,4 @@ target_compile_definitions(tissuetrack PRIVATE TT_VERSION="${PROJECT_VERSION}")
 tt_apply_defaults(tissuetrack)
 set_target_properties(tissuetrack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 install(TARGETS tissuetrack RUNTIME DESTINATION bin)
-install(DIRECTORY ${TT_CONFIG_DIR}/ DESTINATION share/tissuetrack/config)
+# The rest of what ships: deploy/package.

@@ -267,10 +267,11 @@ std::filesystem::path default_config_dir() {
   if (const char* env = std::getenv("TISSUETRACK_CONFIG_DIR"); env != nullptr && *env != '\0') {
     return env;
   }
-#ifdef TT_INSTALLED_CONFIG_DIR
-  if (std::filesystem::exists(TT_INSTALLED_CONFIG_DIR)) return TT_INSTALLED_CONFIG_DIR;
-#endif
-  return TT_SOURCE_CONFIG_DIR;
+  // A build tree reads its own sources' config/; an installed binary has none beside it (the package
+  // was built elsewhere) and reads the installed one.
+  std::error_code ec;
+  if (std::filesystem::is_directory(TT_SOURCE_CONFIG_DIR, ec)) return TT_SOURCE_CONFIG_DIR;
+  return TT_INSTALLED_CONFIG_DIR;
 }
 
 }  // namespace tt::config

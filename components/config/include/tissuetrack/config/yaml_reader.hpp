@@ -84,8 +84,8 @@ Section load_text(const std::string& text, const std::string& name);
 // one mapping anywhere in `root` (yaml-cpp keeps the first value and ignores the second silently).
 void check_no_duplicate_keys(const YAML::Node& root, const std::string& name);
 
-// The directory holding the shipped configuration: $TISSUETRACK_CONFIG_DIR if set, else the
-// installed location, else the source tree's config/.
+// The directory holding the shipped configuration: $TISSUETRACK_CONFIG_DIR if set, else the source
+// tree's config/ when it exists (a build tree), else the installed /etc/tissuetrack.
 std::filesystem::path default_config_dir();
 
 }  // namespace tt::config
