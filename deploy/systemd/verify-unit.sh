@@ -61,7 +61,7 @@ fi
 # CPUAffinity holds every CPU that the task table and the node's FEM worker are pinned to.
 config=$here/../../config
 affinity=" $(sed -n 's/^CPUAffinity=//p' "$unit") "
-for cpu in $(awk '/^ *cpu:/ { if ($2 >= 0) print $2 }' "$config/tasks.yaml") $(awk '/^ *worker_cpu:/ { if ($2 >= 0) print $2 }' "$config/node.yaml"); do
+for cpu in $( (awk '/^ *cpu:/ { if ($2 >= 0) print $2 }' "$config/tasks.yaml"; awk '/^ *worker_cpu:/ { if ($2 >= 0) print $2 }' "$config/node.yaml") | sort -un); do
   if [[ $affinity == *" $cpu "* ]]; then echo "verify-unit: ok: CPUAffinity has CPU $cpu"; else
     echo "verify-unit: FAIL: CPUAffinity=${affinity# } lacks CPU $cpu of the task table" >&2
     failures=$((failures + 1))
