@@ -34,6 +34,11 @@ function(tt_apply_defaults target)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
   target_compile_options(${target} PRIVATE
     $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Werror>
+    # Release is -O2 (after CMake's -O3, so it wins), as Debian builds its packages and as every
+    # figure in docs/ was measured (RelWithDebInfo). At -O3 GCC 12 inlines libstdc++ deeper and
+    # reports false -Wrestrict and -Wstringop-overflow on correct string and vector code (GCC bugs
+    # 105651, 106199), which -Werror turns into a failed build.
+    $<$<CONFIG:Release>:-O2>
     ${TT_SANITIZER_FLAGS})
   target_link_options(${target} PRIVATE ${TT_SANITIZER_FLAGS})
 endfunction()
@@ -102,6 +107,13 @@ endfunction()
 
 set(TT_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(TT_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
+
+# Where the Debian package puts things (deploy/package, docs/deployment.md). An installed binary, which
+# has no source tree beside it, finds its configuration in TT_INSTALL_CONFIG_DIR.
+set(TT_INSTALL_PREFIX /usr)
+set(TT_INSTALL_CONFIG_DIR /etc/tissuetrack)          # editable configuration, conffiles
+set(TT_INSTALL_DATA_DIR /usr/share/tissuetrack)      # shipped phantoms, label models, scenes, cameras
+set(TT_INSTALL_STATE_DIR /var/lib/tissuetrack)       # prepared models, demo recording, run outputs
 
 # Every folder with a CMakeLists.txt is picked up, so a new component needs no edit here. Order does not
 # matter: CMake resolves target names at generate time.
