@@ -5,7 +5,7 @@ tt_add_library(edge_node
           src/model_cache.cpp src/health_rule.cpp src/node_config.cpp src/node.cpp src/observer.cpp src/report.cpp
   PUBLIC_LIBS tissuetrack::config tissuetrack::labelling tissuetrack::frame tissuetrack::rt
   PRIVATE_LIBS tissuetrack::rt tissuetrack::fem tissuetrack::pose tissuetrack::correspondence tissuetrack::tracking
-               tissuetrack::publish tissuetrack::sources tissuetrack::replay tissuetrack::recording
+               tissuetrack::publish tissuetrack::service tissuetrack::sources tissuetrack::replay tissuetrack::recording
                opencv_core opencv_imgproc opencv_imgcodecs)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)

@@ -1,5 +1,7 @@
 #include "health_stage.hpp"
 
+#include <utility>
+
 #include "capture_stage.hpp"
 #include "labelling_stage.hpp"
 #include "tissuetrack/publish/publisher.hpp"
@@ -41,7 +43,20 @@ void HealthStage::configure(const rt::Scheduler& scheduler, const CaptureStage& 
   task_views_.assign(task_names_.size(), {});
 }
 
+void HealthStage::set_service(service::Notifier notifier, std::chrono::microseconds watchdog) noexcept {
+  notifier_ = std::move(notifier);
+  watchdog_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(watchdog).count();
+}
+
 void HealthStage::run(const rt::TickContext& c) noexcept {
+  if (notifier_.enabled()) {
+    if (!ready_sent_ && labelling_->processed() > 0) ready_sent_ = notifier_.ready();
+    // Alive: labelling handed off a frame (or, in SAFE, an UNKNOWN sample) within half the interval.
+    if (ready_sent_ && watchdog_ns_ > 0 && clock_->now_ns() - labelling_->last_publish_ns() < watchdog_ns_ / 2) {
+      (void)notifier_.watchdog();
+    }
+    (void)notifier_.status(to_string(labelling_->state()));
+  }
   if (!pub_) return;
   for (std::size_t i = 0; i < task_names_.size(); ++i) {
     const rt::TaskStats ts = sched_->task_stats(i);

@@ -25,6 +25,7 @@
 #include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/rt/process_setup.hpp"
 #include "tissuetrack/rt/scheduler.hpp"
+#include "tissuetrack/service/notifier.hpp"
 #include "tissuetrack/sources/sources.hpp"
 #include "tissuetrack/tracking/tracker.hpp"
 #include "vision_stage.hpp"
@@ -331,6 +332,9 @@ void Node::configure() {
                               " (the node runs capture, pose, correspondence, fem_step, labelling and health)");
   }
   health_.configure(*sched_, capture_, vision_, labelling_, *clock_);
+  // Under a service manager (Type=notify, live runs): READY after the first frame, the watchdog fed
+  // by health. A malformed $NOTIFY_SOCKET is refused here, before any thread starts.
+  if (!opt_.fast) health_.set_service(service::Notifier::from_environment(), service::watchdog_interval_from_environment());
 
   detail::ObserverSetup os;
   os.model = &model_;
@@ -438,7 +442,10 @@ void Node::run_live(const std::function<bool(std::int64_t)>& check_stop) {
   while (true) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const std::int64_t now = clock_->now_ns();
-    if (check_stop(now)) break;
+    if (check_stop(now)) {
+      health_.notify_stopping();
+      break;
+    }
     if (now >= next_note && opt_.log) {
       log("  %5.1f s  frames %llu in, %llu processed, %llu dropped  state %s\n", ms(now - start_ns_) / 1000.0,
           static_cast<unsigned long long>(capture_.frames_in()), static_cast<unsigned long long>(labelling_.processed()),

@@ -10,7 +10,7 @@ tt_add_test(edge_node_health_rule_test
   LABELS unit)
 
 tt_add_test(edge_node_test
-  SOURCES node_test.cpp ${_tt_node_fixture}
+  SOURCES node_test.cpp ${_tt_node_fixture} ${PROJECT_SOURCE_DIR}/platform/service/tests/manager_socket.cpp
   LIBS ${_tt_node_libs}
   LABELS integration
   TIMEOUT 300)

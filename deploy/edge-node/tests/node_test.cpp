@@ -1,8 +1,12 @@
 // The whole node on a short synthetic recording, in fast mode (manual clock): every frame through,
 // the report, identical digests, faults handled with the counts they must give.
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <sched.h>
@@ -12,6 +16,7 @@
 
 #include "fault_source.hpp"
 #include "synthetic_recording.hpp"
+#include "../../../platform/service/tests/manager_socket.hpp"
 #include "tissuetrack/edge_node/node.hpp"
 
 namespace tt::edge_node {
@@ -400,6 +405,36 @@ TEST(EdgeNode, AStopBeforeTheFirstTickReportsNoNegativeRunTime) {
   EXPECT_EQ(r.stop_reason, "signal");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_GE(r.run_s, 0.0);
+}
+
+// Under a service manager (Type=notify): READY once the first frame is out, the watchdog fed while
+// frames keep being handed off, STOPPING on the way out. The manager is a bound datagram socket.
+TEST(EdgeNode, TellsTheServiceManagerItIsReadyAliveAndStopping) {
+  service::testing::ManagerSocket manager;
+  ::setenv("NOTIFY_SOCKET", manager.address().c_str(), 1);
+  ::setenv("WATCHDOG_USEC", "1000000", 1);
+  ::unsetenv("WATCHDOG_PID");
+  RunOptions o = options({});
+  o.fast = false;
+  o.realtime_setup = false;
+  o.config.dds = false;
+  o.loop = true;
+  o.duration_s = 3.0;
+  const RunReport r = run_node(o);
+  ::unsetenv("NOTIFY_SOCKET");
+  ::unsetenv("WATCHDOG_USEC");
+  ASSERT_EQ(r.exit_code, 0) << r.stop_reason;
+  ASSERT_GT(r.frames_processed, 0u);
+  std::vector<std::string> got;
+  while (const auto m = manager.receive(200)) got.push_back(*m);
+  const auto at = [&](const std::string& m) { return std::find(got.begin(), got.end(), m) - got.begin(); };
+  const auto n = static_cast<std::ptrdiff_t>(got.size());
+  ASSERT_LT(at("READY=1"), n) << "no READY";
+  ASSERT_LT(at("WATCHDOG=1"), n) << "the watchdog was never fed";
+  EXPECT_GT(at("WATCHDOG=1"), at("READY=1")) << "fed before ready";
+  EXPECT_EQ(got.back(), "STOPPING=1");
+  EXPECT_TRUE(std::any_of(got.begin(), got.end(), [](const std::string& m) { return m.rfind("STATUS=", 0) == 0; }))
+      << "no status line";
 }
 
 TEST(EdgeNode, ShippedConfigurationLoads) {
