@@ -14,7 +14,7 @@ publish:
   fem_fresh_s: 0.1                  # ForceLevel is written only if a good FEM step is this recent
   max_blocking_s: 0.02              # longest a RELIABLE write may block the publisher thread
   camera_image:
-    enabled: true                   # JPEG colour frames for the console's view (encoded off the RT threads)
+    enabled: false                  # JPEG colour frames for the console's view (encoded off the RT threads; true to send them)
     every_n_frames: 5               # reduced rate: one frame in N
     max_width: 1280                 # px, preallocated
     max_height: 720                 # px, preallocated

@@ -202,8 +202,6 @@ void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_b
   input_count_ = input_tool_count_ = 0;
   node_mask_.assign(model.mesh.nodes_m.size(), 0);
   tool_pose_valid_ = false;
-  has_previous_tip_ = false;
-  lifting_dropped_ = 0;
   contact_rounds_left_ = 0;
   driven_.assign(merged_.size(), 0);
   driven_count_ = 0;
@@ -221,44 +219,10 @@ fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, st
   std::copy_n(targets.begin(), input_count_, input_.begin());
   tool_pose_valid_ = tool_pose != nullptr && contact_.enabled();
   if (tool_pose_valid_) tool_pose_ = *tool_pose;
-  if (tool_pose_valid_) drop_lifting_tool_targets();
   contacts_.clear();
   contact_rounds_left_ = config_.contact_rounds;
   if (tool_pose_valid_) (void)find_contacts();  // the tissue already touching where the tool is now
   return load_targets();
-}
-
-// The tool only pushes. A target from a node's rest position (projected along the axis onto the
-// face or rim) lies above where the node already is when the tissue around it has been pressed down
-// past it: a node at the rim, dragged below the rim's height by its neighbours under the face. Such
-// a target would pull the node up against its neighbours and fold the elements between them (an
-// inverted element within the first steps, frame after frame). It is dropped; the contact search on
-// the deformed surface gives the node a target again if it is inside the tool. While the tool
-// rises, its targets lift the tissue by as much as the tool rose: those are kept.
-void FemRelaxer::drop_lifting_tool_targets() noexcept {
-  constexpr double kLiftToleranceM = 0.3e-3;  // kinematic and settle error, well under a press step
-  Eigen::Isometry3d T_model_tool;
-  if (!contact_.model_from_tool(tool_pose_, true, T_model_tool)) return;
-  const Eigen::Vector3d axis = T_model_tool.linear().col(2);  // up the shaft, away from the tissue
-  const Eigen::Vector3d tip = T_model_tool.translation();
-  const double rise_m = has_previous_tip_ ? std::max(0.0, (tip - previous_tip_m_).dot(axis)) : 0.0;
-  previous_tip_m_ = tip;
-  has_previous_tip_ = true;
-  const auto pos = stepper_.positions_m();
-  if (pos.empty()) return;
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < input_tool_count_; ++i) {
-    const auto n = static_cast<std::size_t>(input_[i].node);
-    const double lift_m = (input_[i].position_m - pos[n]).cast<double>().dot(axis);
-    if (lift_m > rise_m + kLiftToleranceM) continue;
-    input_[kept++] = input_[i];
-  }
-  const std::size_t dropped = input_tool_count_ - kept;
-  lifting_dropped_ = dropped;
-  if (dropped == 0) return;
-  for (std::size_t i = input_tool_count_; i < input_count_; ++i) input_[kept + i - input_tool_count_] = input_[i];
-  input_tool_count_ = kept;
-  input_count_ -= dropped;
 }
 
 std::size_t FemRelaxer::find_contacts() noexcept {

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include "../../correspondence/tests/synthetic_scene.hpp"
-#include "tissuetrack/correspondence/tool_targets.hpp"
 #include "tissuetrack/fem/structured_mesh.hpp"
 #include "tissuetrack/tracking/tracker.hpp"
 
@@ -304,68 +303,6 @@ TEST(FemRelaxer, RestartsFromTheLastSettledStateThenFromRest) {
   ASSERT_FALSE(valid);
   EXPECT_FALSE(fem.restart());
   EXPECT_NEAR(centre_z(), scene.top_m, 1e-9);
-}
-
-// The tool only pushes: a target from a node's rest position that lies above where the node
-// already is (the tissue was pressed deeper than the tool face by its neighbours) is dropped, and the
-// contact search on the deformed state puts the node on the face instead. While the tool rises, its
-// targets lift the tissue with it and are kept.
-TEST(FemRelaxer, ToolTargetsThatWouldPullTheTissueUpAreDropped) {
-  Scene scene;
-  const fem::Model model = slab_model(scene);
-  TrackerConfig c;
-  c.stepper.threads = 1;
-  c.matcher.tool_kinematics = true;
-  c.tool = {0.025, 0.002, 0.03};  // covers the centre node and its four neighbours (10 mm grid)
-  FemRelaxer fem;
-  fem.configure(model, Eigen::Isometry3d::Identity(), c, 16);
-  correspondence::ToolTargets tool;
-  tool.configure(model, Eigen::Isometry3d::Identity(), c.tool, 0.0, {});
-  const std::int32_t centre = correspondence::testing::slab_node(kNx / 2, kNy / 2, kNz);
-  auto centre_z = [&] { return static_cast<double>(fem.stepper().positions_m()[static_cast<std::size_t>(centre)].z()); };
-  auto settle = [&] {
-    for (int i = 0; i < 600; ++i) {
-      if (!fem.step(16)) return false;
-      if (fem.check_settled()) return true;
-    }
-    return false;
-  };
-  // The tool tip `depth_m` below the top face at the slab's centre, axis up.
-  auto press_with_tool = [&](double depth_m) {
-    const std::array<double, 7> pose{0.0, 0.0, scene.top_m - depth_m, 0, 0, 0, 1};
-    correspondence::TargetList found;
-    found.reserve(tool.candidate_count());
-    tool.process(pose, true, found);
-    std::vector<fem::NodeTarget> targets;
-    for (const auto& t : found) targets.push_back({t.node, t.position_m, fem::kAllAxes});
-    return fem.apply(targets, targets.size(), &pose);
-  };
-
-  // The centre pressed 4 mm by a target of its own (not the tool's): its neighbours follow it down.
-  Eigen::Vector3f deep = model.mesh.nodes_m[static_cast<std::size_t>(centre)].cast<float>();
-  deep.z() -= 0.004F;
-  const fem::NodeTarget visual{centre, deep, fem::kAllAxes};
-  ASSERT_EQ(fem.apply(std::span(&visual, 1), 0), fem::TargetStatus::ok);
-  ASSERT_TRUE(settle());
-  ASSERT_NEAR(centre_z(), scene.top_m - 0.004, 1e-5);
-
-  // Now the tool's face at 1 mm: its rest-projected targets would lift the centre by 3 mm.
-  ASSERT_EQ(press_with_tool(0.001), fem::TargetStatus::ok);
-  EXPECT_GE(fem.lifting_dropped(), 1u) << "the centre's target lies 3 mm above where the centre is";
-  ASSERT_TRUE(settle()) << "valid and settled";
-  // Springs back up to the tool's face (within the contact margin and the settle rule's distance to
-  // equilibrium), far from the 4 mm it was pressed to.
-  EXPECT_GE(centre_z(), scene.top_m - 0.001 - 1e-4);
-  EXPECT_LE(centre_z(), scene.top_m - 0.001 + c.matcher.tool_contact_margin_m + c.settle_tolerance_m);
-
-  // Pressed to 3 mm by the tool, then the tool rises 0.5 mm: the tissue follows it up, targets kept.
-  ASSERT_EQ(press_with_tool(0.003), fem::TargetStatus::ok);
-  EXPECT_EQ(fem.lifting_dropped(), 0u) << "pressing down lifts nothing";
-  ASSERT_TRUE(settle());
-  ASSERT_EQ(press_with_tool(0.0025), fem::TargetStatus::ok);
-  EXPECT_EQ(fem.lifting_dropped(), 0u) << "lifted by as much as the tool rose";
-  ASSERT_TRUE(settle());
-  EXPECT_NEAR(centre_z(), scene.top_m - 0.0025, 1e-4);
 }
 
 }  // namespace

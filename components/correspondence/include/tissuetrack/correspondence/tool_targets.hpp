@@ -52,9 +52,6 @@ class ToolTargets {
                                TargetList& out) noexcept;
 
   [[nodiscard]] bool enabled() const noexcept { return radius_m_ > 0.0; }
-  // The tool's pose in the model frame from `tx ty tz qx qy qz qw`; false if invalid, not finite or
-  // no instrument configured.
-  bool model_from_tool(const std::array<double, 7>& pose, bool valid, Eigen::Isometry3d& T_model_tool) const noexcept;
   // Capacity a TargetList for process() needs.
   [[nodiscard]] std::size_t candidate_count() const noexcept { return nodes_.size(); }
 
@@ -64,6 +61,8 @@ class ToolTargets {
   std::vector<std::int32_t> nodes_;
   std::vector<Eigen::Vector3d> rest_m_;
 
+  // The tool's pose in the model frame from `tx ty tz qx qy qz qw`; false if invalid or not finite.
+  bool model_from_tool(const std::array<double, 7>& pose, bool valid, Eigen::Isometry3d& T_model_tool) const noexcept;
   // Target for a point p (tool frame) inside the tool, else false.
   bool project(const Eigen::Isometry3d& T_model_tool, const Eigen::Vector3d& p_tool, Eigen::Vector3f& target_m) const noexcept;
 };

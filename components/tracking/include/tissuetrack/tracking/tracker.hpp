@@ -205,16 +205,12 @@ class FemRelaxer {
   [[nodiscard]] std::span<const std::int32_t> driven_nodes() const noexcept { return {driven_.data(), driven_count_}; }
   // Tool-driven nodes of the current targets found by contact with the deformed surface.
   [[nodiscard]] std::size_t contact_count() const noexcept { return contacts_.size(); }
-  // Tool targets of the current frame dropped because they would have pulled their node up.
-  [[nodiscard]] std::size_t lifting_dropped() const noexcept { return lifting_dropped_; }
 
  private:
   // The frame's targets with the contact nodes into the stepper's sets.
   fem::TargetStatus load_targets() noexcept;
   // Adds the surface nodes now inside the tool; how many.
   std::size_t find_contacts() noexcept;
-  // Removes the input tool targets that would pull their node up, against the tool's push.
-  void drop_lifting_tool_targets() noexcept;
 
   TrackerConfig config_;
   fem::Stepper stepper_;
@@ -226,9 +222,6 @@ class FemRelaxer {
   std::vector<std::uint8_t> node_mask_;        // per mesh node: tool-driven (scratch, all 0 between uses)
   std::array<double, 7> tool_pose_{};
   bool tool_pose_valid_ = false;
-  Eigen::Vector3d previous_tip_m_ = Eigen::Vector3d::Zero();  // the last frame's tool tip, model frame
-  bool has_previous_tip_ = false;
-  std::size_t lifting_dropped_ = 0;            // this frame's tool targets that would have lifted their node
   int contact_rounds_left_ = 0;
 
   int driven_set_ = -1;
