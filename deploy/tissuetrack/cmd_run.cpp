@@ -49,10 +49,20 @@ std::size_t recorded_frames(const std::filesystem::path& dir) {
   }
 }
 
-// The demo recording: made once from the simulated scene with `tissuetrack record`, then reused.
-std::string demo_recording(const std::string& scene) {
+// The demo recording: made once from the simulated scene with `tissuetrack record`, then reused
+// while it is newer than the scene, the materials and the meshing it was made from (a recording of
+// an earlier scene would show presses that scene no longer makes).
+std::string demo_recording(const std::string& scene, const std::filesystem::path& config_dir) {
   const std::filesystem::path dir = edge_node::cache_dir() / "recordings" / scene;
-  if (std::filesystem::exists(dir / "rgb.txt") && std::filesystem::exists(dir / "camera.yaml")) return dir.string();
+  const std::filesystem::path scene_file = config_dir / "scenes" / (scene + ".yaml");
+  if (std::filesystem::exists(dir / "rgb.txt") && std::filesystem::exists(dir / "camera.yaml")) {
+    if (edge_node::cache_is_current(dir / "rgb.txt",
+                                    {scene_file, config_dir / "materials.yaml", config_dir / "prepare.yaml"})) {
+      return dir.string();
+    }
+    std::printf("demo: the cached recording %s is older than its scene %s; recording it again\n", dir.string().c_str(),
+                scene_file.string().c_str());
+  }
   const std::filesystem::path tmp = dir.string() + ".partial";
   std::filesystem::remove_all(tmp);
   std::filesystem::create_directories(dir.parent_path());
@@ -95,7 +105,7 @@ int run(const RunArgs& a) {
   o.source = a.source;
   o.duration_s = a.duration_s >= 0 ? a.duration_s : 0.0;
   if (o.source.empty()) {
-    o.source = "replay:" + demo_recording(o.config.demo_scene);
+    o.source = "replay:" + demo_recording(o.config.demo_scene, config_dir);
     if (a.duration_s < 0) o.duration_s = o.config.demo_duration_s;
     // The recorded scene (a few seconds) is shorter than the run asked for: it loops for the whole
     // duration (--duration 0: played once, until it ends).

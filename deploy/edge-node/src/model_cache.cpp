@@ -39,13 +39,7 @@ fem::Model load_or_prepare_model(const NodeConfig& cfg, const std::string& tissu
   const fem::Material material = fem::load_material(tissue, cfg.config_dir);
   // A cached model is used while it is newer than everything it was made from, and of the material
   // (law and constants) the configuration names now.
-  const auto newer_than = [&](const std::filesystem::path& input) {
-    std::error_code ec;
-    const auto t = std::filesystem::last_write_time(input, ec);
-    return ec || std::filesystem::last_write_time(cached) >= t;
-  };
-  if (std::filesystem::exists(cached) && newer_than(surface) && newer_than(cfg.config_dir / "materials.yaml") &&
-      newer_than(cfg.config_dir / "prepare.yaml")) {
+  if (cache_is_current(cached, {surface, cfg.config_dir / "materials.yaml", cfg.config_dir / "prepare.yaml"})) {
     try {
       fem::Model model = fem::load_model(cached);
       const fem::Material& m = model.material;

@@ -577,6 +577,18 @@ std::filesystem::path cache_dir() {
   return std::filesystem::temp_directory_path() / "tissuetrack-cache";
 }
 
+bool cache_is_current(const std::filesystem::path& cached, std::initializer_list<std::filesystem::path> inputs) {
+  std::error_code ec;
+  const auto made = std::filesystem::last_write_time(cached, ec);
+  if (ec) return false;
+  for (const auto& input : inputs) {
+    std::error_code input_ec;
+    const auto t = std::filesystem::last_write_time(input, input_ec);
+    if (!input_ec && t > made) return false;
+  }
+  return true;
+}
+
 void request_stop() noexcept { g_stop = 1; }
 void clear_stop_request() noexcept { g_stop = 0; }
 

@@ -1,6 +1,7 @@
 // The whole node on a short synthetic recording, in fast mode (manual clock): every frame through,
 // the report, identical digests, faults handled with the counts they must give.
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -435,6 +436,22 @@ TEST(EdgeNode, TellsTheServiceManagerItIsReadyAliveAndStopping) {
   EXPECT_EQ(got.back(), "STOPPING=1");
   EXPECT_TRUE(std::any_of(got.begin(), got.end(), [](const std::string& m) { return m.rfind("STATUS=", 0) == 0; }))
       << "no status line";
+}
+
+// Cached products (models, the demo's recording) are made again once an input is newer.
+TEST(EdgeNode, ACacheOlderThanAnInputIsNotCurrent) {
+  namespace fs = std::filesystem;
+  const fs::path dir = recording().dir.parent_path() / "cache_rule";
+  fs::create_directories(dir);
+  const fs::path cached = dir / "product", input = dir / "input";
+  std::ofstream(cached) << "x";
+  std::ofstream(input) << "y";
+  const auto now = fs::last_write_time(cached);
+  fs::last_write_time(input, now - std::chrono::hours(1));
+  EXPECT_TRUE(cache_is_current(cached, {input, dir / "no_such_input"}));
+  fs::last_write_time(input, now + std::chrono::hours(1));
+  EXPECT_FALSE(cache_is_current(cached, {input})) << "the input changed after the product was made";
+  EXPECT_FALSE(cache_is_current(dir / "never_made", {input}));
 }
 
 TEST(EdgeNode, ShippedConfigurationLoads) {

@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -140,6 +141,9 @@ RunReport run_node(RunOptions& options);
 // Where prepared models and the demo recording are cached: $XDG_CACHE_HOME/tissuetrack, else
 // ~/.cache/tissuetrack, else a directory under the system's temporary directory.
 std::filesystem::path cache_dir();
+// A cached product (a prepared model, the demo's recording) is current while it exists and is at
+// least as new as every input it was made from (an input that cannot be read does not count).
+bool cache_is_current(const std::filesystem::path& cached, std::initializer_list<std::filesystem::path> inputs);
 
 // Async-signal-safe: asks a running node to stop cleanly (report and outputs are written).
 void request_stop() noexcept;
