@@ -12,6 +12,7 @@
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/edge_node/node.hpp"
 #include "tissuetrack/recording/index_file.hpp"
+#include "tissuetrack/sim/scene.hpp"
 
 namespace tt::app {
 namespace {
@@ -54,14 +55,14 @@ std::size_t recorded_frames(const std::filesystem::path& dir) {
 // an earlier scene would show presses that scene no longer makes).
 std::string demo_recording(const std::string& scene, const std::filesystem::path& config_dir) {
   const std::filesystem::path dir = edge_node::cache_dir() / "recordings" / scene;
-  const std::filesystem::path scene_file = config_dir / "scenes" / (scene + ".yaml");
+  const tt::sim::Scene sc = tt::sim::load_scene(scene, config_dir);  // names a scene that does not exist
   if (std::filesystem::exists(dir / "rgb.txt") && std::filesystem::exists(dir / "camera.yaml")) {
-    if (edge_node::cache_is_current(dir / "rgb.txt",
-                                    {scene_file, config_dir / "materials.yaml", config_dir / "prepare.yaml"})) {
+    if (edge_node::cache_is_current(dir / "rgb.txt", {sc.file, sc.surface_file, config_dir / "materials.yaml",
+                                                      config_dir / "prepare.yaml"})) {
       return dir.string();
     }
     std::printf("demo: the cached recording %s is older than its scene %s; recording it again\n", dir.string().c_str(),
-                scene_file.string().c_str());
+                sc.file.string().c_str());
   }
   const std::filesystem::path tmp = dir.string() + ".partial";
   std::filesystem::remove_all(tmp);

@@ -6,7 +6,6 @@
 #include <atomic>
 #include <cctype>
 #include <chrono>
-#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -22,6 +21,7 @@
 
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "tissuetrack/console/display_rules.hpp"
@@ -191,8 +191,7 @@ class Console {
       if (window_) {
         on_key(cv::waitKey(wait_ms));
       } else {
-        std::unique_lock lock(wake_mutex_);
-        wake_.wait_for(lock, std::chrono::milliseconds(wait_ms), [&] { return stopping(); });
+        std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));  // a stop is seen on the next round
       }
     }
     if (window_) cv::destroyAllWindows();
@@ -499,13 +498,20 @@ class Console {
     if (window_) cv::imshow(kWindowName, frame.image);
     if (opts_.out_dir.empty()) return;
     write_layout(opts_.out_dir / "window.tsv", frame, shown);
-    if (!video_.isOpened() || frame.image.size() != video_size_) {
+    // The video keeps the size of its first frame: reopening it on a resized window would truncate
+    // what was recorded; later frames of another size are scaled to it.
+    if (!video_.isOpened() && video_frames_ == 0) {
       video_size_ = frame.image.size();
       video_.open((opts_.out_dir / "console.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
                   opts_.render_hz, video_size_);
     }
     if (video_.isOpened()) {
-      video_.write(frame.image);
+      if (frame.image.size() == video_size_) {
+        video_.write(frame.image);
+      } else {
+        cv::resize(frame.image, video_frame_, video_size_, 0, 0, cv::INTER_AREA);
+        video_.write(video_frame_);
+      }
       ++video_frames_;
     }
     if (png) {
@@ -614,8 +620,6 @@ class Console {
   // Shared by the DDS thread and the UI thread (under state_mutex_): from here to "UI thread's own".
   std::mutex state_mutex_;
   std::mutex events_mutex_;
-  std::mutex wake_mutex_;
-  std::condition_variable wake_;
   std::atomic<bool> quit_{false};
   SurfaceRenderer renderer_;
   std::uint64_t model_generation_ = 0;
@@ -658,6 +662,7 @@ class Console {
   bool paused_ = false, colour_displacement_ = true, camera_view_ = true;
   cv::VideoWriter video_;
   cv::Size video_size_;
+  cv::Mat video_frame_;  // a resized frame scaled to video_size_ (reused)
   int png_frames_ = 0;
   std::uint64_t video_frames_ = 0;
 };

@@ -82,13 +82,7 @@ int main(int argc, char** argv) {
     // A model kept from an earlier run is used only while it is of the material configured now
     // (an SVK model of a tissue now tracked neo-Hookean goes invalid on the deep presses).
     const fem::Material material = fem::load_material("kidney", cfg);
-    const auto same_material = [&] {
-      if (!fs::exists(model_file)) return false;
-      const fem::Material& m = fem::load_model(model_file).material;
-      return m.law == material.law && m.youngs_modulus_pa == material.youngs_modulus_pa &&
-             m.poisson_ratio == material.poisson_ratio && m.density_kg_m3 == material.density_kg_m3;
-    };
-    if (!same_material()) {
+    if (!fs::exists(model_file) || !fem::load_model(model_file).material.same_constants(material)) {
       fem::PrepareOptions po = fem::load_prepare_options(cfg);
       po.material = material;
       po.id = "kidney";

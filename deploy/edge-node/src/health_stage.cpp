@@ -55,7 +55,9 @@ void HealthStage::run(const rt::TickContext& c) noexcept {
     if (ready_sent_ && watchdog_ns_ > 0 && clock_->now_ns() - labelling_->last_publish_ns() < watchdog_ns_ / 2) {
       (void)notifier_.watchdog();
     }
-    (void)notifier_.status(to_string(labelling_->state()));
+    const HealthState state = labelling_->state();
+    if (!status_sent_ || state != status_state_) status_sent_ = notifier_.status(to_string(state));
+    status_state_ = state;
   }
   if (!pub_) return;
   for (std::size_t i = 0; i < task_names_.size(); ++i) {

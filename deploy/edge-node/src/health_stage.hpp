@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "tissuetrack/edge_node/health_rule.hpp"
 #include "tissuetrack/publish/samples.hpp"
 #include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/rt/task_fn.hpp"
@@ -54,6 +55,8 @@ class HealthStage {
   service::Notifier notifier_;
   std::int64_t watchdog_ns_ = 0;  // 0: no watchdog
   bool ready_sent_ = false;
+  bool status_sent_ = false;  // the manager has the status of status_state_
+  HealthState status_state_ = HealthState::kRunning;
 };
 
 }  // namespace tt::edge_node::detail

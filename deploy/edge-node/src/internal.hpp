@@ -3,6 +3,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -20,6 +21,9 @@
 namespace tt::recording { class TruthReader; }
 
 namespace tt::edge_node::detail {
+
+// Progress and notes of the set-up (not the real-time tasks) to `out`, flushed; nullptr: silent.
+void log_to(std::FILE* out, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
 
 // FNV-1a 64 over bytes: the digest of published outputs.
 struct Digest {

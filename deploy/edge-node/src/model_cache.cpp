@@ -1,6 +1,7 @@
 #include "model_cache.hpp"
 
-#include <cstdarg>
+#include "internal.hpp"
+
 #include <exception>
 
 #include "tissuetrack/config/yaml_reader.hpp"
@@ -10,20 +11,6 @@
 #include "tissuetrack/fem/prepare.hpp"
 
 namespace tt::edge_node::detail {
-
-namespace {
-
-void log(std::FILE* out, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
-void log(std::FILE* out, const char* fmt, ...) {
-  if (!out) return;
-  va_list ap;
-  va_start(ap, fmt);
-  std::vfprintf(out, fmt, ap);
-  va_end(ap);
-  std::fflush(out);
-}
-
-}  // namespace
 
 fem::Model load_or_prepare_model(const NodeConfig& cfg, const std::string& tissue, std::FILE* log_file) {
   if (!cfg.model.empty()) {
@@ -42,18 +29,16 @@ fem::Model load_or_prepare_model(const NodeConfig& cfg, const std::string& tissu
   if (cache_is_current(cached, {surface, cfg.config_dir / "materials.yaml", cfg.config_dir / "prepare.yaml"})) {
     try {
       fem::Model model = fem::load_model(cached);
-      const fem::Material& m = model.material;
-      if (m.law == material.law && m.density_kg_m3 == material.density_kg_m3 &&
-          m.youngs_modulus_pa == material.youngs_modulus_pa && m.poisson_ratio == material.poisson_ratio) {
-        log(log_file, "model: %s (cached)\n", cached.string().c_str());
+      if (model.material.same_constants(material)) {
+        log_to(log_file, "model: %s (cached)\n", cached.string().c_str());
         return model;
       }
-      log(log_file, "model: cached %s is of another material; preparing again\n", cached.string().c_str());
+      log_to(log_file, "model: cached %s is of another material; preparing again\n", cached.string().c_str());
     } catch (const std::exception& e) {
-      log(log_file, "model: cached %s unreadable (%s); preparing again\n", cached.string().c_str(), e.what());
+      log_to(log_file, "model: cached %s unreadable (%s); preparing again\n", cached.string().c_str(), e.what());
     }
   }
-  log(log_file, "model: preparing %s once into %s ...\n", surface.string().c_str(), cached.string().c_str());
+  log_to(log_file, "model: preparing %s once into %s ...\n", surface.string().c_str(), cached.string().c_str());
   fem::PrepareOptions po = fem::load_prepare_options(cfg.config_dir);
   po.material = material;
   po.id = tissue;

@@ -81,7 +81,6 @@ class Node {
     observer_stop_.store(true, std::memory_order_release);
     if (observer_thread_.joinable()) observer_thread_.join();
   }
-  void log(const char* fmt, ...) const __attribute__((format(printf, 2, 3)));
   void configure();
   void open_source();
   rt::TaskTable load_task_table();
@@ -129,14 +128,18 @@ class Node {
   std::atomic<bool> observer_stop_{false};
 };
 
-void Node::log(const char* fmt, ...) const {
-  if (!opt_.log) return;
+}  // namespace
+
+void detail::log_to(std::FILE* out, const char* fmt, ...) {
+  if (!out) return;
   va_list ap;
   va_start(ap, fmt);
-  std::vfprintf(opt_.log, fmt, ap);
+  std::vfprintf(out, fmt, ap);
   va_end(ap);
-  std::fflush(opt_.log);
+  std::fflush(out);
 }
+
+namespace {
 
 void Node::open_source() {
   const std::string& spec = opt_.source;
@@ -154,7 +157,7 @@ void Node::open_source() {
     source_ = sources::make_source(rec_dir_.empty() ? spec : "replay:" + rec_dir_.string(), so);
   }
   source_->open();
-  for (const auto& w : source_->warnings()) log("source: warning: %s\n", w.c_str());  // names the file
+  for (const auto& w : source_->warnings()) detail::log_to(opt_.log, "source: warning: %s\n", w.c_str());  // names the file
   intr_ = source_->intrinsics();
 }
 
@@ -195,7 +198,7 @@ void Node::start_publisher(std::size_t triangles) {
     pub_->publish_surface_model(smv);
     pub_->start();
     rep_.dds = true;
-    log("dds: publishing on domain %u\n", pc.domain_id);
+    detail::log_to(opt_.log, "dds: publishing on domain %u\n", pc.domain_id);
   } catch (const config::ConfigError&) {
     throw;  // names publish.yaml's line and key already
   } catch (const std::exception& e) {
@@ -281,14 +284,14 @@ void Node::configure() {
     label_model = labelling::load_label_model(lm, tissue_);
     rep_.label_model = lm.string();
   } else {
-    log("labels: no label model %s; levels are UNKNOWN (\"no label model\"), the force is the raw FEM reaction\n",
+    detail::log_to(opt_.log, "labels: no label model %s; levels are UNKNOWN (\"no label model\"), the force is the raw FEM reaction\n",
         lm.string().c_str());
   }
   std::optional<labelling::ForceThresholds> thresholds;
   try {
     thresholds = labelling::load_tissue(labelling::default_tissues_file(), tissue_).thresholds;
   } catch (const std::exception& e) {
-    log("labels: no force thresholds for '%s' (%s); labelling error not measured\n", tissue_.c_str(), e.what());
+    detail::log_to(opt_.log, "labels: no force thresholds for '%s' (%s); labelling error not measured\n", tissue_.c_str(), e.what());
   }
 
   // The stages, each sized now so its task never allocates.
@@ -378,7 +381,7 @@ void Node::observer_main() noexcept {
       try {
         observer_->consume(records[ri]);
       } catch (const std::exception& e) {
-        log("observer: %s\n", e.what());
+        detail::log_to(opt_.log, "observer: %s\n", e.what());
       }
       records.release(ri);
       continue;
@@ -435,7 +438,7 @@ void Node::run_live(const std::function<bool(std::int64_t)>& check_stop) {
   health_.set_rt_capabilities(rt_caps_);
   if (opt_.probe == nullptr) {
     for (const auto& l : rep_.rt_setup) {
-      if (l.rfind("refused", 0) == 0) { log("rt: %s\n", l.c_str()); }
+      if (l.rfind("refused", 0) == 0) { detail::log_to(opt_.log, "rt: %s\n", l.c_str()); }
     }
   }
   std::int64_t next_note = start_ns_ + 5'000'000'000LL;
@@ -447,7 +450,7 @@ void Node::run_live(const std::function<bool(std::int64_t)>& check_stop) {
       break;
     }
     if (now >= next_note && opt_.log) {
-      log("  %5.1f s  frames %llu in, %llu processed, %llu dropped  state %s\n", ms(now - start_ns_) / 1000.0,
+      detail::log_to(opt_.log, "  %5.1f s  frames %llu in, %llu processed, %llu dropped  state %s\n", ms(now - start_ns_) / 1000.0,
           static_cast<unsigned long long>(capture_.frames_in()), static_cast<unsigned long long>(labelling_.processed()),
           static_cast<unsigned long long>(capture_.frames_dropped() + vision_.superseded()), to_string(labelling_.state()));
       next_note += 5'000'000'000LL;
@@ -459,7 +462,7 @@ void Node::run_live(const std::function<bool(std::int64_t)>& check_stop) {
 RunReport Node::run() {
   const auto wall0 = std::chrono::steady_clock::now();
   configure();
-  log("node: %s, model '%s' %zu tetrahedra / %zu surface vertices, %s mode, FEM %d thread(s) x %d steps per tick\n",
+  detail::log_to(opt_.log, "node: %s, model '%s' %zu tetrahedra / %zu surface vertices, %s mode, FEM %d thread(s) x %d steps per tick\n",
       opt_.source.c_str(), model_.id.c_str(), rep_.model_elements, rep_.surface_vertices, rep_.mode.c_str(),
       rep_.fem_threads, rep_.steps_per_tick);
 
@@ -552,7 +555,7 @@ void Node::gather_figures(std::int64_t end_ns, std::chrono::steady_clock::time_p
     }
   }
   if (labelling_.records_lost() > 0) {
-    log("observer: %llu frame records not kept (observer behind)\n", static_cast<unsigned long long>(labelling_.records_lost()));
+    detail::log_to(opt_.log, "observer: %llu frame records not kept (observer behind)\n", static_cast<unsigned long long>(labelling_.records_lost()));
   }
   observer_->finish(rep_, cfg_.output.plot && !opt_.out_dir.empty());
   rep_.fps = rep_.wall_s > 0 ? static_cast<double>(rep_.frames_processed) / rep_.wall_s : 0.0;

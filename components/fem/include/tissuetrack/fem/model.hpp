@@ -45,6 +45,11 @@ struct Material {
   [[nodiscard]] double wave_speed_m_per_s() const;
   // Throws ModelError unless rho > 0, E > 0 and -1 < nu < 0.5; the message names the law.
   void validate() const;
+  // Same law and constants (the name aside): a model prepared with `other` behaves as with this one.
+  [[nodiscard]] bool same_constants(const Material& other) const noexcept {
+    return law == other.law && density_kg_m3 == other.density_kg_m3 && youngs_modulus_pa == other.youngs_modulus_pa &&
+           poisson_ratio == other.poisson_ratio;
+  }
 };
 
 // Node indices are 0-based and dense.
