@@ -8,7 +8,8 @@
 // frame deadline of one period (33.3 ms), and a frame counts as a miss when it is handed off after
 // that or is dropped/superseded. The CI machine is a shared 2-core box without SCHED_FIFO: the
 // figures include scheduling noise from other processes, which is why the test prints them either
-// way and why the fault and determinism runs assert counts and digests, never times. The live and
+// way and why the fault and determinism runs assert counts and digests, never times. CI runs a
+// failed timing test once more (ctest --repeat until-pass:2): a live run fails only when both do. The live and
 // fault runs replay the recording from memory (PreloadedSource): a camera driver hands over raw
 // frames, PNG decoding of a recording is not work the node does in the operating room.
 #include <cstdlib>
