@@ -115,13 +115,16 @@ set(TT_INSTALL_CONFIG_DIR /etc/tissuetrack)          # editable configuration, c
 set(TT_INSTALL_DATA_DIR /usr/share/tissuetrack)      # shipped phantoms, label models, scenes, cameras
 set(TT_INSTALL_STATE_DIR /var/lib/tissuetrack)       # prepared models, demo recording, run outputs
 
-# Every folder with a CMakeLists.txt is picked up, so a new component needs no edit here. Order does not
-# matter: CMake resolves target names at generate time.
+# The floors, bottom up (docs/architecture.md): rt, base (configuration, frame types, topics), platform
+# (cameras, recordings, the service manager), components (the algorithms), drivers (the simulator,
+# offline evaluation, the source factory), deploy (the executables). A folder includes only from its
+# own floor or below (tests/layering checks it). Every folder with a CMakeLists.txt is picked up, so a
+# new component needs no edit here. Order does not matter: CMake resolves target names at generate time.
 add_subdirectory(rt)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
   add_subdirectory(idl)
 endif()
-foreach(layer components platform)
+foreach(layer base platform components drivers)
   file(GLOB _tt_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*)
   list(SORT _tt_dirs)
   foreach(dir ${_tt_dirs})

@@ -73,7 +73,7 @@ tasks:
     group: vision
     rate_hz: 30
     offset: 0               # right after pose, same activation
-    budget_ns: 10000000     # 10 ms: visible keypoints, OBB tests on the octree
+    budget_ns: 10000000     # 10 ms: visible keypoints, the two OBB tests in the search index (grid by default)
     deadline_ns: 25000000
 
   - name: labelling

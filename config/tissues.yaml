@@ -37,5 +37,5 @@ tissues:
     source: >-
       Engineering choice for the test material (a sponge is not damaged). The forces the simulated
       sponge (config/materials.yaml) exerts on the seed's 8 mm flat tool at the depths where the kidney
-      under its 15 mm tool crosses its thresholds (1.6, 4.6 and 8.1 mm; platform/sim/README.md), rounded,
+      under its 15 mm tool crosses its thresholds (1.6, 4.6 and 8.1 mm; drivers/sim/README.md), rounded,
       so a sponge press exercises all four levels at the same indentation depths as the tissues.

@@ -18,6 +18,8 @@ packages=(
   libv4l-dev v4l-utils
   # configuration and command line
   libyaml-cpp-dev libcli11-dev
+  # reports (JSON)
+  nlohmann-json3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   calculix-ccx

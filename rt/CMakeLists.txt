@@ -7,7 +7,7 @@ tt_add_library(rt
     src/system_info.cpp
     src/task_table.cpp
     src/tuning.cpp
-  PUBLIC_LIBS tissuetrack::config Threads::Threads)
+  PUBLIC_LIBS Threads::Threads)
 
 # Allocation counter for zero-allocation tests. Interposes malloc/free and operator new/delete, so
 # it is linked only into tests (never into the tissuetrack executable: not registered with
@@ -28,7 +28,6 @@ tt_add_test(rt_test
     tests/scheduler_test.cpp
     tests/spsc_queue_test.cpp
     tests/stats_test.cpp
-    tests/task_table_test.cpp
     tests/tuning_test.cpp
   LIBS tissuetrack::rt
   LABELS unit rt)

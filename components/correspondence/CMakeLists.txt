@@ -12,9 +12,7 @@ tt_add_test(correspondence_test
   SOURCES tests/box_search_test.cpp tests/matcher_test.cpp tests/tool_targets_test.cpp tests/synthetic_scene.cpp
   LIBS tissuetrack::correspondence
   LABELS unit)
-tt_add_bench(correspondence_bench
-  SOURCES bench/correspondence_bench.cpp tests/synthetic_scene.cpp ../pose/tests/synthetic_board.cpp
-  LIBS tissuetrack::correspondence tissuetrack::pose tissuetrack::replay opencv_imgproc)
+
 
 # Zero allocations per frame with the grid index, with rt's counting allocator (absent in
 # sanitizer builds, which interpose the allocator themselves).

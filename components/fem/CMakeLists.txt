@@ -1,5 +1,6 @@
 # The FEM component: model preparation and the TLED Saint-Venant-Kirchhoff stepper.
-# Sources in src/ are globbed; each tests/*.cmake adds its own tests, benchmarks and link needs.
+# Sources in src/ are globbed; each *.cmake beside this file (prepare.cmake, stepper.cmake) adds its own
+# tests and link needs.
 file(GLOB _tt_fem_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 tt_add_library(fem
   SOURCES ${_tt_fem_sources}

@@ -1,3 +1,8 @@
+# The level type alone, header-only, for the publisher (tissuetrack/labelling/level.hpp).
+add_library(tt_labelling_level INTERFACE)
+target_include_directories(tt_labelling_level INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_library(tissuetrack::labelling_level ALIAS tt_labelling_level)
+
 # Force estimate and four-level force labelling with a Gaussian mixture fitted by EM.
 tt_add_library(labelling
   SOURCES src/features.cpp src/levels.cpp src/gmm.cpp src/label_model.cpp src/labeller.cpp src/trainer.cpp src/frames_csv.cpp src/fem_features.cpp
@@ -23,7 +28,6 @@ tt_add_test(labelling_fem_test
   LIBS tissuetrack::labelling
   LABELS unit)
 
-tt_add_bench(labelling_bench SOURCES bench/labeller_bench.cpp LIBS tissuetrack::labelling)
 
 tt_add_test(labelling_cli_test
   SOURCES tests/cli_test.cpp

@@ -9,6 +9,4 @@ tt_add_test(pose_test
   SOURCES tests/board_test.cpp tests/pose_estimator_test.cpp tests/synthetic_board.cpp
   LIBS tissuetrack::pose opencv_imgproc opencv_calib3d
   LABELS unit)
-tt_add_bench(pose_bench
-  SOURCES bench/pose_bench.cpp tests/synthetic_board.cpp
-  LIBS tissuetrack::pose opencv_imgproc opencv_calib3d)
+

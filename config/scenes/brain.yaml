@@ -19,7 +19,7 @@ kinematics:                        # the robot's own estimate of the tool pose -
   offset_rotation: 0.2             # deg, about a seeded axis through the tip
   jitter_translation: 0.0001       # m, per frame and axis (1 sigma)
   jitter_rotation: 0.05            # deg, per frame and axis (1 sigma)
-presses:                           # red, yellow, orange level (force vs depth: platform/sim/README.md)
+presses:                           # red, yellow, orange level (force vs depth: drivers/sim/README.md)
   - {start: 0.15, down: 1.3, hold: 0.25, up: 0.7, depth: 0.010, position: [0.0, 0.0]}
   - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.003, position: [0.018, 0.010], tilt: 12, tilt_azimuth: 90}
   - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.006, position: [-0.020, -0.008]}

@@ -1,5 +1,5 @@
 # Simulated scene: the sponge block (60 x 40 x 20 mm) on the marker board, pressed three times by
-# the 15 mm flat indenter. Lengths in m, times in s, angles in deg. Format: platform/sim/README.md.
+# the 15 mm flat indenter. Lengths in m, times in s, angles in deg. Format: drivers/sim/README.md.
 name: sponge
 phantom:
   surface: phantoms/sponge.off     # relative to the configuration directory
@@ -19,7 +19,7 @@ kinematics:                        # the robot's own estimate of the tool pose -
   offset_rotation: 0.2             # deg, about a seeded axis through the tip
   jitter_translation: 0.0001       # m, per frame and axis (1 sigma)
   jitter_rotation: 0.05            # deg, per frame and axis (1 sigma)
-presses:                           # red, yellow, orange level (force vs depth: platform/sim/README.md)
+presses:                           # red, yellow, orange level (force vs depth: drivers/sim/README.md)
   - {start: 0.15, down: 1.3, hold: 0.25, up: 0.7, depth: 0.0100, position: [0.0, 0.0]}
   - {start: 3.0, down: 0.7, hold: 0.3, up: 0.5, depth: 0.0030, position: [-0.014, 0.006], tilt: 10, tilt_azimuth: 180}
   - {start: 4.7, down: 0.9, hold: 0.3, up: 0.6, depth: 0.0063, position: [0.014, -0.005]}

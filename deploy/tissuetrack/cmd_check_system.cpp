@@ -16,7 +16,7 @@
 #include "tissuetrack/edge_node/node_config.hpp"
 #include "tissuetrack/publish/config.hpp"
 #include "tissuetrack/rt/system_info.hpp"
-#include "tissuetrack/rt/task_table.hpp"
+#include "tissuetrack/config/task_table_file.hpp"
 #include "tissuetrack/rt/tuning.hpp"
 
 namespace tt::app {
@@ -50,7 +50,7 @@ std::uint64_t cyclone_receive_buffer_bytes(const std::string& xml_file) {
 // The CPUs the node's real-time threads are pinned to: the task table's groups and the FEM worker.
 rt::TuningNeeds needs_of(const edge_node::NodeConfig& c) {
   std::set<int> cpus;
-  for (const auto& g : rt::TaskTable::load_file(c.tasks).groups) {
+  for (const auto& g : config::load_task_table(c.tasks).groups) {
     if (g.cpu >= 0) cpus.insert(g.cpu);
   }
   if (c.fem.threads > 1 && c.fem.worker_cpu >= 0) cpus.insert(c.fem.worker_cpu);

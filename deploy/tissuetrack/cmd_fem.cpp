@@ -12,6 +12,7 @@
 #include "tissuetrack/fem/static_solve.hpp"
 #if __has_include("tissuetrack/fem/vtu.hpp")
 #include "tissuetrack/fem/vtu.hpp"
+#include "tissuetrack/json/json_file.hpp"
 #define TT_HAVE_VTU 1
 #endif
 
@@ -30,23 +31,6 @@ struct SolveArgs {
   std::int64_t max_steps = 4'000'000;
   double damping_per_s = 0.0;
 };
-
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
 
 void write_or_throw(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -80,7 +64,7 @@ int run_solve(const SolveArgs& a) {
   StaticSolveOptions opt;
   opt.tolerance = a.tolerance;
   opt.tolerance_m = a.tolerance_m;
-  opt.relaxation = a.relaxation == "dynamic" ? Relaxation::dynamic : Relaxation::quasi_static;
+  opt.relaxation = a.relaxation == "dynamic" ? Relaxation::kDynamic : Relaxation::kQuasiStatic;
   opt.threads = a.threads;
   opt.max_steps = a.max_steps;
   opt.damping_per_s = a.damping_per_s;
@@ -92,39 +76,37 @@ int run_solve(const SolveArgs& a) {
     return kExitFailure;
   }
 
-  std::ostringstream js;
-  js << std::setprecision(10);
-  js << "{\n  \"deck\": \"" << json_escape(a.deck) << "\",\n";
-  js << "  \"converged\": " << (r.converged ? "true" : "false") << ",\n";
-  if (!r.converged) js << "  \"failure\": \"" << json_escape(r.failure) << "\",\n";
-  js << "  \"steps\": " << r.steps << ",\n";
-  js << "  \"wall_time_s\": " << r.wall_time_s << ",\n";
-  js << "  \"final_residual\": " << r.residual << ",\n";
-  js << "  \"tolerance\": " << a.tolerance << ",\n";
-  js << "  \"relaxation\": \"" << to_string(r.relaxation) << "\",\n";
-  js << "  \"law\": \"" << to_string(model.material.law) << "\",\n";
-  js << "  \"error_bound_m\": " << r.error_bound_m << ",\n";
-  js << "  \"tolerance_m\": " << a.tolerance_m << ",\n";
-  js << "  \"convergence_rate\": " << r.convergence_rate << ",\n";
-  js << "  \"min_det_f\": " << r.min_det_f << ",\n";
-  js << "  \"time_step_s\": " << r.time_step_s << ",\n";
-  js << "  \"damping_per_s\": " << r.damping_per_s << ",\n";
-  js << "  \"slowest_mode_rad_s\": " << r.slowest_mode_rad_s << ",\n";
-  js << "  \"ramp_steps\": " << r.ramp_steps << ",\n";
-  js << "  \"threads\": " << a.threads << ",\n";
-  js << "  \"nodes\": " << model.mesh.nodes_m.size() << ",\n";
-  js << "  \"elements\": " << model.mesh.tets.size() << ",\n";
-  js << "  \"reactions\": [";
-  for (std::size_t i = 0; i < r.reactions.size(); ++i) {
-    const auto& f = r.reactions[i];
-    js << (i ? ",\n" : "\n") << "    {\"set\": \"" << json_escape(f.name) << "\", \"prescribed\": "
-       << (f.prescribes_motion ? "true" : "false") << ", \"force_n\": [" << f.force_n.x() << ", "
-       << f.force_n.y() << ", " << f.force_n.z() << "]}";
+  using tt::json::Json;
+  Json js;
+  js["deck"] = a.deck;
+  js["converged"] = r.converged;
+  if (!r.converged) js["failure"] = r.failure;
+  js["steps"] = r.steps;
+  js["wall_time_s"] = r.wall_time_s;
+  js["final_residual"] = r.residual;
+  js["tolerance"] = a.tolerance;
+  js["relaxation"] = to_string(r.relaxation);
+  js["law"] = to_string(model.material.law);
+  js["error_bound_m"] = r.error_bound_m;
+  js["tolerance_m"] = a.tolerance_m;
+  js["convergence_rate"] = r.convergence_rate;
+  js["min_det_f"] = r.min_det_f;
+  js["time_step_s"] = r.time_step_s;
+  js["damping_per_s"] = r.damping_per_s;
+  js["slowest_mode_rad_s"] = r.slowest_mode_rad_s;
+  js["ramp_steps"] = r.ramp_steps;
+  js["threads"] = a.threads;
+  js["nodes"] = model.mesh.nodes_m.size();
+  js["elements"] = model.mesh.tets.size();
+  Json reactions = Json::array();
+  for (const auto& f : r.reactions) {
+    reactions.push_back({{"set", f.name}, {"prescribed", f.prescribes_motion},
+                         {"force_n", {f.force_n.x(), f.force_n.y(), f.force_n.z()}}});
   }
-  js << "\n  ]\n}\n";
+  js["reactions"] = reactions;
 
   try {
-    if (!a.report.empty()) write_or_throw(a.report, js.str());
+    if (!a.report.empty()) tt::json::write_file(a.report, js);
     if (r.converged && !a.csv.empty()) {
       std::ostringstream csv;
       csv << "node,ux,uy,uz\n" << std::scientific << std::setprecision(9);
@@ -149,7 +131,7 @@ int run_solve(const SolveArgs& a) {
     std::fprintf(stderr, "tissuetrack fem solve: %s\n", e.what());
     return kExitFailure;
   }
-  if (a.report.empty()) std::cout << js.str();
+  if (a.report.empty()) std::cout << tt::json::to_text(js);
   if (!r.converged) {
     std::fprintf(stderr, "tissuetrack fem solve: %s\n", r.failure.c_str());
     return kExitFailure;

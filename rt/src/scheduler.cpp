@@ -70,7 +70,7 @@ Scheduler::Scheduler(TaskTable table, Clock& clock) : table_(std::move(table)), 
 Scheduler::~Scheduler() { stop(); }
 
 void Scheduler::check_not_started() const {
-  if (started_) throw tt::config::ConfigError("scheduler: already started; bind and start only once");
+  if (started_) throw Error("scheduler: already started; bind and start only once");
 }
 
 void Scheduler::bind(std::string_view task, TaskFn fn) {
@@ -79,12 +79,12 @@ void Scheduler::bind(std::string_view task, TaskFn fn) {
   if (i < 0) {
     std::string known;
     for (const auto& t : table_.tasks) known += (known.empty() ? "" : ", ") + t.name;
-    throw tt::config::ConfigError("scheduler: cannot bind '" + std::string(task) +
+    throw Error("scheduler: cannot bind '" + std::string(task) +
                                   "': no such task in the task table (tasks: " + known + ")");
   }
-  if (!fn) throw tt::config::ConfigError("scheduler: cannot bind '" + std::string(task) + "' to an empty function");
+  if (!fn) throw Error("scheduler: cannot bind '" + std::string(task) + "' to an empty function");
   TaskRt& t = *tasks_[static_cast<std::size_t>(i)];
-  if (t.fn) throw tt::config::ConfigError("scheduler: task '" + std::string(task) + "' is bound twice");
+  if (t.fn) throw Error("scheduler: task '" + std::string(task) + "' is bound twice");
   t.fn = fn;
 }
 
@@ -94,7 +94,7 @@ void Scheduler::check_bound() const {
     if (!tasks_[i]->fn) missing += (missing.empty() ? "" : ", ") + table_.tasks[i].name;
   }
   if (!missing.empty()) {
-    throw tt::config::ConfigError("scheduler: task(s) in the task table without code bound to them: " + missing);
+    throw Error("scheduler: task(s) in the task table without code bound to them: " + missing);
   }
 }
 
@@ -219,13 +219,13 @@ GroupStats Scheduler::group_stats(std::size_t group_index) const noexcept {
 
 TaskStats Scheduler::task_stats(std::string_view task) const {
   const int i = table_.task_index(task);
-  if (i < 0) throw tt::config::ConfigError("scheduler: no task named '" + std::string(task) + "'");
+  if (i < 0) throw Error("scheduler: no task named '" + std::string(task) + "'");
   return task_stats(static_cast<std::size_t>(i));
 }
 
 GroupStats Scheduler::group_stats(std::string_view group) const {
   const int i = table_.group_index(group);
-  if (i < 0) throw tt::config::ConfigError("scheduler: no rate group named '" + std::string(group) + "'");
+  if (i < 0) throw Error("scheduler: no rate group named '" + std::string(group) + "'");
   return group_stats(static_cast<std::size_t>(i));
 }
 

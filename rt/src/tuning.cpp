@@ -58,19 +58,19 @@ std::string cpu_name(int cpu) {
 bool contains(const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
 TuningItem kernel_item(const fs::path& root) {
-  TuningItem it{"PREEMPT_RT kernel", State::unknown, "", ""};
+  TuningItem it{"PREEMPT_RT kernel", State::kUnknown, "", ""};
   std::string realtime, version;
   const bool has_flag = read_text(under(root, "/sys/kernel/realtime"), realtime);
   const bool has_version = read_text(under(root, "/proc/sys/kernel/version"), version);
   if ((has_flag && realtime == "1") || (has_version && version.find("PREEMPT_RT") != std::string::npos)) {
-    it.state = State::ok;
+    it.state = State::kOk;
     it.found = "PREEMPT_RT";
     return it;
   }
   if (!has_flag && !has_version) {
     it.found = "cannot read /sys/kernel/realtime or /proc/sys/kernel/version";
   } else {
-    it.state = State::needs_fix;
+    it.state = State::kNeedsFix;
     it.found = "not PREEMPT_RT (" + (has_version ? version : std::string("no /sys/kernel/realtime")) + ")";
   }
   it.fix = "apt-get install linux-image-rt-amd64 && reboot";
@@ -78,7 +78,7 @@ TuningItem kernel_item(const fs::path& root) {
 }
 
 TuningItem isolated_item(const TuningNeeds& needs, const fs::path& root) {
-  TuningItem it{"isolated CPUs for the real-time groups", State::unknown, "", ""};
+  TuningItem it{"isolated CPUs for the real-time groups", State::kUnknown, "", ""};
   const std::string want = cpu_list_text(needs.rt_cpus);
   std::string text;
   if (!read_text(under(root, "/sys/devices/system/cpu/isolated"), text)) {
@@ -90,9 +90,9 @@ TuningItem isolated_item(const TuningNeeds& needs, const fs::path& root) {
       if (!contains(isolated, c)) missing.push_back(c);
     }
     it.found = "isolated: " + cpu_list_text(isolated) + "; the task table uses " + want;
-    it.state = missing.empty() ? State::ok : State::needs_fix;
+    it.state = missing.empty() ? State::kOk : State::kNeedsFix;
   }
-  if (it.state != State::ok) {
+  if (it.state != State::kOk) {
     it.fix = "add 'isolcpus=managed_irq,domain," + want + " nohz_full=" + want + " rcu_nocbs=" + want +
              "' to GRUB_CMDLINE_LINUX in /etc/default/grub, then update-grub && reboot";
   }
@@ -100,7 +100,7 @@ TuningItem isolated_item(const TuningNeeds& needs, const fs::path& root) {
 }
 
 TuningItem irq_item(const TuningNeeds& needs, const fs::path& root) {
-  TuningItem it{"IRQ affinity away from the real-time CPUs", State::unknown, "", ""};
+  TuningItem it{"IRQ affinity away from the real-time CPUs", State::kUnknown, "", ""};
   const fs::path irq = under(root, "/proc/irq");
   std::error_code ec;
   if (!fs::is_directory(irq, ec)) {
@@ -115,9 +115,9 @@ TuningItem irq_item(const TuningNeeds& needs, const fs::path& root) {
       if (std::any_of(needs.rt_cpus.begin(), needs.rt_cpus.end(), [&](int c) { return contains(cpus, c); })) ++on_rt;
     }
     it.found = std::to_string(on_rt) + " of " + std::to_string(total) + " IRQs may run on CPUs " + cpu_list_text(needs.rt_cpus);
-    it.state = on_rt == 0 ? State::ok : State::needs_fix;
+    it.state = on_rt == 0 ? State::kOk : State::kNeedsFix;
   }
-  if (it.state != State::ok) {
+  if (it.state != State::kOk) {
     it.fix = "set IRQBALANCE_BANNED_CPULIST=" + cpu_list_text(needs.rt_cpus) +
              " in /etc/default/irqbalance && systemctl restart irqbalance (or write the other CPUs to /proc/irq/*/smp_affinity_list)";
   }
@@ -125,7 +125,7 @@ TuningItem irq_item(const TuningNeeds& needs, const fs::path& root) {
 }
 
 TuningItem governor_item(const TuningNeeds& needs, const fs::path& root) {
-  TuningItem it{"CPU frequency governor 'performance'", State::unknown, "", ""};
+  TuningItem it{"CPU frequency governor 'performance'", State::kUnknown, "", ""};
   std::string found;
   bool all_performance = true, any = false;
   for (int c : needs.rt_cpus) {
@@ -139,18 +139,18 @@ TuningItem governor_item(const TuningNeeds& needs, const fs::path& root) {
   }
   if (!any) {
     // No cpufreq driver: the frequency is not the kernel's to change (fixed clock, or a VM).
-    it.state = State::ok;
+    it.state = State::kOk;
     it.found = "no cpufreq on CPUs " + cpu_list_text(needs.rt_cpus) + " (fixed frequency)";
     return it;
   }
   it.found = found;
-  it.state = all_performance ? State::ok : State::needs_fix;
+  it.state = all_performance ? State::kOk : State::kNeedsFix;
   if (!all_performance) it.fix = "apt-get install linux-cpupower && cpupower -c " + cpu_list_text(needs.rt_cpus) + " frequency-set -g performance";
   return it;
 }
 
 TuningItem rmem_item(const TuningNeeds& needs, const fs::path& root) {
-  TuningItem it{"net.core.rmem_max for DDS", State::unknown, "", ""};
+  TuningItem it{"net.core.rmem_max for DDS", State::kUnknown, "", ""};
   std::string text;
   const std::string want = std::to_string(needs.min_socket_receive_bytes);
   if (!read_text(under(root, "/proc/sys/net/core/rmem_max"), text)) {
@@ -159,12 +159,12 @@ TuningItem rmem_item(const TuningNeeds& needs, const fs::path& root) {
     std::uint64_t v = 0;
     try {
       v = std::stoull(text);
-      it.state = v >= needs.min_socket_receive_bytes ? State::ok : State::needs_fix;
+      it.state = v >= needs.min_socket_receive_bytes ? State::kOk : State::kNeedsFix;
     } catch (const std::exception&) {
     }
     it.found = text + " bytes; the DDS configuration asks for " + want;
   }
-  if (it.state != State::ok) {
+  if (it.state != State::kOk) {
     it.fix = "echo net.core.rmem_max=" + want + " > /etc/sysctl.d/60-tissuetrack.conf && sysctl --system";
   }
   return it;
@@ -179,7 +179,7 @@ std::vector<TuningItem> check_tuning(const TuningNeeds& needs, const fs::path& r
 
 void print_tuning(const std::vector<TuningItem>& items, std::FILE* out) {
   for (const TuningItem& it : items) {
-    const char* tag = it.state == State::ok ? "ok" : it.state == State::needs_fix ? "FIX" : "??";
+    const char* tag = it.state == State::kOk ? "ok" : it.state == State::kNeedsFix ? "FIX" : "??";
     std::fprintf(out, "[%s] %s: %s\n", tag, it.name.c_str(), it.found.c_str());
     if (!it.fix.empty()) std::fprintf(out, "      fix: %s\n", it.fix.c_str());
   }

@@ -59,7 +59,7 @@ TEST(AllocationCounter, CatchesADeliberateNewAndADeliberateMalloc) {
 
 TEST(AllocationCounter, ThreadScopeIgnoresOtherThreadsGlobalScopeDoesNot) {
   AllocationCounter mine;
-  AllocationCounter all(AllocationCounter::Scope::all_threads);
+  AllocationCounter all(AllocationCounter::Scope::kAllThreads);
   std::thread t([] {
     void* p = std::malloc(32);
     g_sink = p;
@@ -165,7 +165,7 @@ TEST(ZeroAllocation, GroupThreadsAllocateNothingAfterStart) {
     while (s.task_stats("produce").runs < n && clock.now_ns() < give_up) std::this_thread::yield();
   };
   wait_runs(20);  // warm-up
-  AllocationCounter guard(AllocationCounter::Scope::all_threads);
+  AllocationCounter guard(AllocationCounter::Scope::kAllThreads);
   const std::uint64_t before = s.task_stats("produce").runs;
   wait_runs(before + 300);
   guard.stop();

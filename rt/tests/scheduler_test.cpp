@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "table_builder.hpp"
-#include "tissuetrack/config/yaml_reader.hpp"
 
 namespace tt::rt {
 
@@ -285,22 +284,22 @@ TEST(Scheduler, BindingErrorsAreClear) {
   try {
     s.bind("nope", fn);
     ADD_FAILURE() << "unknown task accepted";
-  } catch (const tt::config::ConfigError& e) {
+  } catch (const tt::rt::Error& e) {
     EXPECT_NE(std::string(e.what()).find("cannot bind 'nope': no such task in the task table (tasks: a, b)"),
               std::string::npos)
         << e.what();
   }
   s.bind("a", fn);
-  EXPECT_THROW(s.bind("a", fn), tt::config::ConfigError);
+  EXPECT_THROW(s.bind("a", fn), tt::rt::Error);
   try {
     s.start_stepping();
     ADD_FAILURE() << "started with an unbound task";
-  } catch (const tt::config::ConfigError& e) {
+  } catch (const tt::rt::Error& e) {
     EXPECT_NE(std::string(e.what()).find("without code bound to them: b"), std::string::npos) << e.what();
   }
   s.bind("b", fn);
   s.start_stepping();
-  EXPECT_THROW(s.bind("b", fn), tt::config::ConfigError);
+  EXPECT_THROW(s.bind("b", fn), tt::rt::Error);
 }
 
 TEST(Scheduler, InvalidTableIsRejectedAtConstruction) {
@@ -308,7 +307,7 @@ TEST(Scheduler, InvalidTableIsRejectedAtConstruction) {
   add_group(t, "g");
   add_task(t, "a", "g", 1, 1, 1000);
   ManualClock clock;
-  EXPECT_THROW(Scheduler(t, clock), tt::config::ConfigError);
+  EXPECT_THROW(Scheduler(t, clock), tt::rt::Error);
 }
 
 // Threaded mode on the real clock: every group thread runs its tasks in table order and stop()

@@ -73,7 +73,7 @@ TEST(Tuning, ATunedBoxPassesEveryItem) {
   const auto items = check_tuning(kNeeds, r.path());
   ASSERT_EQ(items.size(), 5u);
   for (const auto& it : items) {
-    EXPECT_EQ(it.state, State::ok) << it.name << ": " << it.found;
+    EXPECT_EQ(it.state, State::kOk) << it.name << ": " << it.found;
     EXPECT_TRUE(it.fix.empty()) << it.name;
   }
   EXPECT_NE(item(items, "IRQ").found.find("0 of 2 IRQs"), std::string::npos) << item(items, "IRQ").found;
@@ -90,7 +90,7 @@ TEST(Tuning, AnUntunedBoxGetsEachItemWithItsFix) {
   untuned.rmem_max = "212992";
   write_box(r, untuned);
   const auto items = check_tuning(kNeeds, r.path());
-  for (const auto& it : items) EXPECT_EQ(it.state, State::needs_fix) << it.name << ": " << it.found;
+  for (const auto& it : items) EXPECT_EQ(it.state, State::kNeedsFix) << it.name << ": " << it.found;
   EXPECT_NE(item(items, "PREEMPT_RT").fix.find("linux-image-rt-amd64"), std::string::npos);
   EXPECT_NE(item(items, "isolated").fix.find("isolcpus=managed_irq,domain,2,3"), std::string::npos) << item(items, "isolated").fix;
   EXPECT_NE(item(items, "IRQ").found.find("1 of 2 IRQs"), std::string::npos) << item(items, "IRQ").found;
@@ -104,7 +104,7 @@ TEST(Tuning, APartlyIsolatedSetIsNotEnough) {
   FakeRoot r;
   write_tuned_box(r);
   r.write("/sys/devices/system/cpu/isolated", "3");
-  EXPECT_EQ(item(check_tuning(kNeeds, r.path()), "isolated").state, State::needs_fix);
+  EXPECT_EQ(item(check_tuning(kNeeds, r.path()), "isolated").state, State::kNeedsFix);
 }
 
 TEST(Tuning, NoCpufreqIsAFixedClockNotAFault) {
@@ -114,7 +114,7 @@ TEST(Tuning, NoCpufreqIsAFixedClockNotAFault) {
   fs::remove_all(r.path() / "sys/devices/system/cpu/cpu3");
   const auto items = check_tuning(kNeeds, r.path());
   const TuningItem& g = item(items, "CPU frequency");
-  EXPECT_EQ(g.state, State::ok);
+  EXPECT_EQ(g.state, State::kOk);
   EXPECT_NE(g.found.find("no cpufreq"), std::string::npos) << g.found;
 }
 
@@ -122,8 +122,8 @@ TEST(Tuning, WhatCannotBeReadIsUnknownAndSaysWhich) {
   FakeRoot r;
   r.write("/nothing", "");
   const auto items = check_tuning(kNeeds, r.path());
-  EXPECT_EQ(item(items, "PREEMPT_RT").state, State::unknown);
-  EXPECT_EQ(item(items, "isolated").state, State::unknown);
+  EXPECT_EQ(item(items, "PREEMPT_RT").state, State::kUnknown);
+  EXPECT_EQ(item(items, "isolated").state, State::kUnknown);
   EXPECT_NE(item(items, "net.core.rmem_max").found.find("/proc/sys/net/core/rmem_max"), std::string::npos);
   EXPECT_FALSE(item(items, "net.core.rmem_max").fix.empty()) << "an unknown item still names its fix";
 }

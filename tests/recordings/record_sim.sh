@@ -16,7 +16,7 @@ stamp_of() {  # scene seed frames
     cat "$src/config/scenes/$scene.yaml" "$src/config/board.yaml" "$src/config/camera.yaml" \
       "$src/config/materials.yaml" "$src/config/prepare.yaml" "$src/config/phantoms/$scene.off"
     # The code the recording comes from: simulator, recorder and file format, FEM and meshing.
-    find "$src/platform/sim" "$src/platform/recorder" "$src/platform/recording" "$src/components/fem/src" \
+    find "$src/drivers/sim" "$src/platform/recorder" "$src/platform/recording" "$src/components/fem/src" \
       "$src/components/fem/include" -type f \( -name '*.cpp' -o -name '*.hpp' \) -print0 | sort -z | xargs -0 cat
   } | sha256sum | cut -d' ' -f1
 }

@@ -1,7 +1,7 @@
 # Validation of the FEM stepper against analytic solutions and CalculiX (ccx, NLGEOM).
 tt_add_test(fem_validation_test
   SOURCES fem_validation_test.cpp
-  LIBS tissuetrack::fem
+  LIBS tissuetrack::fem tissuetrack::json
   LABELS validation
   TIMEOUT 600)
 if(TARGET fem_validation_test)

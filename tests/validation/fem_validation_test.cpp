@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tissuetrack/json/json_file.hpp"
 #include "tissuetrack/fem/stepper.hpp"
 #include "tissuetrack/fem/structured_mesh.hpp"
 #include "ccx_dat.hpp"
@@ -70,7 +71,7 @@ std::string make_deck(const Problem& p, bool for_ccx) {
   }
   os << nset("FIXED", p.fixed) << nset("TOOL", p.tool);
   os << "*MATERIAL, NAME=" << p.material.name << "\n";
-  if (p.material.law == Law::neo_hookean) {
+  if (p.material.law == Law::kNeoHookean) {
     os << "*HYPERELASTIC, NEO HOOKE\n" << p.material.neo_hooke_c10_pa() << ", " << p.material.neo_hooke_d1_per_pa() << "\n";
   } else {
     os << "*ELASTIC\n" << p.material.youngs_modulus_pa << ", " << p.material.poisson_ratio << "\n";
@@ -96,12 +97,11 @@ int run(const std::string& cmd) {
 struct Solution {
   std::map<long, Eigen::Vector3d> u;
   Eigen::Vector3d tool_force = Eigen::Vector3d::Zero();
-  std::string report;  // our JSON report
+  tt::json::Json report;  // our JSON report
 };
 
-double json_number(const std::string& js, const std::string& key) {
-  const auto at = js.find("\"" + key + "\": ");
-  return at == std::string::npos ? NAN : std::atof(js.c_str() + at + key.size() + 4);
+double json_number(const tt::json::Json& js, const std::string& key) {
+  return js.contains(key) && js[key].is_number() ? js[key].get<double>() : NAN;
 }
 
 Solution read_ccx(const fs::path& dat) {
@@ -125,21 +125,15 @@ Solution read_ours(const fs::path& csv, const fs::path& report) {
     double x, y, z;
     if (ls >> id >> x >> y >> z) s.u[id] = {x, y, z};
   }
-  std::ifstream rj(report);
-  std::stringstream all;
-  all << rj.rdbuf();
-  const std::string js = all.str();
-  s.report = js;
-  EXPECT_NE(js.find("\"converged\": true"), std::string::npos) << js;
-  const auto at = js.find("{\"set\": \"TOOL\"");
-  EXPECT_NE(at, std::string::npos) << js;
-  if (at != std::string::npos) {
-    const auto b = js.find('[', at);
-    std::string nums = js.substr(b + 1, js.find(']', b) - b - 1);
-    for (auto& c : nums) if (c == ',') c = ' ';
-    std::istringstream ls(nums);
-    ls >> s.tool_force.x() >> s.tool_force.y() >> s.tool_force.z();
+  s.report = tt::json::read_file(report);
+  EXPECT_EQ(s.report["converged"], true) << s.report.dump(2);
+  bool tool_found = false;
+  for (const auto& r : s.report["reactions"]) {
+    if (r["set"] != "TOOL") continue;
+    tool_found = true;
+    for (int k = 0; k < 3; ++k) s.tool_force[k] = r["force_n"][k].get<double>();
   }
+  EXPECT_TRUE(tool_found) << s.report.dump(2);
   return s;
 }
 
@@ -171,7 +165,7 @@ void compare_with_ccx(const std::string& name, const Problem& p, double toleranc
               ours.tool_force.norm(), 100.0 * force_err, json_number(ours.report, "steps"),
               json_number(ours.report, "wall_time_s"), json_number(ours.report, "convergence_rate"),
               json_number(ours.report, "slowest_mode_rad_s"), json_number(ours.report, "error_bound_m"));
-  EXPECT_NE(ours.report.find("\"relaxation\": \"quasi_static\""), std::string::npos) << ours.report;
+  EXPECT_EQ(ours.report["relaxation"], "quasi_static") << ours.report.dump(2);
   // Pass criteria: max nodal error <= 0.5% of the largest displacement, reaction force within 1%.
   EXPECT_GT(umax, 0.0);
   EXPECT_LE(err, 0.005 * umax);
@@ -248,34 +242,34 @@ Problem deep_compression(Law law) {
   return p;
 }
 
-TEST(CalculiX, IndentedBlock) { compare_with_ccx("indented_block", indented_block(Law::svk), 1e-6); }
+TEST(CalculiX, IndentedBlock) { compare_with_ccx("indented_block", indented_block(Law::kSvk), 1e-6); }
 
 TEST(CalculiX, CantileverLargeTipDisplacement) {
   // Settle tolerance 5e-5: in float32 the tip displacement (12 mm) is quantised to ~1e-9 m, which
   // moves the out-of-balance force of this stiff bar by ~1.5e-5 of the tip force: the floor of the
   // residual. The accuracy criteria below are the full ones.
-  compare_with_ccx("cantilever", cantilever(Law::svk), 5e-5);
+  compare_with_ccx("cantilever", cantilever(Law::kSvk), 5e-5);
 }
 
 TEST(CalculiX, IndentedOrganShape) {
-  const Problem p = organ(Law::svk);
+  const Problem p = organ(Law::kSvk);
   ASSERT_FALSE(p.tool.empty());
   compare_with_ccx("organ", p, 1e-5);
 }
 
 // The same problems with *HYPERELASTIC, NEO HOOKE (C10 = mu / 2, D1 = 2 / K of the same E and nu).
-TEST(CalculiXNeoHooke, IndentedBlock) { compare_with_ccx("nh_indented_block", indented_block(Law::neo_hookean), 1e-6); }
+TEST(CalculiXNeoHooke, IndentedBlock) { compare_with_ccx("nh_indented_block", indented_block(Law::kNeoHookean), 1e-6); }
 
 TEST(CalculiXNeoHooke, CantileverLargeTipDisplacement) {
-  compare_with_ccx("nh_cantilever", cantilever(Law::neo_hookean), 5e-5);
+  compare_with_ccx("nh_cantilever", cantilever(Law::kNeoHookean), 5e-5);
 }
 
-TEST(CalculiXNeoHooke, IndentedOrganShape) { compare_with_ccx("nh_organ", organ(Law::neo_hookean), 1e-5); }
+TEST(CalculiXNeoHooke, IndentedOrganShape) { compare_with_ccx("nh_organ", organ(Law::kNeoHookean), 1e-5); }
 
 TEST(CalculiXNeoHooke, DeepCompression) {
   // Settle tolerance 2e-5: the residual of this stiffened block stalls at ~6e-6 in float32 (as the
   // cantilever's does); the accuracy criteria are the full ones.
-  compare_with_ccx("nh_deep_compression", deep_compression(Law::neo_hookean), 2e-5);
+  compare_with_ccx("nh_deep_compression", deep_compression(Law::kNeoHookean), 2e-5);
 }
 
 // The same 35% compression with *ELASTIC (Saint-Venant-Kirchhoff): its stress in compression has a
@@ -283,18 +277,17 @@ TEST(CalculiXNeoHooke, DeepCompression) {
 // stops at about 74% of the load (increment size below the minimum) and fem solve reports the
 // inverted element instead of a result; neo-Hooke holds the full load (above).
 TEST(CalculiX, DeepCompressionIsBeyondSaintVenantKirchhoff) {
-  const Problem p = deep_compression(Law::svk);
+  const Problem p = deep_compression(Law::kSvk);
   const fs::path dir = work_dir("svk_deep_compression");
   { std::ofstream(dir / "ours.inp") << make_deck(p, false); }
   std::ostringstream cmd;
   cmd << TT_EXE << " fem solve '" << (dir / "ours.inp").string() << "' --report '" << (dir / "ours.json").string()
       << "' --max-steps 300000 --tolerance 2e-5 > '" << (dir / "ours.log").string() << "' 2>&1";
   EXPECT_NE(0, run(cmd.str()));
-  std::ifstream rj(dir / "ours.json");
-  std::stringstream js;
-  js << rj.rdbuf();
-  EXPECT_NE(js.str().find("\"converged\": false"), std::string::npos) << js.str();
-  EXPECT_NE(js.str().find("inverted"), std::string::npos) << js.str();
+  const tt::json::Json js = tt::json::read_file(dir / "ours.json");
+  EXPECT_EQ(js["converged"], false) << js.dump(2);
+  const std::string failure = js.value("failure", std::string("none"));
+  EXPECT_NE(failure.find("inverted"), std::string::npos) << js.dump(2);
   std::string ccx = "not run (ccx is not installed)";
   if (run("command -v ccx > /dev/null 2>&1") == 0) {
     { std::ofstream(dir / "ccx_job.inp") << make_deck(p, true); }
@@ -306,8 +299,6 @@ TEST(CalculiX, DeepCompressionIsBeyondSaintVenantKirchhoff) {
     }
     ccx += ", last increment (step inc att iter dt time): " + last;
   }
-  const auto at = js.str().find("\"failure\": ");
-  const std::string failure = at == std::string::npos ? "none" : js.str().substr(at, js.str().find('\n', at) - at);
   std::printf("[ figures  ] svk deep compression: fem solve %s; CalculiX %s\n", failure.c_str(), ccx.c_str());
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
@@ -353,7 +344,7 @@ TEST(Analytic, PatchTestReproducesHomogeneousDeformation) {
   cfg.sets = {{"boundary", boundary.size()}};
   Stepper s;
   s.configure(m, cfg);
-  ASSERT_EQ(s.set_targets(0, boundary), TargetStatus::ok);
+  ASSERT_EQ(s.set_targets(0, boundary), TargetStatus::kOk);
   settle(s, 1e-6, cfg.ramp_steps);
   double err = 0.0, umax = 0.0;
   for (auto n : interior) {
@@ -380,7 +371,7 @@ TEST(Analytic, TwiceTheStableStepIsReportedNotPublished) {
   for (std::size_t i = 0; i < m.mesh.nodes_m.size(); ++i) {
     if (m.mesh.nodes_m[i].z() < 1e-12) t.push_back({static_cast<std::int32_t>(i), (m.mesh.nodes_m[i] + Eigen::Vector3d(0, 0, 0.001)).cast<float>(), kAllAxes});
   }
-  ASSERT_EQ(s.set_targets(0, t), TargetStatus::ok);
+  ASSERT_EQ(s.set_targets(0, t), TargetStatus::kOk);
   bool valid = true;
   for (int i = 0; i < 500 && valid; ++i) valid = s.step_n(10);
   std::printf("[ figures  ] 2x critical step: %s\n", s.describe_invalid().c_str());

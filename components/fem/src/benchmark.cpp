@@ -182,7 +182,7 @@ void print_law_speed(std::ostream& out, const std::vector<Case>& cases, double s
       Timing t[2];
       for (int law = 0; law < 2; ++law) {
         Model m = c.model;
-        m.material.law = law == 0 ? Law::svk : Law::neo_hookean;
+        m.material.law = law == 0 ? Law::kSvk : Law::kNeoHookean;
         t[law] = time_free_vibration(m, bottom, threads, seconds);
       }
       auto cell = [](const Timing& x) {
@@ -255,7 +255,7 @@ StepperConfig quasi_static_config(const Press& p, int threads, int ramp, bool ho
   StepperConfig cfg;
   cfg.threads = threads;
   cfg.ramp_steps = ramp;
-  cfg.relaxation = Relaxation::quasi_static;
+  cfg.relaxation = Relaxation::kQuasiStatic;
   cfg.quasi_static.held_nodes = hold_tool ? p.held : p.bottom;
   cfg.quasi_static.held_axes = hold_tool ? p.axes : std::vector<std::uint8_t>(p.bottom.size(), kAllAxes);
   cfg.sets = {{"support", p.bottom.size()}, {"tool", p.tool.nodes.size()}};
@@ -355,7 +355,7 @@ void print_settle(std::ostream& out, const Model& k, const std::string& what) {
     Stepper s;
     c.make(s, c.ramp);
     out << "  " << c.label << ": ramp " << c.ramp << " steps";
-    if (s.relaxation() == Relaxation::quasi_static) {
+    if (s.relaxation() == Relaxation::kQuasiStatic) {
       out << std::setprecision(4) << ", slowest mode with fictitious masses " << s.slowest_mode_rad_s()
           << " rad/s, predicted rate " << std::setprecision(5) << s.predicted_rate() << " per step";
     } else {

@@ -174,7 +174,7 @@ class Parser {
   std::map<std::string, std::vector<std::int32_t>> elsets_;
   struct MaterialDef {
     std::optional<std::pair<double, double>> elastic;  // E, nu (from *ELASTIC or *HYPERELASTIC)
-    Law law = Law::svk;
+    Law law = Law::kSvk;
     std::optional<double> density;
     int line = 0;
   };
@@ -332,7 +332,7 @@ Deck Parser::run() {
       // Back to E and nu (decision 0205): mu = 2 C10, K = 2 / D1.
       const double mu = 2.0 * c10, bulk = 2.0 / d1;
       m.elastic = {9.0 * bulk * mu / (3.0 * bulk + mu), (3.0 * bulk - 2.0 * mu) / (2.0 * (3.0 * bulk + mu))};
-      m.law = Law::neo_hookean;
+      m.law = Law::kNeoHookean;
     } else if (k.name == "ELASTIC" || k.name == "DENSITY") {
       if (current_material.empty()) fail(k.line, "*" + k.name + " outside a *MATERIAL");
       auto& m = materials_[current_material];

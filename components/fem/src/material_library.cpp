@@ -16,7 +16,7 @@ std::vector<Material> load_materials(const std::filesystem::path& file) {
     m.density_kg_m3 = s.required_number("density_kg_m3", "kg/m^3");
     if (!(m.density_kg_m3 > 0.0)) throw s.error("density_kg_m3", "expected rho > 0 in kg/m^3, got " + std::to_string(m.density_kg_m3));
     // Absent: Saint-Venant-Kirchhoff, the law every material had before the choice existed.
-    const std::string law = s.choice("law", to_string(Law::svk), {to_string(Law::svk), to_string(Law::neo_hookean)});
+    const std::string law = s.choice("law", to_string(Law::kSvk), {to_string(Law::kSvk), to_string(Law::kNeoHookean)});
     (void)parse_law(law, m.law);
     m.poisson_ratio = s.required_number("poisson_ratio", "");
     if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5)) {

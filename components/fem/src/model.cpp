@@ -14,14 +14,14 @@ namespace tt::fem {
 
 const char* to_string(Law law) noexcept {
   switch (law) {
-    case Law::svk: return "svk";
-    case Law::neo_hookean: return "neo_hookean";
+    case Law::kSvk: return "svk";
+    case Law::kNeoHookean: return "neo_hookean";
   }
   return "unknown";
 }
 
 bool parse_law(const std::string& text, Law& law) noexcept {
-  for (const Law l : {Law::svk, Law::neo_hookean}) {
+  for (const Law l : {Law::kSvk, Law::kNeoHookean}) {
     if (text == to_string(l)) {
       law = l;
       return true;

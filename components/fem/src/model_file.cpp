@@ -137,7 +137,7 @@ Model decode(Reader& r) {
   m.material.youngs_modulus_pa = r.pod<double>("Young's modulus");
   m.material.poisson_ratio = r.pod<double>("Poisson's ratio");
   const auto law = r.pod<std::uint8_t>("material law");
-  if (law > static_cast<std::uint8_t>(Law::neo_hookean)) r.fail("unknown material law " + std::to_string(law));
+  if (law > static_cast<std::uint8_t>(Law::kNeoHookean)) r.fail("unknown material law " + std::to_string(law));
   m.material.law = static_cast<Law>(law);
   m.mesh.nodes_m.resize(r.count(24, "nodes"));
   for (auto& p : m.mesh.nodes_m) p = r.vec3("nodes");

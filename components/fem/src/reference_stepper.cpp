@@ -12,7 +12,7 @@ typename ReferenceStepper<Real>::Mat3 ReferenceStepper<Real>::second_piola_kirch
                                                                                     const Mat3& F,
                                                                                     Real* energy_density) {
   const Mat3 I = Mat3::Identity();
-  if (law == Law::svk) {
+  if (law == Law::kSvk) {
     const Mat3 E = Real(0.5) * (F.transpose() * F - I);
     const Real tr = E.trace();
     if (energy_density != nullptr) *energy_density = Real(0.5) * lambda * tr * tr + mu * (E.array() * E.array()).sum();
@@ -72,7 +72,7 @@ Real ReferenceStepper<Real>::internal_forces(const std::vector<Vec3>& u, std::ve
     const Mat3 F = Mat3::Identity() + h;
     Mat3 S;
     Real w;
-    if (law_ == Law::svk) {
+    if (law_ == Law::kSvk) {
       // E from H (not F^T F - I) keeps small strains accurate in float.
       const Mat3 E = Real(0.5) * (h + h.transpose() + h.transpose() * h);
       const Real tr = E.trace();

@@ -89,9 +89,9 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
   StepperConfig cfg;
   cfg.threads = options.threads;
   cfg.relaxation = options.relaxation;
-  cfg.damping.kind = DampingKind::mass_proportional;
+  cfg.damping.kind = DampingKind::kMassProportional;
   for (const auto& c : deck.constraints) cfg.sets.push_back({c.name, c.nodes.size()});
-  if (options.relaxation == Relaxation::quasi_static) {
+  if (options.relaxation == Relaxation::kQuasiStatic) {
     auto& q = cfg.quasi_static;
     for (const auto& c : deck.constraints) {
       q.held_nodes.insert(q.held_nodes.end(), c.nodes.begin(), c.nodes.end());
@@ -123,7 +123,7 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
     cfg.damping.mass_coefficient_per_s = critical_damping_per_s(mode);  // 0: the stepper's own estimate
   }
   // Dynamic: probe the damping the stepper picks to size the ramp, then configure for real.
-  if (options.relaxation == Relaxation::dynamic) {
+  if (options.relaxation == Relaxation::kDynamic) {
     Stepper probe;
     StepperConfig one = cfg;
     one.threads = 1;
@@ -132,7 +132,7 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
     r.time_step_s = probe.time_step_s();
   }
   cfg.ramp_steps = options.ramp_steps > 0 ? options.ramp_steps
-                   : options.relaxation == Relaxation::quasi_static
+                   : options.relaxation == Relaxation::kQuasiStatic
                        ? default_quasi_static_ramp_steps(r.convergence_rate)
                        : default_ramp_steps(r.damping_per_s, r.time_step_s);
   r.ramp_steps = cfg.ramp_steps;
@@ -147,7 +147,7 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
       targets.push_back({c.nodes[j], p.cast<float>(), c.axes[j]});
     }
     const auto st = s.set_targets(static_cast<int>(i), targets);
-    if (st != TargetStatus::ok) {
+    if (st != TargetStatus::kOk) {
       throw DeckError(deck.file + ":" + std::to_string(c.line) + ": constraint '" + c.name +
                       "': " + to_string(st));
     }
@@ -157,7 +157,7 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
   while (s.stats().step < options.max_steps) {
     if (!s.step_n(chunk)) break;
     const StepStats& st = s.stats();
-    const bool bound_ok = options.relaxation == Relaxation::dynamic || st.error_bound_m <= options.tolerance_m;
+    const bool bound_ok = options.relaxation == Relaxation::kDynamic || st.error_bound_m <= options.tolerance_m;
     if (st.step > cfg.ramp_steps && !st.ramping && st.residual <= options.tolerance && bound_ok) {
       r.converged = true;
       break;
@@ -176,7 +176,7 @@ StaticSolveResult solve_deck(const Deck& deck, const Model& model, const StaticS
     const auto e = static_cast<std::size_t>(st.reason_element);
     // The deck's own element id, line and nodes, not the solver's index (the model keeps the deck's
     // element order).
-    if (st.reason == InvalidReason::inverted && st.reason_element >= 0 && e < deck.element_ids.size() &&
+    if (st.reason == InvalidReason::kInverted && st.reason_element >= 0 && e < deck.element_ids.size() &&
         e < deck.mesh.tets.size()) {
       std::ostringstream os;
       os << deck.file << ":" << deck.element_lines[e] << ": element " << deck.element_ids[e] << " (nodes";

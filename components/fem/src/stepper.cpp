@@ -20,31 +20,31 @@ namespace tt::fem {
 
 const char* to_string(InvalidReason reason) noexcept {
   switch (reason) {
-    case InvalidReason::none: return "valid";
-    case InvalidReason::not_configured: return "not configured";
-    case InvalidReason::not_finite: return "NaN or Inf in the state";
-    case InvalidReason::inverted: return "an element inverted (det F <= 0)";
-    case InvalidReason::energy_growth: return "energy grew beyond the work supplied (unstable)";
+    case InvalidReason::kNone: return "valid";
+    case InvalidReason::kNotConfigured: return "not configured";
+    case InvalidReason::kNotFinite: return "NaN or Inf in the state";
+    case InvalidReason::kInverted: return "an element inverted (det F <= 0)";
+    case InvalidReason::kEnergyGrowth: return "energy grew beyond the work supplied (unstable)";
   }
   return "unknown";
 }
 
 const char* to_string(Relaxation relaxation) noexcept {
   switch (relaxation) {
-    case Relaxation::dynamic: return "dynamic";
-    case Relaxation::quasi_static: return "quasi_static";
+    case Relaxation::kDynamic: return "dynamic";
+    case Relaxation::kQuasiStatic: return "quasi_static";
   }
   return "unknown";
 }
 
 const char* to_string(TargetStatus status) noexcept {
   switch (status) {
-    case TargetStatus::ok: return "ok";
-    case TargetStatus::bad_set: return "no such constraint set";
-    case TargetStatus::too_many: return "more targets than the set's capacity";
-    case TargetStatus::bad_node: return "node index out of range";
-    case TargetStatus::not_finite: return "target position is NaN or Inf";
-    case TargetStatus::conflict: return "component already prescribed by another set";
+    case TargetStatus::kOk: return "ok";
+    case TargetStatus::kBadSet: return "no such constraint set";
+    case TargetStatus::kTooMany: return "more targets than the set's capacity";
+    case TargetStatus::kBadNode: return "node index out of range";
+    case TargetStatus::kNotFinite: return "target position is NaN or Inf";
+    case TargetStatus::kConflict: return "component already prescribed by another set";
   }
   return "unknown";
 }
@@ -153,14 +153,14 @@ struct Stepper::Impl {
   int ramp_steps = 0;
 
   // ---- damping ----
-  DampingKind damping = DampingKind::mass_proportional;
+  DampingKind damping = DampingKind::kMassProportional;
   float damp_keep = 1.0f;   // (1 - a dt/2) / (1 + a dt/2)
   float damp_gain = 1.0f;   // 1 / (1 + a dt/2)
   double damping_per_s = 0.0;
   double previous_kinetic = 0.0;
 
   // ---- convergence (error bound) ----
-  Relaxation relaxation = Relaxation::dynamic;
+  Relaxation relaxation = Relaxation::kDynamic;
   double slowest_mode_rad_s = 0.0;
   double predicted_rate = 1.0;
   // The bound is taken over blocks of kBlock steps: the free displacements at the start of the
@@ -368,21 +368,21 @@ struct Stepper::Impl {
     update_error_bound(ramping, ramping_next);
 
     if (!finite || !std::isfinite(energy) || !std::isfinite(min_det)) {
-      invalidate(InvalidReason::not_finite, -1);
+      invalidate(InvalidReason::kNotFinite, -1);
       return;
     }
     if (!(min_det > 0.0f)) {
-      invalidate(InvalidReason::inverted, locate_min_det());
+      invalidate(InvalidReason::kInverted, locate_min_det());
       return;
     }
     // Energy can only come from the constraints; the slack covers the staggered-velocity estimate
     // of kinetic energy in a stable explicit scheme (bounded, not growing).
     const double budget = energy_growth_factor * (start_energy + work_in) + 1e-30;
     if (energy + kinetic > budget) {
-      invalidate(InvalidReason::energy_growth, -1);
+      invalidate(InvalidReason::kEnergyGrowth, -1);
       return;
     }
-    if (damping == DampingKind::kinetic_energy_reset) {
+    if (damping == DampingKind::kKineticEnergyReset) {
       if (kinetic < previous_kinetic) {
         for (int a = 0; a < 3; ++a) {
           for (std::int32_t n = 0; n < n_nodes; ++n) {
@@ -580,7 +580,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   s.el.lambda = static_cast<float>(model.material.lame_lambda_pa());
   s.el.mu = static_cast<float>(model.material.lame_mu_pa());
   s.el.count = s.n_padded;
-  const bool neo_hookean = model.material.law == Law::neo_hookean;
+  const bool neo_hookean = model.material.law == Law::kNeoHookean;
   s.kernel = neo_hookean ? detail::element_block_neo_hookean : detail::element_block;
   s.kernel_stress = neo_hookean ? detail::element_block_neo_hookean_stress : detail::element_block_stress;
 
@@ -636,7 +636,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   for (int a = 0; a < 3; ++a) s.rest[a].resize(n_nodes);
   s.relaxation = config.relaxation;
   std::vector<double> fictitious;
-  if (config.relaxation == Relaxation::quasi_static) {
+  if (config.relaxation == Relaxation::kQuasiStatic) {
     const QuasiStaticConfig& q = config.quasi_static;
     if (q.node_mass_kg.empty()) {
       fictitious = gershgorin_masses(model, dt, q.mass_safety);
@@ -715,7 +715,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     const double extent = model.bounds_m.isEmpty() ? 0.0 : model.bounds_m.sizes().maxCoeff();
     alpha = extent > 0.0 ? M_PI * c_shear / extent : 0.0;
   }
-  if (s.relaxation == Relaxation::dynamic) {
+  if (s.relaxation == Relaxation::kDynamic) {
     s.damping_per_s = alpha;
     const double half = 0.5 * alpha * dt;
     s.damp_keep = static_cast<float>((1.0 - half) / (1.0 + half));
@@ -723,7 +723,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     // A mass-proportional coefficient critical for the slowest mode decays it at about sqrt(keep)
     // per step, the rate of the equivalent two-term iteration; 0.5 alpha is the mode it is critical for.
     s.slowest_mode_rad_s = 0.5 * alpha;
-    s.predicted_rate = s.damping == DampingKind::kinetic_energy_reset ? 1.0 : std::sqrt(static_cast<double>(s.damp_keep));
+    s.predicted_rate = s.damping == DampingKind::kKineticEnergyReset ? 1.0 : std::sqrt(static_cast<double>(s.damp_keep));
   }
   s.energy_growth_factor = config.energy_growth_factor;
   for (auto& e : s.element_sums) {
@@ -748,7 +748,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   nd.mass = s.mass.data();
   nd.inv_mass = s.inv_mass.data();
   nd.alpha = s.alpha.data();
-  const bool reset_damping = s.damping == DampingKind::kinetic_energy_reset;
+  const bool reset_damping = s.damping == DampingKind::kKineticEnergyReset;
   nd.keep = reset_damping ? 1.0f : s.damp_keep;
   nd.gain = reset_damping ? 1.0f : s.damp_gain;
   nd.dt = s.dtf;
@@ -756,7 +756,7 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
   nd.hw_gather = detail::cpu_has_hw_gather();
   s.stats = StepStats{};
   s.stats.valid = true;
-  s.stats.reason = InvalidReason::none;
+  s.stats.reason = InvalidReason::kNone;
 
   s.n_threads = config.threads;
   s.arrivals = std::make_unique<Arrival[]>(static_cast<std::size_t>(s.n_threads));
@@ -789,16 +789,16 @@ int Stepper::threads() const noexcept { return impl_->n_threads; }
 
 TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) noexcept {
   Impl& s = *impl_;
-  if (set < 0 || static_cast<std::size_t>(set) >= s.sets.size()) return TargetStatus::bad_set;
+  if (set < 0 || static_cast<std::size_t>(set) >= s.sets.size()) return TargetStatus::kBadSet;
   SetState& st = s.sets[set];
-  if (targets.size() > st.entries.size()) return TargetStatus::too_many;
+  if (targets.size() > st.entries.size()) return TargetStatus::kTooMany;
   const auto me = static_cast<std::int16_t>(set);
   for (const auto& t : targets) {
-    if (t.node < 0 || t.node >= s.n_nodes) return TargetStatus::bad_node;
-    if (!t.position_m.allFinite()) return TargetStatus::not_finite;
+    if (t.node < 0 || t.node >= s.n_nodes) return TargetStatus::kBadNode;
+    if (!t.position_m.allFinite()) return TargetStatus::kNotFinite;
     for (int a = 0; a < 3; ++a) {
       const std::int16_t o = s.owner[a][t.node];
-      if ((t.axes & (1u << a)) && o >= 0 && o != me) return TargetStatus::conflict;
+      if ((t.axes & (1u << a)) && o >= 0 && o != me) return TargetStatus::kConflict;
     }
   }
   s.release(set);
@@ -815,22 +815,22 @@ TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) 
   st.ramp_step = 0;
   s.alpha[set + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
   s.restart_block();  // the bound so far was for the old targets
-  return TargetStatus::ok;
+  return TargetStatus::kOk;
 }
 
 TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
                                   std::uint8_t axes) noexcept {
   Impl& s = *impl_;
-  if (set < 0 || static_cast<std::size_t>(set) >= s.sets.size()) return TargetStatus::bad_set;
-  if (nodes.size() > s.sets[set].entries.size()) return TargetStatus::too_many;
+  if (set < 0 || static_cast<std::size_t>(set) >= s.sets.size()) return TargetStatus::kBadSet;
+  if (nodes.size() > s.sets[set].entries.size()) return TargetStatus::kTooMany;
   // Build the targets in the set's own entry storage order: validate first, as set_targets does.
   for (const auto n : nodes) {
-    if (n < 0 || n >= s.n_nodes) return TargetStatus::bad_node;
+    if (n < 0 || n >= s.n_nodes) return TargetStatus::kBadNode;
   }
   for (const auto n : nodes) {
     for (int a = 0; a < 3; ++a) {
       const std::int16_t o = s.owner[a][n];
-      if ((axes & (1u << a)) && o >= 0 && o != set) return TargetStatus::conflict;
+      if ((axes & (1u << a)) && o >= 0 && o != set) return TargetStatus::kConflict;
     }
   }
   s.release(set);
@@ -848,14 +848,14 @@ TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
   st.ramp_step = 0;
   s.alpha[set + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
   s.restart_block();
-  return TargetStatus::ok;
+  return TargetStatus::kOk;
 }
 
 bool Stepper::step_n(int n) noexcept { return impl_->run(n); }
 
 double Stepper::stiffen_masses(double det_ref, double exponent, double max_scale) noexcept {
   Impl& s = *impl_;
-  if (s.n_nodes == 0 || s.relaxation != Relaxation::quasi_static || !(det_ref > 0.0) || !(exponent >= 0.0) ||
+  if (s.n_nodes == 0 || s.relaxation != Relaxation::kQuasiStatic || !(det_ref > 0.0) || !(exponent >= 0.0) ||
       !(max_scale >= 1.0)) {
     return s.mass_scale;
   }
@@ -919,7 +919,7 @@ void Stepper::reset() noexcept {
   s.start_energy = 0.0;
   s.stats = StepStats{};
   s.stats.valid = true;
-  s.stats.reason = InvalidReason::none;
+  s.stats.reason = InvalidReason::kNone;
   s.publish_outputs();
 }
 
@@ -982,7 +982,7 @@ bool Stepper::restore_state(const SavedState& in) noexcept {
   s.stats.kinetic_energy_j = 0.0;
   s.stats.constraint_work_j = 0.0;
   s.stats.valid = true;
-  s.stats.reason = InvalidReason::none;
+  s.stats.reason = InvalidReason::kNone;
   s.restart_block();  // the bound is for the targets to come
   s.stats.ramping = false;
   s.publish_outputs();
@@ -1032,10 +1032,10 @@ std::string Stepper::describe_invalid() const {
   if (st.valid) return "";
   std::ostringstream os;
   os << to_string(st.reason) << " at step " << st.step;
-  if (st.reason == InvalidReason::inverted && st.reason_element >= 0) {
+  if (st.reason == InvalidReason::kInverted && st.reason_element >= 0) {
     os << ": element " << st.reason_element << " has det F = " << impl_->det_f[impl_->det_parity][st.reason_element];
   }
-  if (st.reason == InvalidReason::energy_growth) {
+  if (st.reason == InvalidReason::kEnergyGrowth) {
     os << ": strain " << st.strain_energy_j << " J + kinetic " << st.kinetic_energy_j
        << " J against " << st.constraint_work_j << " J supplied by the constraints";
   }

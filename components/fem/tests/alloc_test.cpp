@@ -25,12 +25,12 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
   }
   // Runs 0-3 Saint-Venant-Kirchhoff, 4-7 neo-Hooke (its own element loop).
   for (int run = 0; run < 8; ++run) {
-    m.material.law = run < 4 ? Law::svk : Law::neo_hookean;
+    m.material.law = run < 4 ? Law::kSvk : Law::kNeoHookean;
     const int threads = 1 + run % 2;
     StepperConfig cfg;
     cfg.threads = threads;
     if (run % 4 >= 2) {  // quasi-static relaxation: the same calls, plus its convergence bound
-      cfg.relaxation = Relaxation::quasi_static;
+      cfg.relaxation = Relaxation::kQuasiStatic;
       cfg.quasi_static.held_nodes = bottom;
     }
     cfg.ramp_steps = 20;
@@ -41,16 +41,16 @@ TEST(StepperAllocations, RealTimeCallsAllocateNothing) {
     std::uint64_t allocations = 0;
     double checksum = 0.0;
     {
-      AllocationCounter guard(AllocationCounter::Scope::all_threads);
-      ASSERT_EQ(s.fix_at_rest(0, bottom, kAllAxes), TargetStatus::ok);
-      ASSERT_EQ(s.set_targets(1, top), TargetStatus::ok);
+      AllocationCounter guard(AllocationCounter::Scope::kAllThreads);
+      ASSERT_EQ(s.fix_at_rest(0, bottom, kAllAxes), TargetStatus::kOk);
+      ASSERT_EQ(s.set_targets(1, top), TargetStatus::kOk);
       for (int i = 0; i < 20; ++i) {
         EXPECT_TRUE(s.step_n(10));
         checksum += s.stats().strain_energy_j + s.reaction_n(1).z();
         checksum += s.positions_m()[0].z() + s.displacements_m()[1].z() + s.von_mises_pa()[0];
         checksum += s.stats().settled(1e-5, 1e-3, 1e-9) ? 1.0 : 0.0;
       }
-      ASSERT_EQ(s.set_targets(1, std::span<const NodeTarget>(top).first(top.size() / 2)), TargetStatus::ok);
+      ASSERT_EQ(s.set_targets(1, std::span<const NodeTarget>(top).first(top.size() / 2)), TargetStatus::kOk);
       EXPECT_TRUE(s.step());
       s.save_state(saved);
       EXPECT_TRUE(s.restore_state(saved));

@@ -32,8 +32,8 @@ inline void relax_uniaxial_cube(Stepper& s, const Model& m, double L, int axis, 
   cfg.ramp_steps = 300;
   cfg.sets = {{"symmetry", symmetry.size()}, {"face", face.size()}};
   s.configure(m, cfg);
-  ASSERT_EQ(s.set_targets(0, symmetry), TargetStatus::ok);
-  ASSERT_EQ(s.set_targets(1, face), TargetStatus::ok);
+  ASSERT_EQ(s.set_targets(0, symmetry), TargetStatus::kOk);
+  ASSERT_EQ(s.set_targets(1, face), TargetStatus::kOk);
   while (s.stats().step < 2'000'000 && (s.stats().step <= cfg.ramp_steps || s.stats().residual > 1e-6)) {
     ASSERT_TRUE(s.step_n(50)) << s.describe_invalid();
   }

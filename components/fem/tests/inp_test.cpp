@@ -133,15 +133,15 @@ TEST(InpReader, NeoHookeIsMappedBackToYoungsModulusAndPoissonsRatio) {
   line << std::setprecision(17) << kidney.neo_hooke_c10_pa() << ", " << kidney.neo_hooke_d1_per_pa();
   const std::string deck = replace_line(replace_line(kDeck, 24, "*HYPERELASTIC, NEO HOOKE"), 25, line.str());
   const Deck d = parse_inp(deck, "case.inp");
-  EXPECT_EQ(d.material.law, Law::neo_hookean);
+  EXPECT_EQ(d.material.law, Law::kNeoHookean);
   EXPECT_NEAR(d.material.youngs_modulus_pa, 1500.0, 1e-9);
   EXPECT_NEAR(d.material.poisson_ratio, 0.45, 1e-12);
   EXPECT_NEAR(d.material.lame_mu_pa(), 2.0 * kidney.neo_hooke_c10_pa(), 1e-9);
   EXPECT_NEAR(d.material.bulk_modulus_pa(), 2.0 / kidney.neo_hooke_d1_per_pa(), 1e-6);
-  EXPECT_EQ(build_deck_model(d, BuildOptions{}).material.law, Law::neo_hookean);
+  EXPECT_EQ(build_deck_model(d, BuildOptions{}).material.law, Law::kNeoHookean);
   // Keyword case and spacing as other tools write them; *ELASTIC stays Saint-Venant-Kirchhoff.
-  EXPECT_EQ(parse_inp(replace_line(deck, 24, "*Hyperelastic, neo hooke"), "case.inp").material.law, Law::neo_hookean);
-  EXPECT_EQ(parse_inp(kDeck, "case.inp").material.law, Law::svk);
+  EXPECT_EQ(parse_inp(replace_line(deck, 24, "*Hyperelastic, neo hooke"), "case.inp").material.law, Law::kNeoHookean);
+  EXPECT_EQ(parse_inp(kDeck, "case.inp").material.law, Law::kSvk);
 }
 
 TEST(InpReader, BadHyperelasticIsRefused) {

@@ -22,9 +22,9 @@ TEST(Materials, ShippedFileHoldsSeedTableOne) {
   EXPECT_EQ(b.poisson_ratio, 0.48);
   EXPECT_EQ(k.name, "kidney");
   // Neo-Hookean: SVK inverts under the presses that reach red (decision 0307).
-  EXPECT_EQ(s.law, Law::neo_hookean);
-  EXPECT_EQ(k.law, Law::neo_hookean);
-  EXPECT_EQ(b.law, Law::neo_hookean);
+  EXPECT_EQ(s.law, Law::kNeoHookean);
+  EXPECT_EQ(k.law, Law::kNeoHookean);
+  EXPECT_EQ(b.law, Law::kNeoHookean);
 }
 
 std::filesystem::path write_materials(const std::string& body) {
@@ -82,8 +82,8 @@ TEST(Materials, LawIsReadPerMaterial) {
   const auto d = write_materials(
       "  a:\n    density_kg_m3: 1000\n    youngs_modulus_pa: 1500\n    poisson_ratio: 0.45\n    law: neo_hookean\n"
       "  b:\n    density_kg_m3: 1000\n    youngs_modulus_pa: 1500\n    poisson_ratio: 0.45\n    law: svk\n");
-  EXPECT_EQ(load_material("a", d).law, Law::neo_hookean);
-  EXPECT_EQ(load_material("b", d).law, Law::svk);
+  EXPECT_EQ(load_material("a", d).law, Law::kNeoHookean);
+  EXPECT_EQ(load_material("b", d).law, Law::kSvk);
   EXPECT_EQ(load_material("a", d).youngs_modulus_pa, 1500.0);
 }
 
@@ -94,7 +94,7 @@ TEST(MaterialsBadInput, UnknownLawOrIncompressibleNeoHookeIsAnError) {
   expect_config_error("  x:\n    density_kg_m3: 1000\n    youngs_modulus_pa: 10\n    poisson_ratio: 0.5\n    law: neo_hookean\n",
                       {":5:", "materials.x.poisson_ratio", "neo_hookean", "incompressible", "0.5"});
   // Material::validate names the law too (models built in code, decks).
-  Material m{"gel", 1000.0, 1500.0, 0.5, Law::neo_hookean};
+  Material m{"gel", 1000.0, 1500.0, 0.5, Law::kNeoHookean};
   try {
     m.validate();
     ADD_FAILURE() << "nu = 0.5 accepted";

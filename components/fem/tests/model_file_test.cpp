@@ -39,10 +39,10 @@ void expect_refused(const std::filesystem::path& f, const std::string& what) {
 TEST(ModelFile, MaterialLawIsKept) {
   const auto d = test::temp_dir();
   Model m = small_model();
-  EXPECT_EQ(m.material.law, Law::svk);
-  m.material.law = Law::neo_hookean;
+  EXPECT_EQ(m.material.law, Law::kSvk);
+  m.material.law = Law::kNeoHookean;
   save_model(d / "nh.ttm", m);
-  EXPECT_EQ(load_model(d / "nh.ttm").material.law, Law::neo_hookean);
+  EXPECT_EQ(load_model(d / "nh.ttm").material.law, Law::kNeoHookean);
 }
 
 // `prepare --out DIR`: the message says the path is a directory (it used to end "(Success)"), and

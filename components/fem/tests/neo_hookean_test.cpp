@@ -20,7 +20,7 @@ namespace {
 using Mat3 = Eigen::Matrix3d;
 using Ref = ReferenceStepper<double>;
 
-const Material kKidneyNh{"kidney", 1000.0, 1500.0, 0.45, Law::neo_hookean};
+const Material kKidneyNh{"kidney", 1000.0, 1500.0, 0.45, Law::kNeoHookean};
 
 // W(C) written from the CalculiX/Abaqus form, independently of the stress code:
 // C10 (J^-2/3 I1 - 3) + (J - 1)^2 / D1 with J = sqrt(det C).
@@ -31,11 +31,11 @@ double energy_of_c(const Material& m, const Mat3& C) {
 }
 
 Mat3 nh_stress(const Mat3& F, double* w = nullptr) {
-  return Ref::second_piola_kirchhoff(Law::neo_hookean, kKidneyNh.lame_lambda_pa(), kKidneyNh.lame_mu_pa(), F, w);
+  return Ref::second_piola_kirchhoff(Law::kNeoHookean, kKidneyNh.lame_lambda_pa(), kKidneyNh.lame_mu_pa(), F, w);
 }
 
 Mat3 svk_stress(const Mat3& F) {
-  return Ref::second_piola_kirchhoff(Law::svk, kKidneyNh.lame_lambda_pa(), kKidneyNh.lame_mu_pa(), F, nullptr);
+  return Ref::second_piola_kirchhoff(Law::kSvk, kKidneyNh.lame_lambda_pa(), kKidneyNh.lame_mu_pa(), F, nullptr);
 }
 
 Mat3 random_matrix(std::mt19937& rng, double scale) {
@@ -136,7 +136,7 @@ void expect_kernel_matches_reference(const Model& m, std::vector<Eigen::Vector3d
 
 TEST(NeoHookeanKernel, ForcesMatchTheReferenceUnderLargeStrain) {
   const Model m = nh_box();
-  ASSERT_EQ(m.material.law, Law::neo_hookean);
+  ASSERT_EQ(m.material.law, Law::kNeoHookean);
   std::vector<Eigen::Vector3d> u(m.mesh.nodes_m.size());
   // A smooth nonlinear field with 20% strains, and a 35% compression with lateral bulge.
   for (std::size_t i = 0; i < u.size(); ++i) {
@@ -196,7 +196,7 @@ TEST(NeoHookeanKernel, InversionIsReportedNotNaN) {
   TetMesh mesh;
   mesh.nodes_m = {{0, 0, 0}, {0.01, 0, 0}, {0, 0.01, 0}, {0, 0, 0.01}};
   mesh.tets = {{0, 1, 2, 3}};
-  for (const Law law : {Law::svk, Law::neo_hookean}) {
+  for (const Law law : {Law::kSvk, Law::kNeoHookean}) {
     Material mat = kKidneyNh;
     mat.law = law;
     const Model m = build_model("tet", mesh, mat, {});
@@ -211,9 +211,9 @@ TEST(NeoHookeanKernel, InversionIsReportedNotNaN) {
       if (n == 3) p.z() = -0.005f;
       t.push_back({n, p, kAllAxes});
     }
-    ASSERT_EQ(s.set_targets(0, t), TargetStatus::ok);
+    ASSERT_EQ(s.set_targets(0, t), TargetStatus::kOk);
     EXPECT_FALSE(s.step_n(3)) << to_string(law);
-    EXPECT_EQ(s.stats().reason, InvalidReason::inverted) << to_string(law) << ": " << s.describe_invalid();
+    EXPECT_EQ(s.stats().reason, InvalidReason::kInverted) << to_string(law) << ": " << s.describe_invalid();
     EXPECT_EQ(s.stats().reason_element, 0);
     EXPECT_TRUE(s.positions_m().empty());
   }

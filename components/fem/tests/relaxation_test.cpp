@@ -51,10 +51,10 @@ struct Block {
     return cfg;
   }
   void drive(Stepper& s, const std::vector<std::int32_t>& nodes, double dz_m) const {
-    ASSERT_EQ(s.fix_at_rest(0, bottom, kAllAxes), TargetStatus::ok);
+    ASSERT_EQ(s.fix_at_rest(0, bottom, kAllAxes), TargetStatus::kOk);
     std::vector<NodeTarget> t;
     for (auto n : nodes) t.push_back({n, (model.mesh.nodes_m[n] + Eigen::Vector3d(0, 0, dz_m)).cast<float>(), kAxisZ});
-    ASSERT_EQ(s.set_targets(1, t), TargetStatus::ok);
+    ASSERT_EQ(s.set_targets(1, t), TargetStatus::kOk);
   }
 };
 
@@ -121,8 +121,8 @@ TEST(TwoTermDamping, IsTheHeavyBallOptimum) {
 TEST(QuasiStatic, ReachesTheEquilibriumOfThePhysicalDynamicsInFarFewerSteps) {
   const Block b;
   Stepper dyn, qs;
-  dyn.configure(b.model, b.config(Relaxation::dynamic, 2, 300, b.tool));
-  StepperConfig cfg = b.config(Relaxation::quasi_static, 2, 20, b.tool);
+  dyn.configure(b.model, b.config(Relaxation::kDynamic, 2, 300, b.tool));
+  StepperConfig cfg = b.config(Relaxation::kQuasiStatic, 2, 20, b.tool);
   qs.configure(b.model, cfg);
   b.drive(dyn, b.tool, -0.003);
   b.drive(qs, b.tool, -0.003);
@@ -138,7 +138,7 @@ TEST(QuasiStatic, ReachesTheEquilibriumOfThePhysicalDynamicsInFarFewerSteps) {
   const double f_qs = qs.reaction_n(1).z(), f_dyn = dyn.reaction_n(1).z();
   EXPECT_LT(f_qs, 0.0);
   EXPECT_NEAR(f_qs, f_dyn, 2e-3 * std::fabs(f_dyn));
-  EXPECT_EQ(qs.relaxation(), Relaxation::quasi_static);
+  EXPECT_EQ(qs.relaxation(), Relaxation::kQuasiStatic);
   EXPECT_GT(qs.slowest_mode_rad_s(), 0.0);
   EXPECT_GT(qs.predicted_rate(), 0.5);
   EXPECT_LT(qs.predicted_rate(), 1.0);
@@ -149,12 +149,12 @@ TEST(QuasiStatic, ReachesTheEquilibriumOfThePhysicalDynamicsInFarFewerSteps) {
 TEST(QuasiStatic, ErrorBoundHoldsTheTrueError) {
   const Block b;
   Stepper ref, s;
-  ref.configure(b.model, b.config(Relaxation::quasi_static, 1, 20, b.tool));
+  ref.configure(b.model, b.config(Relaxation::kQuasiStatic, 1, 20, b.tool));
   b.drive(ref, b.tool, -0.004);
   ASSERT_GT(settle(ref, 1e-8, 40000), 0);
   ASSERT_TRUE(ref.step_n(500));
   const std::vector<Eigen::Vector3f> u_ref(ref.displacements_m().begin(), ref.displacements_m().end());
-  s.configure(b.model, b.config(Relaxation::quasi_static, 1, 20, b.tool));
+  s.configure(b.model, b.config(Relaxation::kQuasiStatic, 1, 20, b.tool));
   b.drive(s, b.tool, -0.004);
   int finite = 0, under = 0;
   double worst_ratio = 0.0;
@@ -187,7 +187,7 @@ TEST(QuasiStatic, StaysStableUnderLargeStretchAndStrongCompression) {
   const Block b;
   for (const double dz : {+0.009, -0.0075}) {  // the whole top face: 30% stretch, 25% compression
     Stepper s;
-    s.configure(b.model, b.config(Relaxation::quasi_static, 2, 100, b.top));
+    s.configure(b.model, b.config(Relaxation::kQuasiStatic, 2, 100, b.top));
     b.drive(s, b.top, dz);
     const std::int64_t steps = settle(s, 1e-7, 40000);
     ASSERT_GT(steps, 0) << "dz " << dz << ": " << s.describe_invalid();
@@ -203,7 +203,7 @@ TEST(QuasiStatic, StaysStableUnderLargeStretchAndStrongCompression) {
 TEST(QuasiStatic, WarmStartSettlesASmallChangeQuickly) {
   const Block b;
   Stepper s;
-  s.configure(b.model, b.config(Relaxation::quasi_static, 1, 5, b.tool));
+  s.configure(b.model, b.config(Relaxation::kQuasiStatic, 1, 5, b.tool));
   b.drive(s, b.tool, -0.003);
   const std::int64_t cold = settle(s, 1e-6, 20000);
   ASSERT_GT(cold, 0);
@@ -217,7 +217,7 @@ TEST(QuasiStatic, WarmStartSettlesASmallChangeQuickly) {
 TEST(QuasiStatic, MassesMadeLighterNeverAddKineticEnergy) {
   const Block b;
   Stepper s;
-  s.configure(b.model, b.config(Relaxation::quasi_static, 1, 20, b.tool));
+  s.configure(b.model, b.config(Relaxation::kQuasiStatic, 1, 20, b.tool));
   b.drive(s, b.tool, -0.003);
   ASSERT_TRUE(s.step_n(10));
   // Every compressed element's nodes 64x heavier, then the press moving on with them.
@@ -239,7 +239,7 @@ TEST(QuasiStatic, BitIdenticalForOneAndTwoThreads) {
   StepStats st[2];
   for (int t = 1; t <= 2; ++t) {
     Stepper s;
-    s.configure(b.model, b.config(Relaxation::quasi_static, t, 20, b.tool));
+    s.configure(b.model, b.config(Relaxation::kQuasiStatic, t, 20, b.tool));
     b.drive(s, b.tool, -0.003);
     ASSERT_TRUE(s.step_n(333));
     pos[t - 1].assign(s.positions_m().begin(), s.positions_m().end());
@@ -253,7 +253,7 @@ TEST(QuasiStatic, BitIdenticalForOneAndTwoThreads) {
 TEST(QuasiStatic, ConfigureNamesWhatIsMissing) {
   const Block b;
   Stepper s;
-  StepperConfig cfg = b.config(Relaxation::quasi_static, 1, 20, b.tool);
+  StepperConfig cfg = b.config(Relaxation::kQuasiStatic, 1, 20, b.tool);
   cfg.quasi_static.held_nodes.clear();  // nothing held: no slowest mode to damp for
   try {
     s.configure(b.model, cfg);
@@ -263,10 +263,10 @@ TEST(QuasiStatic, ConfigureNamesWhatIsMissing) {
   }
   cfg.quasi_static.omega_min_rad_s = 300.0;  // given explicitly: fine
   EXPECT_NO_THROW(s.configure(b.model, cfg));
-  cfg = b.config(Relaxation::quasi_static, 1, 20, b.tool);
+  cfg = b.config(Relaxation::kQuasiStatic, 1, 20, b.tool);
   cfg.quasi_static.held_axes = {kAxisZ};  // not one per held node
   EXPECT_THROW(s.configure(b.model, cfg), ModelError);
-  cfg = b.config(Relaxation::quasi_static, 1, 20, b.tool);
+  cfg = b.config(Relaxation::kQuasiStatic, 1, 20, b.tool);
   cfg.quasi_static.mass_safety = 0.5;
   EXPECT_THROW(s.configure(b.model, cfg), ModelError);
 }

@@ -23,7 +23,7 @@ inline std::vector<Eigen::Vector3d> stepper_forces(const Model& m, const std::ve
   s.configure(m, cfg);
   for (std::size_t i = 0; i < u.size(); ++i) {
     const NodeTarget t{static_cast<std::int32_t>(i), (m.mesh.nodes_m[i] + u[i]).cast<float>(), kAllAxes};
-    EXPECT_EQ(s.set_targets(static_cast<int>(i), std::span(&t, 1)), TargetStatus::ok);
+    EXPECT_EQ(s.set_targets(static_cast<int>(i), std::span(&t, 1)), TargetStatus::kOk);
   }
   EXPECT_TRUE(s.step_n(2)) << s.describe_invalid();  // first step moves the nodes, second computes forces there
   if (energy != nullptr) *energy = s.stats().strain_energy_j;

@@ -112,7 +112,7 @@ struct Indent {
       return x.z() > 0.03 - 1e-9 && std::fabs(x.x() - 0.015) < 0.006 && std::fabs(x.y() - 0.015) < 0.006;
     });
   }
-  StepperConfig config(int threads, DampingKind kind = DampingKind::mass_proportional) const {
+  StepperConfig config(int threads, DampingKind kind = DampingKind::kMassProportional) const {
     StepperConfig cfg;
     cfg.threads = threads;
     cfg.ramp_steps = 20;
@@ -121,10 +121,10 @@ struct Indent {
     return cfg;
   }
   void apply(Stepper& s, float depth_m) const {
-    ASSERT_EQ(s.fix_at_rest(s.set_index("support"), bottom, kAllAxes), TargetStatus::ok);
+    ASSERT_EQ(s.fix_at_rest(s.set_index("support"), bottom, kAllAxes), TargetStatus::kOk);
     std::vector<NodeTarget> t;
     for (auto n : top) t.push_back({n, (model.mesh.nodes_m[n] - Eigen::Vector3d(0, 0, depth_m)).cast<float>(), kAxisZ});
-    ASSERT_EQ(s.set_targets(s.set_index("tool"), t), TargetStatus::ok);
+    ASSERT_EQ(s.set_targets(s.set_index("tool"), t), TargetStatus::kOk);
   }
 };
 
@@ -136,7 +136,7 @@ TEST(Stepper, BitIdenticalForOneAndTwoThreads) {
   StepStats st[2];
   Eigen::Vector3d reaction[2];
   for (int t = 1; t <= 2; ++t) {
-    for (auto kind : {DampingKind::mass_proportional}) {
+    for (auto kind : {DampingKind::kMassProportional}) {
       Stepper s;
       s.configure(ind.model, ind.config(t, kind));
       ind.apply(s, 0.003f);
@@ -222,7 +222,7 @@ TEST(Stepper, MasksPrescribeOnlyTheirAxesAndZeroIsPrescribed) {
   h.configure(ind.model, cfg);
   ind.apply(h, 0.004f);
   const NodeTarget hold{free_node[0], ind.model.mesh.nodes_m[free_node[0]].cast<float>(), kAxisX};
-  ASSERT_EQ(h.set_targets(h.set_index("hold"), std::span(&hold, 1)), TargetStatus::ok);
+  ASSERT_EQ(h.set_targets(h.set_index("hold"), std::span(&hold, 1)), TargetStatus::kOk);
   ASSERT_TRUE(h.step_n(400));
   EXPECT_EQ(h.displacements_m()[free_node[0]].x(), 0.0f);
   EXPECT_GT(std::fabs(h.displacements_m()[free_node[0]].z()), 1e-5f);
@@ -256,22 +256,22 @@ TEST(Stepper, TargetErrorsChangeNothing) {
   const int small = s.set_index("small");
   EXPECT_EQ(s.set_index("nope"), -1);
   const NodeTarget ok{ind.top[0] + 1000000, Eigen::Vector3f::Zero(), kAllAxes};
-  EXPECT_EQ(s.set_targets(99, std::span(&ok, 1)), TargetStatus::bad_set);
-  EXPECT_EQ(s.set_targets(-1, std::span(&ok, 1)), TargetStatus::bad_set);
-  EXPECT_EQ(s.set_targets(small, std::span(&ok, 1)), TargetStatus::bad_node);
+  EXPECT_EQ(s.set_targets(99, std::span(&ok, 1)), TargetStatus::kBadSet);
+  EXPECT_EQ(s.set_targets(-1, std::span(&ok, 1)), TargetStatus::kBadSet);
+  EXPECT_EQ(s.set_targets(small, std::span(&ok, 1)), TargetStatus::kBadNode);
   const NodeTarget two[2] = {{1, {}, kAllAxes}, {2, {}, kAllAxes}};
-  EXPECT_EQ(s.set_targets(small, two), TargetStatus::too_many);
+  EXPECT_EQ(s.set_targets(small, two), TargetStatus::kTooMany);
   const NodeTarget nan{ind.top[1], Eigen::Vector3f(NAN, 0, 0), kAxisX};
-  EXPECT_EQ(s.set_targets(small, std::span(&nan, 1)), TargetStatus::not_finite);
+  EXPECT_EQ(s.set_targets(small, std::span(&nan, 1)), TargetStatus::kNotFinite);
   const NodeTarget clash{ind.top[1], Eigen::Vector3f::Zero(), kAxisZ};  // z is the tool's
-  EXPECT_EQ(s.set_targets(small, std::span(&clash, 1)), TargetStatus::conflict);
+  EXPECT_EQ(s.set_targets(small, std::span(&clash, 1)), TargetStatus::kConflict);
   const NodeTarget other_axis{ind.top[1], ind.model.mesh.nodes_m[ind.top[1]].cast<float>(), kAxisX};
-  EXPECT_EQ(s.set_targets(small, std::span(&other_axis, 1)), TargetStatus::ok);  // x is free
+  EXPECT_EQ(s.set_targets(small, std::span(&other_axis, 1)), TargetStatus::kOk);  // x is free
   // The tool still drives its nodes.
   ASSERT_TRUE(s.step_n(30));
   EXPECT_FLOAT_EQ(s.displacements_m()[ind.top[1]].z(), -0.001f);
   EXPECT_EQ(s.displacements_m()[ind.top[1]].x(), 0.0f);
-  EXPECT_EQ(std::string(to_string(TargetStatus::conflict)), "component already prescribed by another set");
+  EXPECT_EQ(std::string(to_string(TargetStatus::kConflict)), "component already prescribed by another set");
 }
 
 TEST(Stepper, ReleasedNodesBecomeFree) {
@@ -280,7 +280,7 @@ TEST(Stepper, ReleasedNodesBecomeFree) {
   s.configure(ind.model, ind.config(1));
   ind.apply(s, 0.003f);
   ASSERT_TRUE(s.step_n(200));
-  ASSERT_EQ(s.set_targets(s.set_index("tool"), {}), TargetStatus::ok);
+  ASSERT_EQ(s.set_targets(s.set_index("tool"), {}), TargetStatus::kOk);
   for (int i = 0; i < 100; ++i) ASSERT_TRUE(s.step_n(20));
   // With the tool gone the body springs back to rest.
   EXPECT_LT(s.stats().max_displacement_m, 1e-5);
@@ -296,7 +296,7 @@ TEST(StepperValidity, NaNIsDetectedAndNeverHandedOut) {
   s.add_velocity(ind.top[0] + 3, Eigen::Vector3f(NAN, 0, 0));
   EXPECT_FALSE(s.step_n(5));
   EXPECT_FALSE(s.stats().valid);
-  EXPECT_EQ(s.stats().reason, InvalidReason::not_finite);
+  EXPECT_EQ(s.stats().reason, InvalidReason::kNotFinite);
   EXPECT_TRUE(s.positions_m().empty());
   EXPECT_TRUE(s.displacements_m().empty());
   EXPECT_TRUE(s.von_mises_pa().empty());
@@ -373,14 +373,14 @@ TEST(StepperValidity, InversionIsDetectedNamingTheElement) {
   s.configure(ind.model, cfg);
   ind.apply(s, 0.02f);  // pushes the tool nodes 4 element layers deep at once
   EXPECT_FALSE(s.step_n(3));
-  EXPECT_EQ(s.stats().reason, InvalidReason::inverted);
+  EXPECT_EQ(s.stats().reason, InvalidReason::kInverted);
   EXPECT_GE(s.stats().reason_element, 0);
   EXPECT_NE(s.describe_invalid().find("element " + std::to_string(s.stats().reason_element)), std::string::npos);
 }
 
 TEST(StepperValidity, TwiceTheCriticalStepIsReportedUnstable) {
   const Indent ind;
-  for (auto kind : {DampingKind::kinetic_energy_reset, DampingKind::mass_proportional}) {
+  for (auto kind : {DampingKind::kKineticEnergyReset, DampingKind::kMassProportional}) {
     StepperConfig cfg = ind.config(1, kind);
     cfg.time_step_s = 2.0 * ind.model.critical_time_step_s;
     Stepper s;
@@ -389,7 +389,7 @@ TEST(StepperValidity, TwiceTheCriticalStepIsReportedUnstable) {
     bool valid = true;
     for (int i = 0; i < 200 && valid; ++i) valid = s.step_n(10);
     EXPECT_FALSE(valid);
-    EXPECT_NE(s.stats().reason, InvalidReason::none);
+    EXPECT_NE(s.stats().reason, InvalidReason::kNone);
     EXPECT_TRUE(s.positions_m().empty());
     // The stable step runs the same loading through.
     cfg.time_step_s = 0.0;

@@ -96,16 +96,16 @@ void FeatureSet::gather(const ForceFeatures& all, double* out) const noexcept {
 
 ForceFeatures FeatureTracker::update(std::int64_t timestamp_ns, const FemQuantities& q) noexcept {
   ForceFeatures f;
-  f[Feature::force_n] = q.force_n;
-  f[Feature::depth_m] = q.depth_m;
-  f[Feature::von_mises_pa] = q.von_mises_pa;
-  f[Feature::strain_energy_j] = q.strain_energy_j;
+  f[Feature::kForceN] = q.force_n;
+  f[Feature::kDepthM] = q.depth_m;
+  f[Feature::kVonMisesPa] = q.von_mises_pa;
+  f[Feature::kStrainEnergyJ] = q.strain_energy_j;
   if (has_previous_ && timestamp_ns > previous_ns_) {
     const double inv_dt = 1e9 / static_cast<double>(timestamp_ns - previous_ns_);
-    f[Feature::force_rate_n_per_s] = (q.force_n - previous_.force_n) * inv_dt;
-    f[Feature::depth_rate_m_per_s] = (q.depth_m - previous_.depth_m) * inv_dt;
-    f[Feature::von_mises_rate_pa_per_s] = (q.von_mises_pa - previous_.von_mises_pa) * inv_dt;
-    f[Feature::strain_energy_rate_j_per_s] = (q.strain_energy_j - previous_.strain_energy_j) * inv_dt;
+    f[Feature::kForceRateNPerS] = (q.force_n - previous_.force_n) * inv_dt;
+    f[Feature::kDepthRateMPerS] = (q.depth_m - previous_.depth_m) * inv_dt;
+    f[Feature::kVonMisesRatePaPerS] = (q.von_mises_pa - previous_.von_mises_pa) * inv_dt;
+    f[Feature::kStrainEnergyRateJPerS] = (q.strain_energy_j - previous_.strain_energy_j) * inv_dt;
     f.rates_valid = true;
   }
   has_previous_ = true;

@@ -16,11 +16,11 @@ namespace {
 
 std::string level_key(Level l) {
   switch (l) {
-    case Level::risk_free: return "risk_free";
-    case Level::minimal_risk: return "minimal_risk";
-    case Level::potential_risk: return "potential_risk";
-    case Level::risk: return "risk";
-    case Level::unknown: break;
+    case Level::kRiskFree: return "risk_free";
+    case Level::kMinimalRisk: return "minimal_risk";
+    case Level::kPotentialRisk: return "potential_risk";
+    case Level::kRisk: return "risk";
+    case Level::kUnknown: break;
   }
   return "unknown";
 }
@@ -34,7 +34,7 @@ Level level_from_key(const std::string& k) {
   for (std::size_t i = 0; i < kLevelCount; ++i) {
     if (level_keys()[i] == k) return static_cast<Level>(i);
   }
-  return Level::unknown;
+  return Level::kUnknown;
 }
 
 void emit_vector(YAML::Emitter& out, const std::string& key, const std::vector<double>& v) {
@@ -91,7 +91,7 @@ void LabelModel::validate() const {
     }
     if (!cov.isApprox(cov.transpose(), 1e-9)) fail(name + ": covariance is not symmetric");
     if (Eigen::LLT<Eigen::MatrixXd>(cov).info() != Eigen::Success) fail(name + ": covariance is not positive definite");
-    if (component_level[cu] == Level::unknown) fail(name + ": mapped to no level");
+    if (component_level[cu] == Level::kUnknown) fail(name + ": mapped to no level");
   }
   if (std::abs(sum - 1.0) > 1e-6) fail("mixture weights sum to " + std::to_string(sum) + ", expected 1");
   if (!(ood_max_mahalanobis2 > 0.0) || !std::isfinite(ood_max_mahalanobis2)) {

@@ -15,30 +15,30 @@ namespace tt::labelling {
 
 const char* reason_text(UnknownReason r) noexcept {
   switch (r) {
-    case UnknownReason::none: return "none";
-    case UnknownReason::not_configured: return "labeller not configured";
-    case UnknownReason::no_pose: return "no camera pose";
-    case UnknownReason::fem_invalid: return "FEM state invalid";
-    case UnknownReason::fem_not_settled: return "FEM not settled";
-    case UnknownReason::no_correspondences: return "no correspondences";
-    case UnknownReason::non_finite_input: return "non-finite FEM quantities";
-    case UnknownReason::no_history: return "no previous valid frame for first differences";
-    case UnknownReason::outside_training_data: return "outside training data";
+    case UnknownReason::kNone: return "none";
+    case UnknownReason::kNotConfigured: return "labeller not configured";
+    case UnknownReason::kNoPose: return "no camera pose";
+    case UnknownReason::kFemInvalid: return "FEM state invalid";
+    case UnknownReason::kFemNotSettled: return "FEM not settled";
+    case UnknownReason::kNoCorrespondences: return "no correspondences";
+    case UnknownReason::kNonFiniteInput: return "non-finite FEM quantities";
+    case UnknownReason::kNoHistory: return "no previous valid frame for first differences";
+    case UnknownReason::kOutsideTrainingData: return "outside training data";
   }
   return "invalid reason";
 }
 
 UnknownReason upstream_reason(const LabelInput& in) noexcept {
   const FemQuantities& q = in.fem;
-  if (!in.pose_valid) return UnknownReason::no_pose;
-  if (!in.fem_valid) return UnknownReason::fem_invalid;
-  if (!in.fem_settled) return UnknownReason::fem_not_settled;
-  if (in.correspondences <= 0) return UnknownReason::no_correspondences;
+  if (!in.pose_valid) return UnknownReason::kNoPose;
+  if (!in.fem_valid) return UnknownReason::kFemInvalid;
+  if (!in.fem_settled) return UnknownReason::kFemNotSettled;
+  if (in.correspondences <= 0) return UnknownReason::kNoCorrespondences;
   if (!std::isfinite(q.force_n) || !std::isfinite(q.depth_m) || !std::isfinite(q.von_mises_pa) ||
       !std::isfinite(q.strain_energy_j)) {
-    return UnknownReason::non_finite_input;
+    return UnknownReason::kNonFiniteInput;
   }
-  return UnknownReason::none;
+  return UnknownReason::kNone;
 }
 
 LabellerOptions read_labeller_options(config::Section& s) {
@@ -93,8 +93,8 @@ void Labeller::configure(const LabelModel& model, const LabellerOptions& options
 
 void Labeller::reset() noexcept {
   tracker_.reset();
-  shown_ = Level::unknown;
-  candidate_ = Level::unknown;
+  shown_ = Level::kUnknown;
+  candidate_ = Level::kUnknown;
   candidate_frames_ = 0;
   posterior_.fill(0.0);
 }
@@ -104,13 +104,13 @@ LabelOutput Labeller::decide(const LabelInput& in) noexcept {
   out.timestamp_ns = in.timestamp_ns;
   const auto unknown = [&](UnknownReason r) {
     out.reason = r;
-    out.raw_level = Level::unknown;
+    out.raw_level = Level::kUnknown;
     return out;
   };
-  if (!configured_) return unknown(UnknownReason::not_configured);
+  if (!configured_) return unknown(UnknownReason::kNotConfigured);
   const FemQuantities& q = in.fem;
   const UnknownReason upstream = upstream_reason(in);
-  if (upstream != UnknownReason::none) {
+  if (upstream != UnknownReason::kNone) {
     tracker_.reset();  // no first difference may span an untrusted frame
     posterior_.fill(0.0);
     return unknown(upstream);
@@ -121,7 +121,7 @@ LabelOutput Labeller::decide(const LabelInput& in) noexcept {
   out.force_n = std::max(0.0, force_.apply(q.force_n));
   if (features_.needs_rates() && !f.rates_valid) {
     posterior_.fill(0.0);
-    return unknown(UnknownReason::no_history);
+    return unknown(UnknownReason::kNoHistory);
   }
 
   Vec z{};
@@ -150,7 +150,7 @@ LabelOutput Labeller::decide(const LabelInput& in) noexcept {
   out.min_mahalanobis2 = min_m2;
   if (!(min_m2 <= ood_max_mahalanobis2_)) {
     posterior_.fill(0.0);
-    return unknown(UnknownReason::outside_training_data);
+    return unknown(UnknownReason::kOutsideTrainingData);
   }
   double sum = 0.0;
   for (int c = 0; c < k_; ++c) {
@@ -170,16 +170,16 @@ LabelOutput Labeller::decide(const LabelInput& in) noexcept {
   }
   out.raw_level = static_cast<Level>(best);
   out.confidence = out.level_probability[best];
-  out.reason = UnknownReason::none;
+  out.reason = UnknownReason::kNone;
   return out;
 }
 
 void Labeller::apply_hysteresis(LabelOutput& out) noexcept {
   const Level raw = out.raw_level;
-  if (raw == Level::unknown) {
-    shown_ = Level::unknown;  // never keep showing a colour the current frame does not support
+  if (raw == Level::kUnknown) {
+    shown_ = Level::kUnknown;  // never keep showing a colour the current frame does not support
     candidate_frames_ = 0;
-  } else if (options_.hysteresis_frames <= 1 || shown_ == Level::unknown || raw == shown_) {
+  } else if (options_.hysteresis_frames <= 1 || shown_ == Level::kUnknown || raw == shown_) {
     shown_ = raw;
     candidate_frames_ = 0;
   } else if (options_.immediate_escalation && level_index(raw) > level_index(shown_)) {

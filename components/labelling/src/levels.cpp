@@ -10,31 +10,31 @@ namespace tt::labelling {
 
 const char* level_name(Level l) noexcept {
   switch (l) {
-    case Level::risk_free: return "risk-free";
-    case Level::minimal_risk: return "minimal risk";
-    case Level::potential_risk: return "potential risk";
-    case Level::risk: return "risk";
-    case Level::unknown: return "unknown";
+    case Level::kRiskFree: return "risk-free";
+    case Level::kMinimalRisk: return "minimal risk";
+    case Level::kPotentialRisk: return "potential risk";
+    case Level::kRisk: return "risk";
+    case Level::kUnknown: return "unknown";
   }
   return "invalid";
 }
 
 const char* level_colour(Level l) noexcept {
   switch (l) {
-    case Level::risk_free: return "green";
-    case Level::minimal_risk: return "yellow";
-    case Level::potential_risk: return "orange";
-    case Level::risk: return "red";
-    case Level::unknown: return "none";
+    case Level::kRiskFree: return "green";
+    case Level::kMinimalRisk: return "yellow";
+    case Level::kPotentialRisk: return "orange";
+    case Level::kRisk: return "red";
+    case Level::kUnknown: return "none";
   }
   return "none";
 }
 
 Level ForceThresholds::level_of(double force_n) const noexcept {
-  if (force_n >= risk_n) return Level::risk;
-  if (force_n >= potential_risk_n) return Level::potential_risk;
-  if (force_n >= minimal_risk_n) return Level::minimal_risk;
-  return Level::risk_free;
+  if (force_n >= risk_n) return Level::kRisk;
+  if (force_n >= potential_risk_n) return Level::kPotentialRisk;
+  if (force_n >= minimal_risk_n) return Level::kMinimalRisk;
+  return Level::kRiskFree;
 }
 
 void ForceThresholds::validate() const {

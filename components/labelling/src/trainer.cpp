@@ -9,33 +9,33 @@
 
 namespace tt::labelling {
 
-const char* fit_mode_name(FitMode m) noexcept { return m == FitMode::joint ? "joint" : "per_level"; }
+const char* fit_mode_name(FitMode m) noexcept { return m == FitMode::kJoint ? "joint" : "per_level"; }
 
 FitMode fit_mode_from_name(const std::string& name) {
-  if (name == "joint") return FitMode::joint;
-  if (name == "per_level") return FitMode::per_level;
+  if (name == "joint") return FitMode::kJoint;
+  if (name == "per_level") return FitMode::kPerLevel;
   throw std::invalid_argument("unknown fit mode '" + name + "' (expected joint or per_level)");
 }
 
 const char* calibration_mode_name(ForceCalibrationMode m) noexcept {
   switch (m) {
-    case ForceCalibrationMode::none: return "none";
-    case ForceCalibrationMode::gain: return "gain";
-    case ForceCalibrationMode::affine: return "affine";
+    case ForceCalibrationMode::kNone: return "none";
+    case ForceCalibrationMode::kGain: return "gain";
+    case ForceCalibrationMode::kAffine: return "affine";
   }
   return "invalid";
 }
 
 ForceCalibrationMode calibration_mode_from_name(const std::string& name) {
-  if (name == "none") return ForceCalibrationMode::none;
-  if (name == "gain") return ForceCalibrationMode::gain;
-  if (name == "affine") return ForceCalibrationMode::affine;
+  if (name == "none") return ForceCalibrationMode::kNone;
+  if (name == "gain") return ForceCalibrationMode::kGain;
+  if (name == "affine") return ForceCalibrationMode::kAffine;
   throw std::invalid_argument("unknown force calibration '" + name + "' (expected none, gain or affine)");
 }
 
 FeatureSet default_features() {
-  return FeatureSet::from_mask(static_cast<std::uint8_t>((1U << static_cast<unsigned>(Feature::force_n)) |
-                                                         (1U << static_cast<unsigned>(Feature::depth_m))));
+  return FeatureSet::from_mask(static_cast<std::uint8_t>((1U << static_cast<unsigned>(Feature::kForceN)) |
+                                                         (1U << static_cast<unsigned>(Feature::kDepthM))));
 }
 
 namespace {
@@ -107,7 +107,7 @@ std::vector<Level> map_components_to_levels(const Eigen::MatrixXd& resp, const s
     const auto l = level_index(truth[i]);
     for (std::size_t c = 0; c < k; ++c) mass[c][l] += resp(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c));
   }
-  std::vector<Level> out(k, Level::unknown);
+  std::vector<Level> out(k, Level::kUnknown);
   std::vector<bool> massive(k, false);
   for (std::size_t c = 0; c < k; ++c) {
     double total = 0.0;
@@ -137,7 +137,7 @@ std::vector<Level> map_components_to_levels(const Eigen::MatrixXd& resp, const s
         out[c] = out[o];
       }
     }
-    if (out[c] == Level::unknown) throw std::invalid_argument("component map: no component received training mass");
+    if (out[c] == Level::kUnknown) throw std::invalid_argument("component map: no component received training mass");
   }
   return out;
 }
@@ -172,8 +172,8 @@ LabelModel train_label_model(const std::string& tissue, const ForceThresholds& t
     z.col(j) = (data.x.col(j).array() - mean) / scale;
   }
 
-  const int force_col = o.features.index_of(Feature::force_n);
-  if (o.fit == FitMode::joint) {
+  const int force_col = o.features.index_of(Feature::kForceN);
+  if (o.fit == FitMode::kJoint) {
     const EmResult em = fit_em(z, o.em);
     m.mixture = em.mixture;
     m.training.iterations = em.iterations;
@@ -253,9 +253,9 @@ LabelModel train_label_model(const std::string& tissue, const ForceThresholds& t
     sy += data.true_force_n[i];
   }
   const double nn = static_cast<double>(n);
-  if (o.calibration == ForceCalibrationMode::gain && sxx > 0.0 && sxy > 0.0) {
+  if (o.calibration == ForceCalibrationMode::kGain && sxx > 0.0 && sxy > 0.0) {
     m.force.gain = sxy / sxx;
-  } else if (o.calibration == ForceCalibrationMode::affine) {
+  } else if (o.calibration == ForceCalibrationMode::kAffine) {
     const double den = nn * sxx - sx * sx;
     if (den > 0.0) {
       const double gain = (nn * sxy - sx * sy) / den;
@@ -293,7 +293,7 @@ Evaluation evaluate(const LabelModel& model, const LabellerOptions& options, con
       e.peak_true_force_n = std::max(e.peak_true_force_n, fr.true_force_n);
       ++e.confusion[level_index(truth)][level_index(out.level)];
       if (out.level != truth) ++e.errors;
-      if (out.level == Level::unknown) {
+      if (out.level == Level::kUnknown) {
         ++e.unknown;
         ++e.unknown_by_reason[static_cast<std::size_t>(out.reason)];
       }

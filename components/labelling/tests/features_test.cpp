@@ -14,9 +14,9 @@ TEST(FeatureSet, ParsesNamesInFeatureOrderAndGathers) {
   const auto s = tl::FeatureSet::parse("strain_energy_j, force_n");
   EXPECT_EQ(s.size(), 2U);
   EXPECT_EQ(s.to_string(), "force_n,strain_energy_j");
-  EXPECT_EQ(s.index_of(tl::Feature::force_n), 0);
-  EXPECT_EQ(s.index_of(tl::Feature::strain_energy_j), 1);
-  EXPECT_EQ(s.index_of(tl::Feature::depth_m), -1);
+  EXPECT_EQ(s.index_of(tl::Feature::kForceN), 0);
+  EXPECT_EQ(s.index_of(tl::Feature::kStrainEnergyJ), 1);
+  EXPECT_EQ(s.index_of(tl::Feature::kDepthM), -1);
   EXPECT_FALSE(s.needs_rates());
   tl::ForceFeatures f;
   for (std::size_t i = 0; i < tl::kFeatureCount; ++i) f.values[i] = 10.0 + static_cast<double>(i);
@@ -45,11 +45,11 @@ TEST(FeatureTracker, RatesAreDifferencesOverTheFrameIntervalAndResetBreaksThem) 
   EXPECT_FALSE(f.rates_valid);
   f = t.update(1'050'000'000, {1.5, 0.003, 140.0, 3e-4});  // 50 ms later
   ASSERT_TRUE(f.rates_valid);
-  EXPECT_NEAR(f[tl::Feature::force_rate_n_per_s], 10.0, 1e-9);
-  EXPECT_NEAR(f[tl::Feature::depth_rate_m_per_s], 0.02, 1e-12);
-  EXPECT_NEAR(f[tl::Feature::von_mises_rate_pa_per_s], 800.0, 1e-9);
-  EXPECT_NEAR(f[tl::Feature::strain_energy_rate_j_per_s], 4e-3, 1e-12);
-  EXPECT_EQ(f[tl::Feature::force_n], 1.5);
+  EXPECT_NEAR(f[tl::Feature::kForceRateNPerS], 10.0, 1e-9);
+  EXPECT_NEAR(f[tl::Feature::kDepthRateMPerS], 0.02, 1e-12);
+  EXPECT_NEAR(f[tl::Feature::kVonMisesRatePaPerS], 800.0, 1e-9);
+  EXPECT_NEAR(f[tl::Feature::kStrainEnergyRateJPerS], 4e-3, 1e-12);
+  EXPECT_EQ(f[tl::Feature::kForceN], 1.5);
   t.reset();
   EXPECT_FALSE(t.update(1'100'000'000, {1.0, 0.0, 0.0, 0.0}).rates_valid);
   EXPECT_FALSE(t.update(1'100'000'000, {1.0, 0.0, 0.0, 0.0}).rates_valid) << "same timestamp gives no rate";
@@ -57,18 +57,18 @@ TEST(FeatureTracker, RatesAreDifferencesOverTheFrameIntervalAndResetBreaksThem) 
 
 TEST(ForceThresholds, LevelBoundariesAreLowerInclusive) {
   const tl::ForceThresholds t{0.1, 0.2, 0.4};
-  EXPECT_EQ(t.level_of(0.0), tl::Level::risk_free);
-  EXPECT_EQ(t.level_of(0.0999), tl::Level::risk_free);
-  EXPECT_EQ(t.level_of(0.1), tl::Level::minimal_risk);
-  EXPECT_EQ(t.level_of(0.2), tl::Level::potential_risk);
-  EXPECT_EQ(t.level_of(0.39), tl::Level::potential_risk);
-  EXPECT_EQ(t.level_of(0.4), tl::Level::risk);
-  EXPECT_EQ(t.level_of(40.0), tl::Level::risk);
+  EXPECT_EQ(t.level_of(0.0), tl::Level::kRiskFree);
+  EXPECT_EQ(t.level_of(0.0999), tl::Level::kRiskFree);
+  EXPECT_EQ(t.level_of(0.1), tl::Level::kMinimalRisk);
+  EXPECT_EQ(t.level_of(0.2), tl::Level::kPotentialRisk);
+  EXPECT_EQ(t.level_of(0.39), tl::Level::kPotentialRisk);
+  EXPECT_EQ(t.level_of(0.4), tl::Level::kRisk);
+  EXPECT_EQ(t.level_of(40.0), tl::Level::kRisk);
   EXPECT_NO_THROW(t.validate());
   EXPECT_THROW((tl::ForceThresholds{0.2, 0.1, 0.4}.validate()), std::invalid_argument);
   EXPECT_THROW((tl::ForceThresholds{0.0, 0.1, 0.4}.validate()), std::invalid_argument);
   EXPECT_THROW((tl::ForceThresholds{0.1, 0.2, NAN}.validate()), std::invalid_argument);
-  EXPECT_STREQ(tl::level_colour(tl::Level::potential_risk), "orange");
+  EXPECT_STREQ(tl::level_colour(tl::Level::kPotentialRisk), "orange");
 }
 
 namespace {

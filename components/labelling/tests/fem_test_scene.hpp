@@ -40,7 +40,7 @@ struct PressScene {
     for (auto n : driven) {
       t.push_back({n, (model.mesh.nodes_m[static_cast<std::size_t>(n)] - Eigen::Vector3d(0, 0, depth_m)).cast<float>(), fem::kAxisZ});
     }
-    if (stepper.set_targets(driven_set, t) != fem::TargetStatus::ok) return false;
+    if (stepper.set_targets(driven_set, t) != fem::TargetStatus::kOk) return false;
     for (int i = 0; i < 400; ++i) {
       if (!stepper.step_n(25)) return false;
       if (i > 4 && stepper.stats().residual < 1e-4) return true;

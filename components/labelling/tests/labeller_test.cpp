@@ -43,8 +43,8 @@ TEST(Labeller, PosteriorMatchesDoublePrecisionReference) {
   for (double f = 0.02; f < 0.4; f += 0.013) {
     for (double d = 0.001; d < 0.007; d += 0.0007) {
       const auto out = lab.label(valid_input(f, d));
-      if (out.reason == tl::UnknownReason::outside_training_data) continue;
-      ASSERT_EQ(out.reason, tl::UnknownReason::none);
+      if (out.reason == tl::UnknownReason::kOutsideTrainingData) continue;
+      ASSERT_EQ(out.reason, tl::UnknownReason::kNone);
       const auto ref = reference_level_probabilities(m, Eigen::Vector2d(f, d));
       double sum = 0.0;
       std::size_t best = 0;
@@ -83,8 +83,8 @@ TEST(Labeller, EveryInvalidUpstreamStateIsUnknownWithItsReason) {
   {
     tl::Labeller unconfigured;
     const auto out = unconfigured.label(valid_input(0.2, 0.004));
-    EXPECT_EQ(out.level, tl::Level::unknown);
-    EXPECT_EQ(out.reason, tl::UnknownReason::not_configured);
+    EXPECT_EQ(out.level, tl::Level::kUnknown);
+    EXPECT_EQ(out.reason, tl::UnknownReason::kNotConfigured);
   }
   lab.configure(two_feature_model());
   struct Case {
@@ -93,23 +93,23 @@ TEST(Labeller, EveryInvalidUpstreamStateIsUnknownWithItsReason) {
     tl::UnknownReason reason;
   };
   const Case cases[] = {
-      {"no pose", [](tl::LabelInput& i) { i.pose_valid = false; }, tl::UnknownReason::no_pose},
-      {"FEM invalid", [](tl::LabelInput& i) { i.fem_valid = false; }, tl::UnknownReason::fem_invalid},
-      {"FEM not settled", [](tl::LabelInput& i) { i.fem_settled = false; }, tl::UnknownReason::fem_not_settled},
-      {"no correspondences", [](tl::LabelInput& i) { i.correspondences = 0; }, tl::UnknownReason::no_correspondences},
-      {"NaN force", [](tl::LabelInput& i) { i.fem.force_n = NAN; }, tl::UnknownReason::non_finite_input},
-      {"Inf stress", [](tl::LabelInput& i) { i.fem.von_mises_pa = INFINITY; }, tl::UnknownReason::non_finite_input},
+      {"no pose", [](tl::LabelInput& i) { i.pose_valid = false; }, tl::UnknownReason::kNoPose},
+      {"FEM invalid", [](tl::LabelInput& i) { i.fem_valid = false; }, tl::UnknownReason::kFemInvalid},
+      {"FEM not settled", [](tl::LabelInput& i) { i.fem_settled = false; }, tl::UnknownReason::kFemNotSettled},
+      {"no correspondences", [](tl::LabelInput& i) { i.correspondences = 0; }, tl::UnknownReason::kNoCorrespondences},
+      {"NaN force", [](tl::LabelInput& i) { i.fem.force_n = NAN; }, tl::UnknownReason::kNonFiniteInput},
+      {"Inf stress", [](tl::LabelInput& i) { i.fem.von_mises_pa = INFINITY; }, tl::UnknownReason::kNonFiniteInput},
       {"far outside training", [](tl::LabelInput& i) { i.fem.force_n = 5.0; i.fem.depth_m = 0.05; },
-       tl::UnknownReason::outside_training_data},
+       tl::UnknownReason::kOutsideTrainingData},
   };
   for (const auto& c : cases) {
     // A confident red frame first: UNKNOWN must not leave that colour standing.
-    ASSERT_EQ(lab.label(valid_input(0.35, 0.0067)).level, tl::Level::risk);
+    ASSERT_EQ(lab.label(valid_input(0.35, 0.0067)).level, tl::Level::kRisk);
     auto in = valid_input(0.35, 0.0067);
     c.spoil(in);
     const auto out = lab.label(in);
-    EXPECT_EQ(out.level, tl::Level::unknown) << c.what;
-    EXPECT_EQ(out.raw_level, tl::Level::unknown) << c.what;
+    EXPECT_EQ(out.level, tl::Level::kUnknown) << c.what;
+    EXPECT_EQ(out.raw_level, tl::Level::kUnknown) << c.what;
     EXPECT_EQ(out.reason, c.reason) << c.what;
     EXPECT_EQ(out.confidence, 0.0) << c.what;
     for (double p : out.level_probability) EXPECT_EQ(p, 0.0) << c.what;
@@ -121,7 +121,7 @@ TEST(Labeller, OutsideTrainingDataStillPublishesTheForce) {
   tl::Labeller lab;
   lab.configure(two_feature_model());
   const auto out = lab.label(valid_input(5.0, 0.05));
-  EXPECT_EQ(out.level, tl::Level::unknown);
+  EXPECT_EQ(out.level, tl::Level::kUnknown);
   EXPECT_TRUE(out.force_valid) << "the FEM state is trusted; only the colour is withheld";
   EXPECT_DOUBLE_EQ(out.force_n, 6.25);
   EXPECT_GT(out.min_mahalanobis2, 40.0);
@@ -135,14 +135,14 @@ TEST(Labeller, RateFeaturesNeedAPreviousValidFrame) {
   tl::Labeller lab;
   lab.configure(m);
   auto out = lab.label(valid_input(0.2, 0.004, 0));
-  EXPECT_EQ(out.reason, tl::UnknownReason::no_history);
+  EXPECT_EQ(out.reason, tl::UnknownReason::kNoHistory);
   EXPECT_TRUE(out.force_valid);
   out = lab.label(valid_input(0.2, 0.004, 33'000'000));
-  EXPECT_EQ(out.reason, tl::UnknownReason::none);
+  EXPECT_EQ(out.reason, tl::UnknownReason::kNone);
   auto bad = valid_input(0.2, 0.004, 66'000'000);
   bad.fem_settled = false;
-  EXPECT_EQ(lab.label(bad).reason, tl::UnknownReason::fem_not_settled);
-  EXPECT_EQ(lab.label(valid_input(0.2, 0.004, 99'000'000)).reason, tl::UnknownReason::no_history)
+  EXPECT_EQ(lab.label(bad).reason, tl::UnknownReason::kFemNotSettled);
+  EXPECT_EQ(lab.label(valid_input(0.2, 0.004, 99'000'000)).reason, tl::UnknownReason::kNoHistory)
       << "a difference must not span an untrusted frame";
 }
 
@@ -159,46 +159,46 @@ TEST(Labeller, HysteresisDelaysDeEscalationAndEscalatesAtOnce) {
   tl::Labeller lab;
   lab.configure(two_feature_model(), {3, true});
   std::int64_t t = 0;
-  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::risk_free) << "first colour shown at once";
-  EXPECT_EQ(lab.label(at_level(2, t++)).level, tl::Level::potential_risk) << "escalation is immediate";
+  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::kRiskFree) << "first colour shown at once";
+  EXPECT_EQ(lab.label(at_level(2, t++)).level, tl::Level::kPotentialRisk) << "escalation is immediate";
   auto out = lab.label(at_level(1, t++));
-  EXPECT_EQ(out.level, tl::Level::potential_risk);
-  EXPECT_EQ(out.raw_level, tl::Level::minimal_risk);
-  EXPECT_EQ(lab.label(at_level(1, t++)).level, tl::Level::potential_risk);
-  EXPECT_EQ(lab.label(at_level(1, t++)).level, tl::Level::minimal_risk) << "third consistent frame";
+  EXPECT_EQ(out.level, tl::Level::kPotentialRisk);
+  EXPECT_EQ(out.raw_level, tl::Level::kMinimalRisk);
+  EXPECT_EQ(lab.label(at_level(1, t++)).level, tl::Level::kPotentialRisk);
+  EXPECT_EQ(lab.label(at_level(1, t++)).level, tl::Level::kMinimalRisk) << "third consistent frame";
   // A flicker that does not persist changes nothing.
-  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::minimal_risk);
-  EXPECT_EQ(lab.label(at_level(1, t++)).level, tl::Level::minimal_risk);
-  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::minimal_risk);
-  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::minimal_risk);
-  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::risk_free);
+  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::kMinimalRisk);
+  EXPECT_EQ(lab.label(at_level(1, t++)).level, tl::Level::kMinimalRisk);
+  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::kMinimalRisk);
+  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::kMinimalRisk);
+  EXPECT_EQ(lab.label(at_level(0, t++)).level, tl::Level::kRiskFree);
   // UNKNOWN is never delayed, and the next valid frame shows its colour at once.
   auto bad = at_level(3, t++);
   bad.pose_valid = false;
-  EXPECT_EQ(lab.label(bad).level, tl::Level::unknown);
-  EXPECT_EQ(lab.label(at_level(1, t++)).level, tl::Level::minimal_risk);
+  EXPECT_EQ(lab.label(bad).level, tl::Level::kUnknown);
+  EXPECT_EQ(lab.label(at_level(1, t++)).level, tl::Level::kMinimalRisk);
 }
 
 TEST(Labeller, SymmetricHysteresisDelaysBothDirections) {
   tl::Labeller lab;
   lab.configure(two_feature_model(), {2, false});
-  EXPECT_EQ(lab.label(at_level(0, 0)).level, tl::Level::risk_free);
-  EXPECT_EQ(lab.label(at_level(3, 1)).level, tl::Level::risk_free);
-  EXPECT_EQ(lab.label(at_level(3, 2)).level, tl::Level::risk);
-  EXPECT_EQ(lab.label(at_level(2, 3)).level, tl::Level::risk);
-  EXPECT_EQ(lab.label(at_level(1, 4)).level, tl::Level::risk) << "two different levels are not consistent";
-  EXPECT_EQ(lab.label(at_level(1, 5)).level, tl::Level::minimal_risk);
+  EXPECT_EQ(lab.label(at_level(0, 0)).level, tl::Level::kRiskFree);
+  EXPECT_EQ(lab.label(at_level(3, 1)).level, tl::Level::kRiskFree);
+  EXPECT_EQ(lab.label(at_level(3, 2)).level, tl::Level::kRisk);
+  EXPECT_EQ(lab.label(at_level(2, 3)).level, tl::Level::kRisk);
+  EXPECT_EQ(lab.label(at_level(1, 4)).level, tl::Level::kRisk) << "two different levels are not consistent";
+  EXPECT_EQ(lab.label(at_level(1, 5)).level, tl::Level::kMinimalRisk);
 }
 
 TEST(Labeller, HysteresisOffByDefaultAndResetForgets) {
   tl::Labeller lab;
   lab.configure(two_feature_model());
-  EXPECT_EQ(lab.label(at_level(3, 0)).level, tl::Level::risk);
-  EXPECT_EQ(lab.label(at_level(0, 1)).level, tl::Level::risk_free);
+  EXPECT_EQ(lab.label(at_level(3, 0)).level, tl::Level::kRisk);
+  EXPECT_EQ(lab.label(at_level(0, 1)).level, tl::Level::kRiskFree);
   lab.configure(two_feature_model(), {5, true});
-  EXPECT_EQ(lab.label(at_level(3, 0)).level, tl::Level::risk);
+  EXPECT_EQ(lab.label(at_level(3, 0)).level, tl::Level::kRisk);
   lab.reset();
-  EXPECT_EQ(lab.label(at_level(0, 1)).level, tl::Level::risk_free) << "after reset nothing is held";
+  EXPECT_EQ(lab.label(at_level(0, 1)).level, tl::Level::kRiskFree) << "after reset nothing is held";
 }
 
 TEST(Labeller, ConfigureRejectsBadModels) {
@@ -208,7 +208,7 @@ TEST(Labeller, ConfigureRejectsBadModels) {
   EXPECT_THROW(lab.configure(m), std::invalid_argument);
   EXPECT_FALSE(lab.configured());
   m = two_feature_model();
-  m.component_level[2] = tl::Level::unknown;
+  m.component_level[2] = tl::Level::kUnknown;
   EXPECT_THROW(lab.configure(m), std::invalid_argument);
   m = two_feature_model();
   EXPECT_THROW(lab.configure(m, {-1, true}), std::invalid_argument);
@@ -218,15 +218,15 @@ TEST(Labeller, ConfigureRejectsBadModels) {
 // without a label model shows the same reason).
 TEST(Labeller, UpstreamReasonNamesTheFirstCauseInOrder) {
   tl::LabelInput in = valid_input(0.2, 0.004);
-  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::none);
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::kNone);
   in.fem.force_n = NAN;
-  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::non_finite_input);
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::kNonFiniteInput);
   in.correspondences = 0;
-  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::no_correspondences);
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::kNoCorrespondences);
   in.fem_settled = false;
-  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::fem_not_settled);
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::kFemNotSettled);
   in.fem_valid = false;
-  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::fem_invalid);
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::kFemInvalid);
   in.pose_valid = false;
-  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::no_pose);
+  EXPECT_EQ(tl::upstream_reason(in), tl::UnknownReason::kNoPose);
 }

@@ -24,14 +24,14 @@ TEST(ComponentMap, MajorityByPosteriorMassAndEmptyComponentsByForceMean) {
        0.3, 0.7, 0.0,
        0.4, 0.6, 0.0,
        0.1, 0.9, 0.0;
-  const std::vector<tl::Level> truth = {tl::Level::risk_free, tl::Level::risk_free, tl::Level::minimal_risk,
-                                        tl::Level::risk, tl::Level::risk};
+  const std::vector<tl::Level> truth = {tl::Level::kRiskFree, tl::Level::kRiskFree, tl::Level::kMinimalRisk,
+                                        tl::Level::kRisk, tl::Level::kRisk};
   // Component 0 mass: rf 1.7, min 0.3, risk 0.5 -> risk_free. Component 1: rf 0.3, min 0.7, risk 1.5 -> risk.
   const auto map = tl::map_components_to_levels(r, truth, {0.0, 0.0, 0.25}, kThresholds, 0.5);
   ASSERT_EQ(map.size(), 3U);
-  EXPECT_EQ(map[0], tl::Level::risk_free);
-  EXPECT_EQ(map[1], tl::Level::risk);
-  EXPECT_EQ(map[2], tl::Level::potential_risk) << "empty component: level of its force mean 0.25 N";
+  EXPECT_EQ(map[0], tl::Level::kRiskFree);
+  EXPECT_EQ(map[1], tl::Level::kRisk);
+  EXPECT_EQ(map[2], tl::Level::kPotentialRisk) << "empty component: level of its force mean 0.25 N";
 }
 
 TEST(ComponentMap, EmptyComponentWithoutForceFeatureTakesNearestMassiveComponent) {
@@ -43,13 +43,13 @@ TEST(ComponentMap, EmptyComponentWithoutForceFeatureTakesNearestMassiveComponent
   g.means = {Eigen::VectorXd::Constant(1, 0.0), Eigen::VectorXd::Constant(1, 5.0), Eigen::VectorXd::Constant(1, 4.0)};
   g.covariances = {Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1)};
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const auto map = tl::map_components_to_levels(r, {tl::Level::minimal_risk, tl::Level::risk}, {nan, nan, nan}, kThresholds, 0.5, &g);
-  EXPECT_EQ(map[2], tl::Level::risk);
+  const auto map = tl::map_components_to_levels(r, {tl::Level::kMinimalRisk, tl::Level::kRisk}, {nan, nan, nan}, kThresholds, 0.5, &g);
+  EXPECT_EQ(map[2], tl::Level::kRisk);
 }
 
 TEST(Training, JointFitOnSyntheticPressesLabelsHeldOutSequencesRoughly) {
   tl::TrainOptions o;
-  o.fit = tl::FitMode::joint;
+  o.fit = tl::FitMode::kJoint;
   o.em.components = 12;
   o.em.seed = 5;
   o.em.restarts = 1;
@@ -66,7 +66,7 @@ TEST(Training, JointFitOnSyntheticPressesLabelsHeldOutSequencesRoughly) {
   EXPECT_LT(e.labelling_error(), 0.15);
   EXPECT_LT(e.force_rms_fraction_of_peak(), 0.03);
   // Lost-pose frames are counted as UNKNOWN errors and nothing else is unknown here.
-  EXPECT_EQ(e.unknown, e.unknown_by_reason[static_cast<std::size_t>(tl::UnknownReason::no_pose)]);
+  EXPECT_EQ(e.unknown, e.unknown_by_reason[static_cast<std::size_t>(tl::UnknownReason::kNoPose)]);
   EXPECT_GT(e.unknown, 0U);
   const std::string report = tl::format_evaluation(e, kThresholds);
   EXPECT_NE(report.find("labelling error: "), std::string::npos);
@@ -74,7 +74,7 @@ TEST(Training, JointFitOnSyntheticPressesLabelsHeldOutSequencesRoughly) {
 
 TEST(Training, PerLevelFitMapsByConstructionAndIsDeterministic) {
   tl::TrainOptions o;
-  o.fit = tl::FitMode::per_level;
+  o.fit = tl::FitMode::kPerLevel;
   o.em.components = 8;
   const auto train = sequences(100, 6);
   const auto a = tl::train_label_model("kidney", kThresholds, train, o);

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "edge_lines.hpp"
+#include "tissuetrack/frame/nearest_stamp.hpp"
 #include "tissuetrack/pose/board_cv.hpp"
 
 namespace tt::pose {
@@ -102,12 +103,9 @@ void Trajectory::add(double stamp_s, const Eigen::Isometry3d& pose) {
 }
 
 bool Trajectory::lookup(double stamp_s, double max_offset_s, Eigen::Isometry3d& pose) const noexcept {
-  if (stamps_.empty()) return false;
-  const auto it = std::lower_bound(stamps_.begin(), stamps_.end(), stamp_s);
-  std::size_t best = static_cast<std::size_t>(it - stamps_.begin());
-  if (best == stamps_.size() || (best > 0 && stamp_s - stamps_[best - 1] < stamps_[best] - stamp_s)) --best;
-  if (std::abs(stamps_[best] - stamp_s) > max_offset_s) return false;
-  pose = poses_[best];
+  const auto best = frame::nearest_stamp(stamps_, stamp_s, max_offset_s);
+  if (!best) return false;
+  pose = poses_[*best];
   return true;
 }
 

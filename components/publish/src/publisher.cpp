@@ -109,13 +109,14 @@ struct ImageSlot {
   std::vector<std::uint8_t> jpeg;
 };
 
-tissuetrack_v1_ForceLevelCode to_wire(ForceLevelCode l) noexcept {
+// The product's enums onto the wire's, here and nowhere else.
+tissuetrack_v1_ForceLevelCode to_wire(labelling::Level l) noexcept {
   switch (l) {
-    case ForceLevelCode::kRiskFree: return tissuetrack_v1_LEVEL_RISK_FREE;
-    case ForceLevelCode::kMinimalRisk: return tissuetrack_v1_LEVEL_MINIMAL_RISK;
-    case ForceLevelCode::kPotentialRisk: return tissuetrack_v1_LEVEL_POTENTIAL_RISK;
-    case ForceLevelCode::kRisk: return tissuetrack_v1_LEVEL_RISK;
-    case ForceLevelCode::kUnknown: break;
+    case labelling::Level::kRiskFree: return tissuetrack_v1_LEVEL_RISK_FREE;
+    case labelling::Level::kMinimalRisk: return tissuetrack_v1_LEVEL_MINIMAL_RISK;
+    case labelling::Level::kPotentialRisk: return tissuetrack_v1_LEVEL_POTENTIAL_RISK;
+    case labelling::Level::kRisk: return tissuetrack_v1_LEVEL_RISK;
+    case labelling::Level::kUnknown: break;
   }
   return tissuetrack_v1_LEVEL_UNKNOWN;
 }
@@ -174,6 +175,19 @@ struct Publisher::Impl {
 
   dds_entity_t writer(TopicKind k) const { return writers[static_cast<int>(k)]->get(); }
   void wake_up() noexcept { (void)sem_post(&wake); }
+
+  // The one way a sample enters a channel: take a free slot (none: the channel counts the drop),
+  // fill it in place, hand it to the DDS thread and wake that thread. Real-time safe.
+  template <class Channel, class Fill>
+  bool submit(Channel& ch, Fill&& fill) noexcept {
+    std::uint32_t i = 0;
+    auto* slot = ch.acquire(i);
+    if (slot == nullptr) return false;
+    fill(*slot);
+    ch.commit(i);
+    wake_up();
+    return true;
+  }
 
   void write(Counters& c, dds_entity_t w, const void* sample) {
     if (dds_write(w, sample) >= 0) {
@@ -388,131 +402,106 @@ void Publisher::publish_surface_model(const SurfaceModelView& m) {
 }
 
 bool Publisher::try_submit(const DeformedSurfaceView& v) noexcept {
-  auto& ch = impl_->surface;
   const std::size_t n = v.displacement_m.size();
   if (v.positions_m.size() != 3 * n || n > impl_->config.max_vertices) {
-    ch.counters.bump(ch.counters.dropped_too_large);
+    impl_->surface.counters.bump(impl_->surface.counters.dropped_too_large);
     return false;
   }
-  std::uint32_t i = 0;
-  SurfaceSlot* slot = ch.acquire(i);
-  if (slot == nullptr) return false;
-  auto& s = slot->s;
-  s.frame_seq = v.frame_seq;
-  s.capture_ns = v.capture_ns;
-  s.model_id = v.model_id;
-  s.valid = v.valid;
-  std::memcpy(slot->positions.data(), v.positions_m.data(), v.positions_m.size_bytes());
-  std::memcpy(slot->displacement.data(), v.displacement_m.data(), v.displacement_m.size_bytes());
-  s.positions_m._length = static_cast<std::uint32_t>(v.positions_m.size());
-  s.displacement_m._length = static_cast<std::uint32_t>(n);
-  ch.commit(i);
-  impl_->wake_up();
-  return true;
+  return impl_->submit(impl_->surface, [&](SurfaceSlot& slot) {
+    auto& s = slot.s;
+    s.frame_seq = v.frame_seq;
+    s.capture_ns = v.capture_ns;
+    s.model_id = v.model_id;
+    s.valid = v.valid;
+    std::memcpy(slot.positions.data(), v.positions_m.data(), v.positions_m.size_bytes());
+    std::memcpy(slot.displacement.data(), v.displacement_m.data(), v.displacement_m.size_bytes());
+    s.positions_m._length = static_cast<std::uint32_t>(v.positions_m.size());
+    s.displacement_m._length = static_cast<std::uint32_t>(n);
+  });
 }
 
 bool Publisher::try_submit(const ForceLevelView& v) noexcept {
-  auto& ch = impl_->force;
-  std::uint32_t i = 0;
-  ForceSlot* slot = ch.acquire(i);
-  if (slot == nullptr) return false;
-  auto& s = slot->s;
-  s.seq = v.seq;
-  s.frame_seq = v.frame_seq;
-  s.capture_ns = v.capture_ns;
-  s.level = to_wire(v.level);
-  for (std::size_t k = 0; k < 4; ++k) s.probabilities[k] = v.probabilities[k];
-  s.force_n = v.force_n;
-  s.confidence = v.confidence;
-  copy_text(s.reason, v.reason);
-  ch.commit(i);
-  impl_->wake_up();
-  return true;
+  return impl_->submit(impl_->force, [&](ForceSlot& slot) {
+    auto& s = slot.s;
+    s.seq = v.seq;
+    s.frame_seq = v.frame_seq;
+    s.capture_ns = v.capture_ns;
+    s.level = to_wire(v.level);
+    for (std::size_t k = 0; k < 4; ++k) s.probabilities[k] = v.probabilities[k];
+    s.force_n = v.force_n;
+    s.confidence = v.confidence;
+    copy_text(s.reason, v.reason);
+  });
 }
 
 bool Publisher::try_submit(const CameraPoseView& v) noexcept {
-  auto& ch = impl_->pose;
-  std::uint32_t i = 0;
-  PoseSlot* slot = ch.acquire(i);
-  if (slot == nullptr) return false;
-  auto& s = slot->s;
-  s.frame_seq = v.frame_seq;
-  s.capture_ns = v.capture_ns;
-  s.valid = v.valid;
-  for (std::size_t k = 0; k < 3; ++k) s.translation_m[k] = v.translation_m[k];
-  for (std::size_t k = 0; k < 4; ++k) s.rotation_xyzw[k] = v.rotation_xyzw[k];
-  s.markers_seen = v.markers_seen;
-  s.reprojection_error_px = v.reprojection_error_px;
-  ch.commit(i);
-  impl_->wake_up();
-  return true;
+  return impl_->submit(impl_->pose, [&](PoseSlot& slot) {
+    auto& s = slot.s;
+    s.frame_seq = v.frame_seq;
+    s.capture_ns = v.capture_ns;
+    s.valid = v.valid;
+    for (std::size_t k = 0; k < 3; ++k) s.translation_m[k] = v.translation_m[k];
+    for (std::size_t k = 0; k < 4; ++k) s.rotation_xyzw[k] = v.rotation_xyzw[k];
+    s.markers_seen = v.markers_seen;
+    s.reprojection_error_px = v.reprojection_error_px;
+  });
 }
 
 bool Publisher::try_submit(const NodeHealthView& v) noexcept {
-  auto& ch = impl_->health;
   if (v.tasks.size() > impl_->config.max_tasks) {
-    ch.counters.bump(ch.counters.dropped_too_large);
+    impl_->health.counters.bump(impl_->health.counters.dropped_too_large);
     return false;
   }
-  std::uint32_t i = 0;
-  HealthSlot* slot = ch.acquire(i);
-  if (slot == nullptr) return false;
-  auto& s = slot->s;
-  s.timestamp_ns = v.timestamp_ns;
-  s.uptime_ns = v.uptime_ns;
-  s.state = to_wire(v.state);
-  copy_text(s.reason, v.reason);
-  s.rt.memory_locked = v.rt.memory_locked;
-  s.rt.realtime_scheduling = v.rt.realtime_scheduling;
-  s.rt.cpu_affinity = v.rt.cpu_affinity;
-  s.rt.heap_prefaulted = v.rt.heap_prefaulted;
-  s.frames_in = v.frames_in;
-  s.frames_processed = v.frames_processed;
-  s.frames_dropped = v.frames_dropped;
-  for (std::size_t k = 0; k < v.tasks.size(); ++k) {
-    const auto& t = v.tasks[k];
-    auto& d = slot->tasks[k];
-    copy_text(d.name, t.name);
-    d.runs = t.runs;
-    d.overruns = t.overruns;
-    d.deadline_misses = t.deadline_misses;
-    d.exec_p50_ns = t.exec_p50_ns;
-    d.exec_p99_ns = t.exec_p99_ns;
-    d.exec_max_ns = t.exec_max_ns;
-    d.wakeup_p99_ns = t.wakeup_p99_ns;
-    d.wakeup_max_ns = t.wakeup_max_ns;
-  }
-  s.tasks._length = static_cast<std::uint32_t>(v.tasks.size());
-  ch.commit(i);
-  impl_->wake_up();
-  return true;
+  return impl_->submit(impl_->health, [&](HealthSlot& slot) {
+    auto& s = slot.s;
+    s.timestamp_ns = v.timestamp_ns;
+    s.uptime_ns = v.uptime_ns;
+    s.state = to_wire(v.state);
+    copy_text(s.reason, v.reason);
+    s.rt.memory_locked = v.rt.memory_locked;
+    s.rt.realtime_scheduling = v.rt.realtime_scheduling;
+    s.rt.cpu_affinity = v.rt.cpu_affinity;
+    s.rt.heap_prefaulted = v.rt.heap_prefaulted;
+    s.frames_in = v.frames_in;
+    s.frames_processed = v.frames_processed;
+    s.frames_dropped = v.frames_dropped;
+    for (std::size_t k = 0; k < v.tasks.size(); ++k) {
+      const auto& t = v.tasks[k];
+      auto& d = slot.tasks[k];
+      copy_text(d.name, t.name);
+      d.runs = t.runs;
+      d.overruns = t.overruns;
+      d.deadline_misses = t.deadline_misses;
+      d.exec_p50_ns = t.exec_p50_ns;
+      d.exec_p99_ns = t.exec_p99_ns;
+      d.exec_max_ns = t.exec_max_ns;
+      d.wakeup_p99_ns = t.wakeup_p99_ns;
+      d.wakeup_max_ns = t.wakeup_max_ns;
+    }
+    s.tasks._length = static_cast<std::uint32_t>(v.tasks.size());
+  });
 }
 
 bool Publisher::try_submit(const CameraImageView& v) noexcept {
   if (!impl_->config.camera_image) return false;
   const std::uint32_t call = impl_->image_calls.fetch_add(1, std::memory_order_relaxed);
   if (call % impl_->config.camera_image_every_n != 0) return false;
-  auto& ch = impl_->image;
   const std::size_t row = std::size_t{3} * v.width;
   if (v.width == 0 || v.height == 0 || v.width > impl_->config.camera_image_max_width ||
       v.height > impl_->config.camera_image_max_height || v.stride_bytes < row ||
       v.bgr.size() < std::size_t{v.stride_bytes} * (v.height - 1) + row) {
-    ch.counters.bump(ch.counters.dropped_too_large);
+    impl_->image.counters.bump(impl_->image.counters.dropped_too_large);
     return false;
   }
-  std::uint32_t i = 0;
-  ImageSlot* slot = ch.acquire(i);
-  if (slot == nullptr) return false;
-  for (std::uint32_t r = 0; r < v.height; ++r) {
-    std::memcpy(slot->bgr.data() + r * row, v.bgr.data() + std::size_t{r} * v.stride_bytes, row);
-  }
-  slot->s.frame_seq = v.frame_seq;
-  slot->s.capture_ns = v.capture_ns;
-  slot->s.width = v.width;
-  slot->s.height = v.height;
-  ch.commit(i);
-  impl_->wake_up();
-  return true;
+  return impl_->submit(impl_->image, [&](ImageSlot& slot) {
+    for (std::uint32_t r = 0; r < v.height; ++r) {
+      std::memcpy(slot.bgr.data() + r * row, v.bgr.data() + std::size_t{r} * v.stride_bytes, row);
+    }
+    slot.s.frame_seq = v.frame_seq;
+    slot.s.capture_ns = v.capture_ns;
+    slot.s.width = v.width;
+    slot.s.height = v.height;
+  });
 }
 
 void Publisher::assert_liveliness() noexcept {

@@ -32,8 +32,8 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
   c.stepper.threads = static_cast<int>(s.integer_in_range("fem_threads", c.stepper.threads, 1, 8, "threads"));
   c.stepper.ramp_steps = static_cast<int>(s.integer_in_range("ramp_steps", c.stepper.ramp_steps, 0, 100000, "steps"));
   c.stepper.relaxation = s.choice("relaxation", "quasi_static", {"quasi_static", "dynamic"}) == "dynamic"
-                             ? fem::Relaxation::dynamic
-                             : fem::Relaxation::quasi_static;
+                             ? fem::Relaxation::kDynamic
+                             : fem::Relaxation::kQuasiStatic;
   c.stepper.quasi_static.mass_safety = s.in_range("mass_safety", c.stepper.quasi_static.mass_safety, 1.0, 10.0, "");
   c.contact_rounds = static_cast<int>(s.integer_in_range("contact_rounds", c.contact_rounds, 0, 100, "rounds"));
   c.stiffening_det_f = s.in_range("stiffening_det_f", c.stiffening_det_f, 0.01, 1.0, "");
@@ -59,7 +59,7 @@ TrackerConfig load_tracker_config(const std::filesystem::path& vision_yaml) {
 
 bool settle_rule(const TrackerConfig& c, fem::Relaxation relaxation, double total_mass_kg,
                  const fem::StepStats& st) noexcept {
-  if (relaxation == fem::Relaxation::quasi_static) {
+  if (relaxation == fem::Relaxation::kQuasiStatic) {
     return st.settled(c.settle_tolerance_m, c.settle_residual, c.settle_rest_displacement_m);
   }
   const double speed = total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg) : 0.0;
@@ -172,7 +172,7 @@ void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_b
   sc.sets.push_back({"keypoints", std::max<std::size_t>(1, max_targets)});
   sc.sets.push_back({"tool", std::max<std::size_t>(1, max_targets)});
   if (support) sc.sets.push_back({"support", support->nodes.size()});
-  if (sc.relaxation == fem::Relaxation::quasi_static && support) {
+  if (sc.relaxation == fem::Relaxation::kQuasiStatic && support) {
     sc.quasi_static.held_nodes = support->nodes;  // more constraints (the targets) only speed it up
     sc.quasi_static.held_axes.clear();
   } else if (config.damping == TrackerConfig::Damping::kSlowestMode && support) {
@@ -185,7 +185,7 @@ void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_b
   tool_driven_ = false;
   if (support) {
     const auto status = stepper_.fix_at_rest(stepper_.set_index("support"), support->nodes, fem::kAllAxes);
-    if (status != fem::TargetStatus::ok) {
+    if (status != fem::TargetStatus::kOk) {
       throw std::invalid_argument("tracker: cannot hold node set '" + config.support_set + "': " + fem::to_string(status));
     }
   }
@@ -254,8 +254,8 @@ fem::TargetStatus FemRelaxer::load_targets() noexcept {
   // Both sets released first: a node may move from one to the other between frames.
   (void)stepper_.set_targets(tool_set_, {});
   fem::TargetStatus status = stepper_.set_targets(driven_set_, all.subspan(tool_total));
-  if (status == fem::TargetStatus::ok) status = stepper_.set_targets(tool_set_, all.first(tool_total));
-  if (status != fem::TargetStatus::ok) {
+  if (status == fem::TargetStatus::kOk) status = stepper_.set_targets(tool_set_, all.first(tool_total));
+  if (status != fem::TargetStatus::kOk) {
     (void)stepper_.set_targets(driven_set_, {});
     (void)stepper_.set_targets(tool_set_, {});
     tool_driven_ = false;
@@ -294,7 +294,7 @@ bool FemRelaxer::check_settled() noexcept {
     --contact_rounds_left_;
     // The frame's minimum steps are already done: only the new contacts' ramp and the settle rule remain.
     const std::int64_t steps = steps_on_targets_;
-    if (find_contacts() > 0 && load_targets() == fem::TargetStatus::ok) {
+    if (find_contacts() > 0 && load_targets() == fem::TargetStatus::kOk) {
       steps_on_targets_ = steps;
       return false;
     }
@@ -380,7 +380,7 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
     return s;
   }
   if (m.fem.apply(targets, m.vision.tool_target_count(), frame.tool_pose_valid ? &frame.tool_pose : nullptr) !=
-      fem::TargetStatus::ok) {
+      fem::TargetStatus::kOk) {
     s.outcome = FrameOutcome::kHeld;
     ++health_.held;
     return s;

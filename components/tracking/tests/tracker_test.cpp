@@ -278,7 +278,7 @@ TEST(FemRelaxer, RestartsFromTheLastSettledStateThenFromRest) {
   auto centre_z = [&] { return static_cast<double>(fem.stepper().positions_m()[static_cast<std::size_t>(centre)].z()); };
   EXPECT_FALSE(fem.restart()) << "nothing settled yet: back to rest";
 
-  ASSERT_EQ(press(0.002), fem::TargetStatus::ok);
+  ASSERT_EQ(press(0.002), fem::TargetStatus::kOk);
   bool settled = false;
   for (int i = 0; i < 400 && !settled; ++i) {
     ASSERT_TRUE(fem.step(16));
@@ -289,7 +289,7 @@ TEST(FemRelaxer, RestartsFromTheLastSettledStateThenFromRest) {
   EXPECT_NEAR(settled_z, scene.top_m - 0.002, 1e-5);
 
   // Far through the slab: the FEM inverts.
-  ASSERT_EQ(press(0.2), fem::TargetStatus::ok);
+  ASSERT_EQ(press(0.2), fem::TargetStatus::kOk);
   bool valid = true;
   for (int i = 0; i < 50 && valid; ++i) valid = fem.step(16);
   ASSERT_FALSE(valid);

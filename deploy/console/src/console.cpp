@@ -31,6 +31,7 @@
 #include "tissuetrack/publish/config.hpp"
 #include "tissuetrack/publish/dds.hpp"
 #include "tissuetrack/publish/topic_qos.hpp"
+#include "tissuetrack/json/json_file.hpp"
 #include "tissuetrack/topics/topics.hpp"
 
 namespace tt::console {
@@ -75,16 +76,6 @@ double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
   return v[std::min(i, v.size() - 1)];
-}
-
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (const char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    o += c;
-  }
-  return o;
 }
 
 struct Stream {
@@ -566,46 +557,45 @@ class Console {
 
   void write_summary(std::int64_t elapsed_ns) {
     if (opts_.out_dir.empty()) return;
-    std::ofstream o(opts_.out_dir / "summary.json");
-    o << "{\n";
-    o << "  \"topics_version\": " << topics::kVersion << ",\n";
-    o << "  \"domain_id\": " << cfg_.domain_id << ",\n";
-    o << "  \"elapsed_s\": " << static_cast<double>(elapsed_ns) * 1e-9 << ",\n";
-    o << "  \"refused\": \"" << json_escape(refused_) << "\",\n";
-    o << "  \"samples\": {";
+    using tt::json::Json;
+    Json j;
+    j["topics_version"] = topics::kVersion;
+    j["domain_id"] = cfg_.domain_id;
+    j["elapsed_s"] = static_cast<double>(elapsed_ns) * 1e-9;
+    j["refused"] = refused_;
+    Json samples = Json::object();
     for (int k = 0; k < publish::kTopicCount; ++k) {
-      o << (k ? ", " : "") << "\"" << (publish::topic_name(static_cast<TopicKind>(k)) + 15) << "\": " << streams_[k].samples;
+      samples[publish::topic_name(static_cast<TopicKind>(k)) + 15] = streams_[k].samples;  // without "tissuetrack_v1_"
     }
-    o << "},\n";
-    o << "  \"deadline_missed\": " << streams_[static_cast<int>(TopicKind::kForceLevel)].deadline_missed_total << ",\n";
-    o << "  \"stale_events\": " << stale_events_ << ",\n";
-    o << "  \"stale_at_end\": " << (overall_stale_ ? "true" : "false") << ",\n";
-    o << "  \"model\": {\"id\": " << model_id_ << ", \"name\": \"" << json_escape(model_name_) << "\", \"vertices\": " << model_vertices_
-      << ", \"triangles\": " << model_triangles_ << "},\n";
+    j["samples"] = samples;
+    j["deadline_missed"] = streams_[static_cast<int>(TopicKind::kForceLevel)].deadline_missed_total;
+    j["stale_events"] = stale_events_;
+    j["stale_at_end"] = overall_stale_;
+    j["model"] = {{"id", model_id_}, {"name", model_name_}, {"vertices", model_vertices_}, {"triangles", model_triangles_}};
     double sum = 0.0;
     for (const float v : positions_) sum += static_cast<double>(v);
     double disp_max = 0.0;
     for (const float v : displacement_) disp_max = std::max(disp_max, static_cast<double>(v));
-    o.precision(17);
-    o << "  \"surface\": {\"frame_seq\": " << surface_seq_ << ", \"model_id\": " << surface_model_id_
-      << ", \"valid\": " << (surface_valid_ ? "true" : "false") << ", \"vertices\": " << displacement_.size()
-      << ", \"positions_sum\": " << sum << ", \"displacement_max_m\": " << disp_max << "},\n";
-    o << "  \"force\": {\"seq\": " << force_.seq << ", \"frame_seq\": " << force_.frame_seq << ", \"level\": " << static_cast<int>(force_.level)
-      << ", \"force_n\": " << force_.force_n << ", \"confidence\": " << force_.confidence << ", \"p0\": " << force_.probabilities[0]
-      << ", \"p1\": " << force_.probabilities[1] << ", \"p2\": " << force_.probabilities[2] << ", \"p3\": " << force_.probabilities[3]
-      << ", \"reason\": \"" << json_escape(have_force_ ? force_.reason : "") << "\"},\n";
-    o << "  \"pose\": {\"frame_seq\": " << pose_.frame_seq << ", \"valid\": " << (pose_.valid ? "true" : "false") << ", \"tx\": "
-      << pose_.translation_m[0] << ", \"ty\": " << pose_.translation_m[1] << ", \"tz\": " << pose_.translation_m[2]
-      << ", \"qw\": " << pose_.rotation_xyzw[3] << ", \"markers\": " << pose_.markers_seen << "},\n";
-    o << "  \"health\": {\"state\": \"" << health_state_ << "\", \"node\": \"" << json_escape(node_name_) << "\", \"tasks\": "
-      << health_tasks_ << ", \"realtime\": " << (health_rt_ ? "true" : "false") << ", \"writers\": \"" << json_escape(writers_) << "\"},\n";
-    o.precision(6);
-    o << "  \"latency_ms\": {\"force_p50\": " << percentile(force_latency_ms_, 0.5) << ", \"force_p99\": "
-      << percentile(force_latency_ms_, 0.99) << ", \"surface_p50\": " << percentile(surface_latency_ms_, 0.5)
-      << ", \"surface_p99\": " << percentile(surface_latency_ms_, 0.99) << "},\n";
-    o << "  \"png_frames\": " << png_frames_ << ",\n";
-    o << "  \"video_frames\": " << video_frames_ << "\n";
-    o << "}\n";
+    j["surface"] = {{"frame_seq", surface_seq_}, {"model_id", surface_model_id_}, {"valid", surface_valid_},
+                    {"vertices", displacement_.size()}, {"positions_sum", sum}, {"displacement_max_m", disp_max}};
+    j["force"] = {{"seq", force_.seq}, {"frame_seq", force_.frame_seq}, {"level", static_cast<int>(force_.level)},
+                  {"force_n", force_.force_n}, {"confidence", force_.confidence}, {"p0", force_.probabilities[0]},
+                  {"p1", force_.probabilities[1]}, {"p2", force_.probabilities[2]}, {"p3", force_.probabilities[3]},
+                  {"reason", have_force_ ? std::string(force_.reason) : std::string()}};
+    j["pose"] = {{"frame_seq", pose_.frame_seq}, {"valid", pose_.valid}, {"tx", pose_.translation_m[0]},
+                 {"ty", pose_.translation_m[1]}, {"tz", pose_.translation_m[2]}, {"qw", pose_.rotation_xyzw[3]},
+                 {"markers", pose_.markers_seen}};
+    j["health"] = {{"state", health_state_}, {"node", node_name_}, {"tasks", health_tasks_}, {"realtime", health_rt_},
+                   {"writers", writers_}};
+    j["latency_ms"] = {{"force_p50", percentile(force_latency_ms_, 0.5)}, {"force_p99", percentile(force_latency_ms_, 0.99)},
+                       {"surface_p50", percentile(surface_latency_ms_, 0.5)}, {"surface_p99", percentile(surface_latency_ms_, 0.99)}};
+    j["png_frames"] = png_frames_;
+    j["video_frames"] = video_frames_;
+    try {
+      tt::json::write_file(opts_.out_dir / "summary.json", j);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "console: %s\n", e.what());  // the recorded frames and events are kept either way
+    }
   }
 
   ConsoleOptions opts_;

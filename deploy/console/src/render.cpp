@@ -8,17 +8,14 @@
 
 #include "tissuetrack/console/layout.hpp"
 #include "tissuetrack/console/text_fit.hpp"
+#include "tissuetrack/labelling/level.hpp"
 
 namespace tt::console {
 
 cv::Scalar level_colour(int level) {
-  switch (level) {
-    case 1: return {60, 180, 60};    // green
-    case 2: return {0, 220, 255};    // yellow
-    case 3: return {0, 140, 255};    // orange
-    case 4: return {40, 40, 230};    // red
-    default: return {150, 150, 150}; // grey
-  }
+  const auto l = is_level(level) ? static_cast<labelling::Level>(level - 1) : labelling::Level::kUnknown;
+  const auto c = labelling::level_display_bgr(l);
+  return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
 }
 
 const char* level_name(int level) {

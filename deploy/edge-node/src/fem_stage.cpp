@@ -55,7 +55,7 @@ void FemStage::run(const rt::TickContext&) noexcept {
     cur_.meta = p.meta;
     if (p.meta.usable) {
       if (relaxer_.apply(std::span<const fem::NodeTarget>(p.targets.data(), p.meta.targets), p.tool_count,
-                         p.tool_pose_valid ? &p.tool_pose : nullptr) != fem::TargetStatus::ok) {
+                         p.tool_pose_valid ? &p.tool_pose : nullptr) != fem::TargetStatus::kOk) {
         cur_.meta.usable = false;
       }
     }

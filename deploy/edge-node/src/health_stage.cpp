@@ -12,15 +12,6 @@ namespace tt::edge_node::detail {
 
 namespace {
 
-publish::NodeState to_node_state(HealthState s) {
-  switch (s) {
-    case HealthState::kRunning: return publish::NodeState::kRunning;
-    case HealthState::kDegraded: return publish::NodeState::kDegraded;
-    case HealthState::kSafe: return publish::NodeState::kSafe;
-  }
-  return publish::NodeState::kSafe;
-}
-
 enum CapabilityBit : std::uint8_t { kLocked = 1, kRealtime = 2, kAffinity = 4, kPrefaulted = 8 };
 
 }  // namespace
@@ -76,7 +67,7 @@ void HealthStage::run(const rt::TickContext& c) noexcept {
   publish::NodeHealthView h;
   h.timestamp_ns = clock_->now_ns();
   h.uptime_ns = c.release_ns - start_ns_;
-  h.state = to_node_state(labelling_->state());
+  h.state = labelling_->state();
   h.reason = labelling_->reason();
   const std::uint8_t caps = caps_.load(std::memory_order_relaxed);
   h.rt.memory_locked = (caps & kLocked) != 0;

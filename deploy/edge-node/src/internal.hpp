@@ -57,7 +57,7 @@ struct FrameRecord {
   std::int64_t handoff_ns = 0;
   std::int64_t run_ns = 0;        // handoff relative to the start of the run
   HealthState state = HealthState::kRunning;
-  labelling::Level level = labelling::Level::unknown;
+  labelling::Level level = labelling::Level::kUnknown;
   const char* reason = "";        // static text
   float force_n = 0.0F;
   bool force_valid = false;

@@ -11,17 +11,6 @@ namespace {
 
 using labelling::Level;
 
-publish::ForceLevelCode to_code(Level l) {
-  switch (l) {
-    case Level::risk_free: return publish::ForceLevelCode::kRiskFree;
-    case Level::minimal_risk: return publish::ForceLevelCode::kMinimalRisk;
-    case Level::potential_risk: return publish::ForceLevelCode::kPotentialRisk;
-    case Level::risk: return publish::ForceLevelCode::kRisk;
-    case Level::unknown: break;
-  }
-  return publish::ForceLevelCode::kUnknown;
-}
-
 }  // namespace
 
 void LabellingStage::configure(const LabellingSettings& settings, const std::optional<labelling::LabelModel>& model,
@@ -97,7 +86,7 @@ void LabellingStage::publish_frame(const FemSnapshot& s, HealthState state, cons
                                    bool new_frame) noexcept {
   const FrameMeta& m = s.frame.meta;
   labelling::LabelOutput out;
-  out.level = Level::unknown;
+  out.level = Level::kUnknown;
   const char* reason = "";
   labelling::LabelInput in;
   in.timestamp_ns = m.capture_ns;
@@ -111,10 +100,10 @@ void LabellingStage::publish_frame(const FemSnapshot& s, HealthState state, cons
   } else if (!labels_) {
     // What is wrong with the frame explains more than the missing model (all-black images: no pose).
     const labelling::UnknownReason upstream = labelling::upstream_reason(in);
-    reason = upstream != labelling::UnknownReason::none ? labelling::reason_text(upstream) : "no label model";
+    reason = upstream != labelling::UnknownReason::kNone ? labelling::reason_text(upstream) : "no label model";
   } else {
     out = labeller_.label(in);
-    reason = out.level == Level::unknown ? labelling::reason_text(out.reason) : "";
+    reason = out.level == Level::kUnknown ? labelling::reason_text(out.reason) : "";
   }
   // Without a label model the raw FEM reaction is published, under the same trust rule as the labeller:
   // a frame the FEM has not settled on carries no force (its reaction is that of a model still moving).
@@ -136,7 +125,7 @@ void LabellingStage::publish_frame(const FemSnapshot& s, HealthState state, cons
     f.seq = force_seq_;
     f.frame_seq = m.seq;
     f.capture_ns = m.capture_ns;
-    f.level = to_code(out.level);
+    f.level = out.level;
     for (std::size_t i = 0; i < 4; ++i) f.probabilities[i] = static_cast<float>(out.level_probability[i]);
     f.force_n = force;
     f.confidence = static_cast<float>(out.confidence);
@@ -160,7 +149,7 @@ void LabellingStage::publish_frame(const FemSnapshot& s, HealthState state, cons
   if (!new_frame) return;  // a repeated SAFE sample: published, not a new frame
   processed_.fetch_add(1, std::memory_order_relaxed);
   levels_[labelling::level_index(out.level)].fetch_add(1, std::memory_order_relaxed);
-  if (out.level == Level::unknown) unknown_.fetch_add(1, std::memory_order_relaxed);
+  if (out.level == Level::kUnknown) unknown_.fetch_add(1, std::memory_order_relaxed);
   const std::size_t trust = force_valid ? 0
                             : state == HealthState::kSafe ? 1
                             : !s.valid                    ? 2

@@ -16,6 +16,7 @@
 #include "internal.hpp"
 #include "labelling_stage.hpp"
 #include "model_cache.hpp"
+#include "tissuetrack/config/task_table_file.hpp"
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/labelling/label_model.hpp"
 #include "tissuetrack/pose/board.hpp"
@@ -162,7 +163,7 @@ void Node::open_source() {
 }
 
 rt::TaskTable Node::load_task_table() {
-  rt::TaskTable table = rt::TaskTable::load_file(cfg_.tasks);
+  rt::TaskTable table = config::load_task_table(cfg_.tasks);
   for (const auto& t : table.tasks) {
     if (t.name == "pose") frame_period_ns_ = table.task_period_ns(t);
   }
@@ -330,7 +331,7 @@ void Node::configure() {
   // thread (the source's reader, the scheduler's) exists.
   try {
     sched_->check_bound();
-  } catch (const config::ConfigError& e) {
+  } catch (const rt::Error& e) {
     throw config::ConfigError(cfg_.tasks.string() + ": " + e.what() +
                               " (the node runs capture, pose, correspondence, fem_step, labelling and health)");
   }

@@ -16,16 +16,9 @@
 namespace tt::edge_node::detail {
 namespace {
 
-// BGR of the four levels as the console shows them; grey for unknown.
 cv::Scalar level_bgr(labelling::Level l) {
-  switch (l) {
-    case labelling::Level::risk_free: return {60, 180, 60};
-    case labelling::Level::minimal_risk: return {40, 220, 240};
-    case labelling::Level::potential_risk: return {30, 140, 250};
-    case labelling::Level::risk: return {40, 40, 220};
-    case labelling::Level::unknown: break;
-  }
-  return {150, 150, 150};
+  const auto c = labelling::level_display_bgr(l);
+  return {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -84,7 +77,7 @@ Observer::~Observer() {
 void Observer::consume(const FrameRecord& r) {
   const double latency_ms = static_cast<double>(r.handoff_ns - r.meta.capture_ns) * 1e-6;
   latencies_ms_.push_back(latency_ms);
-  const int level = r.level == labelling::Level::unknown ? -1 : static_cast<int>(labelling::level_index(r.level));
+  const int level = r.level == labelling::Level::kUnknown ? -1 : static_cast<int>(labelling::level_index(r.level));
   points_.push_back({static_cast<double>(r.run_ns) * 1e-9, static_cast<double>(r.force_n), latency_ms, level, r.force_valid});
   if (timeline_) {
     std::fprintf(timeline_, "%llu,%.6f,%.6f,%.3f,%s,%s,%.5f,%d,%.4f,%d,%u,%d,%d,%lld,%.3e,%.3e,%.3e,%s\n",
@@ -133,7 +126,7 @@ void Observer::accuracy(const FrameRecord& r) {
     force_sq_ += (static_cast<double>(r.force_n) - true_force) * (static_cast<double>(r.force_n) - true_force);
     ++force_frames_;
   }
-  if (s_.thresholds && r.level != labelling::Level::unknown) {
+  if (s_.thresholds && r.level != labelling::Level::kUnknown) {
     ++label_frames_;
     if (s_.thresholds->level_of(true_force) != r.level) ++label_wrong_;
   }
@@ -224,7 +217,7 @@ void Observer::overlay(const FrameRecord& r) {
   // Four-colour force bar (top right): the thresholds' scale, a marker at the current force. While
   // the level is UNKNOWN the bar is grey and unmarked (no colour that could be read as a level), a
   // banner says why, and a trusted force is shown as a number only.
-  const bool unknown = r.level == labelling::Level::unknown;
+  const bool unknown = r.level == labelling::Level::kUnknown;
   const int bx = w - 190, by = 12, bw = 170, bh = 16;
   const double f_max = s_.thresholds ? s_.thresholds->risk_n * 1.5 : 5.0;
   const double edges[5] = {0.0, s_.thresholds ? s_.thresholds->minimal_risk_n : f_max * 0.25,
@@ -347,7 +340,7 @@ void Observer::finish(RunReport& rep, bool plot) {
         if (k == 0) {
           if (a.force_valid && b.force_valid) cv::line(img, {X(a.t_s), Y(a.force_n)}, {X(b.t_s), Y(b.force_n)}, {120, 60, 0}, 1, cv::LINE_AA);
         } else if (k == 1) {
-          cv::circle(img, {X(b.t_s), Y(b.level)}, 2, level_bgr(b.level < 0 ? labelling::Level::unknown : static_cast<labelling::Level>(b.level)), cv::FILLED);
+          cv::circle(img, {X(b.t_s), Y(b.level)}, 2, level_bgr(b.level < 0 ? labelling::Level::kUnknown : static_cast<labelling::Level>(b.level)), cv::FILLED);
         } else {
           cv::line(img, {X(a.t_s), Y(a.latency_ms)}, {X(b.t_s), Y(b.latency_ms)}, {0, 120, 0}, 1, cv::LINE_AA);
         }

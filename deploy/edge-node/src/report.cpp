@@ -1,112 +1,66 @@
 // report.json and the summary table.
-#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
-#include <stdexcept>
 
 #include "tissuetrack/edge_node/node.hpp"
+#include "tissuetrack/json/json_file.hpp"
 #include "tissuetrack/labelling/levels.hpp"
 
 namespace tt::edge_node {
-namespace {
-
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    o += c;
-  }
-  return o;
-}
-
-}  // namespace
 
 void write_report_json(const RunReport& r, const std::filesystem::path& file) {
-  // Written beside and renamed: a full disk leaves the previous report or none, never a cut one.
-  const std::filesystem::path tmp = file.string() + ".partial";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) throw std::runtime_error(file.string() + ": cannot be opened for writing (" + std::strerror(errno) + ")");
-  std::fprintf(f, "{\n");
-  std::fprintf(f, "  \"source\": \"%s\",\n  \"mode\": \"%s\",\n  \"stop_reason\": \"%s\",\n  \"exit_code\": %d,\n",
-               esc(r.source).c_str(), r.mode.c_str(), esc(r.stop_reason).c_str(), r.exit_code);
-  std::fprintf(f, "  \"model\": {\"id\": \"%s\", \"elements\": %zu, \"nodes\": %zu, \"surface_vertices\": %zu},\n",
-               esc(r.model_id).c_str(), r.model_elements, r.model_nodes, r.surface_vertices);
-  std::fprintf(f, "  \"fem\": {\"threads\": %d, \"steps_per_tick\": %d, \"tool_kinematics\": %s, \"invalid_steps\": %" PRIu64
-                 ", \"resets\": %" PRIu64 ", \"ticks\": %" PRIu64 ", \"idle_ticks\": %" PRIu64 "},\n",
-               r.fem_threads, r.steps_per_tick, r.tool_kinematics ? "true" : "false", r.fem_invalid, r.fem_resets, r.fem_ticks,
-               r.fem_idle_ticks);
-  std::fprintf(f, "  \"wall_s\": %.3f,\n  \"run_s\": %.3f,\n  \"processed_fps\": %.2f,\n", r.wall_s, r.run_s, r.fps);
-  std::fprintf(f, "  \"end_to_end_latency_ms\": {\"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f},\n", r.latency_p50_ms,
-               r.latency_p99_ms, r.latency_max_ms);
-  std::fprintf(f, "  \"deadline_miss_fraction\": %.6f,\n", r.deadline_miss_fraction);
-  std::fprintf(f,
-               "  \"frames\": {\"in\": %" PRIu64 ", \"processed\": %" PRIu64 ", \"dropped\": %" PRIu64
-               ", \"superseded\": %" PRIu64 ", \"late\": %" PRIu64 ", \"source_dropped\": %" PRIu64
-               ", \"source_late\": %" PRIu64 ", \"held\": %" PRIu64 ", \"unsettled\": %" PRIu64
-               ", \"startup_skipped\": %" PRIu64 "},\n",
-               r.frames_in, r.frames_processed, r.frames_dropped, r.frames_superseded, r.frames_late, r.source_dropped,
-               r.source_late, r.held_frames, r.unsettled, r.startup_skipped);
-  std::fprintf(f, "  \"pose\": {\"valid\": %" PRIu64 ", \"invalid\": %" PRIu64 "},\n", r.pose_valid, r.pose_invalid);
-  std::fprintf(f,
-               "  \"health\": {\"camera_lost_events\": %" PRIu64 ", \"safe_entries\": %" PRIu64
-               ", \"degraded_entries\": %" PRIu64 ", \"recoveries\": %" PRIu64 ", \"safe_exits\": %" PRIu64 ", \"safe_unknown_published\": %" PRIu64 "},\n",
-               r.camera_lost_events, r.safe_entries, r.degraded_entries, r.recoveries, r.safe_exits, r.safe_unknown_published);
-  std::fprintf(f, "  \"labels\": {\"model\": \"%s\", \"unknown\": %" PRIu64, esc(r.label_model).c_str(), r.unknown_labels);
-  for (std::size_t i = 0; i < 4; ++i) {
-    std::fprintf(f, ", \"%s\": %" PRIu64, labelling::level_name(static_cast<labelling::Level>(i)), r.level_counts[i]);
+  using tt::json::Json;
+  Json j;
+  j["source"] = r.source;
+  j["mode"] = r.mode;
+  j["stop_reason"] = r.stop_reason;
+  j["exit_code"] = r.exit_code;
+  j["model"] = {{"id", r.model_id}, {"elements", r.model_elements}, {"nodes", r.model_nodes}, {"surface_vertices", r.surface_vertices}};
+  j["fem"] = {{"threads", r.fem_threads}, {"steps_per_tick", r.steps_per_tick}, {"tool_kinematics", r.tool_kinematics},
+              {"invalid_steps", r.fem_invalid}, {"resets", r.fem_resets}, {"ticks", r.fem_ticks}, {"idle_ticks", r.fem_idle_ticks}};
+  j["wall_s"] = r.wall_s;
+  j["run_s"] = r.run_s;
+  j["processed_fps"] = r.fps;
+  j["end_to_end_latency_ms"] = {{"p50", r.latency_p50_ms}, {"p99", r.latency_p99_ms}, {"max", r.latency_max_ms}};
+  j["deadline_miss_fraction"] = r.deadline_miss_fraction;
+  j["frames"] = {{"in", r.frames_in}, {"processed", r.frames_processed}, {"dropped", r.frames_dropped},
+                 {"superseded", r.frames_superseded}, {"late", r.frames_late}, {"source_dropped", r.source_dropped},
+                 {"source_late", r.source_late}, {"held", r.held_frames}, {"unsettled", r.unsettled},
+                 {"startup_skipped", r.startup_skipped}};
+  j["pose"] = {{"valid", r.pose_valid}, {"invalid", r.pose_invalid}};
+  j["health"] = {{"camera_lost_events", r.camera_lost_events}, {"safe_entries", r.safe_entries},
+                 {"degraded_entries", r.degraded_entries}, {"recoveries", r.recoveries}, {"safe_exits", r.safe_exits},
+                 {"safe_unknown_published", r.safe_unknown_published}};
+  Json labels = {{"model", r.label_model}, {"unknown", r.unknown_labels}};
+  for (std::size_t i = 0; i < labelling::kLevelCount; ++i) {
+    labels[labelling::level_name(static_cast<labelling::Level>(i))] = r.level_counts[i];
   }
-  std::fprintf(f, "},\n");
-  std::fprintf(f, "  \"tasks\": [\n");
-  for (std::size_t i = 0; i < r.tasks.size(); ++i) {
-    const auto& t = r.tasks[i];
-    std::fprintf(f,
-                 "    {\"name\": \"%s\", \"runs\": %" PRIu64 ", \"overruns\": %" PRIu64 ", \"deadline_misses\": %" PRIu64
-                 ", \"skipped\": %" PRIu64 ", \"exec_ms\": {\"p50\": %.4f, \"p99\": %.4f, \"max\": %.4f}}%s\n",
-                 t.name.c_str(), t.runs, t.overruns, t.deadline_misses, t.skipped, t.exec_p50_ms, t.exec_p99_ms,
-                 t.exec_max_ms, i + 1 < r.tasks.size() ? "," : "");
+  j["labels"] = labels;
+  Json tasks = Json::array();
+  for (const auto& t : r.tasks) {
+    tasks.push_back({{"name", t.name}, {"runs", t.runs}, {"overruns", t.overruns}, {"deadline_misses", t.deadline_misses},
+                     {"skipped", t.skipped}, {"exec_ms", {{"p50", t.exec_p50_ms}, {"p99", t.exec_p99_ms}, {"max", t.exec_max_ms}}}});
   }
-  std::fprintf(f, "  ],\n");
+  j["tasks"] = tasks;
   const Accuracy& a = r.accuracy;
-  if (a.present) {
-    std::fprintf(f,
-                 "  \"accuracy\": {\"frames\": %" PRIu64 ", \"mean_vertex_error_mm\": %.4f, \"max_vertex_error_mm\": %.4f"
-                 ", \"rest_mapping_mm\": %.4f, \"labelled_frames\": %" PRIu64 ", \"labelling_error\": %.4f"
-                 ", \"force_frames\": %" PRIu64 ", \"force_rms_n\": %.5f, \"peak_true_force_n\": %.5f},\n",
-                 a.frames, a.mean_vertex_error_mm, a.max_vertex_error_mm, a.rest_mapping_mm, a.labelled_frames,
-                 a.labelling_error, a.force_frames, a.force_rms_n, a.peak_true_force_n);
-  } else {
-    std::fprintf(f, "  \"accuracy\": null,\n");
-  }
-  std::fprintf(f,
-               "  \"force\": {\"trusted\": %" PRIu64 ", \"safe\": %" PRIu64 ", \"fem_invalid\": %" PRIu64
-               ", \"no_targets\": %" PRIu64 ", \"unsettled\": %" PRIu64 ", \"refused\": %" PRIu64 "},\n",
-               r.force.trusted, r.force.safe, r.force.fem_invalid, r.force.no_targets, r.force.unsettled, r.force.refused);
-  std::fprintf(f, "  \"dds\": {\"enabled\": %s, \"written\": %" PRIu64 ", \"dropped\": %" PRIu64 "},\n",
-               r.dds ? "true" : "false", r.dds_written, r.dds_dropped);
-  std::fprintf(f, "  \"rt_setup\": [");
-  for (std::size_t i = 0; i < r.rt_setup.size(); ++i) std::fprintf(f, "%s\"%s\"", i ? ", " : "", esc(r.rt_setup[i]).c_str());
-  std::fprintf(f, "],\n");
+  j["accuracy"] = a.present ? Json{{"frames", a.frames}, {"mean_vertex_error_mm", a.mean_vertex_error_mm},
+                                   {"max_vertex_error_mm", a.max_vertex_error_mm}, {"rest_mapping_mm", a.rest_mapping_mm},
+                                   {"labelled_frames", a.labelled_frames}, {"labelling_error", a.labelling_error},
+                                   {"force_frames", a.force_frames}, {"force_rms_n", a.force_rms_n},
+                                   {"peak_true_force_n", a.peak_true_force_n}}
+                            : Json(nullptr);
+  j["force"] = {{"trusted", r.force.trusted}, {"safe", r.force.safe}, {"fem_invalid", r.force.fem_invalid},
+                {"no_targets", r.force.no_targets}, {"unsettled", r.force.unsettled}, {"refused", r.force.refused}};
+  j["dds"] = {{"enabled", r.dds}, {"written", r.dds_written}, {"dropped", r.dds_dropped}};
+  j["rt_setup"] = r.rt_setup;
   // What else was written, and what could not be (report.json itself is not listed: it is this file).
-  const auto list = [&](const char* key, const std::vector<std::string>& items) {
-    std::fprintf(f, "  \"%s\": [", key);
-    for (std::size_t i = 0; i < items.size(); ++i) std::fprintf(f, "%s\"%s\"", i ? ", " : "", esc(items[i]).c_str());
-    std::fprintf(f, "],\n");
-  };
-  list("outputs", r.outputs);
-  list("output_errors", r.output_errors);
-  std::fprintf(f, "  \"published_outputs\": %" PRIu64 ",\n  \"digest\": \"%016" PRIx64 "\"\n}\n", r.published_outputs, r.digest);
-  const bool write_error = std::fflush(f) != 0 || std::ferror(f) != 0;
-  const bool ok = std::fclose(f) == 0 && !write_error;
-  std::error_code ec;
-  if (ok) std::filesystem::rename(tmp, file, ec);
-  if (!ok || ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error(file.string() + ": could not be written (" + (ok ? ec.message() : std::string("disk full?")) + ")");
-  }
+  j["outputs"] = r.outputs;
+  j["output_errors"] = r.output_errors;
+  j["published_outputs"] = r.published_outputs;
+  char digest[17];
+  std::snprintf(digest, sizeof digest, "%016" PRIx64, r.digest);
+  j["digest"] = digest;
+  tt::json::write_file(file, j);
 }
 
 void print_summary(const RunReport& r, std::FILE* out) {

@@ -2,7 +2,7 @@
 # tests replay the simulated recordings of the sim_recordings fixture in live mode.
 set(_tt_node_fixture synthetic_recording.cpp ${PROJECT_SOURCE_DIR}/components/correspondence/tests/synthetic_scene.cpp)
 set(_tt_node_libs tissuetrack::edge_node tissuetrack::fem tissuetrack::recorder tissuetrack::replay tissuetrack::pose
-    tissuetrack::rt tissuetrack::correspondence)
+    tissuetrack::rt tissuetrack::correspondence tissuetrack::json)
 
 tt_add_test(edge_node_health_rule_test
   SOURCES health_rule_test.cpp

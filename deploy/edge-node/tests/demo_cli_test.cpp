@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "synthetic_recording.hpp"
+#include "tissuetrack/json/json_file.hpp"
 
 namespace {
 
@@ -39,11 +40,9 @@ TEST(DemoCli, TheDemoLoopsItsRecordingForTheWholeDurationAsked) {
   const std::string log = slurp(root / "log.txt");
   ASSERT_TRUE(WIFEXITED(rc)) << log;
   EXPECT_EQ(WEXITSTATUS(rc), 0) << log;
-  const std::string report = slurp(out / "report.json");
-  EXPECT_NE(report.find("\"stop_reason\": \"duration\""), std::string::npos) << report;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(report, m, std::regex(R"("processed": ([0-9]+))"))) << report;
-  EXPECT_GT(std::stoi(m[1].str()), 2 * kFrames) << "the recording was not looped\n" << log;
+  const tt::json::Json report = tt::json::read_file(out / "report.json");
+  EXPECT_EQ(report["stop_reason"], "duration") << report.dump(2);
+  EXPECT_GT(report["frames"]["processed"].get<int>(), 2 * kFrames) << "the recording was not looped\n" << log;
   fs::remove_all(root);
 }
 

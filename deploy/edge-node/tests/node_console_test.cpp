@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "synthetic_recording.hpp"
+#include "tissuetrack/json/json_file.hpp"
 
 namespace tt::edge_node {
 namespace {
@@ -47,12 +48,6 @@ std::string slurp(const std::filesystem::path& f) {
   return ss.str();
 }
 
-long number_after(const std::string& text, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex("\"" + key + "\": *([0-9]+)"))) return -1;
-  return std::stol(m[1]);
-}
-
 TEST(NodeAndConsole, TheConsoleReceivesEveryTopicFromTheRunningNode) {
   const auto root = std::filesystem::temp_directory_path() / ("tt_node_console_" + std::to_string(::getpid()));
   const auto rec = testing::make_synthetic_recording(root, 45, true);
@@ -69,23 +64,22 @@ TEST(NodeAndConsole, TheConsoleReceivesEveryTopicFromTheRunningNode) {
   const std::string node_log = slurp(root / "node.log");
   ASSERT_EQ(node_rc, 0) << node_log;
   ASSERT_EQ(console_rc, 0) << slurp(root / "console.log");
-  const std::string summary = slurp(root / "console" / "summary.json");
-  ASSERT_FALSE(summary.empty()) << "no console summary";
+  ASSERT_TRUE(std::filesystem::exists(root / "console" / "summary.json")) << "no console summary";
+  const tt::json::Json summary = tt::json::read_file(root / "console" / "summary.json");
   for (const char* topic : {"SurfaceModel", "DeformedSurface", "ForceLevel", "CameraPose", "NodeHealth"}) {
-    EXPECT_GT(number_after(summary, topic), 0) << topic << " not received:\n" << summary;
+    EXPECT_GT(summary["samples"][topic].get<long>(), 0) << topic << " not received:\n" << summary.dump(2);
   }
   // The model the node published: the slab's surface.
-  const std::string report = slurp(root / "node" / "report.json");
-  const long vertices = number_after(report, "surface_vertices");
-  ASSERT_GT(vertices, 0) << report;
-  EXPECT_NE(summary.find("\"vertices\": " + std::to_string(vertices)), std::string::npos) << summary;
+  const tt::json::Json report = tt::json::read_file(root / "node" / "report.json");
+  const long vertices = report["model"]["surface_vertices"].get<long>();
+  ASSERT_GT(vertices, 0) << report.dump(2);
+  EXPECT_EQ(summary["model"]["vertices"].get<long>(), vertices) << summary.dump(2);
   // The level's reason as the node gave it, verbatim: the slab has no label model, and the looped
   // replay outruns its ground-truth poses ("no camera pose").
-  std::smatch reason;
-  ASSERT_TRUE(std::regex_search(summary, reason, std::regex(R"re("force": \{[^}]*"reason": "([^"]+)")re"))) << summary;
-  EXPECT_TRUE(reason[1] == "no label model" || reason[1] == "no camera pose") << reason[1];
-  EXPECT_NE(slurp(root / "node" / "timeline.csv").find("," + reason[1].str() + "\n"), std::string::npos) << reason[1];
-  EXPECT_GT(number_after(report, "written"), 100) << report;
+  const std::string reason = summary["force"]["reason"].get<std::string>();
+  EXPECT_TRUE(reason == "no label model" || reason == "no camera pose") << reason;
+  EXPECT_NE(slurp(root / "node" / "timeline.csv").find("," + reason + "\n"), std::string::npos) << reason;
+  EXPECT_GT(report["dds"]["written"].get<long>(), 100) << report.dump(2);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "fault_source.hpp"
 #include "synthetic_recording.hpp"
 #include "../../../platform/service/tests/manager_socket.hpp"
+#include "tissuetrack/json/json_file.hpp"
 #include "tissuetrack/edge_node/node.hpp"
 
 namespace tt::edge_node {
@@ -74,13 +75,20 @@ TEST(EdgeNode, FastRunProcessesEveryFrameAndWritesTheReport) {
   EXPECT_LE(r.latency_max_ms, 33.4);
   EXPECT_EQ(r.deadline_miss_fraction, 0.0);
   for (const auto& t : r.tasks) EXPECT_GT(t.runs, 0u) << t.name;
-  const std::string json = slurp(out / "report.json");
-  for (const char* key : {"\"end_to_end_latency_ms\"", "\"p50\"", "\"p99\"", "\"max\"", "\"deadline_miss_fraction\"",
-                          "\"fem_step\"", "\"frames\"", "\"digest\"", "\"force\": {\"trusted\"", "\"idle_ticks\""}) {
-    EXPECT_NE(json.find(key), std::string::npos) << key << " missing in\n" << json;
-  }
-  EXPECT_NE(json.find("\"output_errors\": []"), std::string::npos) << json;
-  EXPECT_NE(json.find("timeline.csv\""), std::string::npos) << "outputs not listed in\n" << json;
+  const tt::json::Json json = tt::json::read_file(out / "report.json");
+  for (const char* key : {"p50", "p99", "max"}) EXPECT_TRUE(json["end_to_end_latency_ms"][key].is_number()) << key;
+  EXPECT_EQ(json["deadline_miss_fraction"].get<double>(), r.deadline_miss_fraction);
+  EXPECT_EQ(json["frames"]["processed"].get<std::uint64_t>(), r.frames_processed);
+  EXPECT_EQ(json["force"]["trusted"].get<std::uint64_t>(), r.force.trusted);
+  EXPECT_EQ(json["fem"]["idle_ticks"].get<std::uint64_t>(), r.fem_idle_ticks);
+  EXPECT_EQ(json["digest"].get<std::string>().size(), 16u);
+  bool fem_step_listed = false;
+  for (const auto& t : json["tasks"]) fem_step_listed |= t["name"] == "fem_step";
+  EXPECT_TRUE(fem_step_listed) << json.dump(2);
+  EXPECT_TRUE(json["output_errors"].empty()) << json.dump(2);
+  bool timeline_listed = false;
+  for (const auto& o : json["outputs"]) timeline_listed |= o.get<std::string>().ends_with("timeline.csv");
+  EXPECT_TRUE(timeline_listed) << "outputs not listed in\n" << json.dump(2);
   EXPECT_TRUE(std::filesystem::exists(out / "plot.png"));
   EXPECT_TRUE(std::filesystem::exists(out / "timeline.csv"));
   EXPECT_TRUE(std::filesystem::exists(out / "overlays" / "overlay_000000.png"));
@@ -196,7 +204,7 @@ TEST(EdgeNode, AStopRequestEndsTheRunCleanlyWithTheReport) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_GE(r.frames_processed, 38u);  // 400 ticks = 40 frame periods
   EXPECT_TRUE(std::filesystem::exists(out / "report.json"));
-  EXPECT_NE(slurp(out / "report.json").find("\"stop_reason\": \"signal\""), std::string::npos);
+  EXPECT_EQ(tt::json::read_file(out / "report.json")["stop_reason"], "signal");
 }
 
 TEST(EdgeNode, ABadConfigurationNamesTheFileAndKey) {

@@ -6,7 +6,7 @@
 
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/recording/layout.hpp"
-#include "tissuetrack/recording/nearest_stamp.hpp"
+#include "tissuetrack/frame/nearest_stamp.hpp"
 
 namespace tt::recording {
 
@@ -52,7 +52,7 @@ std::optional<ToolKinematics> read_tool_kinematics(const std::filesystem::path& 
 }
 
 long nearest_pose(const std::vector<PoseStamped>& poses, double stamp_s, double tolerance_s) noexcept {
-  const auto i = nearest_stamp(poses, stamp_s, tolerance_s);
+  const auto i = frame::nearest_stamp(poses, stamp_s, tolerance_s);
   return i ? static_cast<long>(*i) : -1;
 }
 

@@ -8,7 +8,7 @@
 
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/recording/layout.hpp"
-#include "tissuetrack/recording/nearest_stamp.hpp"
+#include "tissuetrack/frame/nearest_stamp.hpp"
 
 namespace tt::recording {
 namespace fs = std::filesystem;
@@ -230,7 +230,7 @@ TruthReader::TruthReader(const fs::path& recording_dir) : dir_(recording_dir) {
 }
 
 std::optional<std::size_t> TruthReader::find(double stamp_s, double tolerance_s) const {
-  return nearest_stamp(stamps_, stamp_s, tolerance_s);
+  return frame::nearest_stamp(stamps_, stamp_s, tolerance_s);
 }
 
 void TruthReader::load(std::size_t i, TruthFrame& out) const {

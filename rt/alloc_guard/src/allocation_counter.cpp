@@ -154,7 +154,7 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 namespace tt::rt::testing {
 
 AllocationCounter::AllocationCounter(Scope scope) noexcept : scope_(scope) {
-  if (scope_ == Scope::this_thread) {
+  if (scope_ == Scope::kThisThread) {
     start_ = snapshot_thread();
     ++t_depth;
   } else {
@@ -167,7 +167,7 @@ AllocationCounter::~AllocationCounter() { stop(); }
 
 void AllocationCounter::stop() noexcept {
   if (stopped_) return;
-  if (scope_ == Scope::this_thread) {
+  if (scope_ == Scope::kThisThread) {
     --t_depth;
     final_ = minus(snapshot_thread(), start_);
   } else {
@@ -179,7 +179,7 @@ void AllocationCounter::stop() noexcept {
 
 AllocationCounts AllocationCounter::counts() const noexcept {
   if (stopped_) return final_;
-  return minus(scope_ == Scope::this_thread ? snapshot_thread() : snapshot_global(), start_);
+  return minus(scope_ == Scope::kThisThread ? snapshot_thread() : snapshot_global(), start_);
 }
 
 bool interposer_active() noexcept {

@@ -13,7 +13,7 @@ add_executable(tt_dds_test_node_v2 test_node_v2.cpp)
 target_link_libraries(tt_dds_test_node_v2 PRIVATE tt_topics_v2_test)
 tt_apply_defaults(tt_dds_test_node_v2)
 
-tt_add_test(dds_console_test SOURCES dds_console_test.cpp LIBS tissuetrack::config LABELS integration TIMEOUT 60)
+tt_add_test(dds_console_test SOURCES dds_console_test.cpp LIBS tissuetrack::config tissuetrack::json LABELS integration TIMEOUT 60)
 target_compile_definitions(dds_console_test PRIVATE
   TT_TEST_NODE="$<TARGET_FILE:tt_dds_test_node>"
   TT_TEST_NODE_V2="$<TARGET_FILE:tt_dds_test_node_v2>"

@@ -22,6 +22,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tissuetrack/json/json_file.hpp"
 #include "sim_scene.hpp"
 #include "two_process.hpp"
 
@@ -76,25 +77,24 @@ std::string last_freshness(const fs::path& file, std::int64_t after_ns) {
   return last;
 }
 
-// "<key>": <number> inside the object "<object>": {...} of summary.json.
+// summary.json's member `key` of the object `object` ("" = the top level), parsed with the JSON
+// library: NaN / "" where it is absent or of another type.
+const tt::json::Json* json_member(const std::string& json, const std::string& object, const std::string& key,
+                                  tt::json::Json& parsed) {
+  parsed = tt::json::Json::parse(json, nullptr, false);
+  if (parsed.is_discarded() || (!object.empty() && !parsed.contains(object))) return nullptr;
+  const tt::json::Json& in = object.empty() ? parsed : parsed[object];
+  return in.is_object() && in.contains(key) ? &in[key] : nullptr;
+}
 double json_number(const std::string& json, const std::string& object, const std::string& key) {
-  std::string scope = json;
-  if (!object.empty()) {
-    const auto at = json.find("\"" + object + "\": {");
-    if (at == std::string::npos) return NAN;
-    scope = json.substr(at, json.find('}', at) - at);
-  }
-  std::smatch m;
-  if (!std::regex_search(scope, m, std::regex("\"" + key + "\": (-?[0-9.eE+-]+)"))) return NAN;
-  return std::stod(m[1]);
+  tt::json::Json parsed;
+  const tt::json::Json* v = json_member(json, object, key, parsed);
+  return v && v->is_number() ? v->get<double>() : NAN;
 }
 std::string json_text(const std::string& json, const std::string& object, const std::string& key) {
-  const auto at = json.find("\"" + object + "\": {");
-  if (at == std::string::npos) return "";
-  const std::string scope = json.substr(at, json.find('}', at) - at);
-  std::smatch m;
-  if (!std::regex_search(scope, m, std::regex("\"" + key + "\": \"([^\"]*)\""))) return "";
-  return m[1];
+  tt::json::Json parsed;
+  const tt::json::Json* v = json_member(json, object, key, parsed);
+  return v && v->is_string() ? v->get<std::string>() : "";
 }
 
 class DdsConsole : public ::testing::Test {

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
       fl.seq = k;
       fl.frame_seq = k;
       fl.capture_ns = capture;
-      fl.level = static_cast<tt::publish::ForceLevelCode>(unknown_reason.empty() ? level : 0);
+      fl.level = unknown_reason.empty() ? static_cast<tt::labelling::Level>(level - 1) : tt::labelling::Level::kUnknown;
       fl.probabilities = {0.1F, 0.2F, 0.3F, 0.4F};
       fl.probabilities[static_cast<std::size_t>(level - 1)] += 0.5F;
       fl.force_n = f;

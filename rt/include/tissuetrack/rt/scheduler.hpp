@@ -15,7 +15,7 @@
 //    thread; with a ManualClock, time only moves when the clock is told to, so traces repeat exactly.
 //
 // Configure-time functions (constructor, bind, start_*) may allocate and throw
-// tt::config::ConfigError; step_tick(), run_ticks(), the worker loop and the *_stats() readers are
+// tt::rt::Error; step_tick(), run_ticks(), the worker loop and the *_stats() readers are
 // real-time safe (no allocation, no lock, no I/O).
 #include <atomic>
 #include <cstdint>
@@ -42,7 +42,7 @@ struct ThreadOptions {
 
 class Scheduler {
  public:
-  // Validates the table (throws ConfigError). The clock must outlive the scheduler.
+  // Validates the table (throws rt::Error). The clock must outlive the scheduler.
   Scheduler(TaskTable table, Clock& clock);
   ~Scheduler();  // stops the threads if they run
   Scheduler(const Scheduler&) = delete;
@@ -50,7 +50,7 @@ class Scheduler {
 
   // Binds the task named `task` to `fn`. Unknown names and binding twice are errors. Before start.
   void bind(std::string_view task, TaskFn fn);
-  // Throws ConfigError listing every task without a binding.
+  // Throws rt::Error listing every task without a binding.
   void check_bound() const;
 
   // Stepped mode: checks bindings; tick 0 is released at the clock's current time.
@@ -77,7 +77,7 @@ class Scheduler {
   [[nodiscard]] std::size_t group_count() const noexcept { return groups_.size(); }
   [[nodiscard]] TaskStats task_stats(std::size_t task_index) const noexcept;
   [[nodiscard]] GroupStats group_stats(std::size_t group_index) const noexcept;
-  // By name (configure-time convenience; throws ConfigError for an unknown name).
+  // By name (configure-time convenience; throws rt::Error for an unknown name).
   [[nodiscard]] TaskStats task_stats(std::string_view task) const;
   [[nodiscard]] GroupStats group_stats(std::string_view group) const;
 

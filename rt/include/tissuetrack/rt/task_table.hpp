@@ -1,13 +1,14 @@
 #pragma once
-// The task table: base tick, rate groups and tasks, read from config/tasks.yaml and validated at
-// configure time (not real-time safe; may allocate and throw tt::config::ConfigError).
+// The task table: base tick, rate groups and tasks, validated at configure time (not real-time safe;
+// may allocate and throw tt::rt::Error). Reading it from config/tasks.yaml is configuration's job
+// (tissuetrack/config/task_table_file.hpp); the real-time core knows nothing of file formats.
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/rt/error.hpp"
 
 namespace tt::rt {
 
@@ -33,12 +34,7 @@ struct TaskTable {
   std::vector<RateGroupSpec> groups;
   std::vector<TaskSpec> tasks;
 
-  // Parses the table (see config/tasks.yaml for the shape) and validates it.
-  static TaskTable from_section(tt::config::Section& root);
-  static TaskTable load_file(const std::filesystem::path& file);
-  static TaskTable load_text(const std::string& text, const std::string& name);
-
-  // Throws tt::config::ConfigError naming the offending task/group and the rule it breaks.
+  // Throws tt::rt::Error naming the offending task/group and the rule it breaks.
   // `source` names the table in messages (a file name for loaded tables).
   void validate(const std::string& source = "task table") const;
 

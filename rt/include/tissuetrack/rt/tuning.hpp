@@ -16,9 +16,9 @@ struct TuningNeeds {
 };
 
 struct TuningItem {
-  enum class State { ok, needs_fix, unknown };
+  enum class State { kOk, kNeedsFix, kUnknown };
   std::string name;   // "PREEMPT_RT kernel"
-  State state = State::unknown;
+  State state = State::kUnknown;
   std::string found;  // what the machine has
   std::string fix;    // the command that fixes it (empty when ok)
 };

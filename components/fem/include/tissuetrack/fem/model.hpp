@@ -21,8 +21,8 @@ class ModelError : public std::runtime_error {
 // Hyperelastic law of the stepper. Both reduce to linear elasticity with the same lambda and mu at
 // small strain, so E and nu describe either (decision 0205).
 enum class Law : std::uint8_t {
-  svk,          // Saint-Venant-Kirchhoff: S = lambda tr(E) I + 2 mu E
-  neo_hookean,  // compressible neo-Hooke of CalculiX/Abaqus: W = C10 (Ibar1 - 3) + (J - 1)^2 / D1
+  kSvk,          // Saint-Venant-Kirchhoff: S = lambda tr(E) I + 2 mu E
+  kNeoHookean,  // compressible neo-Hooke of CalculiX/Abaqus: W = C10 (Ibar1 - 3) + (J - 1)^2 / D1
 };
 [[nodiscard]] const char* to_string(Law law) noexcept;
 // "svk" or "neo_hookean"; false for anything else.
@@ -33,7 +33,7 @@ struct Material {
   double density_kg_m3 = 1000.0;
   double youngs_modulus_pa = 1500.0;
   double poisson_ratio = 0.45;
-  Law law = Law::svk;
+  Law law = Law::kSvk;
 
   [[nodiscard]] double lame_lambda_pa() const;
   [[nodiscard]] double lame_mu_pa() const;

@@ -16,7 +16,7 @@
 namespace tt::fem {
 
 struct StaticSolveOptions {
-  Relaxation relaxation = Relaxation::quasi_static;
+  Relaxation relaxation = Relaxation::kQuasiStatic;
   double tolerance = 1e-5;          // settle residual (see StepStats::residual)
   double tolerance_m = 1e-6;        // and the error bound (StepStats::error_bound_m), m
   std::int64_t max_steps = 4'000'000;
@@ -43,7 +43,7 @@ struct StaticSolveResult {
   double residual = 0.0;
   double error_bound_m = 0.0;       // estimated distance to equilibrium at the end
   double convergence_rate = 0.0;    // rate per step the bound used
-  Relaxation relaxation = Relaxation::quasi_static;
+  Relaxation relaxation = Relaxation::kQuasiStatic;
   double min_det_f = 1.0;
   double time_step_s = 0.0;
   double damping_per_s = 0.0;

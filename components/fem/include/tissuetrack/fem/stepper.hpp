@@ -51,21 +51,21 @@ struct ConstraintSetSpec {
 
 enum class DampingKind : std::uint8_t {
   // v <- ((1 - a dt/2) v + dt f/m) / (1 + a dt/2): smooth, for tracking a moving target.
-  mass_proportional,
+  kMassProportional,
   // Dynamic relaxation: every free velocity is zeroed at each peak of the kinetic energy.
-  kinetic_energy_reset,
+  kKineticEnergyReset,
 };
 
 struct Damping {
-  DampingKind kind = DampingKind::mass_proportional;
+  DampingKind kind = DampingKind::kMassProportional;
   // Coefficient a of mass-proportional damping, 1/s. 0 picks pi * c_shear / L_max from the model
   // (about critical damping of its slowest mode; see docs/decisions/0201-damping.md).
   double mass_coefficient_per_s = 0.0;
 };
 
 enum class Relaxation : std::uint8_t {
-  dynamic,       // physical masses: transient dynamics, damped as `damping` says
-  quasi_static,  // fictitious masses and optimal two-term damping: static equilibrium, fast
+  kDynamic,       // physical masses: transient dynamics, damped as `damping` says
+  kQuasiStatic,  // fictitious masses and optimal two-term damping: static equilibrium, fast
 };
 [[nodiscard]] const char* to_string(Relaxation relaxation) noexcept;
 
@@ -91,7 +91,7 @@ struct StepperConfig {
   // Runs first in each worker thread (1 .. threads - 1), before its first step: where a real-time
   // caller gives the workers their priority and CPU. Must not throw.
   std::function<void(int worker)> on_worker_start;
-  Relaxation relaxation = Relaxation::dynamic;
+  Relaxation relaxation = Relaxation::kDynamic;
   QuasiStaticConfig quasi_static;  // used when relaxation == quasi_static
   Damping damping;                 // used when relaxation == dynamic (kind also for quasi_static)
   // New targets are blended in linearly from the current state over this many steps (0: at once).
@@ -105,28 +105,28 @@ struct StepperConfig {
 };
 
 enum class InvalidReason : std::uint8_t {
-  none,
-  not_configured,
-  not_finite,     // NaN or Inf in forces, energies or state
-  inverted,       // det F <= 0 in some element
-  energy_growth,  // energy grew beyond what the constraints supplied: numerically unstable
+  kNone,
+  kNotConfigured,
+  kNotFinite,     // NaN or Inf in forces, energies or state
+  kInverted,       // det F <= 0 in some element
+  kEnergyGrowth,  // energy grew beyond what the constraints supplied: numerically unstable
 };
 [[nodiscard]] const char* to_string(InvalidReason reason) noexcept;
 
 enum class TargetStatus : std::uint8_t {
-  ok,
-  bad_set,        // no such set index
-  too_many,       // more targets than the set's capacity
-  bad_node,       // node index out of range
-  not_finite,     // NaN or Inf in a target position
-  conflict,       // a component already prescribed by another set
+  kOk,
+  kBadSet,        // no such set index
+  kTooMany,       // more targets than the set's capacity
+  kBadNode,       // node index out of range
+  kNotFinite,     // NaN or Inf in a target position
+  kConflict,       // a component already prescribed by another set
 };
 [[nodiscard]] const char* to_string(TargetStatus status) noexcept;
 
 struct StepStats {
   std::int64_t step = 0;  // steps taken since configure() or reset()
   bool valid = false;
-  InvalidReason reason = InvalidReason::not_configured;
+  InvalidReason reason = InvalidReason::kNotConfigured;
   std::int32_t reason_element = -1;  // element that inverted, when reason == inverted
   // The fields below describe the configuration at the start of the last step taken (the forces
   // and reactions of that step were computed from it).

@@ -16,14 +16,14 @@ inline constexpr std::size_t kFeatureCount = 8;
 
 // Order is part of the model-file format: append only.
 enum class Feature : std::uint8_t {
-  force_n = 0,              // magnitude of the reaction force on the driven nodes
-  depth_m = 1,              // largest displacement of a driven node (indentation depth)
-  von_mises_pa = 2,         // peak element von Mises stress
-  strain_energy_j = 3,      // total strain energy
-  force_rate_n_per_s = 4,   // first differences of the four above, divided by the frame interval
-  depth_rate_m_per_s = 5,
-  von_mises_rate_pa_per_s = 6,
-  strain_energy_rate_j_per_s = 7,
+  kForceN = 0,              // magnitude of the reaction force on the driven nodes
+  kDepthM = 1,              // largest displacement of a driven node (indentation depth)
+  kVonMisesPa = 2,         // peak element von Mises stress
+  kStrainEnergyJ = 3,      // total strain energy
+  kForceRateNPerS = 4,   // first differences of the four above, divided by the frame interval
+  kDepthRateMPerS = 5,
+  kVonMisesRatePaPerS = 6,
+  kStrainEnergyRateJPerS = 7,
 };
 
 [[nodiscard]] const char* feature_name(Feature f) noexcept;

@@ -18,15 +18,15 @@ namespace tt::labelling {
 
 // Why a frame has no colour. Order is stable (published).
 enum class UnknownReason : std::uint8_t {
-  none = 0,
-  not_configured,
-  no_pose,
-  fem_invalid,
-  fem_not_settled,
-  no_correspondences,
-  non_finite_input,
-  no_history,             // the model uses first differences and there is no previous valid frame
-  outside_training_data,  // too far from every mixture component
+  kNone = 0,
+  kNotConfigured,
+  kNoPose,
+  kFemInvalid,
+  kFemNotSettled,
+  kNoCorrespondences,
+  kNonFiniteInput,
+  kNoHistory,             // the model uses first differences and there is no previous valid frame
+  kOutsideTrainingData,  // too far from every mixture component
 };
 [[nodiscard]] const char* reason_text(UnknownReason r) noexcept;
 
@@ -47,9 +47,9 @@ struct LabelInput {
 
 struct LabelOutput {
   std::int64_t timestamp_ns = 0;
-  Level level = Level::unknown;      // what to show (after hysteresis)
-  Level raw_level = Level::unknown;  // this frame's own decision, before hysteresis
-  UnknownReason reason = UnknownReason::not_configured;
+  Level level = Level::kUnknown;      // what to show (after hysteresis)
+  Level raw_level = Level::kUnknown;  // this frame's own decision, before hysteresis
+  UnknownReason reason = UnknownReason::kNotConfigured;
   std::array<double, kLevelCount> level_probability{};  // sum of component posteriors per level
   double confidence = 0.0;  // largest level probability (0 when unknown)
   bool force_valid = false;
@@ -112,8 +112,8 @@ class Labeller {
   std::array<double, kMaxComponents> posterior_{};
 
   FeatureTracker tracker_;
-  Level shown_ = Level::unknown;
-  Level candidate_ = Level::unknown;
+  Level shown_ = Level::kUnknown;
+  Level candidate_ = Level::kUnknown;
   int candidate_frames_ = 0;
 };
 

@@ -6,21 +6,12 @@
 #include <filesystem>
 #include <string>
 
+#include "tissuetrack/labelling/level.hpp"
+
 namespace tt::labelling {
-
-inline constexpr std::size_t kLevelCount = 4;
-
-enum class Level : std::uint8_t {
-  risk_free = 0,       // green
-  minimal_risk = 1,    // yellow
-  potential_risk = 2,  // orange
-  risk = 3,            // red
-  unknown = 4,         // no colour: the system cannot tell (see UnknownReason)
-};
 
 [[nodiscard]] const char* level_name(Level l) noexcept;    // "risk-free", ..., "unknown"
 [[nodiscard]] const char* level_colour(Level l) noexcept;  // "green", "yellow", "orange", "red", "none"
-[[nodiscard]] constexpr std::size_t level_index(Level l) noexcept { return static_cast<std::size_t>(l); }
 
 // Lower force bounds (N) of the three upper levels; a force below minimal_risk_n is risk-free,
 // at or above risk_n is risk.

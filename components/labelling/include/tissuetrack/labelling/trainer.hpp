@@ -39,13 +39,13 @@ class FeatureSource {
 };
 
 enum class FitMode {
-  joint,      // one EM over all training frames, components mapped to levels by posterior vote
-  per_level,  // EM within each level's frames; component levels known by construction
+  kJoint,      // one EM over all training frames, components mapped to levels by posterior vote
+  kPerLevel,  // EM within each level's frames; component levels known by construction
 };
 [[nodiscard]] const char* fit_mode_name(FitMode m) noexcept;
 FitMode fit_mode_from_name(const std::string& name);  // throws std::invalid_argument
 
-enum class ForceCalibrationMode { none, gain, affine };
+enum class ForceCalibrationMode { kNone, kGain, kAffine };
 [[nodiscard]] const char* calibration_mode_name(ForceCalibrationMode m) noexcept;
 ForceCalibrationMode calibration_mode_from_name(const std::string& name);
 
@@ -54,14 +54,14 @@ FeatureSet default_features();
 
 struct TrainOptions {
   FeatureSet features = default_features();
-  FitMode fit = FitMode::per_level;
+  FitMode fit = FitMode::kPerLevel;
   EmOptions em;  // em.components is the total K
   // A component whose posterior-weighted training mass is below this many frames is "empty" and
   // mapped by its force mean instead of by vote.
   double min_component_mass_frames = 1.0;
   double ood_quantile = 0.999;
   double ood_margin = 2.0;
-  ForceCalibrationMode calibration = ForceCalibrationMode::gain;
+  ForceCalibrationMode calibration = ForceCalibrationMode::kGain;
 };
 
 // The training frames of `sequences`: valid upstream state (and a previous valid frame when the

@@ -6,9 +6,11 @@
 #include <span>
 #include <string_view>
 
+#include "tissuetrack/labelling/level.hpp"
+
 namespace tt::publish {
 
-enum class ForceLevelCode : std::uint8_t { kUnknown, kRiskFree, kMinimalRisk, kPotentialRisk, kRisk };
+// The node's health state; the edge node's health rule decides it (edge_node::HealthState).
 enum class NodeState : std::uint8_t { kRunning, kDegraded, kSafe };
 
 struct SurfaceModelView {
@@ -31,7 +33,7 @@ struct ForceLevelView {
   std::uint64_t seq = 0;
   std::uint64_t frame_seq = 0;
   std::int64_t capture_ns = 0;
-  ForceLevelCode level = ForceLevelCode::kUnknown;
+  labelling::Level level = labelling::Level::kUnknown;
   std::array<float, 4> probabilities{};  // RISK_FREE, MINIMAL_RISK, POTENTIAL_RISK, RISK
   float force_n = 0.0F;
   float confidence = 0.0F;

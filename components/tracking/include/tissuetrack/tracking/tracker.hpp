@@ -8,8 +8,10 @@
 // Tracker chains them and steps each frame until settled.
 //
 // configure() allocates and may throw. process_frame() is noexcept and keeps to preallocated
-// buffers of its own; the pose detector (OpenCV) and the correspondence octree (PCL) allocate
-// inside (docs/decisions/0452-vision-stage-allocation.md), so it runs on the vision stage.
+// buffers of its own, except inside the pose detector (OpenCV), which allocates, and the
+// correspondence search when `search: octree` is chosen over the default preallocated grid
+// (config/vision.yaml, docs/decisions/0452-vision-stage-allocation.md, 0457); so it runs on the
+// vision stage.
 #include <array>
 #include <cstdint>
 #include <filesystem>

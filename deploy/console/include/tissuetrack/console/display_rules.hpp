@@ -6,17 +6,16 @@
 #include <optional>
 #include <string>
 
+#include "tissuetrack/labelling/levels.hpp"
+
 namespace tt::console {
 
 // Level as the console shows it: 0 UNKNOWN, 1 RISK_FREE, 2 MINIMAL_RISK, 3 POTENTIAL_RISK, 4 RISK.
 [[nodiscard]] constexpr bool is_level(int level) noexcept { return level >= 1 && level <= 4; }
 
-// Force thresholds of the tissue (N): lower bounds of MINIMAL_RISK, POTENTIAL_RISK and RISK.
-struct LevelThresholds {
-  double minimal_risk_n = 0.0;
-  double potential_risk_n = 0.0;
-  double risk_n = 0.0;
-};
+// Force thresholds of the tissue (N): lower bounds of MINIMAL_RISK, POTENTIAL_RISK and RISK, as
+// config/tissues.yaml gives them.
+using LevelThresholds = labelling::ForceThresholds;
 
 // Colour scale of the displacement: 0 to a round value just above the largest displacement of
 // the model so far. It only grows while a model is shown, so a colour keeps its meaning during a

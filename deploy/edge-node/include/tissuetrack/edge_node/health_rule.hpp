@@ -6,9 +6,12 @@
 // costs nothing (the FEM idle, the frame on time) is reported, not shown as DEGRADED.
 #include <cstdint>
 
+#include "tissuetrack/publish/samples.hpp"
+
 namespace tt::edge_node {
 
-enum class HealthState : std::uint8_t { kRunning, kDegraded, kSafe };
+// The published state itself: one enum from the rule to the wire (publish maps it there).
+using HealthState = publish::NodeState;
 const char* to_string(HealthState s) noexcept;
 
 struct HealthEvents {

@@ -29,10 +29,10 @@ struct AllocationCounts {
 class AllocationCounter {
  public:
   enum class Scope {
-    this_thread,  // only allocations made by the constructing thread
-    all_threads,  // allocations made by any thread while the counter is alive
+    kThisThread,  // only allocations made by the constructing thread
+    kAllThreads,  // allocations made by any thread while the counter is alive
   };
-  explicit AllocationCounter(Scope scope = Scope::this_thread) noexcept;
+  explicit AllocationCounter(Scope scope = Scope::kThisThread) noexcept;
   ~AllocationCounter();
   AllocationCounter(const AllocationCounter&) = delete;
   AllocationCounter& operator=(const AllocationCounter&) = delete;

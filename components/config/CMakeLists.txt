@@ -1,6 +1,0 @@
-tt_add_library(config
-  SOURCES src/yaml_reader.cpp
-  PUBLIC_LIBS yaml-cpp)
-target_compile_definitions(tt_config PRIVATE TT_SOURCE_CONFIG_DIR="${TT_CONFIG_DIR}" TT_INSTALLED_CONFIG_DIR="${TT_INSTALL_CONFIG_DIR}")
-
-tt_add_test(config_test SOURCES tests/yaml_reader_test.cpp LIBS tissuetrack::config LABELS unit)
