@@ -382,8 +382,9 @@ TEST(EdgeNode, AFullDiskUnderTheOutputIsReportedAndFailsTheRun) {
       for (const auto& e : r.output_errors) overlays_named = overlays_named || e.find("overlay images could not be written") != std::string::npos;
       const std::string report = slurp(out / "report.json");
       // A report that made it lists what was not written (the overlays at least).
-      const bool report_whole = report.empty() || (report.find("\"exit_code\": 1") != std::string::npos && report.back() == '\n' &&
-                                                   report.find("\"output_errors\": [\"") != std::string::npos);
+      const tt::json::Json parsed = tt::json::Json::parse(report, nullptr, false);
+      const bool report_whole = report.empty() || (!parsed.is_discarded() && parsed["exit_code"] == 1 &&
+                                                   !parsed["output_errors"].empty());
       const bool no_partial = !std::filesystem::exists(out / "report.json.partial");
       ::_exit(r.exit_code == 1 && overlays_named && report_whole && no_partial ? kOk : kWrong);
     } catch (const std::exception& e) {
