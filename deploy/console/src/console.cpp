@@ -302,8 +302,7 @@ class Console {
         model_triangles_ = m.triangles._length / 3;
         renderer_.set_model({m.rest_positions_m._buffer, m.rest_positions_m._length},
                             {m.triangles._buffer, m.triangles._length});
-        ++model_generation_;
-        model_thresholds_ = thresholds_of_model(model_name_);
+        ++model_generation_;  // the UI thread looks up the model's tissue thresholds (a file read)
         event("model_received", std::to_string(m.model_id) + " " + std::to_string(model_vertices_) + " vertices");
         break;
       }
@@ -359,9 +358,10 @@ class Console {
         break;
       }
       case TopicKind::kCameraImage: {
+        // Only the bytes are copied here; the UI thread decodes them outside the lock (milliseconds).
         const auto& im = *static_cast<const tissuetrack_v1_CameraImage*>(p);
-        const cv::Mat raw(1, static_cast<int>(im.jpeg._length), CV_8UC1, im.jpeg._buffer);
-        camera_ = cv::imdecode(raw, cv::IMREAD_COLOR);
+        camera_jpeg_.assign(im.jpeg._buffer, im.jpeg._buffer + im.jpeg._length);
+        camera_jpeg_new_ = true;
         camera_rx_ns_ = now_ns(CLOCK_MONOTONIC);
         break;
       }
@@ -471,7 +471,32 @@ class Console {
     }
   }
 
+  // UI thread, outside the state lock: what takes milliseconds or reads a file.
+  void prepare_outside_lock() {
+    std::string model_name;
+    std::uint64_t generation = 0;
+    {
+      const std::lock_guard lock(state_mutex_);
+      if (camera_jpeg_new_) {
+        ui_jpeg_.swap(camera_jpeg_);
+        camera_jpeg_new_ = false;
+        ui_jpeg_pending_ = true;
+      }
+      model_name = model_name_;
+      generation = model_generation_;
+    }
+    if (ui_jpeg_pending_) {
+      camera_ = cv::imdecode(ui_jpeg_, cv::IMREAD_COLOR);
+      ui_jpeg_pending_ = false;
+    }
+    if (generation != thresholds_generation_) {
+      thresholds_generation_ = generation;
+      model_thresholds_ = thresholds_of_model(model_name);
+    }
+  }
+
   void draw(std::int64_t now, bool png) {
+    prepare_outside_lock();
     ConsoleInput in = snapshot(now);
     const int shown = shown_level(in.level);
     if (alarm_.observe(shown, now) && opts_.sound) {
@@ -605,7 +630,8 @@ class Console {
   publish::Entity builtin_;
   std::array<Stream, publish::kTopicCount> streams_;
   std::optional<LevelThresholds> thresholds_;        // from --tissue
-  std::optional<LevelThresholds> model_thresholds_;  // from the tissue the model is named after
+  std::optional<LevelThresholds> model_thresholds_;  // from the tissue the model is named after (UI thread's own)
+  std::uint64_t thresholds_generation_ = 0;          // model_generation_ that model_thresholds_ belongs to
   cv::Size canvas_;
   // Shared by the DDS thread and the UI thread (under state_mutex_): from here to "UI thread's own".
   std::mutex state_mutex_;
@@ -637,8 +663,12 @@ class Console {
   std::uint32_t health_tasks_ = 0;
   bool health_rt_ = false;
   std::int64_t health_rx_ns_ = 0;
-  cv::Mat camera_;
+  std::vector<std::uint8_t> camera_jpeg_;  // newest CameraImage as received (DDS thread, under the lock)
+  bool camera_jpeg_new_ = false;
   std::int64_t camera_rx_ns_ = 0;
+  std::vector<std::uint8_t> ui_jpeg_;      // swapped out for decoding (UI thread's own)
+  bool ui_jpeg_pending_ = false;
+  cv::Mat camera_;                        // decoded (UI thread's own)
   std::vector<double> force_latency_ms_, surface_latency_ms_;
   // The UI thread's own state.
   SurfaceRenderer renderer_copy_;

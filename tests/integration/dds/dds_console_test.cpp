@@ -259,17 +259,19 @@ TEST_F(DdsConsole, StalledFemMakesLivelinessLapse) {
   const auto cfg = write_config(124);
   auto console = start_console(cfg);
   const std::int64_t t_start = mono_ns();
-  auto node = start_node(cfg, "node", {"--stall-fem-after", "1.5"});
+  // The FEM stalls 3 s after the node starts: long enough for discovery and the first ForceLevel
+  // samples on a loaded machine (1.5 s was not always).
+  auto node = start_node(cfg, "node", {"--stall-fem-after", "3.0"});
   ASSERT_TRUE(node_ready("node"));
   ASSERT_TRUE(wait_until([&] { return find_event(events(), "fresh", "").has_value(); }, 10.0))
       << slurp(dir_ / "console.log");
   const auto lost = [&] { return find_event(events(), "liveliness_lost", "ForceLevel"); };
   ASSERT_TRUE(wait_until([&] { return lost().has_value(); }, 8.0)) << slurp(events());
-  EXPECT_GE(lost()->t_ns - t_start, 1'500'000'000);  // not before the FEM stalled
+  EXPECT_GE(lost()->t_ns - t_start, 3'000'000'000);  // not before the FEM stalled
   // The console shows the force STALE and it stays so. On a loaded machine a ForceLevel sample
   // written just before the node withheld them can arrive after the lapse and make it fresh for a
   // moment; the final state is what counts, so wait for the last freshness event to be "stale".
-  const std::int64_t t_stall = t_start + 1'500'000'000;
+  const std::int64_t t_stall = t_start + 3'000'000'000;
   EXPECT_TRUE(wait_until([&] { return last_freshness(events(), t_stall) == "stale"; }, 5.0)) << slurp(events());
   // The node keeps publishing everything else: health says SAFE, the surface still flows.
   EXPECT_TRUE(wait_until([&] { return find_event(events(), "health", "SAFE").has_value(); }, 5.0)) << slurp(events());
