@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -291,6 +292,7 @@ struct Publisher::Impl {
       case TopicKind::kCameraPose: return pose.counters;
       case TopicKind::kNodeHealth: return health.counters;
       case TopicKind::kCameraImage: return image.counters;
+      case TopicKind::kCameraCalibration: return calibration_counters;
       case TopicKind::kSurfaceModel: break;
     }
     return model_counters;
@@ -335,6 +337,7 @@ struct Publisher::Impl {
   Channel<HealthSlot> health;
   Channel<ImageSlot> image;
   Counters model_counters;
+  Counters calibration_counters;
   std::atomic<std::uint64_t> fem_assertions{0};
   std::atomic<std::uint64_t> liveliness_assertions{0};
   std::atomic<std::uint32_t> image_calls{0};
@@ -399,6 +402,36 @@ void Publisher::publish_surface_model(const SurfaceModelView& m) {
   check(dds_write(impl_->writer(TopicKind::kSurfaceModel), &s), "writing the surface model");
   impl_->model_counters.bump(impl_->model_counters.submitted);
   impl_->model_counters.bump(impl_->model_counters.written);
+}
+
+void Publisher::publish_camera_calibration(const CameraCalibrationView& c) {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (c.width_px == 0 || c.height_px == 0 || !positive(c.fx_px) || !positive(c.fy_px) || !std::isfinite(c.cx_px) ||
+      !std::isfinite(c.cy_px)) {
+    throw std::invalid_argument("camera calibration: size, fx_px and fy_px must be positive, cx_px and cy_px finite");
+  }
+  double q2 = 0.0;
+  for (const double v : c.board_model_rotation_xyzw) q2 += v * v;
+  bool finite = std::isfinite(q2);
+  for (const double v : c.distortion) finite = finite && std::isfinite(v);
+  for (const double v : c.board_model_translation_m) finite = finite && std::isfinite(v);
+  if (!finite || std::abs(q2 - 1.0) > 1e-6) {
+    throw std::invalid_argument("camera calibration: distortion and translation must be finite, rotation a unit quaternion");
+  }
+  tissuetrack_v1_CameraCalibration s{};
+  s.model_id = c.model_id;
+  s.width_px = c.width_px;
+  s.height_px = c.height_px;
+  s.fx_px = c.fx_px;
+  s.fy_px = c.fy_px;
+  s.cx_px = c.cx_px;
+  s.cy_px = c.cy_px;
+  for (std::size_t k = 0; k < 5; ++k) s.distortion[k] = c.distortion[k];
+  for (std::size_t k = 0; k < 3; ++k) s.board_model_translation_m[k] = c.board_model_translation_m[k];
+  for (std::size_t k = 0; k < 4; ++k) s.board_model_rotation_xyzw[k] = c.board_model_rotation_xyzw[k];
+  check(dds_write(impl_->writer(TopicKind::kCameraCalibration), &s), "writing the camera calibration");
+  impl_->calibration_counters.bump(impl_->calibration_counters.submitted);
+  impl_->calibration_counters.bump(impl_->calibration_counters.written);
 }
 
 bool Publisher::try_submit(const DeformedSurfaceView& v) noexcept {

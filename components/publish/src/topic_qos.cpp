@@ -12,6 +12,7 @@ const char* topic_name(TopicKind kind) {
     case TopicKind::kCameraPose: return topics::kCameraPose;
     case TopicKind::kNodeHealth: return topics::kNodeHealth;
     case TopicKind::kCameraImage: return topics::kCameraImage;
+    case TopicKind::kCameraCalibration: return topics::kCameraCalibration;
   }
   return "";
 }
@@ -24,6 +25,7 @@ const dds_topic_descriptor_t* topic_type(TopicKind kind) {
     case TopicKind::kCameraPose: return &tissuetrack_v1_CameraPose_desc;
     case TopicKind::kNodeHealth: return &tissuetrack_v1_NodeHealth_desc;
     case TopicKind::kCameraImage: return &tissuetrack_v1_CameraImage_desc;
+    case TopicKind::kCameraCalibration: return &tissuetrack_v1_CameraCalibration_desc;
   }
   return nullptr;
 }
@@ -34,6 +36,7 @@ Qos common(TopicKind kind, const PublishConfig& c, bool writer) {
   q.keep_last(1);
   switch (kind) {
     case TopicKind::kSurfaceModel:
+    case TopicKind::kCameraCalibration:
       q.reliable(c.max_blocking_ns).transient_local();
       break;
     case TopicKind::kDeformedSurface:

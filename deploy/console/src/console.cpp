@@ -330,6 +330,11 @@ class Console {
       case TopicKind::kCameraPose:
         pose_ = *static_cast<const tissuetrack_v1_CameraPose*>(p);
         have_pose_ = true;
+        recent_poses_[recent_pose_next_++ % recent_poses_.size()] = pose_;  // to find an image's own pose
+        break;
+      case TopicKind::kCameraCalibration:
+        calibration_ = *static_cast<const tissuetrack_v1_CameraCalibration*>(p);
+        event("calibration_received", std::to_string(calibration_->width_px) + "x" + std::to_string(calibration_->height_px));
         break;
       case TopicKind::kNodeHealth: {
         const auto& h = *static_cast<const tissuetrack_v1_NodeHealth*>(p);
@@ -361,6 +366,7 @@ class Console {
         // Only the bytes are copied here; the UI thread decodes them outside the lock (milliseconds).
         const auto& im = *static_cast<const tissuetrack_v1_CameraImage*>(p);
         camera_jpeg_.assign(im.jpeg._buffer, im.jpeg._buffer + im.jpeg._length);
+        camera_jpeg_seq_ = im.frame_seq;
         camera_jpeg_new_ = true;
         camera_rx_ns_ = now_ns(CLOCK_MONOTONIC);
         break;
@@ -429,6 +435,7 @@ class Console {
       surface_stale_ = streams_[static_cast<int>(TopicKind::kDeformedSurface)].fresh.stale();
       const bool camera_recent = !camera_.empty() && now - camera_rx_ns_ < 2'000'000'000;
       frozen_camera_ = camera_recent ? camera_ : cv::Mat();
+      frozen_projection_ = camera_recent ? projection_of_image(ui_camera_seq_, camera_.size()) : std::nullopt;
       if (model_generation_ != scale_generation_) {
         scale_generation_ = model_generation_;
         scale_.reset();
@@ -443,6 +450,7 @@ class Console {
     in.displacement_m = frozen_displacement_;
     in.surface_stale = surface_stale_;
     in.camera = frozen_camera_;
+    in.projection = frozen_projection_;
     in.scale_max_m = scale_.max_m();
     in.scale_tick_m = scale_.tick_m();
     in.camera_view = camera_view_;
@@ -471,6 +479,35 @@ class Console {
     }
   }
 
+  // Where the model lands on the image of frame `seq` (under the state lock): the calibration of
+  // the model shown and the camera pose of that very frame. Nothing when either is missing or the
+  // pose was not valid: an overlay from another frame's pose would put the tissue where it is not.
+  std::optional<CameraProjection> projection_of_image(std::uint64_t seq, cv::Size size) const {
+    if (!calibration_ || calibration_->model_id != model_id_) return std::nullopt;
+    const auto& c = *calibration_;
+    if (size.width != static_cast<int>(c.width_px) || size.height != static_cast<int>(c.height_px)) return std::nullopt;
+    const tissuetrack_v1_CameraPose* pose = nullptr;
+    for (const auto& p : recent_poses_) {
+      if (p.frame_seq == seq && p.valid) pose = &p;
+    }
+    if (pose == nullptr) return std::nullopt;
+    const auto affine = [](const double* t, const double* xyzw) {
+      const double x = xyzw[0], y = xyzw[1], z = xyzw[2], w = xyzw[3];
+      const cv::Matx33d r(1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
+                          2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                          2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y));
+      return cv::Affine3d(r, cv::Vec3d(t[0], t[1], t[2]));
+    };
+    CameraProjection proj;
+    proj.image_size = size;
+    proj.camera_matrix = cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
+    for (int k = 0; k < 5; ++k) proj.distortion[k] = c.distortion[k];
+    const cv::Affine3d T_board_camera = affine(pose->translation_m, pose->rotation_xyzw);
+    const cv::Affine3d T_board_model = affine(c.board_model_translation_m, c.board_model_rotation_xyzw);
+    proj.T_camera_model = T_board_camera.inv() * T_board_model;
+    return proj;
+  }
+
   // UI thread, outside the state lock: what takes milliseconds or reads a file.
   void prepare_outside_lock() {
     std::string model_name;
@@ -479,6 +516,7 @@ class Console {
       const std::lock_guard lock(state_mutex_);
       if (camera_jpeg_new_) {
         ui_jpeg_.swap(camera_jpeg_);
+        ui_camera_seq_ = camera_jpeg_seq_;
         camera_jpeg_new_ = false;
         ui_jpeg_pending_ = true;
       }
@@ -614,6 +652,9 @@ class Console {
                    {"writers", writers_}};
     j["latency_ms"] = {{"force_p50", percentile(force_latency_ms_, 0.5)}, {"force_p99", percentile(force_latency_ms_, 0.99)},
                        {"surface_p50", percentile(surface_latency_ms_, 0.5)}, {"surface_p99", percentile(surface_latency_ms_, 0.99)}};
+    j["calibration"] = calibration_ ? Json{{"width_px", calibration_->width_px}, {"height_px", calibration_->height_px},
+                                           {"fx_px", calibration_->fx_px}, {"model_id", calibration_->model_id}}
+                                    : Json(nullptr);
     j["png_frames"] = png_frames_;
     j["video_frames"] = video_frames_;
     try {
@@ -669,12 +710,18 @@ class Console {
   std::vector<std::uint8_t> ui_jpeg_;      // swapped out for decoding (UI thread's own)
   bool ui_jpeg_pending_ = false;
   cv::Mat camera_;                        // decoded (UI thread's own)
+  std::uint64_t camera_jpeg_seq_ = 0;     // frame of camera_jpeg_ (shared)
+  std::uint64_t ui_camera_seq_ = 0;       // frame of camera_ (written by the UI thread under the lock)
+  std::optional<tissuetrack_v1_CameraCalibration> calibration_;        // shared
+  std::array<tissuetrack_v1_CameraPose, 32> recent_poses_{};           // shared, about a second of poses
+  std::size_t recent_pose_next_ = 0;
   std::vector<double> force_latency_ms_, surface_latency_ms_;
   // The UI thread's own state.
   SurfaceRenderer renderer_copy_;
   ForceHistory history_copy_;
   std::vector<float> frozen_positions_, frozen_displacement_;
   cv::Mat frozen_camera_;
+  std::optional<CameraProjection> frozen_projection_;
   bool surface_stale_ = true;
   DisplacementScale scale_;
   std::uint64_t scale_generation_ = 0;

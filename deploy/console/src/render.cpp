@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tissuetrack/console/layout.hpp"
@@ -320,6 +321,49 @@ void SurfaceRenderer::draw(cv::Mat& img, cv::Rect area, std::span<const float> p
   }
 }
 
+void SurfaceRenderer::draw_over_camera(cv::Mat& img, cv::Rect image_rect, const CameraProjection& cam,
+                                       std::span<const float> pos, std::span<const float> disp, double scale_max_m) const {
+  const std::size_t n = vertices_;
+  if (n == 0 || cam.image_size.width <= 0 || image_rect.width <= 0) return;
+  std::vector<cv::Point3d> model(n);
+  std::vector<cv::Point3d> in_camera(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    model[i] = {pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]};
+    const cv::Vec3d c = cam.T_camera_model * cv::Vec3d(model[i].x, model[i].y, model[i].z);
+    in_camera[i] = {c[0], c[1], c[2]};
+  }
+  std::vector<cv::Point2d> px;
+  cv::projectPoints(model, cv::Mat(cam.T_camera_model.rvec()), cv::Mat(cam.T_camera_model.translation()),
+                    cam.camera_matrix, cam.distortion, px);
+  const double s = static_cast<double>(image_rect.width) / cam.image_size.width;
+  const std::size_t nt = triangles_.size() / 3;
+  std::vector<std::uint32_t> shown;
+  std::vector<double> depth(nt, 0.0);
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    const cv::Point3d& a = in_camera[triangles_[3 * t]];
+    const cv::Point3d& b = in_camera[triangles_[3 * t + 1]];
+    const cv::Point3d& c = in_camera[triangles_[3 * t + 2]];
+    if (a.z <= 0.0 || b.z <= 0.0 || c.z <= 0.0) continue;     // behind the camera
+    if ((b - a).cross(c - a).dot(a) >= 0.0) continue;         // faces away (CCW outward normals)
+    depth[t] = a.z + b.z + c.z;
+    shown.push_back(t);
+  }
+  std::sort(shown.begin(), shown.end(), [&](std::uint32_t x, std::uint32_t y) { return depth[x] > depth[y]; });
+  cv::Mat roi = img(image_rect);
+  cv::Mat layer = roi.clone();
+  for (const std::uint32_t t : shown) {
+    cv::Point p[3];
+    for (int k = 0; k < 3; ++k) {
+      const cv::Point2d& q = px[triangles_[3 * t + static_cast<std::size_t>(k)]];
+      p[k] = cv::Point(static_cast<int>(std::lround(q.x * s)), static_cast<int>(std::lround(q.y * s)));
+    }
+    const std::uint32_t a = triangles_[3 * t], b = triangles_[3 * t + 1], c = triangles_[3 * t + 2];
+    const double u = (disp[a] + disp[b] + disp[c]) / (3.0 * scale_max_m);
+    cv::fillConvexPoly(layer, p, 3, viridis_at(u), cv::LINE_AA);
+  }
+  cv::addWeighted(layer, 0.55, roi, 0.45, 0.0, roi);
+}
+
 RenderedFrame render_console(cv::Size canvas, const SurfaceRenderer& surface, const ConsoleInput& in) {
   RenderedFrame f;
   f.image = cv::Mat(canvas, CV_8UC3, kBackground);
@@ -332,7 +376,12 @@ RenderedFrame render_console(cv::Size canvas, const SurfaceRenderer& surface, co
   const bool camera_main = !in.camera.empty() && in.camera_view;
   cv::Rect surface_area = l.view;
   if (camera_main) {
-    p.box("camera", draw_fitted_image(img, l.view, in.camera));
+    const cv::Rect at = draw_fitted_image(img, l.view, in.camera);
+    p.box("camera", at);
+    if (drawable && in.projection && in.colour_displacement) {
+      surface.draw_over_camera(img, at, *in.projection, in.positions_m, in.displacement_m, in.scale_max_m);
+      p.box("surface_on_camera", at);
+    }
     surface_area = l.inset;
     cv::rectangle(img, l.inset, kBackground, cv::FILLED);
   }

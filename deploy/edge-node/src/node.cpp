@@ -197,6 +197,21 @@ void Node::start_publisher(std::size_t triangles) {
     smv.rest_positions_m = surface_rest_;
     smv.triangles = surface_triangles_;
     pub_->publish_surface_model(smv);
+    // What a console needs to lay the surface over the camera image.
+    publish::CameraCalibrationView cal;
+    cal.model_id = smv.model_id;
+    cal.width_px = static_cast<std::uint32_t>(intr_.width_px);
+    cal.height_px = static_cast<std::uint32_t>(intr_.height_px);
+    cal.fx_px = intr_.fx_px;
+    cal.fy_px = intr_.fy_px;
+    cal.cx_px = intr_.cx_px;
+    cal.cy_px = intr_.cy_px;
+    cal.distortion = intr_.distortion;
+    const Eigen::Vector3d t = board_.T_board_model.translation();
+    const Eigen::Quaterniond q(board_.T_board_model.rotation());
+    cal.board_model_translation_m = {t.x(), t.y(), t.z()};
+    cal.board_model_rotation_xyzw = {q.x(), q.y(), q.z(), q.w()};
+    pub_->publish_camera_calibration(cal);
     pub_->start();
     rep_.dds = true;
     detail::log_to(opt_.log, "dds: publishing on domain %u\n", pc.domain_id);

@@ -2,10 +2,13 @@
 // A deterministic scene for DDS tests and benchmarks: a square tissue patch (grid surface) pressed by
 // a moving indenter. The test node publishes it; the tests regenerate the same numbers to check what
 // the console received.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "tissuetrack/publish/samples.hpp"
 
 namespace tt::dds_test {
 
@@ -34,6 +37,20 @@ inline Scene make_scene(std::uint32_t vertices) {
     }
   }
   return s;
+}
+
+// The camera of the scene: 160x120 images, 0.35 m above the patch looking down (180 degrees about
+// the board's x axis), the model placed at the board's origin.
+inline constexpr std::array<double, 4> kCameraRotationXyzw{1.0, 0.0, 0.0, 0.0};
+inline tt::publish::CameraCalibrationView camera_calibration() {
+  tt::publish::CameraCalibrationView c;
+  c.model_id = 7;
+  c.width_px = 160;
+  c.height_px = 120;
+  c.fx_px = c.fy_px = 200.0;
+  c.cx_px = 80.0;
+  c.cy_px = 60.0;
+  return c;
 }
 
 // Indentation depth of frame k (m).

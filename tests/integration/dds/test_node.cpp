@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
     tt::publish::Publisher pub(cfg);
     const auto scene = tt::dds_test::make_scene(vertices);
     pub.publish_surface_model({7, "grid patch", scene.rest_m, scene.triangles});
+    pub.publish_camera_calibration(tt::dds_test::camera_calibration());
     pub.start();
     if (!ready.empty()) std::ofstream(ready) << "ready\n";
 
@@ -100,6 +101,7 @@ int main(int argc, char** argv) {
       pose.capture_ns = capture;
       pose.valid = true;
       pose.translation_m = {0.01, -0.02, 0.35};
+      pose.rotation_xyzw = tt::dds_test::kCameraRotationXyzw;
       pose.markers_seen = 12;
       (void)pub.try_submit(pose);
       (void)pub.try_submit(tt::publish::CameraImageView{k, capture, 160, 120, 480, bgr});

@@ -56,6 +56,9 @@ class Publisher {
   // Not real-time safe: writes the (durable) surface model from the calling thread; a console that
   // joins later still receives it. Throws std::invalid_argument on inconsistent geometry.
   void publish_surface_model(const SurfaceModelView& model);
+  // Configure time, after publish_surface_model. Throws std::invalid_argument for intrinsics that
+  // are not positive and finite, or a rotation that is not a unit quaternion.
+  void publish_camera_calibration(const CameraCalibrationView& calibration);
 
   // Real-time safe (noexcept, no allocation, no locks, no I/O): false if the sample was dropped
   // (no free slot, too large, or the topic is disabled), counted in status().

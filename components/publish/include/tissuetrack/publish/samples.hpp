@@ -20,6 +20,17 @@ struct SurfaceModelView {
   std::span<const std::uint32_t> triangles;  // 3 per triangle
 };
 
+// The colour camera and the model's placement on the board (CameraCalibration).
+struct CameraCalibrationView {
+  std::uint32_t model_id = 0;
+  std::uint32_t width_px = 0;
+  std::uint32_t height_px = 0;
+  double fx_px = 0.0, fy_px = 0.0, cx_px = 0.0, cy_px = 0.0;
+  std::array<double, 5> distortion{};            // k1, k2, p1, p2, k3
+  std::array<double, 3> board_model_translation_m{};
+  std::array<double, 4> board_model_rotation_xyzw{0.0, 0.0, 0.0, 1.0};
+};
+
 struct DeformedSurfaceView {
   std::uint64_t frame_seq = 0;
   std::int64_t capture_ns = 0;  // node monotonic clock

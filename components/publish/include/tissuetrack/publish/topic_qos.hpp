@@ -6,8 +6,8 @@
 
 namespace tt::publish {
 
-enum class TopicKind { kSurfaceModel, kDeformedSurface, kForceLevel, kCameraPose, kNodeHealth, kCameraImage };
-inline constexpr int kTopicCount = 6;
+enum class TopicKind { kSurfaceModel, kDeformedSurface, kForceLevel, kCameraPose, kNodeHealth, kCameraImage, kCameraCalibration };
+inline constexpr int kTopicCount = 7;
 
 const char* topic_name(TopicKind kind);
 const dds_topic_descriptor_t* topic_type(TopicKind kind);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/affine.hpp>
 
 #include "tissuetrack/console/display_rules.hpp"
 
@@ -21,6 +22,16 @@ cv::Scalar level_colour(int level);
 const char* level_name(int level);
 // Banner backgrounds: a blue and a violet that no level uses.
 cv::Scalar banner_colour(BannerKind kind);
+
+// Where the model lands on a camera image: the camera's pinhole intrinsics and distortion (OpenCV's
+// model) for images of `image_size`, and the model frame in the camera frame (from the published
+// CameraCalibration and the CameraPose of the image's frame).
+struct CameraProjection {
+  cv::Size image_size;
+  cv::Matx33d camera_matrix = cv::Matx33d::eye();
+  cv::Vec<double, 5> distortion;
+  cv::Affine3d T_camera_model;
+};
 
 // The deformed surface with Lambert shading (light at the eye), seen from above until the first
 // press, then from the tool's side: along the direction the press moves the tissue, which is about
@@ -38,6 +49,10 @@ class SurfaceRenderer {
   // tissue colour when `colour_displacement` is off.
   void draw(cv::Mat& img, cv::Rect area, std::span<const float> positions_m, std::span<const float> displacement_m,
             double scale_max_m, bool colour_displacement) const;
+  // Over the camera image drawn at `image_rect` (the whole image, scaled): the faces that look at
+  // the camera, far first, blended with the image so the tissue stays visible under the colours.
+  void draw_over_camera(cv::Mat& img, cv::Rect image_rect, const CameraProjection& projection,
+                        std::span<const float> positions_m, std::span<const float> displacement_m, double scale_max_m) const;
 
  private:
   void look(const cv::Vec3f& forward);
@@ -67,6 +82,7 @@ struct ConsoleInput {
   bool surface_stale = true;
   double scale_max_m = 0.005, scale_tick_m = 0.001;
   cv::Mat camera;                 // BGR, empty when none is current
+  std::optional<CameraProjection> projection;  // the surface is drawn over `camera` when known
   bool camera_view = true;        // the camera image as the main view when there is one
   bool colour_displacement = true;
   bool paused = false;
