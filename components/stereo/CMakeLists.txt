@@ -1,0 +1,25 @@
+# Stereo and temporal deformation recovery on a cubic B-spline lattice (seed 001, section II-A).
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core calib3d)
+tt_add_library(stereo
+  SOURCES src/bspline_lattice.cpp src/lm_solver.cpp src/pyramid.cpp src/warp_cost.cpp
+          src/deformation_recovery.cpp src/triangulation.cpp
+  PUBLIC_LIBS Eigen3::Eigen opencv_core)
+
+tt_add_test(stereo_test
+  SOURCES tests/bspline_test.cpp tests/cost_test.cpp tests/recovery_test.cpp tests/params_test.cpp
+          tests/triangulation_test.cpp tests/synthetic.cpp
+  LIBS tissuetrack::stereo
+  LABELS unit)
+
+# Zero allocations in the per-frame solve, with rt's counting allocator (absent in sanitizer
+# builds, which interpose the allocator themselves).
+if(NOT SANITIZER)
+  tt_add_test(stereo_alloc_test
+    SOURCES tests/alloc_test.cpp tests/synthetic.cpp
+    LIBS tissuetrack::stereo tissuetrack::alloc_guard
+    LABELS unit rt)
+endif()
+
+tt_add_bench(stereo_bench
+  SOURCES bench/stereo_bench.cpp tests/synthetic.cpp
+  LIBS tissuetrack::stereo opencv_calib3d)

@@ -1,0 +1,169 @@
+// Stereo deformation recovery at 640x480 on synthetic textured pairs with a disparity bump
+// (ms per pair, LM iterations, disparity RMSE), OpenCV's StereoSGBM on the same pairs, and the
+// seed's Table I analogue on a fold (minimum energy and det J range per penalty setting).
+// Prints figures; asserts nothing.
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <vector>
+
+#include "../tests/synthetic.hpp"
+#include "tissuetrack/stereo/deformation_recovery.hpp"
+
+using namespace tt::stereo;
+namespace ts = tt::stereo::testing;
+
+namespace {
+
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+double pct(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())) - 1));
+  return v[i];
+}
+cv::Mat to_u8(const cv::Mat& f) {
+  cv::Mat u;
+  f.convertTo(u, CV_8U);  // saturates to 0..255
+  return u;
+}
+
+void pair_benchmark() {
+  RecoveryConfig cfg;  // defaults: 640x480, ROI 576x416 at (32, 32), spacing 32 px, 3 levels, 2 when warm
+  const int n = 40;
+  const ts::ProceduralTexture tex(7, cfg.image_size);
+  std::vector<ts::Field> truths;
+  std::vector<ts::Pair> pairs;
+  for (int k = 0; k < n; ++k) {
+    const double ph = 2.0 * M_PI * k / 20.0;
+    truths.push_back(ts::disparity_bump(6.0, 4.0 + 1.5 * std::sin(ph), 320 + 20 * std::sin(ph), 240, 60));
+    pairs.push_back(ts::stereo_pair(tex, cfg.image_size, truths.back(), 1.0, 100 + static_cast<std::uint64_t>(k)));
+  }
+  const Roi& roi = cfg.roi;
+  const int m = static_cast<int>(cfg.spacing_px);
+  const int ix0 = roi.x_px + m, iy0 = roi.y_px + m, ix1 = roi.x_px + roi.width_px - m, iy1 = roi.y_px + roi.height_px - m;
+
+  DeformationRecovery r;
+  r.configure(cfg);
+  std::vector<double> wall, cpu, iters, rmse;
+  double cold_wall = 0, cold_rmse = 0;
+  int cold_iters = 0;
+  for (int k = 0; k < n; ++k) {
+    const double w0 = now_ms(), c0 = thread_cpu_ms();
+    const RecoveryResult res = r.solve(pairs[static_cast<std::size_t>(k)].reference, pairs[static_cast<std::size_t>(k)].moving);
+    const double w1 = now_ms(), c1 = thread_cpu_ms();
+    const double e = ts::rms_error([&](double x, double y) { return r.value_at(0, x, y); },
+                                   truths[static_cast<std::size_t>(k)], ix0, iy0, ix1, iy1);
+    if (k == 0) {
+      cold_wall = w1 - w0;
+      cold_iters = res.iterations;
+      cold_rmse = e;
+      continue;
+    }
+    wall.push_back(w1 - w0);
+    cpu.push_back(c1 - c0);
+    iters.push_back(res.iterations);
+    rmse.push_back(e);
+  }
+  double mean_rmse = 0;
+  for (double e : rmse) mean_rmse += e / static_cast<double>(rmse.size());
+  std::printf("ours (B-spline LM, 1 thread): %dx%d, ROI %dx%d, spacing %.0f px, %d levels (%d warm), %d lattice controls\n",
+              cfg.image_size.width, cfg.image_size.height, roi.width_px, roi.height_px, cfg.spacing_px, cfg.levels,
+              cfg.warm_levels, r.lattice().num_controls());
+  std::printf("  cold first pair: %.2f ms, %d LM iterations, RMSE %.4f px\n", cold_wall, cold_iters, cold_rmse);
+  std::printf("  warm pairs (%zu): wall ms p50 %.2f p95 %.2f max %.2f | cpu ms p50 %.2f p95 %.2f\n", wall.size(),
+              pct(wall, 0.5), pct(wall, 0.95), pct(wall, 1.0), pct(cpu, 0.5), pct(cpu, 0.95));
+  std::printf("  LM iterations per pair: median %.0f max %.0f | disparity RMSE (interior) mean %.4f max %.4f px\n",
+              pct(iters, 0.5), pct(iters, 1.0), mean_rmse, pct(rmse, 1.0));
+
+  // StereoSGBM on the same 8-bit pairs, same interior, valid pixels only.
+  const int block = 5;
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, 32, block, 8 * block * block, 32 * block * block, 1, 0, 10, 100, 2,
+                                                        cv::StereoSGBM::MODE_SGBM);
+  std::vector<double> swall, srmse, svalid;
+  cv::Mat disp;
+  for (int k = 0; k < n; ++k) {
+    const cv::Mat l = to_u8(pairs[static_cast<std::size_t>(k)].reference), rr = to_u8(pairs[static_cast<std::size_t>(k)].moving);
+    const double w0 = now_ms();
+    sgbm->compute(l, rr, disp);
+    const double w1 = now_ms();
+    double s = 0;
+    long cnt = 0, tot = 0;
+    for (int y = iy0; y < iy1; ++y)
+      for (int x = ix0; x < ix1; ++x) {
+        ++tot;
+        const short d16 = disp.at<short>(y, x);
+        if (d16 < 0) continue;
+        const double e = d16 / 16.0 - truths[static_cast<std::size_t>(k)](x, y);
+        s += e * e;
+        ++cnt;
+      }
+    if (k == 0) continue;
+    swall.push_back(w1 - w0);
+    srmse.push_back(cnt ? std::sqrt(s / static_cast<double>(cnt)) : 0.0);
+    svalid.push_back(static_cast<double>(cnt) / static_cast<double>(tot));
+  }
+  double smean = 0;
+  for (double e : srmse) smean += e / static_cast<double>(srmse.size());
+  std::printf("cv::StereoSGBM (MODE_SGBM, 32 disparities, block 5, %d OpenCV thread(s)):\n", cv::getNumThreads());
+  std::printf("  wall ms p50 %.2f p95 %.2f | disparity RMSE (interior, valid px) mean %.4f max %.4f px, valid %.1f%%\n",
+              pct(swall, 0.5), pct(swall, 0.95), smean, pct(srmse, 1.0), 100.0 * pct(svalid, 0.5));
+}
+
+void table_one() {
+  RecoveryConfig cfg;
+  cfg.image_size = cv::Size(192, 144);
+  cfg.roi = Roi{32, 24, 128, 96};
+  cfg.spacing_px = 8.0;
+  cfg.levels = 2;
+  cfg.warm_levels = 1;
+  cfg.lm.max_iterations = 15;
+  const ts::ProceduralTexture tex(25, cfg.image_size);
+  struct Mode {
+    const char* name;
+    double phi, barrier;
+  };
+  const Mode modes[] = {{"Exp. 1  E_vp = 0 (penalty off)", 0.0, 0.0},
+                        {"Exp. 2  phi = 0 (barrier only)", 0.0, CostParams{}.barrier_weight},
+                        {"Exp. 3  phi = 0.07 + barrier  ", 0.07, CostParams{}.barrier_weight}};
+  std::printf("\nTable I analogue: a growing fold (step of 18 px over ~12 px, largest true slope dd/dx = 1.5),\n"
+              "192x144, lattice spacing 8 px, 9 frames warm-started; figures after the last frame\n");
+  std::printf("  %-32s %14s %14s %18s %7s\n", "", "min energy", "energy/pixel", "[min, max] det J", "iters");
+  for (const Mode& md : modes) {
+    cfg.cost.phi = md.phi;
+    cfg.cost.barrier_weight = md.barrier;
+    DeformationRecovery r;
+    r.configure(cfg);
+    RecoveryResult res;
+    int iters = 0;
+    for (int k = 1; k <= 9; ++k) {
+      const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, ts::disparity_fold(2.0 * k, 96, 72, 3.0, 24));
+      res = r.solve(p.reference, p.moving);
+      iters += res.iterations;
+    }
+    std::printf("  %-32s %14.6e %14.6e [%7.4f %7.4f] %7d\n", md.name, res.energy.total(),
+                res.energy.total() / std::max(res.energy.pixels, 1), res.det_j_min, res.det_j_max, iters);
+  }
+}
+
+}  // namespace
+
+int main() {
+  cv::setNumThreads(1);  // both methods on one core: figures are per pair per core
+  pair_benchmark();
+  table_one();
+  return 0;
+}

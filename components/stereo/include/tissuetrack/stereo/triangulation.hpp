@@ -1,0 +1,33 @@
+#pragma once
+// 3-D points in the left (rectified) camera frame from rectified disparities, as OpenCV's
+// reprojectImageTo3D does with the Q matrix of cv::stereoRectify:
+//   [X Y Z W]^T = Q [x y d 1]^T,  point = (X, Y, Z) / W  (metres when the baseline is in metres).
+// Real-time safe: triangulate, triangulate_knots.
+#include <Eigen/Core>
+
+#include "tissuetrack/stereo/bspline_lattice.hpp"
+
+namespace tt::stereo {
+
+struct RectifiedStereo {
+  double focal_px = 0.0;     // rectified focal length
+  double baseline_m = 0.0;   // distance between the optical centres (> 0)
+  double cx_px = 0.0;        // left principal point
+  double cy_px = 0.0;
+  double cx_right_px = 0.0;  // right principal point x (equal to cx_px unless rectified with an offset)
+};
+
+// Q of cv::stereoRectify for a horizontal rig with the right camera at +baseline along x.
+// Throws std::invalid_argument naming the field for a non-finite value, focal_px <= 0 or baseline_m <= 0.
+[[nodiscard]] Eigen::Matrix4d q_matrix(const RectifiedStereo& rig);
+
+// False (and out = NaN) when the disparity puts the point at or beyond infinity (W <= 0).
+bool triangulate(const Eigen::Matrix4d& q, double x_px, double y_px, double disparity_px, Eigen::Vector3d& out_m) noexcept;
+
+// The knots of a stereo lattice (row by row, knots_x() per row) from its disparity controls
+// (full-resolution px, one per control). out must have lattice.knots_x() * knots_y() columns.
+// Returns how many points are valid.
+int triangulate_knots(const BsplineLattice& lattice, const Eigen::VectorXd& disparity_controls,
+                      const Eigen::Matrix4d& q, Eigen::Ref<Eigen::Matrix3Xd> out) noexcept;
+
+}  // namespace tt::stereo

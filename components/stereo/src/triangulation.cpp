@@ -1,0 +1,56 @@
+#include "tissuetrack/stereo/triangulation.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace tt::stereo {
+
+Eigen::Matrix4d q_matrix(const RectifiedStereo& rig) {
+  auto need = [](const char* field, double v, bool ok, const char* expected) {
+    if (!std::isfinite(v) || !ok)
+      throw std::invalid_argument(std::string("stereo triangulation: ") + field + " = " + std::to_string(v) +
+                                  "; expected " + expected);
+  };
+  need("focal_px", rig.focal_px, rig.focal_px > 0, "a finite value > 0");
+  need("baseline_m", rig.baseline_m, rig.baseline_m > 0, "a finite value > 0");
+  need("cx_px", rig.cx_px, true, "a finite value");
+  need("cy_px", rig.cy_px, true, "a finite value");
+  need("cx_right_px", rig.cx_right_px, true, "a finite value");
+  Eigen::Matrix4d q = Eigen::Matrix4d::Zero();
+  q(0, 0) = 1.0;
+  q(0, 3) = -rig.cx_px;
+  q(1, 1) = 1.0;
+  q(1, 3) = -rig.cy_px;
+  q(2, 3) = rig.focal_px;
+  q(3, 2) = 1.0 / rig.baseline_m;                         // -1 / Tx with Tx = -baseline
+  q(3, 3) = -(rig.cx_px - rig.cx_right_px) / rig.baseline_m;  // (cx - cx') / Tx
+  return q;
+}
+
+bool triangulate(const Eigen::Matrix4d& q, double x_px, double y_px, double disparity_px, Eigen::Vector3d& out_m) noexcept {
+  const Eigen::Vector4d h = q * Eigen::Vector4d(x_px, y_px, disparity_px, 1.0);
+  if (!(h.w() > 0.0) || !h.allFinite()) {
+    out_m.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return false;
+  }
+  out_m = h.head<3>() / h.w();
+  return true;
+}
+
+int triangulate_knots(const BsplineLattice& lattice, const Eigen::VectorXd& disparity_controls,
+                      const Eigen::Matrix4d& q, Eigen::Ref<Eigen::Matrix3Xd> out) noexcept {
+  int valid = 0;
+  for (int j = 0; j < lattice.knots_y(); ++j)
+    for (int i = 0; i < lattice.knots_x(); ++i) {
+      const Eigen::Vector2d p = lattice.knot_px(i, j);
+      const double d = lattice.value(disparity_controls.data(), 1, 0, p.x(), p.y());
+      Eigen::Vector3d X;
+      valid += triangulate(q, p.x(), p.y(), d, X) ? 1 : 0;
+      out.col(j * lattice.knots_x() + i) = X;
+    }
+  return valid;
+}
+
+}  // namespace tt::stereo

@@ -1,0 +1,52 @@
+#pragma once
+// Synthetic image pairs with a known warp, for the tests and the benchmark.
+//
+// A procedural texture T (octaves of cubic B-spline noise, continuous and C2, on a 0..255 scale)
+// is sampled through the warp so that the truth holds exactly in the continuum:
+//   stereo:   left(x, y) = T(x - d(x, y), y), right = T  =>  right(x - d, y) = left(x, y)
+//   temporal: reference(x, y) = T(x + u, y + v), moving = T  =>  moving(x + u, y + v) = reference(x, y)
+// Folds (dd/dx > 1) are therefore representable: the left image then shows part of T mirrored.
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace tt::stereo::testing {
+
+using Field = std::function<double(double x_px, double y_px)>;
+
+class ProceduralTexture {
+ public:
+  ProceduralTexture(std::uint64_t seed, cv::Size extent);
+  [[nodiscard]] double at(double x_px, double y_px) const;
+
+ private:
+  struct Octave {
+    double spacing_px, amplitude;
+    int nx, ny;
+    std::vector<double> g;
+  };
+  std::vector<Octave> octaves_;
+  static constexpr double kMargin = 96.0;
+};
+
+struct Pair {
+  cv::Mat reference, moving;  // CV_32FC1
+};
+
+// noise_grey: standard deviation of Gaussian noise added to both images (seeded, deterministic).
+Pair stereo_pair(const ProceduralTexture& tex, cv::Size size, const Field& disparity, double noise_grey = 0.0,
+                 std::uint64_t noise_seed = 1);
+Pair temporal_pair(const ProceduralTexture& tex, cv::Size size, const Field& u, const Field& v);
+
+// d(x, y) = base + amplitude * exp(-|p - c|^2 / (2 sigma^2)).
+Field disparity_bump(double base_px, double amplitude_px, double cx_px, double cy_px, double sigma_px);
+// A step in x of height amplitude_px (logistic, width w_px) fading out in y (Gaussian, sigma_y):
+// the largest slope is amplitude / (4 w), so amplitude > 4 w folds the warp.
+Field disparity_fold(double amplitude_px, double cx_px, double cy_px, double w_px, double sigma_y_px);
+
+// RMS of (estimate - truth) over the pixels of [x0, x1) x [y0, y1).
+double rms_error(const Field& estimate, const Field& truth, int x0, int y0, int x1, int y1);
+
+}  // namespace tt::stereo::testing

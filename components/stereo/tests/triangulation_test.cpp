@@ -1,0 +1,50 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "tissuetrack/stereo/triangulation.hpp"
+
+using namespace tt::stereo;
+
+TEST(Triangulation, RoundTripsProjectedPoints) {
+  const RectifiedStereo rig{700.0, 0.005, 320.0, 240.0, 318.0};  // 5 mm endoscope baseline
+  const Eigen::Matrix4d q = q_matrix(rig);
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.01, -0.02, 0.08), Eigen::Vector3d(-0.03, 0.01, 0.12)}) {
+    const double xl = rig.focal_px * p.x() / p.z() + rig.cx_px, y = rig.focal_px * p.y() / p.z() + rig.cy_px;
+    const double xr = rig.focal_px * (p.x() - rig.baseline_m) / p.z() + rig.cx_right_px;
+    Eigen::Vector3d out;
+    ASSERT_TRUE(triangulate(q, xl, y, xl - xr, out));
+    EXPECT_LT((out - p).norm(), 1e-12);
+  }
+}
+
+TEST(Triangulation, PointsAtOrBeyondInfinityAreInvalid) {
+  const Eigen::Matrix4d q = q_matrix({700.0, 0.005, 320.0, 240.0, 320.0});
+  Eigen::Vector3d out;
+  EXPECT_FALSE(triangulate(q, 300, 200, 0.0, out));
+  EXPECT_TRUE(std::isnan(out.x()));
+  EXPECT_FALSE(triangulate(q, 300, 200, -2.0, out));
+}
+
+TEST(Triangulation, KnotsOfAConstantDisparityLieOnAPlane) {
+  const BsplineLattice lat(Roi{64, 48, 128, 96}, 32.0);
+  const Eigen::VectorXd d = Eigen::VectorXd::Constant(lat.num_controls(), 35.0);
+  const Eigen::Matrix4d q = q_matrix({700.0, 0.005, 320.0, 240.0, 320.0});
+  Eigen::Matrix3Xd pts(3, lat.knots_x() * lat.knots_y());
+  EXPECT_EQ(triangulate_knots(lat, d, q, pts), lat.knots_x() * lat.knots_y());
+  for (Eigen::Index i = 0; i < pts.cols(); ++i) EXPECT_NEAR(pts(2, i), 700.0 * 0.005 / 35.0, 1e-12);
+  EXPECT_NEAR(pts(0, 0), (64 - 320.0) * 0.1 / 700.0, 1e-12);
+}
+
+TEST(Triangulation, RejectsBadRig) {
+  EXPECT_THROW((void)q_matrix({0.0, 0.005, 320, 240, 320}), std::invalid_argument);
+  EXPECT_THROW((void)q_matrix({700.0, -0.005, 320, 240, 320}), std::invalid_argument);
+  EXPECT_THROW((void)q_matrix({700.0, 0.005, std::numeric_limits<double>::quiet_NaN(), 240, 320}),
+               std::invalid_argument);
+  try {
+    (void)q_matrix({700.0, 0.0, 320, 240, 320});
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("baseline_m"), std::string::npos);
+  }
+}
