@@ -41,24 +41,41 @@ cv::Mat to_u8(const cv::Mat& f) {
   return u;
 }
 
-void pair_benchmark() {
-  RecoveryConfig cfg;  // defaults: 640x480, ROI 576x416 at (32, 32), spacing 32 px, 3 levels, 2 when warm
-  const int n = 40;
-  const ts::ProceduralTexture tex(7, cfg.image_size);
+struct Sequence {
   std::vector<ts::Field> truths;
   std::vector<ts::Pair> pairs;
-  for (int k = 0; k < n; ++k) {
+  int ix0 = 0, iy0 = 0, ix1 = 0, iy1 = 0;  // interior: the ROI shrunk by one lattice spacing
+};
+
+// 40 pairs at 640x480: a bump (sigma 60 px) on a 6 px base disparity whose height (2.5..5.5 px) and
+// position change from pair to pair, 1 grey level of noise on both views.
+Sequence make_sequence(const RecoveryConfig& cfg) {
+  Sequence s;
+  const ts::ProceduralTexture tex(7, cfg.image_size);
+  for (int k = 0; k < 40; ++k) {
     const double ph = 2.0 * M_PI * k / 20.0;
-    truths.push_back(ts::disparity_bump(6.0, 4.0 + 1.5 * std::sin(ph), 320 + 20 * std::sin(ph), 240, 60));
-    pairs.push_back(ts::stereo_pair(tex, cfg.image_size, truths.back(), 1.0, 100 + static_cast<std::uint64_t>(k)));
+    s.truths.push_back(ts::disparity_bump(6.0, 4.0 + 1.5 * std::sin(ph), 320 + 20 * std::sin(ph), 240, 60));
+    s.pairs.push_back(ts::stereo_pair(tex, cfg.image_size, s.truths.back(), 1.0, 100 + static_cast<std::uint64_t>(k)));
   }
   const Roi& roi = cfg.roi;
   const int m = static_cast<int>(cfg.spacing_px);
-  const int ix0 = roi.x_px + m, iy0 = roi.y_px + m, ix1 = roi.x_px + roi.width_px - m, iy1 = roi.y_px + roi.height_px - m;
+  s.ix0 = roi.x_px + m;
+  s.iy0 = roi.y_px + m;
+  s.ix1 = roi.x_px + roi.width_px - m;
+  s.iy1 = roi.y_px + roi.height_px - m;
+  return s;
+}
 
+void ours(const RecoveryConfig& cfg, const Sequence& seq) {
+  const Roi& roi = cfg.roi;
+  const int n = static_cast<int>(seq.pairs.size());
+  const auto& pairs = seq.pairs;
+  const auto& truths = seq.truths;
+  const int ix0 = seq.ix0, iy0 = seq.iy0, ix1 = seq.ix1, iy1 = seq.iy1;
   DeformationRecovery r;
   r.configure(cfg);
-  std::vector<double> wall, cpu, iters, rmse;
+  std::vector<double> wall, cpu, iters, rmse, rejections;
+  std::vector<std::vector<double>> level_iters(static_cast<std::size_t>(cfg.levels));
   double cold_wall = 0, cold_rmse = 0;
   int cold_iters = 0;
   for (int k = 0; k < n; ++k) {
@@ -76,19 +93,34 @@ void pair_benchmark() {
     wall.push_back(w1 - w0);
     cpu.push_back(c1 - c0);
     iters.push_back(res.iterations);
+    rejections.push_back(res.rejections);
+    for (int l = 0; l < cfg.levels; ++l)
+      level_iters[static_cast<std::size_t>(l)].push_back(res.level_iterations[static_cast<std::size_t>(l)]);
     rmse.push_back(e);
   }
   double mean_rmse = 0;
   for (double e : rmse) mean_rmse += e / static_cast<double>(rmse.size());
-  std::printf("ours (B-spline LM, 1 thread): %dx%d, ROI %dx%d, spacing %.0f px, %d levels (%d warm), %d lattice controls\n",
+  std::printf("ours (B-spline LM, 1 thread): %dx%d, ROI %dx%d, spacing %.0f px, %d levels (%d warm), %d lattice controls, "
+              "full-resolution sampling stride %d\n",
               cfg.image_size.width, cfg.image_size.height, roi.width_px, roi.height_px, cfg.spacing_px, cfg.levels,
-              cfg.warm_levels, r.lattice().num_controls());
+              cfg.warm_levels, r.lattice().num_controls(), cfg.finest_stride);
   std::printf("  cold first pair: %.2f ms, %d LM iterations, RMSE %.4f px\n", cold_wall, cold_iters, cold_rmse);
   std::printf("  warm pairs (%zu): wall ms p50 %.2f p95 %.2f max %.2f | cpu ms p50 %.2f p95 %.2f\n", wall.size(),
               pct(wall, 0.5), pct(wall, 0.95), pct(wall, 1.0), pct(cpu, 0.5), pct(cpu, 0.95));
   std::printf("  LM iterations per pair: median %.0f max %.0f | disparity RMSE (interior) mean %.4f max %.4f px\n",
               pct(iters, 0.5), pct(iters, 1.0), mean_rmse, pct(rmse, 1.0));
+  std::printf("  rejected LM steps per pair: median %.0f | LM iterations per level (median, finest first):",
+              pct(rejections, 0.5));
+  for (const auto& li : level_iters) std::printf(" %.0f", pct(li, 0.5));
+  std::printf("\n");
 
+}
+
+void sgbm(const Sequence& seq) {
+  const int n = static_cast<int>(seq.pairs.size());
+  const auto& pairs = seq.pairs;
+  const auto& truths = seq.truths;
+  const int ix0 = seq.ix0, iy0 = seq.iy0, ix1 = seq.ix1, iy1 = seq.iy1;
   // StereoSGBM on the same 8-bit pairs, same interior, valid pixels only.
   const int block = 5;
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, 32, block, 8 * block * block, 32 * block * block, 1, 0, 10, 100, 2,
@@ -131,6 +163,7 @@ void table_one() {
   cfg.levels = 2;
   cfg.warm_levels = 1;
   cfg.lm.max_iterations = 15;
+  cfg.finest_stride = 1;
   const ts::ProceduralTexture tex(25, cfg.image_size);
   struct Mode {
     const char* name;
@@ -163,7 +196,12 @@ void table_one() {
 
 int main() {
   cv::setNumThreads(1);  // both methods on one core: figures are per pair per core
-  pair_benchmark();
+  RecoveryConfig cfg;  // defaults: 640x480, ROI 576x416 at (32, 32), spacing 32 px, 3 levels, 2 when warm
+  const Sequence seq = make_sequence(cfg);
+  ours(cfg, seq);
+  cfg.finest_stride = 2;  // the faster setting: a quarter of the full-resolution samples
+  ours(cfg, seq);
+  sgbm(seq);
   table_one();
   return 0;
 }

@@ -29,6 +29,8 @@ void RecoveryConfig::validate() const {
   if (levels < 1 || levels > kMaxLevels) fail("levels", std::to_string(levels), "an integer in [1, 6]");
   if (warm_levels < 1 || warm_levels > levels)
     fail("warm_levels", std::to_string(warm_levels), "an integer in [1, levels]");
+  if (finest_stride < 1 || finest_stride > 4)
+    fail("finest_stride", std::to_string(finest_stride), "an integer in [1, 4]");
   if (!std::isfinite(initial_disparity_px))
     fail("initial_disparity_px", std::to_string(initial_disparity_px), "a finite value");
   cost.validate();
@@ -38,7 +40,7 @@ void RecoveryConfig::validate() const {
 void DeformationRecovery::configure(const RecoveryConfig& config) {
   config.validate();
   cost_.configure(config.kind, config.image_size, BsplineLattice(config.roi, config.spacing_px), config.levels,
-                  config.cost);
+                  config.cost, config.finest_stride);
   config_ = config;
   solver_.configure(cost_.num_params(), cost_.band(), config.lm);
   x_.setZero(cost_.num_params());
@@ -74,6 +76,7 @@ RecoveryResult DeformationRecovery::solve(const cv::Mat& reference, const cv::Ma
     const LmReport rep = solver_.solve(problem, x_level_);
     res.level_iterations[static_cast<std::size_t>(l)] = rep.iterations;
     res.iterations += rep.iterations;
+    res.rejections += rep.rejections;
     if (!rep.feasible) res.feasible = false;
     if (l == 0) res.converged = rep.converged;
     if (l > 0) x_level_ *= 2.0;

@@ -81,8 +81,10 @@ void WarpCost::set_params(const CostParams& params) {
 }
 
 void WarpCost::configure(WarpKind kind, cv::Size image_size, const BsplineLattice& lattice, int levels,
-                         const CostParams& params) {
+                         const CostParams& params, int finest_stride) {
   params.validate();
+  if (finest_stride < 1 || finest_stride > 4) bad("finest_stride", finest_stride, "an integer in [1, 4]");
+  finest_stride_ = finest_stride;
   const Roi& roi = lattice.roi();
   if (image_size.width <= 0 || image_size.height <= 0)
     throw std::invalid_argument("stereo cost: image_size is " + std::to_string(image_size.width) + "x" +
@@ -131,48 +133,48 @@ void WarpCost::build_tables() {
     L.col1 = std::min(static_cast<int>(std::floor((roi.x_px + roi.width_px - 1) * sc)) + 1, L.ref.cols);
     L.row0 = static_cast<int>(std::ceil(roi.y_px * sc));
     L.row1 = std::min(static_cast<int>(std::floor((roi.y_px + roi.height_px - 1) * sc)) + 1, L.ref.rows);
-    auto fill = [&](int n, int first, double origin, int cells, std::vector<int>& cell, std::vector<double>& w,
-                    std::vector<double>& ww, bool full_products) {
+    auto fill = [&](int n, int first, int stride, double origin, int cells, std::vector<int>& cell, std::vector<double>& w,
+                    std::vector<double>& ww) {
       cell.assign(static_cast<std::size_t>(n), 0);
       w.assign(static_cast<std::size_t>(n) * 4, 0.0);
-      ww.assign(static_cast<std::size_t>(n) * (full_products ? 16 : 10), 0.0);
+      ww.assign(static_cast<std::size_t>(n) * 10, 0.0);
       for (int i = 0; i < n; ++i) {
         int c = 0;
         double t = 0, b[4], db[4];
-        locate_cell(((first + i) - origin) / L.s, cells, c, t);
+        locate_cell(((first + i * stride) - origin) / L.s, cells, c, t);
         cubic_bspline(t, b, db);
         cell[static_cast<std::size_t>(i)] = c;
         for (int a = 0; a < 4; ++a) w[static_cast<std::size_t>(i) * 4 + a] = b[a];
         for (int a = 0; a < 4; ++a)
-          for (int a2 = 0; a2 < 4; ++a2) {
-            if (full_products)
-              ww[static_cast<std::size_t>(i) * 16 + a * 4 + a2] = b[a] * b[a2];
-            else if (a <= a2)
-              ww[static_cast<std::size_t>(i) * 10 + sym4(a, a2)] = b[a] * b[a2];
-          }
+          for (int a2 = a; a2 < 4; ++a2) ww[static_cast<std::size_t>(i) * 10 + sym4(a, a2)] = b[a] * b[a2];
       }
     };
-    fill(L.col1 - L.col0, L.col0, roi.x_px * sc, ncx, L.col_cell, L.col_w, L.col_ww, false);
-    fill(L.row1 - L.row0, L.row0, roi.y_px * sc, ncy, L.row_cell, L.row_w, L.row_ww, true);
+    L.stride = l == 0 ? finest_stride_ : 1;
+    L.ncols = (L.col1 - L.col0 + L.stride - 1) / L.stride;
+    L.nrows = (L.row1 - L.row0 + L.stride - 1) / L.stride;
+    fill(L.ncols, L.col0, L.stride, roi.x_px * sc, ncx, L.col_cell, L.col_w, L.col_ww);
+    fill(L.nrows, L.row0, L.stride, roi.y_px * sc, ncy, L.row_cell, L.row_w, L.row_ww);
   }
 
   // Local unknown l = (b * 4 + a) * dims + c for control (cx + a, cy + b), component c.
   local_ = 16 * dims_;
-  pair_l1_.clear(); pair_l2_.clear(); pair_aa_.clear(); pair_bb_.clear(); pair_ch_.clear();
+  pair_l1_.clear();
+  pair_l2_.clear();
+  pair_acc_.clear();
   for (int l1 = 0; l1 < local_; ++l1)
     for (int l2 = l1; l2 < local_; ++l2) {
       const int c1 = l1 % dims_, c2 = l2 % dims_, k1 = l1 / dims_, k2 = l2 / dims_;
       pair_l1_.push_back(l1);
       pair_l2_.push_back(l2);
-      pair_aa_.push_back(sym4(k1 % 4, k2 % 4));
-      pair_bb_.push_back((k1 / 4) * 4 + k2 / 4);
-      pair_ch_.push_back(c1 + c2);  // 0: xx, 1: xy, 2: yy
+      // channel 0: xx, 1: xy, 2: yy; then (x products) * 10 + (y products)
+      pair_acc_.push_back((c1 + c2) * 100 + sym4(k1 % 4, k2 % 4) * 10 + sym4(k1 / 4, k2 / 4));
     }
   pairs_ = static_cast<int>(pair_l1_.size());
   const int ncells = ncx * ncy;
   cell_globals_.assign(static_cast<std::size_t>(ncells) * local_, 0);
   scatter_.assign(static_cast<std::size_t>(ncells) * pairs_, 0);
   local_h_.assign(static_cast<std::size_t>(ncells) * pairs_, 0.0);
+  cell_acc_.assign(static_cast<std::size_t>(ncells) * kChannels * 100, 0.0);
   BandMatrix probe;
   probe.resize(num_params(), band_);
   for (int cy = 0; cy < ncy; ++cy)
@@ -344,15 +346,18 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
     h->set_zero();
     g->setZero();
     std::fill(local_h_.begin(), local_h_.end(), 0.0);
+    std::fill(cell_acc_.begin(), cell_acc_.end(), 0.0);
   }
   const Level& L = levels_[static_cast<std::size_t>(level_)];
   const int ncx = lattice_.cells_x(), nx = lattice_.controls_x();
   const double c = params_.tukey_c, c2 = c * c, rho_max = c2 / 6.0, inv_c2 = 1.0 / c2;
 
+  // A sampled pixel stands for stride^2 pixels, so the terms keep their balance at any stride.
+  const double area = static_cast<double>(L.stride) * L.stride;
   if (terms & term_data) {
     const int w = L.mov.cols, hgt = L.mov.rows;
-    for (int yi = 0; yi < L.row1 - L.row0; ++yi) {
-      const int y = L.row0 + yi;
+    for (int yi = 0; yi < L.nrows; ++yi) {
+      const int y = L.row0 + yi * L.stride;
       const int cy = L.row_cell[static_cast<std::size_t>(yi)];
       const double* wy = &L.row_w[static_cast<std::size_t>(yi) * 4];
       // Controls combined along this row: the field at (x, y) is sum_a t[cx + a] wx[a].
@@ -368,8 +373,8 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
       }
       const float* ref_row = L.ref.ptr<float>(y);
       const std::uint8_t* exr = has_ex_ref_ ? L.ex_ref.ptr<std::uint8_t>(y) : nullptr;
-      for (int xi = 0; xi < L.col1 - L.col0; ++xi) {
-        const int px = L.col0 + xi;
+      for (int xi = 0; xi < L.ncols; ++xi) {
+        const int px = L.col0 + xi * L.stride;
         if (exr && exr[px]) continue;
         const int cx = L.col_cell[static_cast<std::size_t>(xi)];
         const double* wx = &L.col_w[static_cast<std::size_t>(xi) * 4];
@@ -450,21 +455,34 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
         }
       }
       if (!derivs) continue;
-      // This row's sums times the row's y weights, into each cell's local Hessian and the gradient.
-      const double* wwy = &L.row_ww[static_cast<std::size_t>(yi) * 16];
+      // This row's sums times the row's y-weight products: the Hessian of a cell is, per channel,
+      // the sum over rows of (x products, 10) x (y products, 10); the gradient likewise with 4 x 4.
+      const double* wwy = &L.row_ww[static_cast<std::size_t>(yi) * 10];
       for (int cx = 0; cx < ncx; ++cx) {
         const int cell = cy * ncx + cx;
         const double* s = &row_s_[static_cast<std::size_t>(cx) * 30];
-        double* lh = &local_h_[static_cast<std::size_t>(cell) * pairs_];
-        for (int p = 0; p < pairs_; ++p)
-          lh[p] += s[pair_ch_[static_cast<std::size_t>(p)] * 10 + pair_aa_[static_cast<std::size_t>(p)]] *
-                   wwy[pair_bb_[static_cast<std::size_t>(p)]];
+        double* acc = &cell_acc_[static_cast<std::size_t>(cell) * kChannels * 100];
+        for (int ch = 0; ch < (D == 1 ? 1 : kChannels); ++ch)
+          for (int aa = 0; aa < 10; ++aa) {
+            const double sa = area * s[ch * 10 + aa];
+            double* t = acc + ch * 100 + aa * 10;
+            for (int bb = 0; bb < 10; ++bb) t[bb] += sa * wwy[bb];
+          }
         const double* q = &row_q_[static_cast<std::size_t>(cx) * D * 4];
         const int* cg = &cell_globals_[static_cast<std::size_t>(cell) * local_];
         for (int b = 0; b < 4; ++b)
           for (int a = 0; a < 4; ++a)
-            for (int k = 0; k < D; ++k) (*g)[cg[(b * 4 + a) * D + k]] += q[k * 4 + a] * wy[b];
+            for (int k = 0; k < D; ++k) (*g)[cg[(b * 4 + a) * D + k]] += area * q[k * 4 + a] * wy[b];
       }
+    }
+  }
+
+  e.data *= area;
+  if (derivs && (terms & term_data)) {
+    for (std::size_t cell = 0; cell < static_cast<std::size_t>(lattice_.cells_x() * lattice_.cells_y()); ++cell) {
+      const double* acc = &cell_acc_[cell * kChannels * 100];
+      double* lh = &local_h_[cell * static_cast<std::size_t>(pairs_)];
+      for (int p = 0; p < pairs_; ++p) lh[p] = acc[pair_acc_[static_cast<std::size_t>(p)]];
     }
   }
 

@@ -34,6 +34,7 @@ struct RecoveryConfig {
   int levels = 3;                     // pyramid levels (1 = full resolution only)
   int warm_levels = 2;                // levels used when warm-started from the previous frame
   double initial_disparity_px = 0.0;  // stereo start (and reset) value; temporal starts at zero
+  int finest_stride = 1;              // data samples every n-th pixel and row at full resolution
   CostParams cost{};
   LmParams lm{};
   void validate() const;              // throws std::invalid_argument naming the field
@@ -42,6 +43,7 @@ struct RecoveryConfig {
 struct RecoveryResult {
   EnergyTerms energy{};                       // at full resolution, after the solve
   int iterations = 0;                         // LM iterations over all levels
+  int rejections = 0;                         // trial steps that raised the energy (each one evaluation)
   std::array<int, kMaxLevels> level_iterations{};
   double det_j_min = 0.0, det_j_max = 0.0;    // over the penalty points (knots and between)
   bool converged = false;                     // the finest level converged

@@ -41,8 +41,8 @@ class BandMatrix {
 struct LmParams {
   int max_iterations = 8;        // per call (one pyramid level)
   double initial_lambda = 1e-4;  // Marquardt damping, relative to diag(H)
-  double step_tol = 2e-3;        // stop when max |dx| is below this (px of the current level)
-  double rel_energy_tol = 1e-6;  // stop when an accepted step lowers the energy by less than this
+  double step_tol = 0.02;        // stop when max |dx| is below this (px of the current level)
+  double rel_energy_tol = 1e-4;  // stop when an accepted step lowers the energy by less than this
   int max_rejections = 8;        // rejected trial steps per iteration before giving up
   void validate() const;         // throws std::invalid_argument naming the field
 };

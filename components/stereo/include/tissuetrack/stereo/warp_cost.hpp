@@ -57,10 +57,12 @@ struct EnergyTerms {
 
 class WarpCost {
  public:
+  // finest_stride: the data term samples every finest_stride-th pixel and row at full resolution
+  // (each sample weighted by the area it stands for); coarser levels use every pixel.
   // Throws std::invalid_argument for an ROI outside the image, levels < 1 or too many for the
-  // ROI, or invalid params.
+  // ROI, a stride outside [1, 4], or invalid params.
   void configure(WarpKind kind, cv::Size image_size, const BsplineLattice& lattice, int levels,
-                 const CostParams& params);
+                 const CostParams& params, int finest_stride = 1);
   void set_params(const CostParams& params);  // validates; no allocation
 
   [[nodiscard]] WarpKind kind() const noexcept { return kind_; }
@@ -93,8 +95,9 @@ class WarpCost {
     cv::Mat ex_ref, ex_mov;    // CV_8U, nonzero = excluded
     double s = 1.0;            // lattice spacing in this level's px
     int col0 = 0, col1 = 0, row0 = 0, row1 = 0;  // ROI pixels [col0, col1) x [row0, row1)
+    int stride = 1, ncols = 0, nrows = 0;        // sampled: col0 + i * stride, i < ncols
     std::vector<int> col_cell, row_cell;
-    std::vector<double> col_w, col_ww, row_w, row_ww;  // 4 weights, 10 / 16 weight products
+    std::vector<double> col_w, col_ww, row_w, row_ww;  // 4 weights and their 10 distinct products
   };
   template <int D>
   EnergyTerms evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g, unsigned terms) noexcept;
@@ -110,15 +113,18 @@ class WarpCost {
   CostParams params_{};
   std::vector<Level> levels_;
   int level_ = 0;
+  int finest_stride_ = 1;
   bool has_ex_ref_ = false, has_ex_mov_ = false;
 
   int band_ = 0;
   int local_ = 16;   // unknowns per cell: 16 * dims
   int pairs_ = 0;    // local upper-triangle pairs
-  std::vector<int> pair_l1_, pair_l2_, pair_aa_, pair_bb_, pair_ch_;
+  static constexpr int kChannels = 3;  // xx, xy, yy intensity-gradient products (stereo uses xx)
+  std::vector<int> pair_l1_, pair_l2_, pair_acc_;  // local pair -> its two unknowns, its cell_acc_ slot
   std::vector<int> cell_globals_;   // cell * local_ + l -> unknown index
   std::vector<int> scatter_;        // cell * pairs_ + p -> offset into the band storage
   std::vector<double> local_h_;     // cell * pairs_ + p
+  std::vector<double> cell_acc_;    // cell * 300 + channel * 100 + x-product * 10 + y-product
   std::vector<double> row_t_;       // dims * controls_x: controls combined along the current row
   std::vector<double> row_s_, row_q_;  // per cell column: channel sums of the current row
   BandMatrix smooth_;               // K of int |grad Phi|^2 (one component)
