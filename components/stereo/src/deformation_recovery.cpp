@@ -10,11 +10,16 @@ class DeformationRecovery::Problem final : public LmProblem {
  public:
   explicit Problem(WarpCost& cost) : cost_(cost) {}
   double evaluate(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g) noexcept override {
-    return cost_.evaluate(x, h, g).total();
+    latest_ = cost_.evaluate(x, h, g);
+    return latest_.total();
   }
+  void accepted() noexcept override { current_ = latest_; }
+  // The terms at the solver's current point (after solve: at the returned controls).
+  [[nodiscard]] const EnergyTerms& current() const noexcept { return current_; }
 
  private:
   WarpCost& cost_;
+  EnergyTerms latest_{}, current_{};
 };
 
 void RecoveryConfig::validate() const {
@@ -83,7 +88,7 @@ RecoveryResult DeformationRecovery::solve(const cv::Mat& reference, const cv::Ma
   }
   x_ = x_level_;
   warm_ = true;
-  res.energy = cost_.evaluate(x_, nullptr, nullptr);
+  res.energy = problem.current();  // level 0's last accepted point is x_
   cost_.det_j_range(x_, res.det_j_min, res.det_j_max);
   return res;
 }

@@ -99,6 +99,7 @@ LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x) noexcept {
   LmReport rep;
   double e = problem.evaluate(x, &h_, &g_);
   rep.energy = e;
+  problem.accepted();
   if (!std::isfinite(e)) {
     rep.feasible = false;
     return rep;
@@ -137,6 +138,7 @@ LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x) noexcept {
       rep.converged = true;
       break;
     }
+    problem.accepted();
     x.swap(x_trial_);
     std::swap(h_, h_trial_);
     g_.swap(g_trial_);

@@ -17,7 +17,7 @@ struct Fixture {
 };
 
 // A small textured pair and controls around a mildly varying field.
-Fixture make(WarpKind kind, const CostParams& p, double amplitude_px, std::uint64_t seed) {
+Fixture make(WarpKind kind, const CostParams& p, double amplitude_px, std::uint64_t seed, int finest_stride = 1) {
   const cv::Size size(112, 96);
   const ts::ProceduralTexture tex(seed, size);
   const ts::Pair pair = kind == WarpKind::stereo
@@ -25,7 +25,7 @@ Fixture make(WarpKind kind, const CostParams& p, double amplitude_px, std::uint6
                             : ts::temporal_pair(tex, size, ts::disparity_bump(1.0, 1.5, 56, 48, 20),
                                                 ts::disparity_bump(-0.5, 1.0, 50, 40, 25));
   Fixture f;
-  f.cost.configure(kind, size, BsplineLattice(Roi{16, 12, 80, 70}, 16.0), 2, p);
+  f.cost.configure(kind, size, BsplineLattice(Roi{16, 12, 80, 70}, 16.0), 2, p, finest_stride);
   f.cost.set_images(pair.reference, pair.moving);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(-amplitude_px, amplitude_px);
@@ -71,6 +71,16 @@ TEST_P(CostDerivatives, DataTermGradientMatchesFiniteDifferences) {
     f.cost.set_level(level);
     EXPECT_LT(gradient_error(f.cost, f.x, term_data, 1e-5), 2e-4) << "level " << level;
   }
+}
+
+TEST_P(CostDerivatives, DataTermGradientAtSamplingStrideTwo) {
+  Fixture f = make(GetParam(), CostParams{}, 0.8, 8, 2);
+  EXPECT_LT(gradient_error(f.cost, f.x, term_data, 1e-5), 2e-4);
+  // A sample stands for stride^2 pixels: the data energy stays close to the full-sampling one.
+  Fixture full = make(GetParam(), CostParams{}, 0.8, 8, 1);
+  const double e2 = f.cost.evaluate(f.x, nullptr, nullptr, term_data).data;
+  const double e1 = full.cost.evaluate(full.x, nullptr, nullptr, term_data).data;
+  EXPECT_NEAR(e2 / e1, 1.0, 0.15);
 }
 
 TEST_P(CostDerivatives, SmoothnessGradientMatchesFiniteDifferences) {

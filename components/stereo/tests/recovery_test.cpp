@@ -62,6 +62,19 @@ TEST(StereoRecovery, RecoversASmoothDisparityBump) {
   EXPECT_LE(res2.iterations, res.iterations);
 }
 
+TEST(StereoRecovery, RecoversTheBumpWithFullResolutionStrideTwo) {
+  RecoveryConfig cfg = small_stereo();
+  cfg.finest_stride = 2;
+  const ts::ProceduralTexture tex(22, cfg.image_size);
+  const ts::Field truth = ts::disparity_bump(3.0, 4.0, 130, 90, 35);
+  const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, truth);
+  DeformationRecovery r;
+  r.configure(cfg);
+  const RecoveryResult res = r.solve(p.reference, p.moving);
+  EXPECT_LT(interior_rms(r, truth), 0.05) << "iterations " << res.iterations;
+  EXPECT_NEAR(res.energy.total(), r.energy().total(), 1e-9 * std::max(1.0, res.energy.total()));
+}
+
 TEST(StereoRecovery, ExclusionMaskKeepsTheToolEdgeFromDraggingTheWarp) {
   const RecoveryConfig cfg = small_stereo();
   const ts::ProceduralTexture tex(23, cfg.image_size), tool_tex(99, cfg.image_size);

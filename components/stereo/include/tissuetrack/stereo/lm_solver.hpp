@@ -60,6 +60,9 @@ struct LmReport {
 class LmProblem {
  public:
   virtual double evaluate(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g) noexcept = 0;
+  // Called when the point of the latest evaluate() becomes the current one (the start point and
+  // every accepted step), so a problem can keep what it computed there.
+  virtual void accepted() noexcept {}
 
  protected:
   ~LmProblem() = default;
