@@ -156,15 +156,8 @@ void sgbm(const Sequence& seq) {
 }
 
 void table_one() {
-  RecoveryConfig cfg;
-  cfg.image_size = cv::Size(192, 144);
-  cfg.roi = Roi{32, 24, 128, 96};
-  cfg.spacing_px = 8.0;
-  cfg.levels = 2;
-  cfg.warm_levels = 1;
-  cfg.lm.max_iterations = 15;
-  cfg.finest_stride = 1;
-  const ts::ProceduralTexture tex(25, cfg.image_size);
+  RecoveryConfig cfg = ts::fold_config();
+  const ts::ProceduralTexture tex(ts::kFoldTextureSeed, cfg.image_size);
   struct Mode {
     const char* name;
     double phi, barrier;
@@ -182,8 +175,8 @@ void table_one() {
     r.configure(cfg);
     RecoveryResult res;
     int iters = 0;
-    for (int k = 1; k <= 9; ++k) {
-      const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, ts::disparity_fold(2.0 * k, 96, 72, 3.0, 24));
+    for (int k = 1; k <= ts::kFoldFrames; ++k) {
+      const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, ts::fold_truth(k));
       res = r.solve(p.reference, p.moving);
       iters += res.iterations;
     }

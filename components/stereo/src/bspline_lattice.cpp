@@ -20,13 +20,20 @@ BsplineLattice::BsplineLattice(const Roi& roi, double spacing_px) : roi_(roi), s
   x_fastest_ = controls_x() <= controls_y();
 }
 
+BsplineLattice::PointWeights BsplineLattice::weights_at(double x_px, double y_px) const noexcept {
+  PointWeights p;
+  double tx = 0, ty = 0;
+  locate_cell((x_px - roi_.x_px) / spacing_px_, cells_x_, p.cx, tx);
+  locate_cell((y_px - roi_.y_px) / spacing_px_, cells_y_, p.cy, ty);
+  cubic_bspline(tx, p.wx, p.dwx);
+  cubic_bspline(ty, p.wy, p.dwy);
+  return p;
+}
+
 double BsplineLattice::value(const double* controls, int stride, int comp, double x_px, double y_px) const noexcept {
-  int cx = 0, cy = 0;
-  double tx = 0, ty = 0, wx[4], dwx[4], wy[4], dwy[4];
-  locate_cell((x_px - roi_.x_px) / spacing_px_, cells_x_, cx, tx);
-  locate_cell((y_px - roi_.y_px) / spacing_px_, cells_y_, cy, ty);
-  cubic_bspline(tx, wx, dwx);
-  cubic_bspline(ty, wy, dwy);
+  const PointWeights p = weights_at(x_px, y_px);
+  const int cx = p.cx, cy = p.cy;
+  const double *wx = p.wx, *wy = p.wy;
   double f = 0.0;
   for (int b = 0; b < 4; ++b)
     for (int a = 0; a < 4; ++a) f += wx[a] * wy[b] * controls[index(cx + a, cy + b) * stride + comp];
@@ -35,12 +42,9 @@ double BsplineLattice::value(const double* controls, int stride, int comp, doubl
 
 Eigen::Vector2d BsplineLattice::gradient(const double* controls, int stride, int comp, double x_px,
                                          double y_px) const noexcept {
-  int cx = 0, cy = 0;
-  double tx = 0, ty = 0, wx[4], dwx[4], wy[4], dwy[4];
-  locate_cell((x_px - roi_.x_px) / spacing_px_, cells_x_, cx, tx);
-  locate_cell((y_px - roi_.y_px) / spacing_px_, cells_y_, cy, ty);
-  cubic_bspline(tx, wx, dwx);
-  cubic_bspline(ty, wy, dwy);
+  const PointWeights p = weights_at(x_px, y_px);
+  const int cx = p.cx, cy = p.cy;
+  const double *wx = p.wx, *wy = p.wy, *dwx = p.dwx, *dwy = p.dwy;
   Eigen::Vector2d g = Eigen::Vector2d::Zero();
   for (int b = 0; b < 4; ++b)
     for (int a = 0; a < 4; ++a) {

@@ -13,21 +13,9 @@ using namespace tt::stereo;
 namespace ts = tt::stereo::testing;
 using tt::rt::testing::AllocationCounter;
 
-namespace {
-void* volatile g_sink = nullptr;
-}
-
-TEST(StereoAllocations, TheGuardCatchesADeliberateAllocation) {
-  ASSERT_TRUE(tt::rt::testing::interposer_active());
-  AllocationCounter guard;
-  auto* v = new std::vector<int>(3);
-  g_sink = v;
-  delete v;
-  guard.stop();
-  EXPECT_GE(guard.allocations(), 2U);
-}
-
+// rt's own tests prove the counter catches deliberate allocations; here it must be in place.
 TEST(StereoAllocations, SolveAllocatesNothing) {
+  ASSERT_TRUE(tt::rt::testing::interposer_active());
   for (const WarpKind kind : {WarpKind::stereo, WarpKind::temporal}) {
     RecoveryConfig cfg;
     cfg.kind = kind;

@@ -25,8 +25,7 @@ RecoveryConfig good() {
   c.image_size = cv::Size(128, 96);
   c.roi = Roi{16, 16, 96, 64};
   c.spacing_px = 16.0;
-  c.levels = 2;
-  c.warm_levels = 1;
+  c.levels = c.warm_levels = 2;
   return c;
 }
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -49,6 +48,7 @@ TEST(StereoParams, ConfigureRejectsBadValues) {
   expect_invalid(with([](RecoveryConfig& c) { c.levels = 0; }), "levels");
   expect_invalid(with([](RecoveryConfig& c) { c.levels = 5; }), "levels");  // ROI too small for 5
   expect_invalid(with([](RecoveryConfig& c) { c.warm_levels = 3; }), "warm_levels");
+  expect_invalid(with([](RecoveryConfig& c) { c.finest_stride = 0; }), "finest_stride");
   expect_invalid(with([](RecoveryConfig& c) { c.cost.tukey_c = kNaN; }), "tukey_c");
   expect_invalid(with([](RecoveryConfig& c) { c.cost.gamma = -1; }), "gamma");
   expect_invalid(with([](RecoveryConfig& c) { c.cost.phi = kNaN; }), "phi");

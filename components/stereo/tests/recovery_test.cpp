@@ -10,14 +10,7 @@ namespace ts = tt::stereo::testing;
 
 namespace {
 
-RecoveryConfig small_stereo() {
-  RecoveryConfig c;
-  c.image_size = cv::Size(256, 192);
-  c.roi = Roi{32, 24, 192, 144};
-  c.spacing_px = 24.0;
-  c.levels = 3;
-  return c;
-}
+RecoveryConfig small_stereo() { return ts::make_config(cv::Size(256, 192), Roi{32, 24, 192, 144}, 24.0, 3, 2); }
 
 // RMS disparity error over the ROI shrunk by one lattice spacing.
 double interior_rms(const DeformationRecovery& r, const ts::Field& truth, int comp = 0) {
@@ -43,17 +36,21 @@ TEST(StereoRecovery, IdenticalViewsGiveTheIdentityWarp) {
   EXPECT_LT(res.energy.data, 1e-6);
 }
 
-TEST(StereoRecovery, RecoversASmoothDisparityBump) {
-  const RecoveryConfig cfg = small_stereo();
+// At full-resolution sampling stride 1 and 2.
+class BumpRecovery : public ::testing::TestWithParam<int> {};
+
+TEST_P(BumpRecovery, RecoversASmoothDisparityBumpThenAWarmStartedOne) {
+  RecoveryConfig cfg = small_stereo();
+  cfg.finest_stride = GetParam();
   const ts::ProceduralTexture tex(22, cfg.image_size);
   const ts::Field truth = ts::disparity_bump(3.0, 4.0, 130, 90, 35);
   const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, truth);
   DeformationRecovery r;
   r.configure(cfg);
   const RecoveryResult res = r.solve(p.reference, p.moving);
-  const double rms = interior_rms(r, truth);
-  EXPECT_LT(rms, 0.05) << "iterations " << res.iterations;
+  EXPECT_LT(interior_rms(r, truth), 0.05) << "iterations " << res.iterations;
   EXPECT_LE(res.iterations, 20);
+  EXPECT_NEAR(res.energy.total(), r.energy().total(), 1e-9 * std::max(1.0, res.energy.total()));
   // A warm-started second frame with a slightly different bump converges from the first.
   const ts::Field truth2 = ts::disparity_bump(3.2, 4.3, 132, 90, 35);
   const ts::Pair p2 = ts::stereo_pair(tex, cfg.image_size, truth2);
@@ -62,18 +59,7 @@ TEST(StereoRecovery, RecoversASmoothDisparityBump) {
   EXPECT_LE(res2.iterations, res.iterations);
 }
 
-TEST(StereoRecovery, RecoversTheBumpWithFullResolutionStrideTwo) {
-  RecoveryConfig cfg = small_stereo();
-  cfg.finest_stride = 2;
-  const ts::ProceduralTexture tex(22, cfg.image_size);
-  const ts::Field truth = ts::disparity_bump(3.0, 4.0, 130, 90, 35);
-  const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, truth);
-  DeformationRecovery r;
-  r.configure(cfg);
-  const RecoveryResult res = r.solve(p.reference, p.moving);
-  EXPECT_LT(interior_rms(r, truth), 0.05) << "iterations " << res.iterations;
-  EXPECT_NEAR(res.energy.total(), r.energy().total(), 1e-9 * std::max(1.0, res.energy.total()));
-}
+INSTANTIATE_TEST_SUITE_P(Stride, BumpRecovery, ::testing::Values(1, 2));
 
 TEST(StereoRecovery, ExclusionMaskKeepsTheToolEdgeFromDraggingTheWarp) {
   const RecoveryConfig cfg = small_stereo();
@@ -132,20 +118,14 @@ struct FoldRun {
   double knot_det_min = 1e9;
 };
 FoldRun run_fold(const CostParams& cost) {
-  RecoveryConfig cfg;
-  cfg.image_size = cv::Size(192, 144);
-  cfg.roi = Roi{32, 24, 128, 96};
-  cfg.spacing_px = 8.0;
-  cfg.levels = 2;
-  cfg.warm_levels = 1;
+  RecoveryConfig cfg = ts::fold_config();
   cfg.cost = cost;
-  cfg.lm.max_iterations = 15;
-  const ts::ProceduralTexture tex(25, cfg.image_size);
+  const ts::ProceduralTexture tex(ts::kFoldTextureSeed, cfg.image_size);
   DeformationRecovery r;
   r.configure(cfg);
   FoldRun out;
-  for (int k = 1; k <= 9; ++k) {
-    const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, ts::disparity_fold(2.0 * k, 96, 72, 3.0, 24));
+  for (int k = 1; k <= ts::kFoldFrames; ++k) {
+    const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, ts::fold_truth(k));
     out.last = r.solve(p.reference, p.moving);
   }
   const BsplineLattice& lat = r.lattice();

@@ -89,6 +89,24 @@ Field disparity_fold(double amplitude_px, double cx_px, double cy_px, double w_p
   };
 }
 
+RecoveryConfig make_config(cv::Size size, const Roi& roi, double spacing_px, int levels, int warm_levels) {
+  RecoveryConfig c;
+  c.image_size = size;
+  c.roi = roi;
+  c.spacing_px = spacing_px;
+  c.levels = levels;
+  c.warm_levels = warm_levels;
+  return c;
+}
+
+RecoveryConfig fold_config() {
+  RecoveryConfig c = make_config(cv::Size(192, 144), Roi{32, 24, 128, 96}, 8.0, 2, 1);
+  c.lm.max_iterations = 15;
+  return c;
+}
+
+Field fold_truth(int frame) { return disparity_fold(2.0 * frame, 96, 72, 3.0, 24); }
+
 double rms_error(const Field& estimate, const Field& truth, int x0, int y0, int x1, int y1) {
   double s = 0.0;
   long n = 0;

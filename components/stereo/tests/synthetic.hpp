@@ -12,6 +12,8 @@
 #include <functional>
 #include <vector>
 
+#include "tissuetrack/stereo/deformation_recovery.hpp"
+
 namespace tt::stereo::testing {
 
 using Field = std::function<double(double x_px, double y_px)>;
@@ -45,6 +47,17 @@ Field disparity_bump(double base_px, double amplitude_px, double cx_px, double c
 // A step in x of height amplitude_px (logistic, width w_px) fading out in y (Gaussian, sigma_y):
 // the largest slope is amplitude / (4 w), so amplitude > 4 w folds the warp.
 Field disparity_fold(double amplitude_px, double cx_px, double cy_px, double w_px, double sigma_y_px);
+
+[[nodiscard]] RecoveryConfig make_config(cv::Size size, const Roi& roi, double spacing_px, int levels,
+                                        int warm_levels);
+
+// The fold case of the fold test and of the benchmark's Table I analogue: 192x144, lattice 8 px,
+// 2 levels, frame k (1..kFoldFrames) with a fold of height 2k px (slope up to 1.5 at k = 9),
+// each frame warm-started from the previous one.
+inline constexpr int kFoldFrames = 9;
+inline constexpr std::uint64_t kFoldTextureSeed = 25;
+[[nodiscard]] RecoveryConfig fold_config();
+[[nodiscard]] Field fold_truth(int frame);
 
 // RMS of (estimate - truth) over the pixels of [x0, x1) x [y0, y1).
 double rms_error(const Field& estimate, const Field& truth, int x0, int y0, int x1, int y1);

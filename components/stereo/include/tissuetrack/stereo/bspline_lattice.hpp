@@ -81,6 +81,12 @@ class BsplineLattice {
                                          double y_px) const noexcept;
 
  private:
+  struct PointWeights {
+    int cx = 0, cy = 0;
+    double wx[4], dwx[4], wy[4], dwy[4];
+  };
+  [[nodiscard]] PointWeights weights_at(double x_px, double y_px) const noexcept;
+
   Roi roi_{};
   double spacing_px_ = 1.0;
   int cells_x_ = 0;
