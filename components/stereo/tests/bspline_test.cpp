@@ -7,7 +7,7 @@
 
 using namespace tt::stereo;
 
-TEST(CubicBspline, WeightsSumToOneAndDerivativesToZero) {
+TEST(StereoCubicBspline, WeightsSumToOneAndDerivativesToZero) {
   for (int i = 0; i <= 1000; ++i) {
     const double t = i / 1000.0;
     double w[4], dw[4];
@@ -18,7 +18,7 @@ TEST(CubicBspline, WeightsSumToOneAndDerivativesToZero) {
   }
 }
 
-TEST(CubicBspline, DerivativeMatchesFiniteDifferences) {
+TEST(StereoCubicBspline, DerivativeMatchesFiniteDifferences) {
   for (double t : {0.05, 0.3, 0.5, 0.77, 0.95}) {
     double w[4], dw[4], wp[4], wm[4], tmp[4];
     cubic_bspline(t, w, dw);
@@ -30,7 +30,7 @@ TEST(CubicBspline, DerivativeMatchesFiniteDifferences) {
 
 // Partition of unity over the whole lattice: unit controls give 1 at every pixel of the ROI
 // (and a zero gradient), including the partial last cell and the far border.
-TEST(BsplineLattice, PartitionOfUnityEverywhere) {
+TEST(StereoBsplineLattice, PartitionOfUnityEverywhere) {
   const BsplineLattice lat(Roi{7, 5, 101, 67}, 16.0);  // 101 / 16 is not whole: a partial cell
   ASSERT_EQ(lat.cells_x(), 7);
   ASSERT_EQ(lat.cells_y(), 5);
@@ -42,7 +42,7 @@ TEST(BsplineLattice, PartitionOfUnityEverywhere) {
     }
 }
 
-TEST(BsplineLattice, ReproducesLinearFields) {
+TEST(StereoBsplineLattice, ReproducesLinearFields) {
   const BsplineLattice lat(Roi{0, 0, 64, 48}, 16.0);
   // Control (i, j) sits at (x0 + (i - 1) s, y0 + (j - 1) s): controls equal to 2x + 3y give 2x + 3y.
   std::vector<double> c(static_cast<std::size_t>(lat.num_controls()) * 2);
@@ -58,7 +58,7 @@ TEST(BsplineLattice, ReproducesLinearFields) {
     }
 }
 
-TEST(BsplineLattice, IndexIsABijectionWithinTheBand) {
+TEST(StereoBsplineLattice, IndexIsABijectionWithinTheBand) {
   for (const Roi roi : {Roi{0, 0, 200, 64}, Roi{0, 0, 64, 200}}) {
     const BsplineLattice lat(roi, 16.0);
     std::vector<int> seen(static_cast<std::size_t>(lat.num_controls()), 0);

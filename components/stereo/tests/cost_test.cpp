@@ -63,9 +63,9 @@ CostParams barrier_active() {
 
 }  // namespace
 
-class CostDerivatives : public ::testing::TestWithParam<WarpKind> {};
+class StereoCostDerivatives : public ::testing::TestWithParam<WarpKind> {};
 
-TEST_P(CostDerivatives, DataTermGradientMatchesFiniteDifferences) {
+TEST_P(StereoCostDerivatives, DataTermGradientMatchesFiniteDifferences) {
   for (int level = 0; level < 2; ++level) {
     Fixture f = make(GetParam(), CostParams{}, 0.8, 3);
     f.cost.set_level(level);
@@ -73,7 +73,7 @@ TEST_P(CostDerivatives, DataTermGradientMatchesFiniteDifferences) {
   }
 }
 
-TEST_P(CostDerivatives, DataTermGradientAtSamplingStrideTwo) {
+TEST_P(StereoCostDerivatives, DataTermGradientAtSamplingStrideTwo) {
   Fixture f = make(GetParam(), CostParams{}, 0.8, 8, 2);
   EXPECT_LT(gradient_error(f.cost, f.x, term_data, 1e-5), 2e-4);
   // A sample stands for stride^2 pixels: the data energy stays close to the full-sampling one.
@@ -83,12 +83,12 @@ TEST_P(CostDerivatives, DataTermGradientAtSamplingStrideTwo) {
   EXPECT_NEAR(e2 / e1, 1.0, 0.15);
 }
 
-TEST_P(CostDerivatives, SmoothnessGradientMatchesFiniteDifferences) {
+TEST_P(StereoCostDerivatives, SmoothnessGradientMatchesFiniteDifferences) {
   Fixture f = make(GetParam(), CostParams{}, 1.5, 4);
   EXPECT_LT(gradient_error(f.cost, f.x, term_smooth, 1e-4), 1e-7);
 }
 
-TEST_P(CostDerivatives, PenaltyGradientMatchesFiniteDifferences) {
+TEST_P(StereoCostDerivatives, PenaltyGradientMatchesFiniteDifferences) {
   Fixture f = make(GetParam(), barrier_active(), GetParam() == WarpKind::stereo ? 2.5 : 1.5, 5);
   double jmin = 0, jmax = 0;
   f.cost.det_j_range(f.x, jmin, jmax);
@@ -98,7 +98,7 @@ TEST_P(CostDerivatives, PenaltyGradientMatchesFiniteDifferences) {
 }
 
 // The smoothness term is quadratic: its Hessian is exact, so H dx must equal g(x + dx) - g(x).
-TEST_P(CostDerivatives, SmoothnessHessianIsExact) {
+TEST_P(StereoCostDerivatives, SmoothnessHessianIsExact) {
   Fixture f = make(GetParam(), CostParams{}, 1.0, 6);
   BandMatrix h;
   h.resize(f.cost.num_params(), f.cost.band());
@@ -115,7 +115,7 @@ TEST_P(CostDerivatives, SmoothnessHessianIsExact) {
 
 // det J of the stereo warp is 1 - dd/dx; of the temporal warp the 2x2 determinant. Check it
 // against finite differences of the field itself at the knots.
-TEST_P(CostDerivatives, DetJMatchesFiniteDifferencesOfTheField) {
+TEST_P(StereoCostDerivatives, DetJMatchesFiniteDifferencesOfTheField) {
   Fixture f = make(GetParam(), CostParams{}, 1.0, 7);
   const BsplineLattice& lat = f.cost.lattice();
   const int sub = f.cost.params().penalty_subdivision;
@@ -134,10 +134,10 @@ TEST_P(CostDerivatives, DetJMatchesFiniteDifferencesOfTheField) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Warps, CostDerivatives, ::testing::Values(WarpKind::stereo, WarpKind::temporal),
+INSTANTIATE_TEST_SUITE_P(Warps, StereoCostDerivatives, ::testing::Values(WarpKind::stereo, WarpKind::temporal),
                          [](const auto& info) { return info.param == WarpKind::stereo ? "stereo" : "temporal"; });
 
-TEST(BandMatrix, CholeskySolvesAgainstDense) {
+TEST(StereoBandMatrix, CholeskySolvesAgainstDense) {
   const int n = 40, band = 6;
   BandMatrix a;
   a.resize(n, band);

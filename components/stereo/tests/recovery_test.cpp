@@ -37,9 +37,9 @@ TEST(StereoRecovery, IdenticalViewsGiveTheIdentityWarp) {
 }
 
 // At full-resolution sampling stride 1 and 2.
-class BumpRecovery : public ::testing::TestWithParam<int> {};
+class StereoBumpRecovery : public ::testing::TestWithParam<int> {};
 
-TEST_P(BumpRecovery, RecoversASmoothDisparityBumpThenAWarmStartedOne) {
+TEST_P(StereoBumpRecovery, RecoversASmoothDisparityBumpThenAWarmStartedOne) {
   RecoveryConfig cfg = small_stereo();
   cfg.finest_stride = GetParam();
   const ts::ProceduralTexture tex(22, cfg.image_size);
@@ -59,7 +59,7 @@ TEST_P(BumpRecovery, RecoversASmoothDisparityBumpThenAWarmStartedOne) {
   EXPECT_LE(res2.iterations, res.iterations);
 }
 
-INSTANTIATE_TEST_SUITE_P(Stride, BumpRecovery, ::testing::Values(1, 2));
+INSTANTIATE_TEST_SUITE_P(Stride, StereoBumpRecovery, ::testing::Values(1, 2));
 
 TEST(StereoRecovery, ExclusionMaskKeepsTheToolEdgeFromDraggingTheWarp) {
   const RecoveryConfig cfg = small_stereo();
@@ -98,7 +98,7 @@ TEST(StereoRecovery, ExclusionMaskKeepsTheToolEdgeFromDraggingTheWarp) {
   EXPECT_LT(with_mask, 0.5 * without_mask) << with_mask << " vs " << without_mask;
 }
 
-TEST(TemporalRecovery, RecoversASmoothDisplacement) {
+TEST(StereoTemporalRecovery, RecoversASmoothDisplacement) {
   RecoveryConfig cfg = small_stereo();
   cfg.kind = WarpKind::temporal;
   const ts::ProceduralTexture tex(24, cfg.image_size);

@@ -7,7 +7,7 @@
 
 using namespace tt::stereo;
 
-TEST(Triangulation, RoundTripsProjectedPoints) {
+TEST(StereoTriangulation, RoundTripsProjectedPoints) {
   const RectifiedStereo rig{700.0, 0.005, 320.0, 240.0, 318.0};  // 5 mm endoscope baseline
   const Eigen::Matrix4d q = q_matrix(rig);
   for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.01, -0.02, 0.08), Eigen::Vector3d(-0.03, 0.01, 0.12)}) {
@@ -19,7 +19,7 @@ TEST(Triangulation, RoundTripsProjectedPoints) {
   }
 }
 
-TEST(Triangulation, PointsAtOrBeyondInfinityAreInvalid) {
+TEST(StereoTriangulation, PointsAtOrBeyondInfinityAreInvalid) {
   const Eigen::Matrix4d q = q_matrix({700.0, 0.005, 320.0, 240.0, 320.0});
   Eigen::Vector3d out;
   EXPECT_FALSE(triangulate(q, 300, 200, 0.0, out));
@@ -27,7 +27,7 @@ TEST(Triangulation, PointsAtOrBeyondInfinityAreInvalid) {
   EXPECT_FALSE(triangulate(q, 300, 200, -2.0, out));
 }
 
-TEST(Triangulation, KnotsOfAConstantDisparityLieOnAPlane) {
+TEST(StereoTriangulation, KnotsOfAConstantDisparityLieOnAPlane) {
   const BsplineLattice lat(Roi{64, 48, 128, 96}, 32.0);
   const Eigen::VectorXd d = Eigen::VectorXd::Constant(lat.num_controls(), 35.0);
   const Eigen::Matrix4d q = q_matrix({700.0, 0.005, 320.0, 240.0, 320.0});
@@ -37,7 +37,7 @@ TEST(Triangulation, KnotsOfAConstantDisparityLieOnAPlane) {
   EXPECT_NEAR(pts(0, 0), (64 - 320.0) * 0.1 / 700.0, 1e-12);
 }
 
-TEST(Triangulation, RejectsBadRig) {
+TEST(StereoTriangulation, RejectsBadRig) {
   EXPECT_THROW((void)q_matrix({0.0, 0.005, 320, 240, 320}), std::invalid_argument);
   EXPECT_THROW((void)q_matrix({700.0, -0.005, 320, 240, 320}), std::invalid_argument);
   EXPECT_THROW((void)q_matrix({700.0, 0.005, std::numeric_limits<double>::quiet_NaN(), 240, 320}),
