@@ -39,18 +39,39 @@ bool triangulate(const Eigen::Matrix4d& q, double x_px, double y_px, double disp
   return true;
 }
 
-int triangulate_knots(const BsplineLattice& lattice, const Eigen::VectorXd& disparity_controls,
-                      const Eigen::Matrix4d& q, Eigen::Ref<Eigen::Matrix3Xd> out) noexcept {
+namespace {
+// Each knot of `knots`, moved by `moved` (px), triangulated with the disparity field of `stereo`.
+template <class Move>
+int triangulate_moved_knots(const BsplineLattice& knots, const Move& moved, const BsplineLattice& stereo,
+                            const Eigen::VectorXd& disparity_controls, const Eigen::Matrix4d& q,
+                            Eigen::Ref<Eigen::Matrix3Xd> out) noexcept {
   int valid = 0;
-  for (int j = 0; j < lattice.knots_y(); ++j)
-    for (int i = 0; i < lattice.knots_x(); ++i) {
-      const Eigen::Vector2d p = lattice.knot_px(i, j);
-      const double d = lattice.value(disparity_controls.data(), 1, 0, p.x(), p.y());
+  for (int j = 0; j < knots.knots_y(); ++j)
+    for (int i = 0; i < knots.knots_x(); ++i) {
+      const Eigen::Vector2d p = moved(knots.knot_px(i, j));
+      const double d = stereo.value(disparity_controls.data(), 1, 0, p.x(), p.y());
       Eigen::Vector3d X;
       valid += triangulate(q, p.x(), p.y(), d, X) ? 1 : 0;
-      out.col(j * lattice.knots_x() + i) = X;
+      out.col(j * knots.knots_x() + i) = X;
     }
   return valid;
+}
+}  // namespace
+
+int triangulate_knots(const BsplineLattice& lattice, const Eigen::VectorXd& disparity_controls,
+                      const Eigen::Matrix4d& q, Eigen::Ref<Eigen::Matrix3Xd> out) noexcept {
+  return triangulate_moved_knots(
+      lattice, [](const Eigen::Vector2d& p) { return p; }, lattice, disparity_controls, q, out);
+}
+
+int triangulate_tracked_knots(const BsplineLattice& temporal_lattice, const Eigen::VectorXd& displacement_controls,
+                              const BsplineLattice& stereo_lattice, const Eigen::VectorXd& disparity_controls,
+                              const Eigen::Matrix4d& q, Eigen::Ref<Eigen::Matrix3Xd> out) noexcept {
+  const auto moved = [&](const Eigen::Vector2d& p) {
+    return Eigen::Vector2d(p.x() + temporal_lattice.value(displacement_controls.data(), 2, 0, p.x(), p.y()),
+                           p.y() + temporal_lattice.value(displacement_controls.data(), 2, 1, p.x(), p.y()));
+  };
+  return triangulate_moved_knots(temporal_lattice, moved, stereo_lattice, disparity_controls, q, out);
 }
 
 }  // namespace tt::stereo

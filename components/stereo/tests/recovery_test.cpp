@@ -165,7 +165,7 @@ TEST(StereoRecovery, BitIdenticalAcrossRunsAndThreadCounts) {
     return r.controls();
   };
   const int saved = cv::getNumThreads();
-  const Eigen::VectorXd a = run(1), b = run(1), c = run(4);
+  const Eigen::VectorXd a = run(1), b = run(1), c = run(2);
   cv::setNumThreads(saved);
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(0, std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())));

@@ -37,6 +37,25 @@ TEST(StereoTriangulation, KnotsOfAConstantDisparityLieOnAPlane) {
   EXPECT_NEAR(pts(0, 0), (64 - 320.0) * 0.1 / 700.0, 1e-12);
 }
 
+// Material points tracked over time: knots moved by (+7, -3) px in the left image, on a surface
+// with a disparity of 35 px, the stereo lattice another (coarser) one.
+TEST(StereoTriangulation, TrackedKnotsFollowTheDisplacementAndTheDepthAtTheirNewPlace) {
+  const BsplineLattice temporal(Roi{64, 48, 96, 64}, 16.0), stereo(Roi{32, 32, 192, 128}, 32.0);
+  Eigen::VectorXd uv(temporal.num_controls() * 2);
+  for (int c = 0; c < temporal.num_controls(); ++c) uv.segment<2>(2 * c) = Eigen::Vector2d(7.0, -3.0);
+  const Eigen::VectorXd d = Eigen::VectorXd::Constant(stereo.num_controls(), 35.0);
+  const Eigen::Matrix4d q = q_matrix({700.0, 0.005, 320.0, 240.0, 320.0});
+  Eigen::Matrix3Xd pts(3, temporal.knots_x() * temporal.knots_y());
+  ASSERT_EQ(triangulate_tracked_knots(temporal, uv, stereo, d, q, pts), pts.cols());
+  const double z = 700.0 * 0.005 / 35.0;
+  for (int j = 0; j < temporal.knots_y(); ++j)
+    for (int i = 0; i < temporal.knots_x(); ++i) {
+      const Eigen::Vector2d k = temporal.knot_px(i, j);
+      const Eigen::Vector3d expected((k.x() + 7.0 - 320.0) * z / 700.0, (k.y() - 3.0 - 240.0) * z / 700.0, z);
+      EXPECT_LT((pts.col(j * temporal.knots_x() + i) - expected).norm(), 1e-12);
+    }
+}
+
 TEST(StereoTriangulation, RejectsBadRig) {
   EXPECT_THROW((void)q_matrix({0.0, 0.005, 320, 240, 320}), std::invalid_argument);
   EXPECT_THROW((void)q_matrix({700.0, -0.005, 320, 240, 320}), std::invalid_argument);

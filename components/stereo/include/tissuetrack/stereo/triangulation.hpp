@@ -30,4 +30,12 @@ bool triangulate(const Eigen::Matrix4d& q, double x_px, double y_px, double disp
 int triangulate_knots(const BsplineLattice& lattice, const Eigen::VectorXd& disparity_controls,
                       const Eigen::Matrix4d& q, Eigen::Ref<Eigen::Matrix3Xd> out) noexcept;
 
+// Material points in 3-D at time t: the knots of the temporal lattice (placed on the left image at
+// t0) moved by its displacement controls (2 per control, px) to the left image at t, then
+// triangulated with the disparity field of the stereo lattice solved at t. The two lattices may
+// differ. out as for triangulate_knots (the temporal lattice's knots); returns how many are valid.
+int triangulate_tracked_knots(const BsplineLattice& temporal_lattice, const Eigen::VectorXd& displacement_controls,
+                              const BsplineLattice& stereo_lattice, const Eigen::VectorXd& disparity_controls,
+                              const Eigen::Matrix4d& q, Eigen::Ref<Eigen::Matrix3Xd> out) noexcept;
+
 }  // namespace tt::stereo
