@@ -125,13 +125,13 @@ void sgbm(const Sequence& seq) {
   const int block = 5;
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, 32, block, 8 * block * block, 32 * block * block, 1, 0, 10, 100, 2,
                                                         cv::StereoSGBM::MODE_SGBM);
-  std::vector<double> swall, srmse, svalid;
+  std::vector<double> swall, scpu, srmse, svalid;
   cv::Mat disp;
   for (int k = 0; k < n; ++k) {
     const cv::Mat l = to_u8(pairs[static_cast<std::size_t>(k)].reference), rr = to_u8(pairs[static_cast<std::size_t>(k)].moving);
-    const double w0 = now_ms();
-    sgbm->compute(l, rr, disp);
-    const double w1 = now_ms();
+    const double w0 = now_ms(), c0 = thread_cpu_ms();
+    sgbm->compute(l, rr, disp);  // one OpenCV thread: runs on this thread, so its CPU time is ours
+    const double w1 = now_ms(), c1 = thread_cpu_ms();
     double s = 0;
     long cnt = 0, tot = 0;
     for (int y = iy0; y < iy1; ++y)
@@ -145,14 +145,16 @@ void sgbm(const Sequence& seq) {
       }
     if (k == 0) continue;
     swall.push_back(w1 - w0);
+    scpu.push_back(c1 - c0);
     srmse.push_back(cnt ? std::sqrt(s / static_cast<double>(cnt)) : 0.0);
     svalid.push_back(static_cast<double>(cnt) / static_cast<double>(tot));
   }
   double smean = 0;
   for (double e : srmse) smean += e / static_cast<double>(srmse.size());
   std::printf("cv::StereoSGBM (MODE_SGBM, 32 disparities, block 5, %d OpenCV thread(s)):\n", cv::getNumThreads());
-  std::printf("  wall ms p50 %.2f p95 %.2f | disparity RMSE (interior, valid px) mean %.4f max %.4f px, valid %.1f%%\n",
-              pct(swall, 0.5), pct(swall, 0.95), smean, pct(srmse, 1.0), 100.0 * pct(svalid, 0.5));
+  std::printf("  wall ms p50 %.2f p95 %.2f | cpu ms p50 %.2f p95 %.2f\n", pct(swall, 0.5), pct(swall, 0.95),
+              pct(scpu, 0.5), pct(scpu, 0.95));
+  std::printf("  disparity RMSE (interior, valid px) mean %.4f max %.4f px, valid %.1f%%\n", smean, pct(srmse, 1.0), 100.0 * pct(svalid, 0.5));
 }
 
 void table_one() {
