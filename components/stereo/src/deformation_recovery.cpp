@@ -61,11 +61,7 @@ void DeformationRecovery::reset() noexcept {
 }
 
 void DeformationRecovery::set_cost_params(const CostParams& params) {
-  if (params.penalty_subdivision != config_.cost.penalty_subdivision)
-    throw std::invalid_argument("stereo recovery: cost.penalty_subdivision = " +
-                                std::to_string(params.penalty_subdivision) + "; expected the configured " +
-                                std::to_string(config_.cost.penalty_subdivision) + " (reconfigure to change it)");
-  cost_.set_params(params);
+  cost_.set_params(params);  // refuses another penalty_subdivision
   config_.cost = params;
 }
 

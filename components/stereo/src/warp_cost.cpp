@@ -76,8 +76,10 @@ void CostParams::validate() const {
 
 void WarpCost::set_params(const CostParams& params) {
   params.validate();
+  // The penalty points were laid out for the configured subdivision.
+  if (!levels_.empty() && params.penalty_subdivision != params_.penalty_subdivision)
+    bad("penalty_subdivision", params.penalty_subdivision, "the configured value (configure() again to change it)");
   params_ = params;
-  // The penalty points depend on the subdivision: changing it needs configure().
 }
 
 void WarpCost::configure(WarpKind kind, cv::Size image_size, const BsplineLattice& lattice, int levels,
