@@ -19,7 +19,3 @@ if(NOT SANITIZER)
     LIBS tissuetrack::stereo tissuetrack::alloc_guard
     LABELS unit rt)
 endif()
-
-tt_add_bench(stereo_bench
-  SOURCES bench/stereo_bench.cpp tests/synthetic.cpp
-  LIBS tissuetrack::stereo opencv_calib3d)

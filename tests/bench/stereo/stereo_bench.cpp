@@ -13,7 +13,7 @@
 #include <ctime>
 #include <vector>
 
-#include "../tests/synthetic.hpp"
+#include "../../../components/stereo/tests/synthetic.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
 
 using namespace tt::stereo;
