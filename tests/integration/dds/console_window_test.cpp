@@ -112,13 +112,18 @@ void expect_level_and_camera(const cv::Mat& img, const Layout& l, int level, con
   const cv::Rect corner{camera->rect.x + camera->rect.width * 3 / 4, camera->rect.y + 4, camera->rect.width / 4 - 8,
                         camera->rect.height / 4};
   EXPECT_LT(distance(cv::mean(img(corner)), cam_bgr), 12.0) << what << ": camera image not on the pixels";
-  // The surface over the image, where the published calibration and pose put it: the patch's
-  // centre projects to about (74, 49) of the 160x120 image, and there the image is coloured.
+  // The surface over the image, where the published calibration and pose put it: the 8 cm patch
+  // projects to about (52..97, 26..72) of the 160x120 image. Near its corner the tissue is at rest,
+  // drawn in viridis' dark end, which no camera pixel here has.
   EXPECT_NE(l.find("surface_on_camera"), nullptr) << what << ": the surface is not drawn over the camera image";
   const double sx = camera->rect.width / 160.0, sy = camera->rect.height / 120.0;
-  const cv::Rect patch_centre{camera->rect.x + static_cast<int>(70 * sx), camera->rect.y + static_cast<int>(45 * sy),
-                              std::max(2, static_cast<int>(8 * sx)), std::max(2, static_cast<int>(8 * sy))};
-  EXPECT_GT(distance(cv::mean(img(patch_centre)), cam_bgr), 30.0) << what << ": no surface colours where the patch projects";
+  const cv::Rect patch_corner{camera->rect.x + static_cast<int>(56 * sx), camera->rect.y + static_cast<int>(30 * sy),
+                              std::max(2, static_cast<int>(6 * sx)), std::max(2, static_cast<int>(6 * sy))};
+  EXPECT_GT(distance(cv::mean(img(patch_corner)), cam_bgr), 60.0) << what << ": no surface colours where the patch projects";
+  // Outside the patch (left of it, at its height) the image is untouched.
+  const cv::Rect beside{camera->rect.x + static_cast<int>(20 * sx), camera->rect.y + static_cast<int>(45 * sy),
+                        std::max(2, static_cast<int>(10 * sx)), std::max(2, static_cast<int>(10 * sy))};
+  EXPECT_LT(distance(cv::mean(img(beside)), cam_bgr), 12.0) << what << ": the overlay covers more than the patch";
   const cv::Rect window({}, img.size());
   int texts = 0;
   for (const auto& [name, b] : l.boxes) {

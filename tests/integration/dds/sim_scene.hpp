@@ -8,8 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "tissuetrack/publish/samples.hpp"
-
 namespace tt::dds_test {
 
 struct Scene {
@@ -39,19 +37,11 @@ inline Scene make_scene(std::uint32_t vertices) {
   return s;
 }
 
-// The camera of the scene: 160x120 images, 0.35 m above the patch looking down (180 degrees about
-// the board's x axis), the model placed at the board's origin.
+// The camera of the scene: 160x120 images with fx = fy = 200 px and the centre at (80, 60), 0.35 m
+// above the patch looking down (180 degrees about the board's x axis); the model at the board's
+// origin. The patch's centre projects to about (74, 49).
 inline constexpr std::array<double, 4> kCameraRotationXyzw{1.0, 0.0, 0.0, 0.0};
-inline tt::publish::CameraCalibrationView camera_calibration() {
-  tt::publish::CameraCalibrationView c;
-  c.model_id = 7;
-  c.width_px = 160;
-  c.height_px = 120;
-  c.fx_px = c.fy_px = 200.0;
-  c.cx_px = 80.0;
-  c.cy_px = 60.0;
-  return c;
-}
+inline constexpr double kCameraFocalPx = 200.0;
 
 // Indentation depth of frame k (m).
 inline float depth_m(std::uint64_t k) { return 0.004F + 0.003F * std::sin(0.05F * static_cast<float>(k)); }

@@ -62,7 +62,14 @@ int main(int argc, char** argv) {
     tt::publish::Publisher pub(cfg);
     const auto scene = tt::dds_test::make_scene(vertices);
     pub.publish_surface_model({7, "grid patch", scene.rest_m, scene.triangles});
-    pub.publish_camera_calibration(tt::dds_test::camera_calibration());
+    tt::publish::CameraCalibrationView calibration;
+    calibration.model_id = 7;
+    calibration.width_px = 160;
+    calibration.height_px = 120;
+    calibration.fx_px = calibration.fy_px = tt::dds_test::kCameraFocalPx;
+    calibration.cx_px = 80.0;
+    calibration.cy_px = 60.0;
+    pub.publish_camera_calibration(calibration);
     pub.start();
     if (!ready.empty()) std::ofstream(ready) << "ready\n";
 
