@@ -19,3 +19,4 @@ publish:
     max_width: 1280                 # px, preallocated
     max_height: 720                 # px, preallocated
     jpeg_quality: 80                # 1..100
+    downscale: 2                    # sent at 1/N width and height (1..8): N = 2 encodes a quarter of the pixels

@@ -49,6 +49,8 @@ PublishConfig read_publish_config(config::Section& s, const std::filesystem::pat
   c.camera_image_max_height =
       static_cast<std::uint32_t>(img.integer_in_range("max_height", 720, 16, 4096, "px"));
   c.jpeg_quality = static_cast<std::uint32_t>(img.integer_in_range("jpeg_quality", 80, 1, 100, ""));
+  c.camera_image_downscale =
+      static_cast<std::uint32_t>(img.integer_in_range("downscale", 2, 1, 8, "(1 = full size, 2 = half width and height)"));
   img.finish();
   s.finish();
   return c;

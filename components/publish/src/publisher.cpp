@@ -16,6 +16,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "tissuetrack/rt/spsc_queue.hpp"
 #include "tissuetrack/topics/topics.hpp"
@@ -107,6 +108,7 @@ struct HealthSlot {
 struct ImageSlot {
   tissuetrack_v1_CameraImage s{};
   std::vector<std::uint8_t> bgr;
+  cv::Mat scaled;  // the downscaled image (publisher thread)
   std::vector<std::uint8_t> jpeg;
 };
 
@@ -253,7 +255,17 @@ struct Publisher::Impl {
                       slot.bgr.data());
     bool ok = false;
     try {
-      ok = cv::imencode(".jpg", bgr, slot.jpeg,
+      const int n = static_cast<int>(config.camera_image_downscale);
+      const cv::Mat* sent = &bgr;
+      if (n > 1) {
+        // Area averaging into the slot's own buffer (sized once, reused): the console scales the
+        // image to its view anyway, and encoding a quarter of the pixels costs a quarter.
+        cv::resize(bgr, slot.scaled, cv::Size(std::max(1, bgr.cols / n), std::max(1, bgr.rows / n)), 0, 0, cv::INTER_AREA);
+        sent = &slot.scaled;
+      }
+      slot.s.width = static_cast<std::uint32_t>(sent->cols);
+      slot.s.height = static_cast<std::uint32_t>(sent->rows);
+      ok = cv::imencode(".jpg", *sent, slot.jpeg,
                         {cv::IMWRITE_JPEG_QUALITY, static_cast<int>(config.jpeg_quality)});
     } catch (const cv::Exception&) {
       ok = false;

@@ -485,7 +485,9 @@ class Console {
   std::optional<CameraProjection> projection_of_image(std::uint64_t seq, cv::Size size) const {
     if (!calibration_ || calibration_->model_id != model_id_) return std::nullopt;
     const auto& c = *calibration_;
-    if (size.width != static_cast<int>(c.width_px) || size.height != static_cast<int>(c.height_px)) return std::nullopt;
+    // The image may be sent downscaled (camera_image.downscale); it must show the calibrated view.
+    const double aspect = static_cast<double>(size.width) * c.height_px - static_cast<double>(size.height) * c.width_px;
+    if (size.width <= 0 || std::abs(aspect) > static_cast<double>(c.width_px)) return std::nullopt;
     const tissuetrack_v1_CameraPose* pose = nullptr;
     for (const auto& p : recent_poses_) {
       if (p.frame_seq == seq && p.valid) pose = &p;
@@ -499,7 +501,7 @@ class Console {
       return cv::Affine3d(r, cv::Vec3d(t[0], t[1], t[2]));
     };
     CameraProjection proj;
-    proj.image_size = size;
+    proj.image_size = cv::Size(static_cast<int>(c.width_px), static_cast<int>(c.height_px));  // of the intrinsics
     proj.camera_matrix = cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
     for (int k = 0; k < 5; ++k) proj.distortion[k] = c.distortion[k];
     const cv::Affine3d T_board_camera = affine(pose->translation_m, pose->rotation_xyzw);

@@ -33,6 +33,7 @@ struct PublishConfig {
   std::uint32_t camera_image_every_n = 5;
   std::uint32_t camera_image_max_width = 1280;
   std::uint32_t camera_image_max_height = 720;
+  std::uint32_t camera_image_downscale = 2;  // sent at 1/N width and height: a quarter of the encoding for N = 2
   std::uint32_t jpeg_quality = 80;
 };
 
