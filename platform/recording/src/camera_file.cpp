@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "camera_sections.hpp"
 #include "tissuetrack/config/yaml_reader.hpp"
 
 namespace tt::recording {
@@ -13,17 +14,7 @@ namespace {
 CameraFile parse(config::Section root) {
   CameraFile out;
   auto& k = out.intrinsics;
-  for (const char* key : {"width", "height", "fx", "fy", "cx", "cy"}) {
-    if (!root.has(key)) throw root.error(key, "is required but missing");
-  }
-  k.width_px = static_cast<int>(root.integer_in_range("width", 0, 1, 16384, "px"));
-  k.height_px = static_cast<int>(root.integer_in_range("height", 0, 1, 16384, "px"));
-  k.fx_px = root.positive("fx", 0.0, "px");
-  k.fy_px = root.positive("fy", 0.0, "px");
-  k.cx_px = root.in_range("cx", 0.0, -k.width_px, 2.0 * k.width_px, "px");
-  k.cy_px = root.in_range("cy", 0.0, -k.height_px, 2.0 * k.height_px, "px");
-  const auto d = root.numbers("distortion", {0, 0, 0, 0, 0}, "[k1, k2, p1, p2, k3]", 5);
-  for (std::size_t i = 0; i < 5; ++i) k.distortion[i] = d[i];
+  k = detail::parse_intrinsics(root);
   k.depth_scale_units_per_m = root.in_range("depth_scale", 5000.0, 1.0, 1.0e6, "units per metre");
 
   if (root.has("depth_to_colour")) {
@@ -32,19 +23,7 @@ CameraFile parse(config::Section root) {
     if (!e.has("translation")) throw e.error("translation", "is required but missing");
     const auto r = e.numbers("rotation", {}, "row-major 3x3", 9);
     const auto t = e.numbers("translation", {}, "m", 3);
-    // Orthonormal with det +1, within what 6 printed decimals keep.
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) {
-        double dot = 0.0;
-        for (int c = 0; c < 3; ++c) dot += r[static_cast<std::size_t>(3 * i + c)] * r[static_cast<std::size_t>(3 * j + c)];
-        if (std::abs(dot - (i == j ? 1.0 : 0.0)) > 1e-5) {
-          throw e.error("rotation", "expected an orthonormal rotation matrix (rows must be unit and orthogonal)");
-        }
-      }
-    }
-    const double det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
-                       r[2] * (r[3] * r[7] - r[4] * r[6]);
-    if (det < 0.0) throw e.error("rotation", "expected a rotation (determinant +1), got a reflection");
+    detail::require_rotation(e, "rotation", r);
     for (std::size_t i = 0; i < 9; ++i) out.depth_to_colour.rotation[i] = r[i];
     for (std::size_t i = 0; i < 3; ++i) out.depth_to_colour.translation_m[i] = t[i];
     out.depth_to_colour.identity = false;
