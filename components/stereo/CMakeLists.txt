@@ -1,13 +1,14 @@
 # Stereo and temporal deformation recovery on a cubic B-spline lattice (seed 001, section II-A).
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core calib3d)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc calib3d)
 tt_add_library(stereo
   SOURCES src/bspline_lattice.cpp src/lm_solver.cpp src/pyramid.cpp src/warp_cost.cpp
-          src/deformation_recovery.cpp src/triangulation.cpp
-  PUBLIC_LIBS Eigen3::Eigen opencv_core)
+          src/deformation_recovery.cpp src/triangulation.cpp src/rectifier.cpp
+  PUBLIC_LIBS Eigen3::Eigen opencv_core tissuetrack::frame
+  PRIVATE_LIBS opencv_imgproc opencv_calib3d)
 
 tt_add_test(stereo_test
   SOURCES tests/bspline_test.cpp tests/cost_test.cpp tests/recovery_test.cpp tests/params_test.cpp
-          tests/triangulation_test.cpp tests/synthetic.cpp
+          tests/triangulation_test.cpp tests/rectifier_test.cpp tests/synthetic.cpp
   LIBS tissuetrack::stereo
   LABELS unit)
 

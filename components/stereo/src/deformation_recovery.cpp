@@ -56,7 +56,7 @@ void DeformationRecovery::configure(const RecoveryConfig& config) {
 void DeformationRecovery::reset() noexcept {
   x_.setZero();
   // B-splines reproduce constants: equal controls give a constant field.
-  if (config_.kind == WarpKind::stereo) x_.setConstant(config_.initial_disparity_px);
+  if (config_.kind == WarpKind::kStereo) x_.setConstant(config_.initial_disparity_px);
   warm_ = false;
 }
 

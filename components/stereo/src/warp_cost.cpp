@@ -356,7 +356,7 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
 
   // A sampled pixel stands for stride^2 pixels, so the terms keep their balance at any stride.
   const double area = static_cast<double>(L.stride) * L.stride;
-  if (terms & term_data) {
+  if (terms & kTermData) {
     const int w = L.mov.cols, hgt = L.mov.rows;
     for (int yi = 0; yi < L.nrows; ++yi) {
       const int y = L.row0 + yi * L.stride;
@@ -480,7 +480,7 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
   }
 
   e.data *= area;
-  if (derivs && (terms & term_data)) {
+  if (derivs && (terms & kTermData)) {
     for (std::size_t cell = 0; cell < static_cast<std::size_t>(lattice_.cells_x() * lattice_.cells_y()); ++cell) {
       const double* acc = &cell_acc_[cell * kChannels * 100];
       double* lh = &local_h_[cell * static_cast<std::size_t>(pairs_)];
@@ -488,7 +488,7 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
     }
   }
 
-  if (terms & term_penalty) {
+  if (terms & kTermPenalty) {
     const double sub = params_.penalty_subdivision;
     const double area = (L.s / sub) * (L.s / sub);
     double dj[32];
@@ -519,7 +519,7 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
     for (std::size_t i = 0; i < scatter_.size(); ++i) hv[scatter_[i]] += local_h_[i];
   }
 
-  if ((terms & term_smooth) && params_.gamma > 0.0) {
+  if ((terms & kTermSmooth) && params_.gamma > 0.0) {
     smooth_.multiply(x, kx_);
     e.smooth = params_.gamma * x.dot(kx_);
     if (derivs) {

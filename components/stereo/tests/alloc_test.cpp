@@ -2,11 +2,13 @@
 // counter after configure and one warm-up frame.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <vector>
 
 #include "synthetic.hpp"
 #include "tissuetrack/rt/testing/allocation_counter.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
+#include "tissuetrack/stereo/rectifier.hpp"
 #include "tissuetrack/stereo/triangulation.hpp"
 
 using namespace tt::stereo;
@@ -16,7 +18,7 @@ using tt::rt::testing::AllocationCounter;
 // rt's own tests prove the counter catches deliberate allocations; here it must be in place.
 TEST(StereoAllocations, SolveAllocatesNothing) {
   ASSERT_TRUE(tt::rt::testing::interposer_active());
-  for (const WarpKind kind : {WarpKind::stereo, WarpKind::temporal}) {
+  for (const WarpKind kind : {WarpKind::kStereo, WarpKind::kTemporal}) {
     RecoveryConfig cfg;
     cfg.kind = kind;
     cfg.image_size = cv::Size(192, 144);
@@ -26,7 +28,7 @@ TEST(StereoAllocations, SolveAllocatesNothing) {
     std::vector<ts::Pair> pairs;
     for (int k = 0; k < 3; ++k) {
       const ts::Field f = ts::disparity_bump(1.0, 1.0 + 0.5 * k, 96, 72, 30);
-      pairs.push_back(kind == WarpKind::stereo ? ts::stereo_pair(tex, cfg.image_size, f)
+      pairs.push_back(kind == WarpKind::kStereo ? ts::stereo_pair(tex, cfg.image_size, f)
                                                : ts::temporal_pair(tex, cfg.image_size, f, f));
     }
     const cv::Mat mask(cfg.image_size, CV_8U, cv::Scalar(0));
@@ -48,7 +50,38 @@ TEST(StereoAllocations, SolveAllocatesNothing) {
       guard.stop();
       n = guard.allocations();
     }
-    EXPECT_EQ(n, 0U) << (kind == WarpKind::stereo ? "stereo" : "temporal");
+    EXPECT_EQ(n, 0U) << (kind == WarpKind::kStereo ? "stereo" : "temporal");
     EXPECT_GT(iterations, 6);
   }
+}
+
+// OpenCV's colour conversion and remap take a few small blocks per call on the calling thread
+// (their parallel loop bodies), like the pose detector: so rectification belongs on the vision
+// stage. What is asserted: a small, fixed number per pair that does not grow with the frames.
+TEST(StereoAllocations, RectifyAllocatesAFewBlocksPerPairNotMore) {
+  ASSERT_TRUE(tt::rt::testing::interposer_active());
+  tt::frame::StereoCalibration c;
+  for (auto* k : {&c.left, &c.right}) {
+    k->width_px = 320;
+    k->height_px = 240;
+    k->fx_px = k->fy_px = 300.0;
+    k->cx_px = 160.0;
+    k->cy_px = 120.0;
+    k->distortion = {-0.05, 0.01, 0.0, 0.0, 0.0};
+  }
+  c.translation_m = {-0.005, 0.0, 0.0};
+  Rectifier r;
+  r.configure(c);
+  tt::frame::StereoFrame pair;
+  pair.allocate(320, 240);
+  ASSERT_TRUE(r.rectify(pair));  // warm-up (OpenCV's first call sets up its thread pool)
+  const auto count = [&](int pairs) {
+    AllocationCounter counter(AllocationCounter::Scope::kAllThreads);
+    for (int k = 0; k < pairs; ++k) (void)r.rectify(pair);
+    return counter.allocations();
+  };
+  const std::uint64_t five = count(5), twenty = count(20);
+  std::printf("rectify: %.1f allocations per pair\n", static_cast<double>(twenty) / 20.0);
+  EXPECT_LE(five, 5U * 16U);
+  EXPECT_EQ(twenty, 4U * five);  // the same every pair: nothing accumulates
 }

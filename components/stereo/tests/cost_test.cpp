@@ -20,7 +20,7 @@ struct Fixture {
 Fixture make(WarpKind kind, const CostParams& p, double amplitude_px, std::uint64_t seed, int finest_stride = 1) {
   const cv::Size size(112, 96);
   const ts::ProceduralTexture tex(seed, size);
-  const ts::Pair pair = kind == WarpKind::stereo
+  const ts::Pair pair = kind == WarpKind::kStereo
                             ? ts::stereo_pair(tex, size, ts::disparity_bump(3.0, 2.0, 56, 48, 20))
                             : ts::temporal_pair(tex, size, ts::disparity_bump(1.0, 1.5, 56, 48, 20),
                                                 ts::disparity_bump(-0.5, 1.0, 50, 40, 25));
@@ -30,7 +30,7 @@ Fixture make(WarpKind kind, const CostParams& p, double amplitude_px, std::uint6
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(-amplitude_px, amplitude_px);
   f.x.resize(f.cost.num_params());
-  for (Eigen::Index i = 0; i < f.x.size(); ++i) f.x[i] = (kind == WarpKind::stereo ? 3.0 : 0.5) + uni(rng);
+  for (Eigen::Index i = 0; i < f.x.size(); ++i) f.x[i] = (kind == WarpKind::kStereo ? 3.0 : 0.5) + uni(rng);
   return f;
 }
 
@@ -69,32 +69,32 @@ TEST_P(StereoCostDerivatives, DataTermGradientMatchesFiniteDifferences) {
   for (int level = 0; level < 2; ++level) {
     Fixture f = make(GetParam(), CostParams{}, 0.8, 3);
     f.cost.set_level(level);
-    EXPECT_LT(gradient_error(f.cost, f.x, term_data, 1e-5), 2e-4) << "level " << level;
+    EXPECT_LT(gradient_error(f.cost, f.x, kTermData, 1e-5), 2e-4) << "level " << level;
   }
 }
 
 TEST_P(StereoCostDerivatives, DataTermGradientAtSamplingStrideTwo) {
   Fixture f = make(GetParam(), CostParams{}, 0.8, 8, 2);
-  EXPECT_LT(gradient_error(f.cost, f.x, term_data, 1e-5), 2e-4);
+  EXPECT_LT(gradient_error(f.cost, f.x, kTermData, 1e-5), 2e-4);
   // A sample stands for stride^2 pixels: the data energy stays close to the full-sampling one.
   Fixture full = make(GetParam(), CostParams{}, 0.8, 8, 1);
-  const double e2 = f.cost.evaluate(f.x, nullptr, nullptr, term_data).data;
-  const double e1 = full.cost.evaluate(full.x, nullptr, nullptr, term_data).data;
+  const double e2 = f.cost.evaluate(f.x, nullptr, nullptr, kTermData).data;
+  const double e1 = full.cost.evaluate(full.x, nullptr, nullptr, kTermData).data;
   EXPECT_NEAR(e2 / e1, 1.0, 0.15);
 }
 
 TEST_P(StereoCostDerivatives, SmoothnessGradientMatchesFiniteDifferences) {
   Fixture f = make(GetParam(), CostParams{}, 1.5, 4);
-  EXPECT_LT(gradient_error(f.cost, f.x, term_smooth, 1e-4), 1e-7);
+  EXPECT_LT(gradient_error(f.cost, f.x, kTermSmooth, 1e-4), 1e-7);
 }
 
 TEST_P(StereoCostDerivatives, PenaltyGradientMatchesFiniteDifferences) {
-  Fixture f = make(GetParam(), barrier_active(), GetParam() == WarpKind::stereo ? 2.5 : 1.5, 5);
+  Fixture f = make(GetParam(), barrier_active(), GetParam() == WarpKind::kStereo ? 2.5 : 1.5, 5);
   double jmin = 0, jmax = 0;
   f.cost.det_j_range(f.x, jmin, jmax);
   ASSERT_GT(jmin, 0.05) << "the test point must be feasible";
   ASSERT_TRUE(jmin < 0.9 || jmax > 1.1) << "the barrier must be active somewhere: [" << jmin << ", " << jmax << "]";
-  EXPECT_LT(gradient_error(f.cost, f.x, term_penalty, 1e-6), 1e-5);
+  EXPECT_LT(gradient_error(f.cost, f.x, kTermPenalty, 1e-6), 1e-5);
 }
 
 // The smoothness term is quadratic: its Hessian is exact, so H dx must equal g(x + dx) - g(x).
@@ -103,12 +103,12 @@ TEST_P(StereoCostDerivatives, SmoothnessHessianIsExact) {
   BandMatrix h;
   h.resize(f.cost.num_params(), f.cost.band());
   Eigen::VectorXd g0(f.cost.num_params()), g1(f.cost.num_params()), hdx(f.cost.num_params());
-  f.cost.evaluate(f.x, &h, &g0, term_smooth);
+  f.cost.evaluate(f.x, &h, &g0, kTermSmooth);
   Eigen::VectorXd dx = Eigen::VectorXd::LinSpaced(f.x.size(), -0.3, 0.4);
-  f.cost.evaluate(f.x + dx, nullptr, nullptr, term_smooth);
+  f.cost.evaluate(f.x + dx, nullptr, nullptr, kTermSmooth);
   BandMatrix h1;
   h1.resize(f.cost.num_params(), f.cost.band());
-  f.cost.evaluate(f.x + dx, &h1, &g1, term_smooth);
+  f.cost.evaluate(f.x + dx, &h1, &g1, kTermSmooth);
   h.multiply(dx, hdx);
   EXPECT_LT((g1 - g0 - hdx).cwiseAbs().maxCoeff(), 1e-9 * std::max(1.0, hdx.cwiseAbs().maxCoeff()));
 }
@@ -134,8 +134,8 @@ TEST_P(StereoCostDerivatives, DetJMatchesFiniteDifferencesOfTheField) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Warps, StereoCostDerivatives, ::testing::Values(WarpKind::stereo, WarpKind::temporal),
-                         [](const auto& info) { return info.param == WarpKind::stereo ? "stereo" : "temporal"; });
+INSTANTIATE_TEST_SUITE_P(Warps, StereoCostDerivatives, ::testing::Values(WarpKind::kStereo, WarpKind::kTemporal),
+                         [](const auto& info) { return info.param == WarpKind::kStereo ? "stereo" : "temporal"; });
 
 TEST(StereoBandMatrix, CholeskySolvesAgainstDense) {
   const int n = 40, band = 6;

@@ -100,7 +100,7 @@ TEST(StereoRecovery, ExclusionMaskKeepsTheToolEdgeFromDraggingTheWarp) {
 
 TEST(StereoTemporalRecovery, RecoversASmoothDisplacement) {
   RecoveryConfig cfg = small_stereo();
-  cfg.kind = WarpKind::temporal;
+  cfg.kind = WarpKind::kTemporal;
   const ts::ProceduralTexture tex(24, cfg.image_size);
   const ts::Field u = ts::disparity_bump(0.5, 2.5, 120, 90, 40), v = ts::disparity_bump(-0.5, 1.5, 140, 100, 45);
   const ts::Pair p = ts::temporal_pair(tex, cfg.image_size, u, v);

@@ -27,7 +27,7 @@ namespace tt::stereo {
 inline constexpr int kMaxLevels = 6;
 
 struct RecoveryConfig {
-  WarpKind kind = WarpKind::stereo;
+  WarpKind kind = WarpKind::kStereo;
   cv::Size image_size{640, 480};
   Roi roi{32, 32, 576, 416};
   double spacing_px = 32.0;           // lattice spacing at full resolution

@@ -30,8 +30,8 @@
 
 namespace tt::stereo {
 
-enum class WarpKind { stereo, temporal };
-[[nodiscard]] constexpr int dims_of(WarpKind k) noexcept { return k == WarpKind::stereo ? 1 : 2; }
+enum class WarpKind { kStereo, kTemporal };
+[[nodiscard]] constexpr int dims_of(WarpKind k) noexcept { return k == WarpKind::kStereo ? 1 : 2; }
 
 struct CostParams {
   double tukey_c = 40.0;           // grey levels: residuals beyond this have no influence
@@ -45,7 +45,7 @@ struct CostParams {
 };
 
 // Which terms an evaluation includes (the derivative tests take them one at a time).
-enum Term : unsigned { term_data = 1U, term_smooth = 2U, term_penalty = 4U, term_all = 7U };
+enum Term : unsigned { kTermData = 1U, kTermSmooth = 2U, kTermPenalty = 4U, kTermAll = 7U };
 
 struct EnergyTerms {
   double data = 0.0;
@@ -84,7 +84,7 @@ class WarpCost {
   // Energy at controls x (px of the current level). With h / g, also writes the gradient and the
   // Gauss-Newton Hessian of the chosen terms over their contents.
   EnergyTerms evaluate(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g,
-                       unsigned terms = term_all) noexcept;
+                       unsigned terms = kTermAll) noexcept;
   // det J at penalty point q, and its smallest and largest value over all of them.
   [[nodiscard]] double det_j(const Eigen::VectorXd& x, int q) const noexcept;
   void det_j_range(const Eigen::VectorXd& x, double& min_det, double& max_det) const noexcept;
@@ -106,7 +106,7 @@ class WarpCost {
   void build_tables();
   void build_smoothness();
 
-  WarpKind kind_ = WarpKind::stereo;
+  WarpKind kind_ = WarpKind::kStereo;
   int dims_ = 1;
   cv::Size size_{};
   BsplineLattice lattice_{};
