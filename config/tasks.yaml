@@ -1,5 +1,6 @@
 # Task table of the edge node: base tick, rate groups (one worker thread each) and tasks.
-# Read by tt::rt::TaskTable (rt/README.md describes the model); unknown keys are errors.
+# Read by tt::config::load_task_table (base/config/task_table_file.hpp) into tt::rt::TaskTable
+# (rt/README.md describes the model); unknown keys are errors.
 #
 # base_tick:          exactly one of
 #   rate_hz           base tick rate in Hz (period rounded to the nearest ns: 300 Hz -> 3333333 ns)

@@ -10,9 +10,9 @@
 #include "tissuetrack/fem/benchmark.hpp"
 #include "tissuetrack/fem/inp.hpp"
 #include "tissuetrack/fem/static_solve.hpp"
+#include "tissuetrack/json/json_file.hpp"
 #if __has_include("tissuetrack/fem/vtu.hpp")
 #include "tissuetrack/fem/vtu.hpp"
-#include "tissuetrack/json/json_file.hpp"
 #define TT_HAVE_VTU 1
 #endif
 

@@ -20,8 +20,8 @@ FLOORS = ["rt", "base", "platform", "components", "drivers", "deploy", "tests"]
 FLOOR_OF_TOP = {"rt": "rt", "idl": "base", "base": "base", "platform": "platform",
                 "components": "components", "drivers": "drivers", "deploy": "deploy", "tests": "tests"}
 SOURCE_SUFFIXES = {".hpp", ".cpp", ".h", ".c", ".cc"}
-INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
-LIBRARY = re.compile(r'tt_add_library\(\s*([A-Za-z0-9_]+)')
+INCLUDE = re.compile(r'^\s*#\s*include\s+["<]([^">]+)[">]')
+LIBRARY = re.compile(r'tt_add_library\(\s*([A-Za-z0-9_]+)|add_library\(\s*tissuetrack::([A-Za-z0-9_]+)\s+ALIAS')
 TARGET = re.compile(r'tissuetrack::([A-Za-z0-9_]+)')
 
 
@@ -57,8 +57,8 @@ def library_modules(root: Path):
             continue
         owner = module_of(cm, root)
         if owner:
-            for name in LIBRARY.findall(cm.read_text(errors="replace")):
-                owners.setdefault(name, owner)
+            for plain, alias in LIBRARY.findall(cm.read_text(errors="replace")):
+                owners.setdefault(plain or alias, owner)
     return owners
 
 
@@ -101,9 +101,13 @@ def check(root: Path) -> list:
         for n, line in enumerate(cm.read_text(errors="replace").splitlines(), 1):
             for name in TARGET.findall(line.split("#")[0]):
                 there = libraries.get(name)
-                if there and there[1] != here[1] and FLOORS.index(there[0]) > FLOORS.index(here[0]):
+                if not there or there[1] == here[1]:
+                    continue
+                if FLOORS.index(there[0]) > FLOORS.index(here[0]):
                     problems.append(f"{cm.relative_to(root)}:{n}: {here[1]} (floor {here[0]}) links "
                                     f"tissuetrack::{name} of {there[1]} (floor {there[0]}, above it)")
+                if "tests" not in cm.relative_to(root).parts:
+                    edges.setdefault(here[1], set()).add(there[1])  # links count for cycles too
 
     # Cycles between modules in library code (depth-first search, each cycle reported once).
     seen_cycles, state = set(), {}
@@ -117,7 +121,7 @@ def check(root: Path) -> list:
                 key = frozenset(cycle)
                 if key not in seen_cycles:
                     seen_cycles.add(key)
-                    problems.append("include cycle between modules: " + " -> ".join(cycle + [nxt]))
+                    problems.append("cycle between modules (includes or links): " + " -> ".join(cycle + [nxt]))
             elif nxt not in state:
                 visit(nxt, stack)
         stack.pop()
@@ -158,14 +162,26 @@ def self_test() -> int:
         write("platform/replay/CMakeLists.txt", "tt_add_library(replay PUBLIC_LIBS tissuetrack::fem)\n")  # upward link
         write("components/fem/src/model.cpp", '#include "tissuetrack/pose/pose.hpp"\n')       # cycle fem <-> pose
         write("components/pose/include/tissuetrack/pose/pose.hpp", "#pragma once\n")
+        write("platform/v4l2/src/v4l2.cpp", "#include <tissuetrack/fem/model.hpp>\n")          # angle brackets
+        write("components/labelling/CMakeLists.txt",
+              "add_library(tt_level INTERFACE)\nadd_library(tissuetrack::labelling_level ALIAS tt_level)\n")
+        write("base/frame/CMakeLists.txt", "tt_add_library(frame PUBLIC_LIBS tissuetrack::labelling_level)\n")  # alias
+        write("drivers/sim/CMakeLists.txt", "tt_add_library(sim PUBLIC_LIBS tissuetrack::sources)\n")      # link cycle
+        write("drivers/sources/CMakeLists.txt", "tt_add_library(sources PUBLIC_LIBS tissuetrack::sim)\n")
         found = check(root)
         expected = ["rt/src/clock.cpp:1", "platform/replay/tests/t.cpp:1", "platform/replay/CMakeLists.txt:1",
-                    "include cycle between modules"]
+                    "components/fem", "platform/v4l2/src/v4l2.cpp:1", "base/frame/CMakeLists.txt:1", "drivers/sim"]
+        cycles = [p for p in found if p.startswith("cycle between modules")]
+        if len(cycles) < 2:
+            print("self-test: expected the include cycle fem <-> pose and the link cycle sim <-> sources, found: " +
+                  "; ".join(cycles))
+            return 1
         missing = [e for e in expected if not any(e in p for p in found)]
         if missing:
             print("self-test: not caught: " + ", ".join(missing))
             return 1
-    print("check_layers self-test: an upward include, a relative upward include, an upward link and a cycle are caught")
+    print("check_layers self-test: upward includes (quoted, relative, angle brackets), upward links (also to an "
+          "ALIAS target), an include cycle and a link cycle are caught")
     return 0
 
 

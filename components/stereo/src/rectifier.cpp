@@ -34,11 +34,13 @@ void Rectifier::configure(const frame::StereoCalibration& c) {
   const cv::Matx33d r(c.rotation.data());
   const cv::Vec3d t(c.translation_m[0], c.translation_m[1], c.translation_m[2]);
   require(cv::norm(t) > 1e-6, "translation: the baseline must be more than 1 um");
+  // Side by side, the right camera at +x of the left (T_x < 0 in x_right = R x_left + T), within
+  // 30 degrees: a swapped pair would give negative disparities, a rig along the optical axis none.
+  require(t[0] < 0.0 && -t[0] >= std::cos(CV_PI / 6.0) * cv::norm(t),
+          "translation: expected the right camera beside the left at +x (T_x < 0 and the largest component); "
+          "left and right swapped, or not a side-by-side rig?");
   cv::Mat r1, r2, p1, p2, q;
   cv::stereoRectify(k1, d1, k2, d2, size_, r, t, r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY, 0.0, size_);
-  // Horizontal rigs only: the right camera must end up beside the left one, not above it.
-  require(std::abs(p2.at<double>(0, 3)) > std::abs(p2.at<double>(1, 3)),
-          "translation: the cameras must sit side by side (a vertical rig is not supported)");
   cv::initUndistortRectifyMap(k1, d1, r1, p1, size_, CV_16SC2, map_left_x_, map_left_y_);
   cv::initUndistortRectifyMap(k2, d2, r2, p2, size_, CV_16SC2, map_right_x_, map_right_y_);
   r1_ = cv::Matx33d(reinterpret_cast<const double*>(r1.data));
@@ -47,7 +49,8 @@ void Rectifier::configure(const frame::StereoCalibration& c) {
   rig_.cy_px = p1.at<double>(1, 2);
   rig_.cx_right_px = p2.at<double>(0, 2);
   // P2's (0, 3) is -f * baseline for the right camera at +baseline along the rectified x axis.
-  rig_.baseline_m = std::abs(p2.at<double>(0, 3)) / rig_.focal_px;
+  rig_.baseline_m = -p2.at<double>(0, 3) / rig_.focal_px;
+  require(rig_.baseline_m > 0.0, "translation: the rectified right camera is not at +x");
   left_grey_.create(size_, CV_8UC1);
   right_grey_.create(size_, CV_8UC1);
   left_rect_.create(size_, CV_8UC1);

@@ -119,6 +119,10 @@ TEST(StereoRectifier, RefusesRigsItCannotRectifyAndPairsOfAnotherSize) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("translation"), std::string::npos) << e.what();
   }
+  c.translation_m = {0.005, 0.0, 0.0};  // left and right swapped
+  EXPECT_THROW(Rectifier().configure(c), std::invalid_argument);
+  c.translation_m = {-0.002, 0.0, 0.005};  // mostly along the optical axis
+  EXPECT_THROW(Rectifier().configure(c), std::invalid_argument);
   c.translation_m = {0.0, 0.0, 0.0};
   EXPECT_THROW(Rectifier().configure(c), std::invalid_argument);
   Rectifier r;

@@ -435,7 +435,13 @@ class Console {
       surface_stale_ = streams_[static_cast<int>(TopicKind::kDeformedSurface)].fresh.stale();
       const bool camera_recent = !camera_.empty() && now - camera_rx_ns_ < 2'000'000'000;
       frozen_camera_ = camera_recent ? camera_ : cv::Mat();
-      frozen_projection_ = camera_recent ? projection_of_image(ui_camera_seq_, camera_.size()) : std::nullopt;
+      // Found once per image and kept with it: the image stays up to 2 s, longer than the poses
+      // are kept when images come seldom (camera_image.every_n_frames).
+      if (camera_recent && (!image_projection_ || image_projection_seq_ != ui_camera_seq_)) {
+        image_projection_ = projection_of_image(ui_camera_seq_, camera_.size());
+        if (image_projection_) image_projection_seq_ = ui_camera_seq_;
+      }
+      frozen_projection_ = camera_recent && image_projection_seq_ == ui_camera_seq_ ? image_projection_ : std::nullopt;
       if (model_generation_ != scale_generation_) {
         scale_generation_ = model_generation_;
         scale_.reset();
@@ -488,9 +494,14 @@ class Console {
     // The image may be sent downscaled (camera_image.downscale); it must show the calibrated view.
     const double aspect = static_cast<double>(size.width) * c.height_px - static_cast<double>(size.height) * c.width_px;
     if (size.width <= 0 || std::abs(aspect) > static_cast<double>(c.width_px)) return std::nullopt;
+    // Newest first: after a node restart frame numbers repeat, and the newest one is this run's.
     const tissuetrack_v1_CameraPose* pose = nullptr;
-    for (const auto& p : recent_poses_) {
-      if (p.frame_seq == seq && p.valid) pose = &p;
+    for (std::size_t back = 1; back <= recent_poses_.size() && back <= recent_pose_next_; ++back) {
+      const auto& p = recent_poses_[(recent_pose_next_ - back) % recent_poses_.size()];
+      if (p.frame_seq == seq) {
+        if (p.valid) pose = &p;
+        break;
+      }
     }
     if (pose == nullptr) return std::nullopt;
     const auto affine = [](const double* t, const double* xyzw) {
@@ -715,7 +726,7 @@ class Console {
   std::uint64_t camera_jpeg_seq_ = 0;     // frame of camera_jpeg_ (shared)
   std::uint64_t ui_camera_seq_ = 0;       // frame of camera_ (written by the UI thread under the lock)
   std::optional<tissuetrack_v1_CameraCalibration> calibration_;        // shared
-  std::array<tissuetrack_v1_CameraPose, 32> recent_poses_{};           // shared, about a second of poses
+  std::array<tissuetrack_v1_CameraPose, 64> recent_poses_{};           // shared, about two seconds of poses
   std::size_t recent_pose_next_ = 0;
   std::vector<double> force_latency_ms_, surface_latency_ms_;
   // The UI thread's own state.
@@ -724,6 +735,8 @@ class Console {
   std::vector<float> frozen_positions_, frozen_displacement_;
   cv::Mat frozen_camera_;
   std::optional<CameraProjection> frozen_projection_;
+  std::optional<CameraProjection> image_projection_;  // of the image with frame image_projection_seq_
+  std::uint64_t image_projection_seq_ = 0;
   bool surface_stale_ = true;
   DisplacementScale scale_;
   std::uint64_t scale_generation_ = 0;

@@ -325,12 +325,24 @@ void SurfaceRenderer::draw_over_camera(cv::Mat& img, cv::Rect image_rect, const 
                                        std::span<const float> pos, std::span<const float> disp, double scale_max_m) const {
   const std::size_t n = vertices_;
   if (n == 0 || cam.image_size.width <= 0 || image_rect.width <= 0) return;
+  // The field of view as the largest normalised radius of the image's corners: beyond it lens
+  // distortion can fold a point back into the image where the tissue is not.
+  std::vector<cv::Point2d> corners{{0.0, 0.0}, {cam.image_size.width - 1.0, 0.0}, {0.0, cam.image_size.height - 1.0},
+                                   {cam.image_size.width - 1.0, cam.image_size.height - 1.0}};
+  std::vector<cv::Point2d> normalised;
+  cv::undistortPoints(corners, normalised, cam.camera_matrix, cam.distortion);
+  double max_radius2 = 0.0;
+  for (const auto& c : normalised) max_radius2 = std::max(max_radius2, c.dot(c));
+  max_radius2 *= 1.05;  // a margin for the undistortion's own error
+  constexpr double kNearM = 1e-3;
   std::vector<cv::Point3d> model(n);
   std::vector<cv::Point3d> in_camera(n);
+  std::vector<std::uint8_t> in_view(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     model[i] = {pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]};
     const cv::Vec3d c = cam.T_camera_model * cv::Vec3d(model[i].x, model[i].y, model[i].z);
     in_camera[i] = {c[0], c[1], c[2]};
+    in_view[i] = c[2] > kNearM && (c[0] * c[0] + c[1] * c[1]) / (c[2] * c[2]) <= max_radius2;
   }
   std::vector<cv::Point2d> px;
   cv::projectPoints(model, cv::Mat(cam.T_camera_model.rvec()), cv::Mat(cam.T_camera_model.translation()),
@@ -343,7 +355,7 @@ void SurfaceRenderer::draw_over_camera(cv::Mat& img, cv::Rect image_rect, const 
     const cv::Point3d& a = in_camera[triangles_[3 * t]];
     const cv::Point3d& b = in_camera[triangles_[3 * t + 1]];
     const cv::Point3d& c = in_camera[triangles_[3 * t + 2]];
-    if (a.z <= 0.0 || b.z <= 0.0 || c.z <= 0.0) continue;     // behind the camera
+    if (!in_view[triangles_[3 * t]] || !in_view[triangles_[3 * t + 1]] || !in_view[triangles_[3 * t + 2]]) continue;
     if ((b - a).cross(c - a).dot(a) >= 0.0) continue;         // faces away (CCW outward normals)
     depth[t] = a.z + b.z + c.z;
     shown.push_back(t);
@@ -355,7 +367,9 @@ void SurfaceRenderer::draw_over_camera(cv::Mat& img, cv::Rect image_rect, const 
     cv::Point p[3];
     for (int k = 0; k < 3; ++k) {
       const cv::Point2d& q = px[triangles_[3 * t + static_cast<std::size_t>(k)]];
-      p[k] = cv::Point(static_cast<int>(std::lround(q.x * s)), static_cast<int>(std::lround(q.y * s)));
+      const double limit = 4.0 * std::max(image_rect.width, image_rect.height);  // in view: never reached
+      p[k] = cv::Point(static_cast<int>(std::lround(std::clamp(q.x * s, -limit, limit))),
+                       static_cast<int>(std::lround(std::clamp(q.y * s, -limit, limit))));
     }
     const std::uint32_t a = triangles_[3 * t], b = triangles_[3 * t + 1], c = triangles_[3 * t + 2];
     const double u = (disp[a] + disp[b] + disp[c]) / (3.0 * scale_max_m);

@@ -341,10 +341,10 @@ void Node::configure() {
   health_.set_publisher(pub_.get());
 
   sched_ = std::make_unique<rt::Scheduler>(table, *clock_);
-  bind_tasks();
-  // A task in the table the node has no code for is a configuration error: raised here, before any
-  // thread (the source's reader, the scheduler's) exists.
+  // A task the node binds that the table lacks, or one in the table the node has no code for, is a
+  // configuration error: raised here, before any thread (the source's reader, the scheduler's) exists.
   try {
+    bind_tasks();
     sched_->check_bound();
   } catch (const rt::Error& e) {
     throw config::ConfigError(cfg_.tasks.string() + ": " + e.what() +
