@@ -271,6 +271,28 @@ TEST(EdgeNode, ATaskTableWithATaskTheNodeDoesNotRunIsRefusedBeforeAnyThreadStart
   }
 }
 
+// The other way round: a table without a task the node runs (health, renamed here) is a
+// configuration error naming the table too, not a scheduler error.
+TEST(EdgeNode, ATaskTableWithoutATaskTheNodeRunsIsAConfigurationError) {
+  std::string table = slurp(tt::config::default_config_dir() / "tasks.yaml");
+  const std::size_t health = table.find("  - name: health\n");
+  ASSERT_NE(health, std::string::npos);
+  table.replace(health, std::string("  - name: health\n").size(), "  - name: status\n");  // renamed
+  const auto f = recording().dir.parent_path() / "no_health_task.yaml";
+  std::ofstream(f) << table;
+  RunOptions o = options({});
+  o.config.tasks = f;
+  o.realtime_setup = false;
+  try {
+    (void)run_node(o);
+    FAIL() << "a table without the health task was accepted";
+  } catch (const tt::config::ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("no_health_task.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("cannot bind 'health'"), std::string::npos) << m;
+  }
+}
+
 // Errors in the DDS configuration stop the node with a configuration error (the console refuses
 // the same files); they used to turn DDS off silently, the node carrying on and exiting 0.
 TEST(EdgeNode, ABrokenDdsConfigurationIsAConfigurationError) {
