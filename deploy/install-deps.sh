@@ -14,6 +14,7 @@ packages=(
   libtet1.5-dev tetgen
   # middleware and platform
   cyclonedds-dev cyclonedds-tools
+  openssl libssl-dev                 # DDS Security: make-pki.sh, and the check of its files before Cyclone reads them
   libcamera-dev
   libv4l-dev v4l-utils
   # configuration and command line
