@@ -3,6 +3,7 @@
 publish:
   domain_id: 0                      # DDS domain (0..230); `tissuetrack console --domain N` overrides
   cyclonedds_config: cyclonedds.xml # Cyclone XML, relative to this file; CYCLONEDDS_URI wins if set
+                                    # (comma-separated files are merged: cyclonedds.xml,dds-security/security.xml turns DDS Security on)
   node_name: tissuetrack-node       # at most 31 characters, shown by the console
   max_vertices: 20000               # preallocated surface size (IDL ceiling 65536)
   max_triangles: 40000              # preallocated triangles of the surface model (ceiling 131072)

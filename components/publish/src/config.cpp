@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "tissuetrack/publish/security.hpp"
 #include "tissuetrack/topics/topics.hpp"
 
 namespace tt::publish {
@@ -13,11 +14,12 @@ std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(s * 1e9 
 PublishConfig read_publish_config(config::Section& s, const std::filesystem::path& base_dir) {
   PublishConfig c;
   c.domain_id = static_cast<std::uint32_t>(s.integer_in_range("domain_id", 0, 0, 230, ""));
-  const std::string xml = s.text("cyclonedds_config", "cyclonedds.xml");
-  if (!xml.empty()) {
+  // One file or several, comma-separated, merged by Cyclone in order (e.g. the network settings,
+  // then the DDS Security profile).
+  for (const auto& xml : split_config_list(s.text("cyclonedds_config", "cyclonedds.xml"))) {
     std::filesystem::path p(xml);
     if (p.is_relative()) p = base_dir / p;
-    c.cyclonedds_config = p.lexically_normal().string();
+    c.cyclonedds_config += (c.cyclonedds_config.empty() ? "" : ",") + p.lexically_normal().string();
   }
   c.node_name = s.text("node_name", c.node_name);
   if (c.node_name.size() > topics::kMaxNameChars) {

@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "tissuetrack/publish/security.hpp"
+
 namespace tt::publish {
 
 dds_return_t check(dds_return_t rc, const std::string& what) {
@@ -65,26 +67,42 @@ void Entity::reset() noexcept {
 }
 
 namespace {
-void ensure_domain(std::uint32_t domain_id, const std::string& cyclone_config) {
+// The domain created from `cyclone_config`; 0 when CYCLONEDDS_URI or an earlier participant made it.
+dds_entity_t ensure_domain(std::uint32_t domain_id, const std::string& cyclone_config) {
   const char* uri = std::getenv("CYCLONEDDS_URI");
-  if (cyclone_config.empty() || (uri != nullptr && uri[0] != '\0')) return;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(cyclone_config, ec)) {
-    throw DdsError("Cyclone DDS configuration '" + cyclone_config +
-                   "': no such file (set publish.cyclonedds_config or CYCLONEDDS_URI)");
+  if (cyclone_config.empty() || (uri != nullptr && uri[0] != '\0')) return 0;
+  std::string uri_text;
+  for (const auto& file : split_config_list(cyclone_config)) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      throw DdsError("Cyclone DDS configuration '" + file +
+                     "': no such file (set publish.cyclonedds_config or CYCLONEDDS_URI)");
+    }
+    uri_text += (uri_text.empty() ? "file://" : ",file://") + std::filesystem::absolute(file).string();
   }
-  const std::string uri_text = "file://" + std::filesystem::absolute(cyclone_config).string();
   const dds_entity_t d = dds_create_domain(domain_id, uri_text.c_str());
-  if (d == DDS_RETCODE_PRECONDITION_NOT_MET) return;  // already created in this process
-  check(d, "creating DDS domain " + std::to_string(domain_id) + " from '" + cyclone_config + "'");
+  if (d == DDS_RETCODE_PRECONDITION_NOT_MET) return 0;  // already created in this process
+  return check(d, "creating DDS domain " + std::to_string(domain_id) + " from '" + cyclone_config + "'");
 }
 }  // namespace
 
 Participant::Participant(std::uint32_t domain_id, const std::string& cyclone_config)
     : domain_id_(domain_id) {
-  ensure_domain(domain_id, cyclone_config);
-  participant_ = Entity(check(dds_create_participant(domain_id, nullptr, nullptr),
-                              "creating a DDS participant on domain " + std::to_string(domain_id)));
+  // Before Cyclone sees them: its refusal of a bad security file does not name the file.
+  const auto security = find_security(cyclone_config);
+  if (security) check_security_files(*security);
+  domain_ = ensure_domain(domain_id, cyclone_config);
+  const dds_entity_t p = dds_create_participant(domain_id, nullptr, nullptr);
+  if (p < 0 && domain_ > 0) (void)dds_delete(domain_);
+  participant_ = Entity(check(p, "creating a DDS participant on domain " + std::to_string(domain_id) +
+                                     (security ? " with DDS Security (Cyclone's log above says why)" : "")));
+}
+
+Participant::~Participant() {
+  participant_.reset();
+  // Cyclone keeps an explicitly created domain and its threads until it is deleted; threads still
+  // decrypting DDS Security traffic at exit would run into OpenSSL's exit-time cleanup and crash.
+  if (domain_ > 0 && dds_get_children(domain_, nullptr, 0) == 0) (void)dds_delete(domain_);
 }
 
 Topic::Topic(const Participant& p, const dds_topic_descriptor_t* type, const char* name)

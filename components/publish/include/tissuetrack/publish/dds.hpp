@@ -80,14 +80,19 @@ class Entity {
 // One DDS domain participant. If `cyclone_config` is not empty and the environment does not set
 // CYCLONEDDS_URI, the domain is first created explicitly from that XML file, so the configuration
 // file from tissuetrack's YAML applies; CYCLONEDDS_URI, when set, wins (Cyclone's own convention).
+// The domain it created is deleted with it once no other participant uses it.
 class Participant {
  public:
   Participant(std::uint32_t domain_id, const std::string& cyclone_config);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
   [[nodiscard]] dds_entity_t get() const noexcept { return participant_.get(); }
   [[nodiscard]] std::uint32_t domain_id() const noexcept { return domain_id_; }
 
  private:
   std::uint32_t domain_id_;
+  dds_entity_t domain_ = 0;  // created here: not by CYCLONEDDS_URI or an earlier participant
   Entity participant_;
 };
 
