@@ -30,6 +30,7 @@
 #include "tissuetrack/labelling/levels.hpp"
 #include "tissuetrack/publish/config.hpp"
 #include "tissuetrack/publish/dds.hpp"
+#include "tissuetrack/publish/security.hpp"
 #include "tissuetrack/publish/topic_qos.hpp"
 #include "tissuetrack/json/json_file.hpp"
 #include "tissuetrack/topics/topics.hpp"
@@ -119,6 +120,9 @@ class Console {
     window_ = opts_.window && display != nullptr && display[0] != '\0';
     tty_ = isatty(STDOUT_FILENO) != 0;
     event("start", "domain " + std::to_string(cfg_.domain_id) + " version " + std::to_string(topics::kVersion));
+    const std::string security = publish::security_log_line(cfg_.cyclonedds_config);
+    event("security", security);
+    std::printf("%s\n", security.c_str());
   }
 
   // DDS on a thread of its own; rendering, the window, files and the status line on the caller's

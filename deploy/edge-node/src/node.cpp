@@ -21,6 +21,7 @@
 #include "tissuetrack/labelling/label_model.hpp"
 #include "tissuetrack/pose/board.hpp"
 #include "tissuetrack/publish/publisher.hpp"
+#include "tissuetrack/publish/security.hpp"
 #include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/rt/clock.hpp"
@@ -200,6 +201,7 @@ void Node::start_publisher(std::size_t triangles) {
     pub_->start();
     rep_.dds = true;
     detail::log_to(opt_.log, "dds: publishing on domain %u\n", pc.domain_id);
+    detail::log_to(opt_.log, "%s\n", publish::security_log_line(pc.cyclonedds_config).c_str());
   } catch (const config::ConfigError&) {
     throw;  // names publish.yaml's line and key already
   } catch (const std::exception& e) {
