@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <regex>
 #include <set>
@@ -15,6 +16,7 @@
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/edge_node/node_config.hpp"
 #include "tissuetrack/publish/config.hpp"
+#include "tissuetrack/publish/security.hpp"
 #include "tissuetrack/rt/system_info.hpp"
 #include "tissuetrack/config/task_table_file.hpp"
 #include "tissuetrack/rt/tuning.hpp"
@@ -23,14 +25,15 @@ namespace tt::app {
 namespace {
 
 // Cyclone's <SocketReceiveBufferSize max=.. min=..>: the larger request, in bytes ("2MB", "512kB";
-// Cyclone's k and M are binary). Without one Cyclone asks for 1 MiB.
-std::uint64_t cyclone_receive_buffer_bytes(const std::string& xml_file) {
+// Cyclone's k and M are binary). Without one Cyclone asks for 1 MiB. `xml_files` may list several
+// files (publish.cyclonedds_config, e.g. the network settings and the DDS Security profile).
+std::uint64_t cyclone_receive_buffer_bytes(const std::string& xml_files) {
   constexpr std::uint64_t kCycloneDefault = 1u << 20;
-  std::ifstream in(xml_file);
-  if (!in) return kCycloneDefault;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string xml = ss.str();
+  std::string xml;
+  for (const auto& file : publish::split_config_list(xml_files)) {
+    std::ifstream in(file);
+    xml.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
   std::smatch element;
   if (!std::regex_search(xml, element, std::regex(R"(<SocketReceiveBufferSize([^>]*)>)"))) return kCycloneDefault;
   const std::string attributes = element[1];

@@ -30,3 +30,15 @@ target_compile_definitions(console_window_test PRIVATE
   TT_CONSOLE_EXE="$<TARGET_FILE:tissuetrack>"
   TT_CYCLONE_XML="${TT_CONFIG_DIR}/cyclonedds.xml")
 add_dependencies(console_window_test tt_dds_test_node tissuetrack)
+
+# DDS Security: a PKI made at test time (deploy/security/make-pki.sh), the secure profile of
+# config/cyclonedds-security.xml, the stand-in node and the console with their identities.
+tt_add_test(dds_security_test SOURCES dds_security_test.cpp LIBS tissuetrack::publish tissuetrack::json
+  LABELS integration TIMEOUT 120)
+target_compile_definitions(dds_security_test PRIVATE
+  TT_TEST_NODE="$<TARGET_FILE:tt_dds_test_node>"
+  TT_CONSOLE_EXE="$<TARGET_FILE:tissuetrack>"
+  TT_CYCLONE_XML="${TT_CONFIG_DIR}/cyclonedds.xml"
+  TT_SECURITY_PROFILE="${TT_CONFIG_DIR}/cyclonedds-security.xml"
+  TT_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-pki.sh")
+add_dependencies(dds_security_test tt_dds_test_node tissuetrack)
