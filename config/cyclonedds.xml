@@ -5,10 +5,8 @@
   Default: both on one machine over loopback, unicast discovery, no multicast. This works on any
   Linux host (also in containers without a multicast route) and keeps the traffic off the network.
 
-  Operating room (node and console on different machines):
-    * replace "lo" by the interface of the OR network (e.g. "eth1"),
-    * either set AllowMulticast to "spdp" (multicast discovery only, data unicast) and remove the
-      Peers, or keep unicast and list the console's address as a Peer on the node and vice versa.
+  Operating room (node and console on different machines): use cyclonedds-or-multicast.xml or
+  cyclonedds-or-unicast.xml instead (docs/deployment.md, "Two hosts on the OR network").
   CYCLONEDDS_URI, when set, replaces this file (Cyclone's own convention).
 -->
 <CycloneDDS xmlns="https://cdds.io/config">
