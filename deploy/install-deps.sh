@@ -25,6 +25,7 @@ packages=(
   calculix-ccx
   python3
   xvfb x11-apps xdotool              # the console's window test: virtual display, screenshots, keys
+  iproute2                           # the two-hosts test: network namespaces and a veth pair
   # the Debian package and its service (cpack's dpkg-shlibdeps, systemd-analyze verify, systemd-sysusers)
   dpkg-dev file systemd
 )
