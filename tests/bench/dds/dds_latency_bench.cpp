@@ -10,10 +10,10 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
-#include <regex>
 #include <string>
 #include <vector>
 
+#include "ddsperf_figures.hpp"
 #include "sim_scene.hpp"
 #include "tissuetrack/publish/publisher.hpp"
 #include "tissuetrack/publish/topic_qos.hpp"
@@ -154,20 +154,14 @@ Figures measure_ddsperf(std::size_t bytes, double rate_hz, int seconds) {
                            "Hz size " + std::to_string(bytes) + " 2>&1";
   FILE* p = popen(ping.c_str(), "r");
   if (p == nullptr) return f;
-  std::vector<double> p50, p99;
+  std::string output;
   std::array<char, 512> line{};
-  const std::regex re(R"(50% ([0-9.]+)us .* 99% ([0-9.]+)us .*cnt ([0-9]+))");
-  while (fgets(line.data(), line.size(), p) != nullptr) {
-    std::cmatch m;
-    if (std::regex_search(line.data(), m, re)) {
-      p50.push_back(std::stod(m[1]) / 2.0);
-      p99.push_back(std::stod(m[2]) / 2.0);
-      f.n += std::stoul(m[3]);
-    }
-  }
+  while (fgets(line.data(), line.size(), p) != nullptr) output += line.data();
   pclose(p);
-  f.p50_us = pct(p50, 0.5);
-  f.p99_us = pct(p99, 0.5);
+  const auto ref = tt::dds_test::parse_ddsperf_ping(output);
+  f.p50_us = ref.p50_us;
+  f.p99_us = ref.p99_us;
+  f.n = ref.n;
   return f;
 }
 
