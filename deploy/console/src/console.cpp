@@ -563,6 +563,7 @@ class Console {
     j["domain_id"] = cfg_.domain_id;
     j["elapsed_s"] = static_cast<double>(elapsed_ns) * 1e-9;
     j["refused"] = refused_;
+    j["incompatible_qos"] = incompatible_;  // the last QoS mismatch with a node's writer, "" if none
     Json samples = Json::object();
     for (int k = 0; k < publish::kTopicCount; ++k) {
       samples[publish::topic_name(static_cast<TopicKind>(k)) + 15] = streams_[k].samples;  // without "tissuetrack_v1_"
