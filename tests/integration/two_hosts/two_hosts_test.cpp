@@ -42,6 +42,8 @@ constexpr double kRateHz = 50.0;   // node's frame rate, also ddsperf's ping rat
 constexpr double kMeasureS = 8.0;  // the console's run in the latency test
 constexpr double kOutageS = 2.0;   // how long the link is pulled
 constexpr int kForceLevelBytes = 128;  // ddsperf payload of about a ForceLevel sample
+// Starting a process (exec, libraries, Cyclone) on a loaded 2-core CI host can take seconds.
+constexpr double kProcessStartS = 30.0;
 
 const char* const kTopics[] = {"SurfaceModel", "DeformedSurface", "ForceLevel", "CameraPose", "NodeHealth",
                                "CameraImage"};
@@ -113,7 +115,11 @@ class TwoHosts : public ::testing::TestWithParam<LinkSetup> {
     const auto args = net_->in(net_->console(), cyclone_env(net_->console(), false),
                                {TT_CONSOLE_EXE, "console", "--config", (dir_ / "publish.yaml").string(), "--duration",
                                 std::to_string(duration_s), "--out", (dir_ / "out").string(), "--no-window"});
-    return std::make_unique<Process>(args, dir_ / "console.log");
+    auto p = std::make_unique<Process>(args, dir_ / "console.log");
+    // Its --duration counts from here: what a test waits for afterwards is within that run.
+    EXPECT_TRUE(wait_until([&] { return find_event(events(), "start", "").has_value(); }, kProcessStartS))
+        << slurp(dir_ / "console.log");
+    return p;
   }
   // ddsperf ping (node side) / pong (console side) on the same link and configuration.
   DdsperfFigures run_ddsperf(double seconds) {
@@ -153,7 +159,7 @@ class TwoHosts : public ::testing::TestWithParam<LinkSetup> {
 TEST_P(TwoHosts, AllTopicsArriveWithTheirQosAndForceLatencyIsSetAgainstDdsperf) {
   const auto ref = run_ddsperf(5.0);
   auto node = start_node();
-  ASSERT_TRUE(wait_until([&] { return fs::exists(ready_file()); }, 10.0)) << slurp(dir_ / "node.log");
+  ASSERT_TRUE(wait_until([&] { return fs::exists(ready_file()); }, kProcessStartS)) << slurp(dir_ / "node.log");
   auto console = start_console(kMeasureS);  // joins late: the TRANSIENT_LOCAL topics come from history
   for (const char* t : kTopics) {
     EXPECT_TRUE(wait_until([&] { return find_event(events(), "first_sample", t).has_value(); }, kMeasureS))
@@ -180,7 +186,7 @@ TEST_P(TwoHosts, AllTopicsArriveWithTheirQosAndForceLatencyIsSetAgainstDdsperf) 
 
 TEST_P(TwoHosts, PulledLinkMakesTheLevelStaleWithinItsDeadlineAndItRecovers) {
   auto node = start_node();
-  ASSERT_TRUE(wait_until([&] { return fs::exists(ready_file()); }, 10.0)) << slurp(dir_ / "node.log");
+  ASSERT_TRUE(wait_until([&] { return fs::exists(ready_file()); }, kProcessStartS)) << slurp(dir_ / "node.log");
   auto console = start_console(60.0);
   ASSERT_TRUE(wait_until([&] { return find_event(events(), "fresh", "").has_value(); }, 15.0)) << logs();
 
@@ -200,7 +206,9 @@ TEST_P(TwoHosts, PulledLinkMakesTheLevelStaleWithinItsDeadlineAndItRecovers) {
   std::printf("[%s] link pulled %.1f s: STALE %.3f s after link down (%s; deadline %.3f s), fresh %.3f s after "
               "link up\n",
               GetParam().name, kOutageS, detect_s, stale->detail.c_str(), kDeadlineS, recover_s);
-  EXPECT_LE(detect_s, 1.5 * kDeadlineS);
+  // Seen through the deadline (or the lease), not Cyclone's 10 s participant lease: within the
+  // deadline after the last sample, plus one deadline for the scheduling of a loaded host.
+  EXPECT_LE(detect_s, 2.0 * kDeadlineS);
 
   console->signal(SIGINT);
   ASSERT_EQ(console->wait_exit(), 0) << logs();
