@@ -116,14 +116,14 @@ int run_track_command(const TrackArgs& a) {
       frames_csv.close();
       write_pvd(out_dir / "mesh.pvd", meshes);
       write_text(out_dir / "errors.txt", evaluation::format_track_report({reports.back()}));
-      tt::json::write_file(out_dir / "errors.json", tt::json::Json::parse(evaluation::track_report_json({reports.back()})));
+      tt::json::write_file(out_dir / "errors.json", evaluation::track_report({reports.back()}));
     }
   }
   const std::string table = evaluation::format_track_report(reports);
   std::printf("%s", table.c_str());
   if (!a.out.empty() && a.recordings.size() > 1) {
     write_text(out_root / "errors.txt", table);
-    tt::json::write_file(out_root / "errors.json", tt::json::Json::parse(evaluation::track_report_json(reports)));
+    tt::json::write_file(out_root / "errors.json", evaluation::track_report(reports));
   }
   if (!a.out.empty()) std::printf("wrote meshes, frames.csv, errors.txt and errors.json under %s\n", a.out.c_str());
   return kExitOk;

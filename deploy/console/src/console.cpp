@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include <opencv2/core/quaternion.hpp>
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -509,11 +510,8 @@ class Console {
     }
     if (pose == nullptr) return std::nullopt;
     const auto affine = [](const double* t, const double* xyzw) {
-      const double x = xyzw[0], y = xyzw[1], z = xyzw[2], w = xyzw[3];
-      const cv::Matx33d r(1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-                          2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                          2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y));
-      return cv::Affine3d(r, cv::Vec3d(t[0], t[1], t[2]));
+      const cv::Quatd q(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+      return cv::Affine3d(q.toRotMat3x3(), cv::Vec3d(t[0], t[1], t[2]));
     };
     CameraProjection proj;
     proj.image_size = cv::Size(static_cast<int>(c.width_px), static_cast<int>(c.height_px));  // of the intrinsics
@@ -522,6 +520,7 @@ class Console {
     const cv::Affine3d T_board_camera = affine(pose->translation_m, pose->rotation_xyzw);
     const cv::Affine3d T_board_model = affine(c.board_model_translation_m, c.board_model_rotation_xyzw);
     proj.T_camera_model = T_board_camera.inv() * T_board_model;
+    proj.max_view_radius2 = max_view_radius2(proj);
     return proj;
   }
 

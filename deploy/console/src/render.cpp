@@ -321,19 +321,21 @@ void SurfaceRenderer::draw(cv::Mat& img, cv::Rect area, std::span<const float> p
   }
 }
 
+double max_view_radius2(const CameraProjection& cam) {
+  const std::vector<cv::Point2d> corners{{0.0, 0.0}, {cam.image_size.width - 1.0, 0.0}, {0.0, cam.image_size.height - 1.0},
+                                         {cam.image_size.width - 1.0, cam.image_size.height - 1.0}};
+  std::vector<cv::Point2d> normalised;
+  cv::undistortPoints(corners, normalised, cam.camera_matrix, cam.distortion);
+  double r2 = 0.0;
+  for (const auto& c : normalised) r2 = std::max(r2, c.dot(c));
+  return 1.05 * r2;
+}
+
 void SurfaceRenderer::draw_over_camera(cv::Mat& img, cv::Rect image_rect, const CameraProjection& cam,
                                        std::span<const float> pos, std::span<const float> disp, double scale_max_m) const {
   const std::size_t n = vertices_;
   if (n == 0 || cam.image_size.width <= 0 || image_rect.width <= 0) return;
-  // The field of view as the largest normalised radius of the image's corners: beyond it lens
-  // distortion can fold a point back into the image where the tissue is not.
-  std::vector<cv::Point2d> corners{{0.0, 0.0}, {cam.image_size.width - 1.0, 0.0}, {0.0, cam.image_size.height - 1.0},
-                                   {cam.image_size.width - 1.0, cam.image_size.height - 1.0}};
-  std::vector<cv::Point2d> normalised;
-  cv::undistortPoints(corners, normalised, cam.camera_matrix, cam.distortion);
-  double max_radius2 = 0.0;
-  for (const auto& c : normalised) max_radius2 = std::max(max_radius2, c.dot(c));
-  max_radius2 *= 1.05;  // a margin for the undistortion's own error
+  const double max_radius2 = cam.max_view_radius2;
   constexpr double kNearM = 1e-3;
   std::vector<cv::Point3d> model(n);
   std::vector<cv::Point3d> in_camera(n);

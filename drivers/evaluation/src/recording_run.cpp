@@ -459,7 +459,9 @@ tt::json::Json json_summary(const ErrorSamples& e, double scale) {
 }
 }  // namespace
 
-std::string track_report_json(const std::vector<TrackReport>& reports) {
+std::string track_report_json(const std::vector<TrackReport>& reports) { return tt::json::to_text(track_report(reports)); }
+
+tt::json::Json track_report(const std::vector<TrackReport>& reports) {
   using tt::json::Json;
   Json recordings = Json::array();
   for (const auto& r : reports) {
@@ -493,7 +495,7 @@ std::string track_report_json(const std::vector<TrackReport>& reports) {
     recordings.push_back(std::move(o));
   }
   const Json units = {{"vertex", "mm"}, {"target", "mm"}, {"pose_translation", "mm"}, {"pose_rotation", "deg"}, {"time", "ms"}};
-  return tt::json::to_text(Json{{"units", units}, {"recordings", recordings}});
+  return Json{{"units", units}, {"recordings", recordings}};
 }
 
 }  // namespace tt::evaluation

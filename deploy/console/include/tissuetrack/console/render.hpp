@@ -31,7 +31,12 @@ struct CameraProjection {
   cv::Matx33d camera_matrix = cv::Matx33d::eye();
   cv::Vec<double, 5> distortion;
   cv::Affine3d T_camera_model;
+  // Largest squared normalised radius (x/z)^2 + (y/z)^2 that lands in the image; beyond it lens
+  // distortion can fold a point back into the image where the tissue is not. max_view_radius2().
+  double max_view_radius2 = 0.0;
 };
+// From the image corners undistorted, with a 5 % margin for the undistortion's own error.
+[[nodiscard]] double max_view_radius2(const CameraProjection& projection);
 
 // The deformed surface with Lambert shading (light at the eye), seen from above until the first
 // press, then from the tool's side: along the direction the press moves the tissue, which is about

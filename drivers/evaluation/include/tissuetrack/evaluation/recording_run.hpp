@@ -21,6 +21,7 @@
 #include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/tracking/tracker.hpp"
+#include "tissuetrack/json/json_file.hpp"
 
 namespace tt::evaluation {
 
@@ -155,6 +156,7 @@ TrackReport run_tracker(const fem::Model& model, const std::filesystem::path& di
 // frames, mean, standard deviation and maximum vertex error in mm), then correspondence accuracy,
 // pose errors and per-stage timing.
 std::string format_track_report(const std::vector<TrackReport>& reports);
-std::string track_report_json(const std::vector<TrackReport>& reports);
+tt::json::Json track_report(const std::vector<TrackReport>& reports);
+std::string track_report_json(const std::vector<TrackReport>& reports);  // track_report as text
 
 }  // namespace tt::evaluation
