@@ -104,7 +104,8 @@ class Observer {
   [[nodiscard]] std::uint64_t overlays_written() const noexcept { return overlays_; }
 
  private:
-  void accuracy(const FrameRecord& r);
+  // Accuracy against the recording's truth; returns the true force of the frame (NaN without truth).
+  double accuracy(const FrameRecord& r);
   void overlay(const FrameRecord& r);
   ObserverSetup s_;
   std::unique_ptr<recording::TruthReader> truth_;
@@ -114,7 +115,7 @@ class Observer {
   std::FILE* timeline_ = nullptr;
   std::string timeline_file_;
   struct Point {
-    double t_s, force_n, latency_ms;
+    double t_s, force_n, latency_ms, true_force_n;  // true_force_n: NaN without truth
     int level;
     bool force_valid;
   };

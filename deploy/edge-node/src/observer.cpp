@@ -78,7 +78,9 @@ void Observer::consume(const FrameRecord& r) {
   const double latency_ms = static_cast<double>(r.handoff_ns - r.meta.capture_ns) * 1e-6;
   latencies_ms_.push_back(latency_ms);
   const int level = r.level == labelling::Level::kUnknown ? -1 : static_cast<int>(labelling::level_index(r.level));
-  points_.push_back({static_cast<double>(r.run_ns) * 1e-9, static_cast<double>(r.force_n), latency_ms, level, r.force_valid});
+  const double true_force_n = accuracy(r);
+  points_.push_back({static_cast<double>(r.run_ns) * 1e-9, static_cast<double>(r.force_n), latency_ms, true_force_n, level,
+                     r.force_valid});
   if (timeline_) {
     std::fprintf(timeline_, "%llu,%.6f,%.6f,%.3f,%s,%s,%.5f,%d,%.4f,%d,%u,%d,%d,%lld,%.3e,%.3e,%.3e,%s\n",
                  static_cast<unsigned long long>(r.meta.seq), r.meta.stamp_s, static_cast<double>(r.run_ns) * 1e-9, latency_ms,
@@ -87,13 +89,13 @@ void Observer::consume(const FrameRecord& r) {
                  static_cast<long long>(r.fem_steps), static_cast<double>(r.residual),
                  static_cast<double>(r.error_bound_m), static_cast<double>(r.speed_m_per_s), r.reason);
   }
-  accuracy(r);
   if (s_.overlay_every_n > 0 && processed_ % static_cast<std::uint64_t>(s_.overlay_every_n) == 0) overlay(r);
   ++processed_;
 }
 
-void Observer::accuracy(const FrameRecord& r) {
-  if (!truth_ || truth_vertex_of_.empty()) return;
+double Observer::accuracy(const FrameRecord& r) {
+  constexpr double kNoTruth = std::numeric_limits<double>::quiet_NaN();
+  if (!truth_ || truth_vertex_of_.empty()) return kNoTruth;
   // A looped replay keeps its timestamps increasing by one recording length per pass.
   double stamp = r.meta.stamp_s;
   const std::size_t n = truth_->size();
@@ -103,7 +105,7 @@ void Observer::accuracy(const FrameRecord& r) {
     stamp = first + std::fmod(stamp - first, pass);
   }
   const auto idx = truth_->find(stamp, 1e-3);
-  if (!idx) return;
+  if (!idx) return kNoTruth;
   recording::TruthFrame t;
   truth_->load(*idx, t);
   if (r.fem_valid) {
@@ -130,6 +132,7 @@ void Observer::accuracy(const FrameRecord& r) {
     ++label_frames_;
     if (s_.thresholds->level_of(true_force) != r.level) ++label_wrong_;
   }
+  return true_force;
 }
 
 void Observer::overlay(const FrameRecord& r) {
@@ -307,12 +310,21 @@ void Observer::finish(RunReport& rep, bool plot) {
     cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
     const double t0 = points_.front().t_s, t1 = std::max(points_.back().t_s, t0 + 1e-3);
     double fmax = 0.1, lmax = s_.frame_deadline_s * 1e3 * 1.2;
+    bool have_truth = false;
     for (const auto& p : points_) {
       fmax = std::max(fmax, p.force_n);
+      if (std::isfinite(p.true_force_n)) {
+        fmax = std::max(fmax, p.true_force_n);
+        have_truth = true;
+      }
       lmax = std::max(lmax, p.latency_ms);
     }
+    // The level thresholds in range, so the force can be read against them.
+    const double thresholds[3] = {s_.thresholds ? s_.thresholds->minimal_risk_n : 0.0,
+                                  s_.thresholds ? s_.thresholds->potential_risk_n : 0.0,
+                                  s_.thresholds ? s_.thresholds->risk_n : 0.0};
     auto X = [&](double t) { return L + static_cast<int>((t - t0) / (t1 - t0) * (W - L - R)); };
-    const char* titles[3] = {"force (N)", "level", "end-to-end latency (ms)"};
+    const char* titles[3] = {"force (N), level thresholds dashed", "level", "end-to-end latency (ms)"};
     const double top[3] = {fmax * 1.1, 3.5, lmax * 1.05};
     const double bottom[3] = {0.0, -1.5, 0.0};
     for (int k = 0; k < 3; ++k) {
@@ -321,10 +333,28 @@ void Observer::finish(RunReport& rep, bool plot) {
       cv::rectangle(img, {L, y0}, {W - R, y0 + ph}, {0, 0, 0}, 1);
       cv::putText(img, titles[k], {L + 5, y0 + 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
       char lab[32];
-      std::snprintf(lab, sizeof lab, "%.3g", top[k]);
-      cv::putText(img, lab, {5, y0 + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
-      std::snprintf(lab, sizeof lab, "%.3g", bottom[k]);
-      cv::putText(img, lab, {5, y0 + ph}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+      if (k != 1) {  // the level panel is labelled by level names instead
+        std::snprintf(lab, sizeof lab, "%.3g", top[k]);
+        cv::putText(img, lab, {5, y0 + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+        std::snprintf(lab, sizeof lab, "%.3g", bottom[k]);
+        cv::putText(img, lab, {5, y0 + ph}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+      }
+      if (k == 0 && s_.thresholds) {
+        for (int l = 0; l < 3; ++l) {
+          if (thresholds[l] >= top[0]) continue;
+          const int yt = Y(thresholds[l]);
+          const cv::Scalar c = level_bgr(static_cast<labelling::Level>(l + 1));
+          for (int x = L; x < W - R; x += 12) cv::line(img, {x, yt}, {std::min(x + 6, W - R), yt}, c, 1);
+          std::snprintf(lab, sizeof lab, "%.3g", thresholds[l]);
+          cv::putText(img, lab, {5, yt + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, c, 1, cv::LINE_AA);
+        }
+        if (have_truth) {
+          cv::line(img, {W - R - 190, y0 + 12}, {W - R - 170, y0 + 12}, {150, 150, 150}, 2);
+          cv::putText(img, "true", {W - R - 165, y0 + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+          cv::line(img, {W - R - 120, y0 + 12}, {W - R - 100, y0 + 12}, {120, 60, 0}, 1);
+          cv::putText(img, "estimated", {W - R - 95, y0 + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
+        }
+      }
       if (k == 2) {
         const int yd = Y(s_.frame_deadline_s * 1e3);
         cv::line(img, {L, yd}, {W - R, yd}, {0, 0, 255}, 1);
@@ -332,12 +362,15 @@ void Observer::finish(RunReport& rep, bool plot) {
       }
       if (k == 1) {
         const char* names[5] = {"unknown", "risk-free", "minimal", "potential", "risk"};
-        for (int l = -1; l <= 3; ++l) cv::putText(img, names[l + 1], {L + 5, Y(l) + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.35, {90, 90, 90}, 1);
+        for (int l = -1; l <= 3; ++l) cv::putText(img, names[l + 1], {3, Y(l) + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.35, {60, 60, 60}, 1, cv::LINE_AA);
       }
       for (std::size_t i = 1; i < points_.size(); ++i) {
         const auto& a = points_[i - 1];
         const auto& b = points_[i];
         if (k == 0) {
+          if (std::isfinite(a.true_force_n) && std::isfinite(b.true_force_n)) {
+            cv::line(img, {X(a.t_s), Y(a.true_force_n)}, {X(b.t_s), Y(b.true_force_n)}, {150, 150, 150}, 2, cv::LINE_AA);
+          }
           if (a.force_valid && b.force_valid) cv::line(img, {X(a.t_s), Y(a.force_n)}, {X(b.t_s), Y(b.force_n)}, {120, 60, 0}, 1, cv::LINE_AA);
         } else if (k == 1) {
           cv::circle(img, {X(b.t_s), Y(b.level)}, 2, level_bgr(b.level < 0 ? labelling::Level::kUnknown : static_cast<labelling::Level>(b.level)), cv::FILLED);
