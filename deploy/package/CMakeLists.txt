@@ -5,6 +5,8 @@
 #                                cameras are links into /usr/share/tissuetrack, so the one config
 #                                directory the code reads stays whole
 #   /usr/share/tissuetrack/      shipped phantoms, label models, simulated scenes, camera files
+#   /usr/share/tissuetrack/security/make-pki.sh   the DDS Security PKI of an installation; it
+#                                fills in /etc/tissuetrack/cyclonedds-security.xml (a conffile)
 #   /var/lib/tissuetrack/        state and cache of the service (prepared models, run outputs)
 #   /lib/systemd/system/tissuetrack-node.service, /etc/default/tissuetrack-node
 #   /usr/lib/sysusers.d/tissuetrack.conf (the service's system user)
@@ -32,6 +34,7 @@ foreach(d IN LISTS _tt_data_subdirs)
   install(FILES ${_link} DESTINATION ${TT_INSTALL_CONFIG_DIR})
 endforeach()
 
+install(PROGRAMS ${TT_SOURCE_DIR}/deploy/security/make-pki.sh DESTINATION ${TT_INSTALL_DATA_DIR}/security)
 install(DIRECTORY DESTINATION ${TT_INSTALL_STATE_DIR})
 install(FILES ${TT_SOURCE_DIR}/deploy/systemd/tissuetrack-node.service DESTINATION /lib/systemd/system)
 install(FILES ${TT_SOURCE_DIR}/deploy/systemd/tissuetrack.sysusers DESTINATION /usr/lib/sysusers.d RENAME tissuetrack.conf)
@@ -50,6 +53,7 @@ set(CPACK_PACKAGE_CONTACT "tissuetrack maintainers <tissuetrack@localhost>")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)          # tissuetrack_<version>_amd64.deb
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)           # Depends from the libraries the binary links
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS openssl)     # make-pki.sh (DDS Security)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS OFF)
 set(CPACK_PACKAGING_INSTALL_PREFIX ${TT_INSTALL_PREFIX})
 set(CPACK_INSTALL_PREFIX ${TT_INSTALL_PREFIX})           # with CPACK_SET_DESTDIR, the prefix cpack installs under

@@ -42,6 +42,7 @@ for s in postinst prerm postrm; do
   [ -x "$control/$s" ] && ok "maintainer script $s" || fail "no executable $s"
 done
 grep -q "systemd-sysusers tissuetrack.conf" "$control/postinst" && ok "postinst creates the system user" || fail "postinst does not create the user"
+grep -qw openssl <<<"$(field Recommends)" && ok "Recommends openssl (make-pki.sh)" || fail "Recommends lacks openssl: '$(field Recommends)'"
 
 # --- data: where Debian puts things ---------------------------------------------------------------
 listing=$(dpkg-deb -c "$deb" | awk '{ print $6 $7 $8 }')   # path, or path->target for links
@@ -58,6 +59,8 @@ has ./usr/share/tissuetrack/scenes/kidney.yaml
 has ./lib/systemd/system/tissuetrack-node.service
 has ./usr/lib/sysusers.d/tissuetrack.conf
 has ./usr/share/doc/tissuetrack/deployment.md
+has ./usr/share/tissuetrack/security/make-pki.sh
+has ./etc/tissuetrack/cyclonedds-security.xml
 has ./var/lib/tissuetrack/
 for d in phantoms labels scenes cameras; do has "./etc/tissuetrack/$d->../../usr/share/tissuetrack/$d"; done
 # Nothing outside Debian's places, nothing from a build machine.
@@ -79,6 +82,11 @@ bin=$unpacked/usr/bin/tissuetrack
 file "$bin" | grep -q "stripped" && ! file "$bin" | grep -q "not stripped" && ok "binary is stripped" || fail "binary is not stripped: $(file "$bin")"
 "$bin" --help >/dev/null && ok "tissuetrack --help runs" || fail "tissuetrack --help failed"
 "$bin" check-system | grep -q "^kernel" && ok "tissuetrack check-system runs" || fail "tissuetrack check-system printed no kernel line"
+pki_script=$unpacked/usr/share/tissuetrack/security/make-pki.sh
+[ -x "$pki_script" ] && [ "$(dpkg-deb -c "$deb" | awk '$6 == "./usr/share/tissuetrack/security/make-pki.sh" { print $1 }')" = -rwxr-xr-x ] \
+  && ok "make-pki.sh is executable (rwxr-xr-x)" || fail "/usr/share/tissuetrack/security/make-pki.sh is not -rwxr-xr-x"
+cmp -s "$pki_script" "$(dirname "${BASH_SOURCE[0]}")/../security/make-pki.sh" && ok "make-pki.sh is the source tree's" \
+  || fail "the packaged make-pki.sh differs from deploy/security/make-pki.sh"
 [ -f "$unpacked/etc/tissuetrack/phantoms/kidney.off" ] && ok "/etc/tissuetrack/phantoms resolves into /usr/share/tissuetrack" \
   || fail "/etc/tissuetrack/phantoms does not resolve"
 # The installed configuration and the shipped phantom make a model: materials.yaml and prepare.yaml
