@@ -29,6 +29,7 @@ packages=(
   iproute2                           # the two-hosts test: network namespaces and a veth pair
   # the Debian package and its service (cpack's dpkg-shlibdeps, systemd-analyze verify, systemd-sysusers)
   dpkg-dev file systemd
+  mmdebstrap                         # the install test: a clean Debian 12 root to install the .deb into
 )
 
 if [ "$(id -u)" -ne 0 ]; then

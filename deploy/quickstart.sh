@@ -2,7 +2,8 @@
 # The two commands of the README.
 #   deploy/quickstart.sh        install dependencies, build, run the main job on the simulated scene
 #   deploy/quickstart.sh test   install dependencies, build, run every test, build and check the
-#                               Debian package from a Release build without tests (what CI runs)
+#                               Debian package from a Release build without tests, install it
+#                               into a clean Debian 12 root and run it there (what CI runs)
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -44,6 +45,18 @@ case "$mode" in
     configure_and_build build-release package -DCMAKE_BUILD_TYPE=Release -DTT_BUILD_TESTS=OFF -DTT_BUILD_BENCH=OFF
     echo "quickstart test: Release build and package in $(( $(date +%s) - release_start )) s"
     "$here/deploy/package/check-package.sh" build-release/tissuetrack_*.deb
+    # The same .deb installed by apt into a clean Debian 12 root, its node and console run there.
+    # A skip (not root, archive unreachable) is repeated at the end, where it cannot be missed.
+    install_skipped=
+    install_rc=0
+    "$here/deploy/package/install-test.sh" build-release/tissuetrack_*.deb | tee build-release/install-test.log || install_rc=$?
+    if [ "$install_rc" -eq 77 ]; then
+      install_skipped=$(grep -m1 '^SKIPPED:' build-release/install-test.log || echo "SKIPPED: (no reason given)")
+      echo "quickstart test: WARNING: the install test did not run: $install_skipped"
+    elif [ "$install_rc" -ne 0 ]; then
+      echo "quickstart test: the install test failed (exit $install_rc)" >&2
+      exit "$install_rc"
+    fi
     # Sanitizer builds (only the test executables they run): unit tests under address+undefined,
     # the real-time core's tests under thread.
     configure_and_build build-asan tests_unit "-DSANITIZER=address;undefined" -DTT_BUILD_BENCH=OFF
@@ -52,7 +65,7 @@ case "$mode" in
     (cd build-tsan && ctest --output-on-failure --no-tests=error -j "$jobs" -L rt)
     # The recording parsers under libFuzzer for 60 s (clang-14, its own build dir); a finding fails CI.
     FUZZ_BUILD_DIR="$here/build-fuzz" "$here/tests/fuzz/run.sh" 60
-    echo "quickstart test: all suites passed in $(( $(date +%s) - start )) s"
+    echo "quickstart test: all suites passed in $(( $(date +%s) - start )) s${install_skipped:+ (WARNING: the install test did not run: $install_skipped)}"
     ;;
   *)
     echo "usage: deploy/quickstart.sh [test]" >&2
