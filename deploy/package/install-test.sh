@@ -90,14 +90,17 @@ base=$cache_dir/install-test-$suite-$key.tar
 work=$(mktemp -d /var/tmp/tt-install-test.XXXXXX)
 root=$work/root
 mounted=()
+started=()   # pids of the node and the console in the root
 cleanup() {
-  local rc=$? m
+  local rc=$? m p
+  set +e   # every step of the clean-up runs, whatever the one before did
+  for p in "${started[@]}"; do kill -KILL "$p" 2>/dev/null && wait "$p" 2>/dev/null; done
   for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do
     m=${mounted[i]}
     umount "$m" 2>/dev/null || umount -l "$m" 2>/dev/null || echo "install-test: could not unmount $m" >&2
   done
-  # Never remove the root while anything is still mounted inside it (the bound /dev is this machine's).
-  if grep -qF " $root/" /proc/self/mounts; then
+  # Never remove the root while anything is still mounted in it (the bound /dev is this machine's).
+  if grep -qF " $root" /proc/self/mounts; then
     echo "install-test: mounts are left under $root; not removing it" >&2
   else
     rm -rf --one-file-system "$work"
@@ -111,7 +114,7 @@ trap 'exit 143' TERM
 if [ "$cold" -eq 0 ] && [ -s "$base" ]; then
   say "base root from the cache: $base ($(( $(stat -c %s "$base") / 1048576 )) MiB)"
 else
-  if why=$(archive_unreachable); then skip "the archive is unreachable, and no cached base root matches: $why"; fi
+  if why=$(archive_unreachable); then skip "the archive is unreachable, and the base root must be bootstrapped ($([ "$cold" -eq 1 ] && echo --cold || echo "none cached for this package list")): $why"; fi
   mkdir -p "$cache_dir"
   say "bootstrapping a Debian $suite root with: $includes"
   bootstrap_start=$(date +%s)
@@ -127,17 +130,19 @@ else
   rm -f "$cache_dir"/install-test-"$suite"-*.tar   # earlier package lists
   mv "$work/base.tar" "$base.partial" && mv "$base.partial" "$base"
 fi
-mkdir "$root"
-tar -C "$root" --numeric-owner -xf "$base" || die "cannot unpack the base root $base"
-
-mount_in() {  # what: the mount(8) arguments; the last is the mount point inside the root
+mount_in() {  # the mount(8) arguments; the last is the mount point
   mount "$@" || die "mount $* failed"
   mounted+=("${*: -1}")
 }
+# The root in memory: unpacked in seconds, and gone with its unmount.
+mkdir "$root"
+mount_in -t tmpfs -o size=4g,mode=0755 tmpfs "$root"
+tar -C "$root" --numeric-owner -xf "$base" || die "cannot unpack the base root $base"
 mount_in -t proc proc "$root/proc"
 mount_in --bind /dev "$root/dev"
 mount_in -t tmpfs -o mode=1777,size=256m tmpfs "$root/dev/shm"
-in_root() { chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin LANG=C.UTF-8 "$@"; }
+root_env=(/usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin LANG=C.UTF-8)
+in_root() { chroot "$root" "${root_env[@]}" "$@"; }
 
 # --- install -----------------------------------------------------------------------------------------
 cp "$deb" "$root/tmp/"
@@ -167,7 +172,7 @@ check "its home is /var/lib/tissuetrack (is '${home:-}')" test "${home:-}" = /va
 check "it has no login shell (${shell:-})" grep -qE '(nologin|false)$' <<<"${shell:-}"
 groups=$(in_root id -nG tissuetrack 2>&1 || true)
 check "user tissuetrack is in group video (groups: $groups)" grep -qw video <<<"$groups"
-owner=$(stat -c %U:%G "$root/var/lib/tissuetrack" 2>&1 || true)
+owner=$(in_root stat -c %U:%G /var/lib/tissuetrack 2>&1 || true)
 check "/var/lib/tissuetrack belongs to tissuetrack:tissuetrack (is $owner)" test "$owner" = tissuetrack:tissuetrack
 
 # Conffiles: what dpkg registered is what the package declares, each in place and unmodified.
@@ -208,8 +213,10 @@ wait_event() {  # file event topic seconds
   return 1
 }
 console_out=$root/tmp/console
-in_root tissuetrack console --no-window --domain "$domain" --duration 600 --out /tmp/console >"$work/console.log" 2>&1 &
+# Not through in_root: a function would run in a subshell, and $! must be the console itself.
+chroot "$root" "${root_env[@]}" tissuetrack console --no-window --domain "$domain" --duration 600 --out /tmp/console >"$work/console.log" 2>&1 &
 console_pid=$!
+started+=("$console_pid")
 if ! wait_event "$console_out/events.tsv" start "" 60; then
   cat "$work/console.log" >&2
   die "the installed console did not start within 60 s (its output above)"
@@ -218,18 +225,22 @@ fi
 # As the service runs it: user tissuetrack, its state and cache in /var/lib/tissuetrack. The first
 # start prepares the kidney model there. --no-rt: no SCHED_FIFO on a machine shared with others.
 node_start=$(date +%s)
-if ! in_root env -C /var/lib/tissuetrack XDG_CACHE_HOME=/var/lib HOME=/var/lib/tissuetrack \
-     setpriv --reuid=tissuetrack --regid=tissuetrack --init-groups \
-     tissuetrack run --config /etc/tissuetrack/node.yaml --source sim:kidney --duration 5 --domain "$domain" \
-     --no-rt --out /var/lib/tissuetrack/run >"$work/node.log" 2>&1; then
+chroot "$root" "${root_env[@]}" env -C /var/lib/tissuetrack XDG_CACHE_HOME=/var/lib HOME=/var/lib/tissuetrack \
+  setpriv --reuid=tissuetrack --regid=tissuetrack --init-groups \
+  tissuetrack run --config /etc/tissuetrack/node.yaml --source sim:kidney --duration 5 --domain "$domain" \
+  --no-rt --out /var/lib/tissuetrack/run >"$work/node.log" 2>&1 &
+node_pid=$!
+started+=("$node_pid")
+wait "$node_pid" && nrc=0 || nrc=$?
+started=("$console_pid")   # a reaped pid is not signalled again
+if [ "$nrc" -ne 0 ]; then
   tail -30 "$work/node.log" >&2
-  kill -INT "$console_pid" 2>/dev/null || true
-  die "the installed node (tissuetrack run --source sim:kidney, user tissuetrack) failed (its output above)"
+  die "the installed node (tissuetrack run --source sim:kidney, user tissuetrack) failed (exit $nrc; its output above)"
 fi
 say "installed node ran for $(( $(date +%s) - node_start )) s (model preparation included)"
 report=$root/var/lib/tissuetrack/run/report.json
-read -r written processed <<<"$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(r["dds"]["written"], r["frames"]["processed"])' "$report" 2>/dev/null || echo "0 0")"
-check "the node processed $processed frames and wrote $written DDS samples (report.json)" test "$written" -gt 0 -a "$processed" -gt 0
+read -r written processed frames_in <<<"$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(r["dds"]["written"], r["frames"]["processed"], r["frames"]["in"])' "$report" 2>/dev/null || echo "0 0 0")"
+check "the node processed $processed of $frames_in frames and wrote $written DDS samples (report.json)" test "$written" -gt 0 -a "$processed" -gt 0
 check "the node used the installed configuration (/etc/tissuetrack/node.yaml)" grep -q '/etc/tissuetrack' "$work/node.log"
 
 topics=(SurfaceModel DeformedSurface ForceLevel NodeHealth)   # CameraImage: off in the shipped publish.yaml
@@ -241,8 +252,9 @@ until=$(( $(date +%s) + 20 ))
 while kill -0 "$console_pid" 2>/dev/null && [ "$(date +%s)" -lt "$until" ]; do sleep 0.1; done
 if kill -0 "$console_pid" 2>/dev/null; then kill -KILL "$console_pid"; fail "the console did not stop within 20 s of SIGINT"; fi
 wait "$console_pid" && crc=0 || crc=$?
+started=()
 check "the console exited with 0 (exit $crc)" test "$crc" -eq 0
-summary=$(python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); print(" ".join(f"{t}={s[\"samples\"].get(t,0)}" for t in sys.argv[2:]), s["health"]["node"])' \
+summary=$(python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); n=s["samples"]; print(" ".join(t + "=" + str(n.get(t, 0)) for t in sys.argv[2:]), s["health"]["node"])' \
           "$console_out/summary.json" "${topics[@]}" 2>&1 || true)
 say "console summary: $summary"
 for t in "${topics[@]}"; do
