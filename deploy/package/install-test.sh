@@ -241,7 +241,10 @@ say "installed node ran for $(( $(date +%s) - node_start )) s (model preparation
 report=$root/var/lib/tissuetrack/run/report.json
 read -r written processed frames_in <<<"$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(r["dds"]["written"], r["frames"]["processed"], r["frames"]["in"])' "$report" 2>/dev/null || echo "0 0 0")"
 check "the node processed $processed of $frames_in frames and wrote $written DDS samples (report.json)" test "$written" -gt 0 -a "$processed" -gt 0
-check "the node used the installed configuration (/etc/tissuetrack/node.yaml)" grep -q '/etc/tissuetrack' "$work/node.log"
+# The kidney model, meshed on first start from the shipped phantom, kept in the state directory.
+model_owner=$(in_root stat -c '%U %s' /var/lib/tissuetrack/models/kidney.ttm 2>&1 || true)
+check "the node prepared /var/lib/tissuetrack/models/kidney.ttm as user tissuetrack (owner, bytes: $model_owner)" \
+  grep -qE '^tissuetrack [1-9][0-9]*$' <<<"$model_owner"
 
 topics=(SurfaceModel DeformedSurface ForceLevel NodeHealth)   # CameraImage: off in the shipped publish.yaml
 for t in "${topics[@]}"; do
