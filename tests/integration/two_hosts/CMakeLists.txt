@@ -1,5 +1,6 @@
 # Node and console on two hosts: network namespaces joined by a veth pair, the OR Cyclone
-# configurations of config/, and Debian's ddsperf on the same link. Needs root (CAP_SYS_ADMIN);
+# configurations of config/ (one case with DDS Security on, its PKI made by
+# deploy/security/make-pki.sh), and Debian's ddsperf on the same link. Needs root (CAP_SYS_ADMIN);
 # without it the tests say SKIPPED and why.
 if(NOT TT_BUILD_TESTS)
   return()
@@ -18,5 +19,6 @@ target_compile_definitions(two_hosts_test PRIVATE
   TT_CONSOLE_EXE="$<TARGET_FILE:tissuetrack>"
   TT_CONFIG_DIR="${TT_CONFIG_DIR}"
   TT_IP_EXE="${TT_IP_EXE}"
-  TT_DDSPERF_EXE="${TT_DDSPERF_EXE}")
+  TT_DDSPERF_EXE="${TT_DDSPERF_EXE}"
+  TT_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-pki.sh")
 add_dependencies(two_hosts_test tt_dds_test_node tissuetrack)

@@ -1,9 +1,10 @@
 // Node and console on two "hosts" over a real network interface: two network namespaces joined by
 // a veth pair (10.77.0.1 node, 10.77.0.2 console), the stand-in node in one and the real
 // `tissuetrack console` (headless) in the other, with the shipped OR Cyclone configurations:
-// SPDP multicast, and unicast peers. Checks that every topic arrives with a matching QoS, prints
-// the ForceLevel latency against ddsperf on the same link, and pulls the link for 2 s.
-// Each configuration is one LinkSetup: a secured variant is one more entry with its own XML.
+// SPDP multicast, unicast peers, and unicast peers with DDS Security on (a PKI made by
+// deploy/security/make-pki.sh at test time, each host's security.xml merged after the network
+// settings). Checks that every topic arrives with a matching QoS, prints the ForceLevel latency
+// against ddsperf (open DDS) on the same link, and pulls the link for 2 s.
 #include <signal.h>
 #include <unistd.h>
 
@@ -52,8 +53,11 @@ const char* const kTopics[] = {"SurfaceModel", "DeformedSurface", "ForceLevel", 
 struct LinkSetup {
   const char* name;
   const char* cyclone_xml;  // template of config/, expanded by Cyclone from the environment
+  bool secure = false;      // each participant's security.xml merged after cyclone_xml
 };
-void PrintTo(const LinkSetup& s, std::ostream* os) { *os << s.name << " (" << s.cyclone_xml << ")"; }
+void PrintTo(const LinkSetup& s, std::ostream* os) {
+  *os << s.name << " (" << s.cyclone_xml << (s.secure ? ", DDS Security" : "") << ")";
+}
 
 class TwoHosts : public ::testing::TestWithParam<LinkSetup> {
  protected:
@@ -76,6 +80,10 @@ class TwoHosts : public ::testing::TestWithParam<LinkSetup> {
     }
     ASSERT_EQ(err, "");
     ASSERT_TRUE(wait_until([&] { return net_->link_up(); }, 10.0)) << "the veth pair has no carrier";
+    if (GetParam().secure) {
+      Process pki({"/bin/bash", TT_MAKE_PKI, "--days", "1", (dir_ / "pki").string()}, dir_ / "pki.log");
+      ASSERT_EQ(pki.wait_exit(60.0), 0) << "make-pki.sh failed:\n" << slurp(dir_ / "pki.log");
+    }
   }
   void TearDown() override {
     net_.reset();  // namespaces and link go, also after a failure
@@ -92,11 +100,18 @@ class TwoHosts : public ::testing::TestWithParam<LinkSetup> {
     return env;
   }
 
-  fs::path write_config() {
-    const fs::path f = dir_ / "publish.yaml";
+  // publish.cyclonedds_config of a participant ("node" or "console"): the OR template, then its
+  // security profile when the case is secure (merged by Cyclone in this order).
+  std::string cyclone_config(const std::string& participant) const {
+    std::string c = GetParam().cyclone_xml;
+    if (GetParam().secure) c += "," + (dir_ / "pki" / participant / "security.xml").string();
+    return c;
+  }
+  fs::path write_config(const std::string& participant) {
+    const fs::path f = dir_ / ("publish-" + participant + ".yaml");
     std::ofstream(f) << "publish:\n"
                      << "  domain_id: " << kDomain << "\n"
-                     << "  cyclonedds_config: " << GetParam().cyclone_xml << "\n"
+                     << "  cyclonedds_config: " << cyclone_config(participant) << "\n"
                      << "  frame_period_s: " << 1.0 / kRateHz << "\n"
                      << "  deadline_s: " << kDeadlineS << "\n"
                      << "  liveliness_lease_s: " << kLeaseS << "\n"
@@ -106,14 +121,14 @@ class TwoHosts : public ::testing::TestWithParam<LinkSetup> {
   }
   std::unique_ptr<Process> start_node() {
     const auto args = net_->in(net_->node(), cyclone_env(net_->node(), false),
-                               {TT_TEST_NODE, "--config", write_config().string(), "--vertices", "900", "--rate",
+                               {TT_TEST_NODE, "--config", write_config("node").string(), "--vertices", "900", "--rate",
                                 std::to_string(kRateHz), "--duration", "60", "--ready-file", ready_file().string()});
     return std::make_unique<Process>(args, dir_ / "node.log");
   }
   fs::path ready_file() const { return dir_ / "node.ready"; }
   std::unique_ptr<Process> start_console(double duration_s) {
     const auto args = net_->in(net_->console(), cyclone_env(net_->console(), false),
-                               {TT_CONSOLE_EXE, "console", "--config", (dir_ / "publish.yaml").string(), "--duration",
+                               {TT_CONSOLE_EXE, "console", "--config", write_config("console").string(), "--duration",
                                 std::to_string(duration_s), "--out", (dir_ / "out").string(), "--no-window"});
     auto p = std::make_unique<Process>(args, dir_ / "console.log");
     // Its --duration counts from here: what a test waits for afterwards is within that run.
@@ -121,7 +136,9 @@ class TwoHosts : public ::testing::TestWithParam<LinkSetup> {
         << slurp(dir_ / "console.log");
     return p;
   }
-  // ddsperf ping (node side) / pong (console side) on the same link and configuration.
+  // ddsperf ping (node side) / pong (console side) on the same link and network configuration, open
+  // DDS in every case (the PKI grants only tissuetrack's topics): in the secure case the ratio is
+  // what security costs on top of the link.
   DdsperfFigures run_ddsperf(double seconds) {
     const std::string dom = std::to_string(kDdsperfDomain);
     Process pong(net_->in(net_->console(), cyclone_env(net_->console(), true),
@@ -144,6 +161,11 @@ class TwoHosts : public ::testing::TestWithParam<LinkSetup> {
   std::string logs() const {
     return "--- node\n" + slurp(dir_ / "node.log") + "--- console\n" + slurp(dir_ / "console.log") + "--- events\n" +
            slurp(events());
+  }
+  // The console says at start whether DDS Security is on; it must match the case.
+  void expect_security_as_configured() {
+    const std::string said = GetParam().secure ? "dds: security on" : "dds: security off";
+    EXPECT_NE(slurp(dir_ / "console.log").find(said), std::string::npos) << "expected '" << said << "'\n" << logs();
   }
   // No reader of the console was refused a writer for its QoS, and no topic version was refused.
   void expect_qos_matched(const std::string& s) {
@@ -174,11 +196,12 @@ TEST_P(TwoHosts, AllTopicsArriveWithTheirQosAndForceLatencyIsSetAgainstDdsperf) 
   EXPECT_EQ(json_number(s, "samples", "SurfaceModel"), 1);  // KEEP_LAST 1 history, delivered once
   EXPECT_EQ(json_number(s, "model", "vertices"), 900);
   expect_qos_matched(s);
+  expect_security_as_configured();
 
   const double p50_us = json_number(s, "latency_ms", "force_p50") * 1e3;
   const double p99_us = json_number(s, "latency_ms", "force_p99") * 1e3;
   std::printf("[%s] ForceLevel node->console over veth, %.0f Hz: tissuetrack p50 %.0f us p99 %.0f us (n=%.0f) | "
-              "ddsperf %d B rtt/2 p50 %.0f us p99 %.0f us (n=%zu) | p99 ratio ours/ddsperf %.2f\n",
+              "ddsperf (open) %d B rtt/2 p50 %.0f us p99 %.0f us (n=%zu) | p99 ratio ours/ddsperf %.2f\n",
               GetParam().name, kRateHz, p50_us, p99_us, json_number(s, "samples", "ForceLevel"), kForceLevelBytes,
               ref.p50_us, ref.p99_us, ref.n, ref.p99_us > 0 ? p99_us / ref.p99_us : 0.0);
   EXPECT_GT(ref.n, 0U) << "ddsperf measured nothing on the link\n" << slurp(dir_ / "ddsperf_ping.log");
@@ -216,11 +239,13 @@ TEST_P(TwoHosts, PulledLinkMakesTheLevelStaleWithinItsDeadlineAndItRecovers) {
   EXPECT_GE(json_number(s, "", "stale_events"), 1) << s;
   EXPECT_NE(s.find("\"stale_at_end\": false"), std::string::npos) << s;
   expect_qos_matched(s);
+  expect_security_as_configured();
 }
 
-INSTANTIATE_TEST_SUITE_P(OrNetwork, TwoHosts,
+INSTANTIATE_TEST_SUITE_P(two_hosts, TwoHosts,
                          ::testing::Values(LinkSetup{"Multicast", TT_CONFIG_DIR "/cyclonedds-or-multicast.xml"},
-                                           LinkSetup{"Unicast", TT_CONFIG_DIR "/cyclonedds-or-unicast.xml"}),
+                                           LinkSetup{"Unicast", TT_CONFIG_DIR "/cyclonedds-or-unicast.xml"},
+                                           LinkSetup{"UnicastSecure", TT_CONFIG_DIR "/cyclonedds-or-unicast.xml", true}),
                          [](const ::testing::TestParamInfo<LinkSetup>& info) { return std::string(info.param.name); });
 
 }  // namespace
