@@ -53,6 +53,7 @@ set(CPACK_PACKAGE_CONTACT "tissuetrack maintainers <tissuetrack@localhost>")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)          # tissuetrack_<version>_amd64.deb
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)           # Depends from the libraries the binary links
+set(CPACK_DEBIAN_PACKAGE_DEPENDS adduser)        # postinst's user where systemd-sysusers is absent (a chroot, a container)
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS openssl)     # make-pki.sh (DDS Security)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS OFF)
 set(CPACK_PACKAGING_INSTALL_PREFIX ${TT_INSTALL_PREFIX})

@@ -29,7 +29,7 @@ else
       fail "Depends names '$dep', which is not a Debian package known here"
     fi
   done
-  for lib in libc6 libstdc++6 libyaml-cpp0.7 libddsc0debian; do
+  for lib in libc6 libstdc++6 libyaml-cpp0.7 libddsc0debian adduser; do
     grep -q "\b$lib\b" <<<"$depends" && ok "Depends has $lib" || fail "Depends lacks $lib: $depends"
   done
 fi
