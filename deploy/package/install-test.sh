@@ -32,7 +32,7 @@ cache_dir=${TISSUETRACK_CI_CACHE:-/var/cache/tissuetrack-ci}
 domain=$((200 + $$ % 31))   # DDS domain of this run (200..230): no other test of the project uses these
 
 say() { echo "install-test: $*"; }
-die() { echo "install-test: FAIL: $*" >&2; exit 1; }
+die() { echo "install-test: FAIL: $* (after $(elapsed))" >&2; exit 1; }
 skip() { echo "SKIPPED: $*"; exit 77; }
 elapsed() { echo "$(( $(date +%s) - start )) s"; }
 
@@ -269,6 +269,6 @@ check "the console saw node tissuetrack-node" grep -q 'tissuetrack-node$' <<<"$s
 if [ "$failures" -ne 0 ]; then
   echo "--- node output" >&2; tail -20 "$work/node.log" >&2
   echo "--- console output" >&2; tail -20 "$work/console.log" >&2
-  die "$failures check(s) failed in $(elapsed)"
+  die "$failures check(s) failed"
 fi
 say "all checks passed in $(elapsed)"
