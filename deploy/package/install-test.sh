@@ -111,11 +111,14 @@ trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
 
+# One run at a time reads or replaces the cache (another CI run on this machine waits here).
+mkdir -p "$cache_dir" || die "cannot create the cache directory $cache_dir"
+exec 9>"$cache_dir/lock"
+flock 9
 if [ "$cold" -eq 0 ] && [ -s "$base" ]; then
   say "base root from the cache: $base ($(( $(stat -c %s "$base") / 1048576 )) MiB)"
 else
   if why=$(archive_unreachable); then skip "the archive is unreachable, and the base root must be bootstrapped ($([ "$cold" -eq 1 ] && echo --cold || echo "none cached for this package list")): $why"; fi
-  mkdir -p "$cache_dir"
   say "bootstrapping a Debian $suite root with: $includes"
   bootstrap_start=$(date +%s)
   # Before mmdebstrap's clean-up the downloaded archives are still in the root: their sizes.
@@ -138,6 +141,7 @@ mount_in() {  # the mount(8) arguments; the last is the mount point
 mkdir "$root"
 mount_in -t tmpfs -o size=4g,mode=0755 tmpfs "$root"
 tar -C "$root" --numeric-owner -xf "$base" || die "cannot unpack the base root $base"
+flock -u 9
 mount_in -t proc proc "$root/proc"
 mount_in --bind /dev "$root/dev"
 mount_in -t tmpfs -o mode=1777,size=256m tmpfs "$root/dev/shm"
