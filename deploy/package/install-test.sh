@@ -154,7 +154,7 @@ if ! in_root apt-get install -y "/tmp/$(basename "$deb")" >"$work/apt.log" 2>&1;
   tail -20 "$work/apt.log" >&2
   die "apt-get install of $(basename "$deb") into the clean $suite root failed (log above)"
 fi
-say "installed $(basename "$deb") with apt-get ($(grep -cE '^(Setting up|Unpacking) ' "$work/apt.log") dpkg steps)"
+say "installed $(basename "$deb") with apt-get: $(grep -m1 'newly installed' "$work/apt.log" || echo '(no summary line)')"
 
 failures=0
 fail() { echo "install-test: FAIL: $*" >&2; failures=$((failures + 1)); }
