@@ -15,8 +15,8 @@ publish:
   fem_fresh_s: 0.1                  # ForceLevel is written only if a good FEM step is this recent
   max_blocking_s: 0.02              # longest a RELIABLE write may block the publisher thread
   camera_image:
-    enabled: false                  # JPEG colour frames for the console's view (encoded off the RT threads; true to send them)
-    every_n_frames: 5               # reduced rate: one frame in N
+    enabled: true                   # JPEG colour frames for the console's view (encoded on a thread of their own at nice 10, never an RT thread)
+    every_n_frames: 3               # reduced rate: one frame in N (3: 10 Hz of a 30 Hz camera)
     max_width: 1280                 # px, preallocated
     max_height: 720                 # px, preallocated
     jpeg_quality: 80                # 1..100

@@ -3,8 +3,9 @@
 # its window) next to the stand-in node of the DDS tests, one run per state, each on a domain of its
 # own. Usage: deploy/console/make-screenshots.sh [BUILD_DIR] [OUT_DIR] [demo]
 #   (defaults: build, docs/images/console). With `demo`, also the console next to the built-in demo
-#   (`tissuetrack run`, the simulated kidney): its frame at the highest level shown, and the first
-#   UNKNOWN one if any. Screenshots of the real window under Xvfb:
+#   (`tissuetrack run`, the simulated kidney, its shipped label model): for each level it reaches
+#   the frame of that level with the largest force (console_demo_<level>.png), the first STALE frame
+#   after the node stopped (console_demo_stale.png), and the first UNKNOWN one if any. Screenshots of the real window under Xvfb:
 #   TT_CONSOLE_SHOTS_DIR=docs/images/console ctest --test-dir build -R ConsoleWindow
 set -euo pipefail
 
@@ -52,21 +53,54 @@ shot unknown        145 5 4 --force 0.8 --unknown "no label model"
 shot stale          146 2 5 --force 2.5
 
 [ "${3:-}" = demo ] || exit 0
-# The demo node: the console's frames (1 Hz) with the level each showed (header of frame_NNNNN.tsv).
-"$console" console --domain 147 --no-window --size 1280x720 --duration 45 --out "$work/demo" > "$work/demo.console.log" 2>&1 &
+# The demo node (the simulated kidney, its shipped label model): the console's frames at 5 Hz with
+# the level each showed (header of frame_NNNNN.tsv) and its force. Per level the demo reaches, the
+# frame of that level with the largest force: console_demo_<level>.png; and the first frame after
+# the node stopped, STALE with its last camera image still up: console_demo_stale.png.
+"$console" console --domain 147 --no-window --size 1280x720 --duration 34 --png-hz 5 --out "$work/demo" \
+  > "$work/demo.console.log" 2>&1 &
 cpid=$!
 "$console" run --domain 147 --duration 25 --no-rt --out "$work/demo-run" > "$work/demo.node.log" 2>&1
 wait "$cpid" || true
-best=""
-best_level=0
+names=(unknown risk_free minimal_risk potential_risk risk)
+best=("" "" "" "" "")
+best_force=(0 -1 -1 -1 -1)
+stale=""
+shown_any=0
 for tsv in "$work/demo"/frame_*.tsv; do
-  level=$(head -n 1 "$tsv" | sed -n 's/.*level \([0-4]\) banner.*/\1/p')
-  if [ -n "$level" ] && [ "$level" -gt "$best_level" ]; then best_level=$level; best=$tsv; fi
-  if [ "$level" = 0 ] && head -n 1 "$tsv" | grep -q "banner LEVEL UNKNOWN" && [ ! -e "$out/console_demo_unknown.png" ]; then
+  header=$(head -n 1 "$tsv")
+  level=$(sed -n 's/.*level \([0-4]\) banner.*/\1/p' <<< "$header")
+  [ -n "$level" ] || continue
+  if [ "$level" -gt 0 ]; then
+    shown_any=1
+    # The force text ("0.42 N") of the frame, 7th field of its `force` line.
+    force=$(awk -F'\t' '$1 == "force" { sub(/ N$/, "", $7); print $7 }' "$tsv")
+    if [[ "$force" =~ ^[0-9.]+$ ]] && awk -v a="$force" -v b="${best_force[$level]}" 'BEGIN { exit !(a > b) }'; then
+      best_force[$level]=$force
+      best[$level]=$tsv
+    fi
+  elif [ "$shown_any" = 1 ] && [ -z "$stale" ] && grep -q "banner STALE" <<< "$header" && grep -q "^camera	" "$tsv"; then
+    stale=$tsv
+  fi
+  if [ "$level" = 0 ] && grep -q "banner LEVEL UNKNOWN" <<< "$header" && [ ! -e "$work/demo_unknown.png" ]; then
+    cp "${tsv%.tsv}.png" "$work/demo_unknown.png"
     cp "${tsv%.tsv}.png" "$out/console_demo_unknown.png"
     echo "make-screenshots.sh: $out/console_demo_unknown.png"
   fi
 done
-[ -n "$best" ] || { echo "make-screenshots.sh: the demo showed no level (see $work/demo.node.log)" >&2; exit 1; }
-cp "${best%.tsv}.png" "$out/console_demo_kidney.png"
-echo "make-screenshots.sh: $out/console_demo_kidney.png (level $best_level)"
+[ "$shown_any" = 1 ] || { echo "make-screenshots.sh: the demo showed no level (see $work/demo.node.log)" >&2; exit 1; }
+for level in 1 2 3 4; do
+  if [ -n "${best[$level]}" ]; then
+    cp "${best[$level]%.tsv}.png" "$out/console_demo_${names[$level]}.png"
+    echo "make-screenshots.sh: $out/console_demo_${names[$level]}.png (${best_force[$level]} N)"
+  else
+    echo "make-screenshots.sh: the demo never showed ${names[$level]}"
+  fi
+done
+if [ -n "$stale" ]; then
+  cp "${stale%.tsv}.png" "$out/console_demo_stale.png"
+  echo "make-screenshots.sh: $out/console_demo_stale.png"
+else
+  echo "make-screenshots.sh: no STALE frame with the camera image after the demo stopped" >&2
+  exit 1
+fi

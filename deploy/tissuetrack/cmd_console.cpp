@@ -17,6 +17,7 @@ void register_console(CLI::App& root, Action& action) {
     std::string tissue;
     std::string size = "1280x720";
     bool sound = false;
+    double png_hz = 1.0;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--config", args->config, "YAML with a publish: section (default: config/publish.yaml)");
@@ -36,6 +37,8 @@ void register_console(CLI::App& root, Action& action) {
                    : "expected WxH, at least 640x480, e.g. 1920x1080";
       });
   cmd->add_flag("--sound", args->sound, "ring the terminal's bell on a change to orange or red");
+  cmd->add_option("--png-hz", args->png_hz, "PNG frames per second written with --out (default 1, at most 10)")
+      ->check(CLI::Range(0.1, 10.0));
   cmd->callback([&action, args] {
     action = [args] {
       console::ConsoleOptions o;
@@ -49,6 +52,7 @@ void register_console(CLI::App& root, Action& action) {
       char x = 0;
       in >> o.size_px.width >> x >> o.size_px.height;
       o.sound = args->sound;
+      o.png_hz = args->png_hz;
       return console::run_console(o);
     };
   });

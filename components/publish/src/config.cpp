@@ -43,9 +43,9 @@ PublishConfig read_publish_config(config::Section& s, const std::filesystem::pat
   c.fem_fresh_ns = seconds_to_ns(s.in_range("fem_fresh_s", 0.1, 1e-3, 60.0, "s"));
   c.max_blocking_ns = seconds_to_ns(s.in_range("max_blocking_s", 0.02, 0.0, 1.0, "s"));
   auto img = s.section("camera_image");
-  c.camera_image = img.boolean("enabled", false);
+  c.camera_image = img.boolean("enabled", c.camera_image);
   c.camera_image_every_n =
-      static_cast<std::uint32_t>(img.integer_in_range("every_n_frames", 5, 1, 1000, "frames"));
+      static_cast<std::uint32_t>(img.integer_in_range("every_n_frames", c.camera_image_every_n, 1, 1000, "frames"));
   c.camera_image_max_width =
       static_cast<std::uint32_t>(img.integer_in_range("max_width", 1280, 16, 4096, "px"));
   c.camera_image_max_height =

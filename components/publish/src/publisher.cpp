@@ -1,7 +1,9 @@
 #include "tissuetrack/publish/publisher.hpp"
 
 #include <semaphore.h>
+#include <sys/resource.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -24,6 +27,9 @@
 namespace tt::publish {
 
 namespace {
+
+// The image encoder's thread runs at this nice value (SCHED_OTHER, never real-time).
+constexpr int kEncoderNice = 10;
 
 std::int64_t monotonic_ns() noexcept {
   timespec ts{};
@@ -100,6 +106,9 @@ struct ForceSlot {
 struct PoseSlot {
   tissuetrack_v1_CameraPose s{};
 };
+struct ToolSlot {
+  tissuetrack_v1_ToolPose s{};
+};
 struct HealthSlot {
   tissuetrack_v1_NodeHealth s{};
   std::vector<tissuetrack_v1_TaskStatistics> tasks;
@@ -111,6 +120,16 @@ struct ImageSlot {
   cv::Mat scaled;  // the downscaled image (publisher thread)
   std::vector<std::uint8_t> jpeg;
 };
+
+// What CameraPose and ToolPose share: the frame, its capture time, valid, translation, rotation.
+template <class Wire, class View>
+void copy_stamped_pose(Wire& s, const View& v) noexcept {
+  s.frame_seq = v.frame_seq;
+  s.capture_ns = v.capture_ns;
+  s.valid = v.valid;
+  for (std::size_t k = 0; k < 3; ++k) s.translation_m[k] = v.translation_m[k];
+  for (std::size_t k = 0; k < 4; ++k) s.rotation_xyzw[k] = v.rotation_xyzw[k];
+}
 
 // The product's enums onto the wire's, here and nowhere else.
 tissuetrack_v1_ForceLevelCode to_wire(labelling::Level l) noexcept {
@@ -142,9 +161,12 @@ struct Publisher::Impl {
         surface(c.queue_depth),
         force(c.queue_depth),
         pose(c.queue_depth),
+        tool(c.queue_depth),
         health(c.queue_depth),
         image(c.camera_image ? 2U : 1U) {
-    if (sem_init(&wake, 0, 0) != 0) throw std::runtime_error("publisher: sem_init failed");
+    if (sem_init(&wake, 0, 0) != 0 || sem_init(&image_wake, 0, 0) != 0) {
+      throw std::runtime_error("publisher: sem_init failed");
+    }
     for (int k = 0; k < kTopicCount; ++k) {
       const auto kind = static_cast<TopicKind>(k);
       if (kind == TopicKind::kCameraImage && !c.camera_image) continue;
@@ -174,22 +196,30 @@ struct Publisher::Impl {
     const std::int64_t quarter = std::min(c.fem_fresh_ns, c.liveliness_lease_ns) / 4;
     poll_ns = std::clamp<std::int64_t>(quarter, 1'000'000, 25'000'000);
   }
-  ~Impl() { sem_destroy(&wake); }
+  ~Impl() {
+    sem_destroy(&wake);
+    sem_destroy(&image_wake);
+  }
 
   dds_entity_t writer(TopicKind k) const { return writers[static_cast<int>(k)]->get(); }
   void wake_up() noexcept { (void)sem_post(&wake); }
 
   // The one way a sample enters a channel: take a free slot (none: the channel counts the drop),
-  // fill it in place, hand it to the DDS thread and wake that thread. Real-time safe.
+  // fill it in place, hand it to the thread that writes it and wake that thread (`to_wake`: the
+  // publisher thread's semaphore, or the image encoder's). Real-time safe.
   template <class Channel, class Fill>
-  bool submit(Channel& ch, Fill&& fill) noexcept {
+  bool submit(Channel& ch, Fill&& fill, sem_t& to_wake) noexcept {
     std::uint32_t i = 0;
     auto* slot = ch.acquire(i);
     if (slot == nullptr) return false;
     fill(*slot);
     ch.commit(i);
-    wake_up();
+    (void)sem_post(&to_wake);
     return true;
+  }
+  template <class Channel, class Fill>
+  bool submit(Channel& ch, Fill&& fill) noexcept {
+    return submit(ch, std::forward<Fill>(fill), wake);
   }
 
   void write(Counters& c, dds_entity_t w, const void* sample) {
@@ -227,6 +257,11 @@ struct Publisher::Impl {
       write(pose.counters, writer(TopicKind::kCameraPose), &pose.at(i).s);
       pose.done(i);
     }
+    while (tool.next(i)) {
+      tool.at(i).s.publish_ns = monotonic_ns();
+      write(tool.counters, writer(TopicKind::kToolPose), &tool.at(i).s);
+      tool.done(i);
+    }
     while (health.next(i)) {
       auto& slot = health.at(i);
       fill_writer_health(slot);
@@ -238,10 +273,6 @@ struct Publisher::Impl {
       write(surface.counters, writer(TopicKind::kDeformedSurface), &surface.at(i).s);
       surface.done(i);
     }
-    while (image.next(i)) {
-      encode_and_write(image.at(i));
-      image.done(i);
-    }
     if (now - last_match_refresh_ns >= 100'000'000) {
       last_match_refresh_ns = now;
       for (int k = 0; k < kTopicCount; ++k) {
@@ -250,7 +281,26 @@ struct Publisher::Impl {
     }
   }
 
+  // The image encoder's thread: CameraImage is resized, JPEG-encoded and written here, not on the
+  // publisher thread, so an encoding (milliseconds) never holds back a ForceLevel behind it. Nice
+  // kEncoderNice and SCHED_OTHER: below the SCHED_FIFO tasks, which it can never preempt, and with
+  // a small share of the CPU against them when the OS refuses SCHED_FIFO. Any CPU: the task table
+  // pins the RT groups, not this thread.
+  void encode_loop() {
+    encoder_nice_applied.store(setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), kEncoderNice) == 0);
+    serve(image_wake, 100'000'000, [this] { drain_images(); });
+  }
+
+  void drain_images() {
+    std::uint32_t i = 0;
+    while (image.next(i)) {
+      encode_and_write(image.at(i));
+      image.done(i);
+    }
+  }
+
   void encode_and_write(ImageSlot& slot) {
+    const std::int64_t t0 = monotonic_ns();
     const cv::Mat bgr(static_cast<int>(slot.s.height), static_cast<int>(slot.s.width), CV_8UC3,
                       slot.bgr.data());
     bool ok = false;
@@ -279,6 +329,12 @@ struct Publisher::Impl {
     slot.s.jpeg._maximum = slot.s.jpeg._length;
     slot.s.jpeg._release = false;
     slot.s.publish_ns = monotonic_ns();
+    const std::int64_t encode_ns = slot.s.publish_ns - t0;
+    image_bytes.fetch_add(slot.jpeg.size(), std::memory_order_relaxed);
+    image_encode_ns.fetch_add(static_cast<std::uint64_t>(encode_ns), std::memory_order_relaxed);
+    if (encode_ns > image_encode_max_ns.load(std::memory_order_relaxed)) image_encode_max_ns.store(encode_ns, std::memory_order_relaxed);
+    image_size.store((std::uint64_t{slot.s.width} << 32) | slot.s.height, std::memory_order_relaxed);
+    image_encoded.fetch_add(1, std::memory_order_relaxed);
     write(image.counters, writer(TopicKind::kCameraImage), &slot.s);
   }
 
@@ -302,6 +358,7 @@ struct Publisher::Impl {
       case TopicKind::kDeformedSurface: return surface.counters;
       case TopicKind::kForceLevel: return force.counters;
       case TopicKind::kCameraPose: return pose.counters;
+      case TopicKind::kToolPose: return tool.counters;
       case TopicKind::kNodeHealth: return health.counters;
       case TopicKind::kCameraImage: return image.counters;
       case TopicKind::kCameraCalibration: return calibration_counters;
@@ -322,21 +379,26 @@ struct Publisher::Impl {
     return w;
   }
 
-  void run() {
+  void run() { serve(wake, poll_ns, [this] { drain(); }); }
+
+  // A thread's loop: until stop(), `drain_fn` whenever `sem` is posted or every `period_ns` (posts
+  // that came meanwhile are one wake-up); once more after stop() for what is still queued.
+  template <class Drain>
+  void serve(sem_t& sem, std::int64_t period_ns, Drain drain_fn) {
     while (running.load(std::memory_order_acquire)) {
       timespec deadline{};
       clock_gettime(CLOCK_MONOTONIC, &deadline);
-      deadline.tv_nsec += poll_ns;
+      deadline.tv_nsec += period_ns;
       while (deadline.tv_nsec >= 1'000'000'000) {
         deadline.tv_nsec -= 1'000'000'000;
         ++deadline.tv_sec;
       }
-      (void)sem_clockwait(&wake, CLOCK_MONOTONIC, &deadline);
-      while (sem_trywait(&wake) == 0) {
+      (void)sem_clockwait(&sem, CLOCK_MONOTONIC, &deadline);
+      while (sem_trywait(&sem) == 0) {
       }
-      drain();
+      drain_fn();
     }
-    drain();
+    drain_fn();
   }
 
   PublishConfig config;
@@ -346,6 +408,7 @@ struct Publisher::Impl {
   Channel<SurfaceSlot> surface;
   Channel<ForceSlot> force;
   Channel<PoseSlot> pose;
+  Channel<ToolSlot> tool;
   Channel<HealthSlot> health;
   Channel<ImageSlot> image;
   Counters model_counters;
@@ -358,8 +421,13 @@ struct Publisher::Impl {
   std::int64_t last_match_refresh_ns = 0;
   std::int64_t poll_ns = 10'000'000;
   sem_t wake{};
+  sem_t image_wake{};
   std::atomic<bool> running{false};
   std::thread thread;
+  std::thread encoder;  // CameraImage, when enabled
+  std::atomic<bool> encoder_nice_applied{false};
+  std::atomic<std::uint64_t> image_encoded{0}, image_bytes{0}, image_encode_ns{0}, image_size{0};
+  std::atomic<std::int64_t> image_encode_max_ns{0};
 };
 
 Publisher::Publisher(const PublishConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -369,12 +437,15 @@ Publisher::~Publisher() { stop(); }
 void Publisher::start() {
   if (impl_->running.exchange(true)) return;
   impl_->thread = std::thread([this] { impl_->run(); });
+  if (impl_->config.camera_image) impl_->encoder = std::thread([this] { impl_->encode_loop(); });
 }
 
 void Publisher::stop() {
   if (!impl_->running.exchange(false)) return;
   impl_->wake_up();
+  (void)sem_post(&impl_->image_wake);
   if (impl_->thread.joinable()) impl_->thread.join();
+  if (impl_->encoder.joinable()) impl_->encoder.join();
 }
 
 const PublishConfig& Publisher::config() const noexcept { return impl_->config; }
@@ -482,13 +553,22 @@ bool Publisher::try_submit(const ForceLevelView& v) noexcept {
 bool Publisher::try_submit(const CameraPoseView& v) noexcept {
   return impl_->submit(impl_->pose, [&](PoseSlot& slot) {
     auto& s = slot.s;
-    s.frame_seq = v.frame_seq;
-    s.capture_ns = v.capture_ns;
-    s.valid = v.valid;
-    for (std::size_t k = 0; k < 3; ++k) s.translation_m[k] = v.translation_m[k];
-    for (std::size_t k = 0; k < 4; ++k) s.rotation_xyzw[k] = v.rotation_xyzw[k];
+    copy_stamped_pose(s, v);
     s.markers_seen = v.markers_seen;
     s.reprojection_error_px = v.reprojection_error_px;
+  });
+}
+
+bool Publisher::try_submit(const ToolPoseView& v) noexcept {
+  return impl_->submit(impl_->tool, [&](ToolSlot& slot) {
+    auto& s = slot.s;
+    copy_stamped_pose(s, v);
+    s.model_id = v.model_id;
+    s.tip_radius_m = v.shape.tip_radius_m;
+    s.edge_radius_m = v.shape.edge_radius_m;
+    s.head_length_m = v.shape.head_length_m;
+    s.shaft_radius_m = v.shape.shaft_radius_m;
+    s.shaft_length_m = v.shape.shaft_length_m;
   });
 }
 
@@ -538,15 +618,18 @@ bool Publisher::try_submit(const CameraImageView& v) noexcept {
     impl_->image.counters.bump(impl_->image.counters.dropped_too_large);
     return false;
   }
-  return impl_->submit(impl_->image, [&](ImageSlot& slot) {
-    for (std::uint32_t r = 0; r < v.height; ++r) {
-      std::memcpy(slot.bgr.data() + r * row, v.bgr.data() + std::size_t{r} * v.stride_bytes, row);
-    }
-    slot.s.frame_seq = v.frame_seq;
-    slot.s.capture_ns = v.capture_ns;
-    slot.s.width = v.width;
-    slot.s.height = v.height;
-  });
+  return impl_->submit(
+      impl_->image,
+      [&](ImageSlot& slot) {
+        for (std::uint32_t r = 0; r < v.height; ++r) {
+          std::memcpy(slot.bgr.data() + r * row, v.bgr.data() + std::size_t{r} * v.stride_bytes, row);
+        }
+        slot.s.frame_seq = v.frame_seq;
+        slot.s.capture_ns = v.capture_ns;
+        slot.s.width = v.width;
+        slot.s.height = v.height;
+      },
+      impl_->image_wake);
 }
 
 void Publisher::assert_liveliness() noexcept {
@@ -557,6 +640,15 @@ PublisherStatus Publisher::status() const noexcept {
   PublisherStatus st;
   for (int k = 0; k < kTopicCount; ++k) st.writers[k] = impl_->status_of(static_cast<TopicKind>(k));
   st.liveliness_assertions = impl_->liveliness_assertions.load(std::memory_order_relaxed);
+  auto& im = st.camera_image;
+  im.encoded = impl_->image_encoded.load(std::memory_order_relaxed);
+  im.bytes = impl_->image_bytes.load(std::memory_order_relaxed);
+  im.encode_ns = impl_->image_encode_ns.load(std::memory_order_relaxed);
+  im.encode_max_ns = impl_->image_encode_max_ns.load(std::memory_order_relaxed);
+  const std::uint64_t size = impl_->image_size.load(std::memory_order_relaxed);
+  im.width = static_cast<std::uint32_t>(size >> 32);
+  im.height = static_cast<std::uint32_t>(size & 0xFFFFFFFFU);
+  im.encoder_nice = impl_->encoder_nice_applied.load() ? kEncoderNice : 0;
   return st;
 }
 

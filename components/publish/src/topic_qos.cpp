@@ -13,6 +13,7 @@ const char* topic_name(TopicKind kind) {
     case TopicKind::kNodeHealth: return topics::kNodeHealth;
     case TopicKind::kCameraImage: return topics::kCameraImage;
     case TopicKind::kCameraCalibration: return topics::kCameraCalibration;
+    case TopicKind::kToolPose: return topics::kToolPose;
   }
   return "";
 }
@@ -26,6 +27,7 @@ const dds_topic_descriptor_t* topic_type(TopicKind kind) {
     case TopicKind::kNodeHealth: return &tissuetrack_v1_NodeHealth_desc;
     case TopicKind::kCameraImage: return &tissuetrack_v1_CameraImage_desc;
     case TopicKind::kCameraCalibration: return &tissuetrack_v1_CameraCalibration_desc;
+    case TopicKind::kToolPose: return &tissuetrack_v1_ToolPose_desc;
   }
   return nullptr;
 }
@@ -48,6 +50,7 @@ Qos common(TopicKind kind, const PublishConfig& c, bool writer) {
       q.liveliness_manual_by_topic(writer ? c.liveliness_lease_ns : DDS_INFINITY);
       break;
     case TopicKind::kCameraPose:
+    case TopicKind::kToolPose:
       q.reliable(c.max_blocking_ns).volatile_durability();
       break;
     case TopicKind::kNodeHealth:

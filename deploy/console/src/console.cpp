@@ -177,7 +177,7 @@ class Console {
       if (t >= end) break;
       const std::int64_t next_render = t + render_period;
       draw(t, t >= next_png);
-      if (t >= next_png) next_png = t + 1'000'000'000;
+      if (t >= next_png) next_png = t + static_cast<std::int64_t>(1e9 / std::clamp(opts_.png_hz, 0.1, 10.0));
       if (t >= next_status) {
         next_status = t + (tty_ ? 200'000'000 : 1'000'000'000);
         print_status();
@@ -337,6 +337,9 @@ class Console {
         have_pose_ = true;
         recent_poses_[recent_pose_next_++ % recent_poses_.size()] = pose_;  // to find an image's own pose
         break;
+      case TopicKind::kToolPose:
+        recent_tools_[recent_tool_next_++ % recent_tools_.size()] = *static_cast<const tissuetrack_v1_ToolPose*>(p);
+        break;
       case TopicKind::kCameraCalibration:
         calibration_ = *static_cast<const tissuetrack_v1_CameraCalibration*>(p);
         event("calibration_received", std::to_string(calibration_->width_px) + "x" + std::to_string(calibration_->height_px));
@@ -444,9 +447,15 @@ class Console {
       // are kept when images come seldom (camera_image.every_n_frames).
       if (camera_recent && (!image_projection_ || image_projection_seq_ != ui_camera_seq_)) {
         image_projection_ = projection_of_image(ui_camera_seq_, camera_.size());
-        if (image_projection_) image_projection_seq_ = ui_camera_seq_;
+        if (image_projection_) {
+          image_projection_seq_ = ui_camera_seq_;
+          image_tool_ = tool_of_frame(ui_camera_seq_);  // the tool where it was in that image
+        }
       }
       frozen_projection_ = camera_recent && image_projection_seq_ == ui_camera_seq_ ? image_projection_ : std::nullopt;
+      frozen_image_tool_ = frozen_projection_ ? image_tool_ : std::nullopt;
+      // The shaded view shows the surface of frame surface_seq_: the tool of that frame with it.
+      frozen_view_tool_ = tool_of_frame(surface_seq_);
       if (model_generation_ != scale_generation_) {
         scale_generation_ = model_generation_;
         scale_.reset();
@@ -462,6 +471,8 @@ class Console {
     in.surface_stale = surface_stale_;
     in.camera = frozen_camera_;
     in.projection = frozen_projection_;
+    in.tool_on_camera = frozen_image_tool_;
+    in.tool_in_view = frozen_view_tool_;
     in.scale_max_m = scale_.max_m();
     in.scale_tick_m = scale_.tick_m();
     in.camera_view = camera_view_;
@@ -509,19 +520,40 @@ class Console {
       }
     }
     if (pose == nullptr) return std::nullopt;
-    const auto affine = [](const double* t, const double* xyzw) {
-      const cv::Quatd q(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
-      return cv::Affine3d(q.toRotMat3x3(), cv::Vec3d(t[0], t[1], t[2]));
-    };
     CameraProjection proj;
     proj.image_size = cv::Size(static_cast<int>(c.width_px), static_cast<int>(c.height_px));  // of the intrinsics
     proj.camera_matrix = cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
     for (int k = 0; k < 5; ++k) proj.distortion[k] = c.distortion[k];
-    const cv::Affine3d T_board_camera = affine(pose->translation_m, pose->rotation_xyzw);
-    const cv::Affine3d T_board_model = affine(c.board_model_translation_m, c.board_model_rotation_xyzw);
+    const cv::Affine3d T_board_camera = pose_affine(pose->translation_m, pose->rotation_xyzw);
+    const cv::Affine3d T_board_model = pose_affine(c.board_model_translation_m, c.board_model_rotation_xyzw);
     proj.T_camera_model = T_board_camera.inv() * T_board_model;
     proj.max_view_radius2 = max_view_radius2(proj);
     return proj;
+  }
+
+  // The robot's tool of frame `seq` (under the state lock), newest first as for the camera pose;
+  // nothing when that frame has none, its pose is not valid, or it is placed on another model.
+  std::optional<ToolView> tool_of_frame(std::uint64_t seq) const {
+    for (std::size_t back = 1; back <= recent_tools_.size() && back <= recent_tool_next_; ++back) {
+      const auto& t = recent_tools_[(recent_tool_next_ - back) % recent_tools_.size()];
+      if (t.frame_seq != seq) continue;
+      if (!t.valid || t.model_id != model_id_ || !(t.tip_radius_m > 0.0F)) return std::nullopt;
+      ToolView v;
+      v.T_model_tool = pose_affine(t.translation_m, t.rotation_xyzw);
+      v.tip_radius_m = t.tip_radius_m;
+      v.edge_radius_m = t.edge_radius_m;
+      v.head_length_m = t.head_length_m;
+      v.shaft_radius_m = t.shaft_radius_m;
+      v.shaft_length_m = t.shaft_length_m;
+      v.frame_seq = t.frame_seq;
+      return v;
+    }
+    return std::nullopt;
+  }
+
+  static cv::Affine3d pose_affine(const double* t, const double* xyzw) {
+    const cv::Quatd q(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+    return cv::Affine3d(q.toRotMat3x3(), cv::Vec3d(t[0], t[1], t[2]));
   }
 
   // UI thread, outside the state lock: what takes milliseconds or reads a file.
@@ -665,6 +697,13 @@ class Console {
     j["pose"] = {{"frame_seq", pose_.frame_seq}, {"valid", pose_.valid}, {"tx", pose_.translation_m[0]},
                  {"ty", pose_.translation_m[1]}, {"tz", pose_.translation_m[2]}, {"qw", pose_.rotation_xyzw[3]},
                  {"markers", pose_.markers_seen}};
+    if (recent_tool_next_ > 0) {
+      const auto& t = recent_tools_[(recent_tool_next_ - 1) % recent_tools_.size()];
+      j["tool"] = {{"frame_seq", t.frame_seq}, {"valid", t.valid}, {"model_id", t.model_id}, {"tx", t.translation_m[0]},
+                   {"ty", t.translation_m[1]}, {"tz", t.translation_m[2]}, {"tip_radius_m", t.tip_radius_m}};
+    } else {
+      j["tool"] = nullptr;
+    }
     j["health"] = {{"state", health_state_}, {"node", node_name_}, {"tasks", health_tasks_}, {"realtime", health_rt_},
                    {"writers", writers_}};
     j["latency_ms"] = {{"force_p50", percentile(force_latency_ms_, 0.5)}, {"force_p99", percentile(force_latency_ms_, 0.99)},
@@ -732,6 +771,8 @@ class Console {
   std::optional<tissuetrack_v1_CameraCalibration> calibration_;        // shared
   std::array<tissuetrack_v1_CameraPose, 64> recent_poses_{};           // shared, about two seconds of poses
   std::size_t recent_pose_next_ = 0;
+  std::array<tissuetrack_v1_ToolPose, 64> recent_tools_{};             // shared, as the camera poses
+  std::size_t recent_tool_next_ = 0;
   std::vector<double> force_latency_ms_, surface_latency_ms_;
   // The UI thread's own state.
   SurfaceRenderer renderer_copy_;
@@ -741,6 +782,8 @@ class Console {
   std::optional<CameraProjection> frozen_projection_;
   std::optional<CameraProjection> image_projection_;  // of the image with frame image_projection_seq_
   std::uint64_t image_projection_seq_ = 0;
+  std::optional<ToolView> image_tool_;         // the tool of frame image_projection_seq_
+  std::optional<ToolView> frozen_image_tool_, frozen_view_tool_;
   bool surface_stale_ = true;
   DisplacementScale scale_;
   std::uint64_t scale_generation_ = 0;

@@ -1,6 +1,7 @@
 #include "tissuetrack/console/render.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -93,7 +94,7 @@ class Painter {
     for (const auto& l : fit.lines) content += (content.empty() ? "" : " ") + l;
     f_.boxes.push_back({name, drawn, true, content});
   }
-  void box(const std::string& name, cv::Rect r) { f_.boxes.push_back({name, r, false, ""}); }
+  void box(const std::string& name, cv::Rect r, const std::string& content = "") { f_.boxes.push_back({name, r, false, content}); }
   cv::Mat& image() { return f_.image; }
 
  private:
@@ -229,6 +230,97 @@ void grey_out(cv::Mat& img, cv::Rect r) {
   cv::addWeighted(roi, 0.35, cv::Mat(roi.size(), roi.type(), cv::Scalar(60, 60, 60)), 0.65, 0.0, roi);
 }
 
+
+// A point in the camera frame that lands in the image: in front of the lens and within the radius
+// beyond which distortion would fold it back (CameraProjection::max_view_radius2).
+bool in_camera_view(const CameraProjection& cam, const cv::Vec3d& c) {
+  constexpr double kNearM = 1e-3;
+  return c[2] > kNearM && (c[0] * c[0] + c[1] * c[1]) / (c[2] * c[2]) <= cam.max_view_radius2;
+}
+
+// The instrument as a closed surface of revolution in the model frame, outward faces CCW: the flat
+// tip, its rounded rim, the head, the step to the shaft, the shaft in rings (so the part of a long
+// shaft in view is drawn when its far end is not) and its top.
+struct ToolMesh {
+  std::vector<cv::Vec3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+ToolMesh tool_mesh(const ToolView& t) {
+  const double r = std::max(t.tip_radius_m, 1e-4);
+  const double e = std::clamp(t.edge_radius_m, 0.0, r);
+  const double head = std::max(t.head_length_m, e);
+  const double rs = std::clamp(t.shaft_radius_m, 0.0, r);
+  std::vector<cv::Vec2d> profile{{0.0, 0.0}};  // (radius, height) from the tip's centre up
+  constexpr int kRim = 4, kShaftRings = 12, kSegments = 24;
+  for (int i = 0; i <= kRim; ++i) {
+    const double a = 0.5 * CV_PI * i / kRim;
+    profile.emplace_back(r - e + e * std::sin(a), e - e * std::cos(a));
+  }
+  profile.emplace_back(r, head);
+  if (rs > 0.0 && t.shaft_length_m > 0.0) {
+    profile.emplace_back(rs, head);
+    for (int i = 1; i <= kShaftRings; ++i) profile.emplace_back(rs, head + t.shaft_length_m * i / kShaftRings);
+  }
+  profile.emplace_back(0.0, profile.back()[1]);
+  ToolMesh m;
+  for (const auto& p : profile) {
+    for (int j = 0; j < kSegments; ++j) {
+      const double phi = 2.0 * CV_PI * j / kSegments;
+      m.vertices.push_back(t.T_model_tool * cv::Vec3d(p[0] * std::cos(phi), p[0] * std::sin(phi), p[1]));
+    }
+  }
+  for (int i = 0; i + 1 < static_cast<int>(profile.size()); ++i) {
+    for (int j = 0; j < kSegments; ++j) {
+      const int a = i * kSegments + j, b = i * kSegments + (j + 1) % kSegments;
+      const int c = b + kSegments, d = a + kSegments;
+      m.triangles.push_back({a, b, c});
+      m.triangles.push_back({a, c, d});
+    }
+  }
+  return m;
+}
+
+// The tool's faces that look at the eye, far first, Lambert-shaded in steel grey, blended over
+// `roi` with `opacity` and outlined. `eye`: vertices in the eye's frame (x right, y down, z away);
+// `perspective`: the eye is at the origin (a camera), else it looks along +z (the shaded view).
+// `px`: where the vertices land in `roi`; `shown`: the vertices that may be drawn. Returns the
+// drawn pixels' bounding box in `roi`.
+cv::Rect draw_tool_faces(cv::Mat& roi, const ToolMesh& mesh, const std::vector<cv::Vec3d>& eye,
+                         const std::vector<cv::Point>& px, const std::vector<std::uint8_t>& shown, bool perspective,
+                         double opacity) {
+  std::vector<std::pair<double, std::size_t>> faces;
+  std::vector<double> shade(mesh.triangles.size(), 0.0);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& [a, b, c] = mesh.triangles[t];
+    if (!shown[a] || !shown[b] || !shown[c]) continue;
+    const cv::Vec3d n = (eye[b] - eye[a]).cross(eye[c] - eye[a]);
+    const cv::Vec3d look = perspective ? eye[a] : cv::Vec3d(0, 0, 1);
+    const double nn = cv::norm(n) * cv::norm(look);
+    if (nn <= 0.0 || n.dot(look) >= 0.0) continue;  // degenerate or facing away
+    shade[t] = -n.dot(look) / nn;
+    faces.emplace_back(eye[a][2] + eye[b][2] + eye[c][2], t);
+  }
+  if (faces.empty()) return {};
+  std::sort(faces.begin(), faces.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  cv::Mat layer = roi.clone();
+  cv::Mat mask(roi.size(), CV_8UC1, cv::Scalar(0));
+  for (const auto& [depth, t] : faces) {
+    (void)depth;
+    const auto& [a, b, c] = mesh.triangles[t];
+    const cv::Point p[3] = {px[a], px[b], px[c]};
+    cv::fillConvexPoly(layer, p, 3, kToolBgr * (0.5 + 0.5 * shade[t]), cv::LINE_AA);
+    cv::fillConvexPoly(mask, p, 3, cv::Scalar(255));
+  }
+  cv::Mat blended;
+  cv::addWeighted(layer, opacity, roi, 1.0 - opacity, 0.0, blended);
+  blended.copyTo(roi, mask);
+  std::vector<std::vector<cv::Point>> outline;
+  cv::findContours(mask, outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::polylines(roi, outline, true, cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
+  return cv::boundingRect(mask);
+}
+
 }  // namespace
 
 const ElementBox* RenderedFrame::find(const std::string& name) const {
@@ -282,17 +374,18 @@ bool SurfaceRenderer::matches(std::span<const float> pos, std::span<const float>
   return has_model() && pos.size() == 3 * vertices_ && disp.size() == vertices_;
 }
 
+cv::Point3f SurfaceRenderer::to_view(cv::Rect area, const cv::Vec3f& p) const {
+  const float scale = 0.46F * static_cast<float>(std::min(area.width, area.height)) / extent_;
+  const cv::Vec3f q = view_ * (p - centre_);
+  return {0.5F * static_cast<float>(area.width) + scale * q[0], 0.5F * static_cast<float>(area.height) + scale * q[1],
+          scale * q[2]};
+}
+
 void SurfaceRenderer::draw(cv::Mat& img, cv::Rect area, std::span<const float> pos, std::span<const float> disp,
                            double scale_max_m, bool colour_displacement) const {
   const std::size_t n = vertices_;
-  const float scale = 0.46F * static_cast<float>(std::min(area.width, area.height)) / extent_;
-  const float cx = static_cast<float>(area.x) + 0.5F * static_cast<float>(area.width);
-  const float cy = static_cast<float>(area.y) + 0.5F * static_cast<float>(area.height);
-  std::vector<cv::Point3f> v(n);  // x right, y down, z depth away from the eye
-  for (std::size_t i = 0; i < n; ++i) {
-    const cv::Vec3f q = view_ * (cv::Vec3f(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]) - centre_);
-    v[i] = {q[0], q[1], q[2]};
-  }
+  std::vector<cv::Point3f> v(n);  // in the area: x right, y down, z depth away from the eye (pixels)
+  for (std::size_t i = 0; i < n; ++i) v[i] = to_view(area, cv::Vec3f(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]));
   const std::size_t nt = triangles_.size() / 3;
   std::vector<std::uint32_t> order(nt);
   std::iota(order.begin(), order.end(), 0U);
@@ -313,10 +406,9 @@ void SurfaceRenderer::draw(cv::Mat& img, cv::Rect area, std::span<const float> p
     const double shade = 0.3 + 0.7 * static_cast<double>(lambert);
     const double u = (disp[a] + disp[b] + disp[c]) / (3.0 * scale_max_m);
     const cv::Scalar base = colour_displacement ? viridis_at(u) : tissue;
-    const cv::Point pts[3] = {
-        cv::Point(static_cast<int>(cx + scale * v[a].x) - area.x, static_cast<int>(cy + scale * v[a].y) - area.y),
-        cv::Point(static_cast<int>(cx + scale * v[b].x) - area.x, static_cast<int>(cy + scale * v[b].y) - area.y),
-        cv::Point(static_cast<int>(cx + scale * v[c].x) - area.x, static_cast<int>(cy + scale * v[c].y) - area.y)};
+    const cv::Point pts[3] = {cv::Point(static_cast<int>(v[a].x), static_cast<int>(v[a].y)),
+                              cv::Point(static_cast<int>(v[b].x), static_cast<int>(v[b].y)),
+                              cv::Point(static_cast<int>(v[c].x), static_cast<int>(v[c].y))};
     cv::fillConvexPoly(roi, pts, 3, base * shade, cv::LINE_AA);
   }
 }
@@ -335,8 +427,6 @@ void SurfaceRenderer::draw_over_camera(cv::Mat& img, cv::Rect image_rect, const 
                                        std::span<const float> pos, std::span<const float> disp, double scale_max_m) const {
   const std::size_t n = vertices_;
   if (n == 0 || cam.image_size.width <= 0 || image_rect.width <= 0) return;
-  const double max_radius2 = cam.max_view_radius2;
-  constexpr double kNearM = 1e-3;
   std::vector<cv::Point3d> model(n);
   std::vector<cv::Point3d> in_camera(n);
   std::vector<std::uint8_t> in_view(n, 0);
@@ -344,7 +434,7 @@ void SurfaceRenderer::draw_over_camera(cv::Mat& img, cv::Rect image_rect, const 
     model[i] = {pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]};
     const cv::Vec3d c = cam.T_camera_model * cv::Vec3d(model[i].x, model[i].y, model[i].z);
     in_camera[i] = {c[0], c[1], c[2]};
-    in_view[i] = c[2] > kNearM && (c[0] * c[0] + c[1] * c[1]) / (c[2] * c[2]) <= max_radius2;
+    in_view[i] = in_camera_view(cam, c);
   }
   std::vector<cv::Point2d> px;
   cv::projectPoints(model, cv::Mat(cam.T_camera_model.rvec()), cv::Mat(cam.T_camera_model.translation()),
@@ -380,6 +470,50 @@ void SurfaceRenderer::draw_over_camera(cv::Mat& img, cv::Rect image_rect, const 
   cv::addWeighted(layer, 0.55, roi, 0.45, 0.0, roi);
 }
 
+cv::Rect SurfaceRenderer::draw_tool(cv::Mat& img, cv::Rect area, const ToolView& tool) const {
+  if (!has_model()) return {};
+  const ToolMesh mesh = tool_mesh(tool);
+  std::vector<cv::Vec3d> eye;
+  std::vector<cv::Point> px;
+  for (const auto& v : mesh.vertices) {
+    const cv::Point3f q = to_view(area, cv::Vec3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])));
+    eye.emplace_back(q.x, q.y, q.z);
+    const float limit = 4.0F * static_cast<float>(std::max(area.width, area.height));  // a long shaft leaves the area
+    px.emplace_back(static_cast<int>(std::clamp(q.x, -limit, limit)), static_cast<int>(std::clamp(q.y, -limit, limit)));
+  }
+  cv::Mat roi = img(area);
+  const cv::Rect r = draw_tool_faces(roi, mesh, eye, px, std::vector<std::uint8_t>(eye.size(), 1), false, kToolOpacityInView);
+  return r.empty() ? r : r + area.tl();
+}
+
+cv::Rect draw_tool_over_camera(cv::Mat& img, cv::Rect image_rect, const CameraProjection& cam, const ToolView& tool) {
+  if (cam.image_size.width <= 0 || image_rect.width <= 0) return {};
+  const ToolMesh mesh = tool_mesh(tool);
+  const std::size_t n = mesh.vertices.size();
+  std::vector<cv::Vec3d> eye(n);
+  std::vector<std::uint8_t> shown(n, 0);
+  std::vector<cv::Point3d> model(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Vec3d& v = mesh.vertices[i];
+    model[i] = {v[0], v[1], v[2]};
+    eye[i] = cam.T_camera_model * v;
+    shown[i] = in_camera_view(cam, eye[i]);
+  }
+  std::vector<cv::Point2d> projected;
+  cv::projectPoints(model, cv::Mat(cam.T_camera_model.rvec()), cv::Mat(cam.T_camera_model.translation()), cam.camera_matrix,
+                    cam.distortion, projected);
+  const double s = static_cast<double>(image_rect.width) / cam.image_size.width;
+  const double limit = 4.0 * std::max(image_rect.width, image_rect.height);
+  std::vector<cv::Point> px(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    px[i] = cv::Point(static_cast<int>(std::lround(std::clamp(projected[i].x * s, -limit, limit))),
+                      static_cast<int>(std::lround(std::clamp(projected[i].y * s, -limit, limit))));
+  }
+  cv::Mat roi = img(image_rect);
+  const cv::Rect r = draw_tool_faces(roi, mesh, eye, px, shown, true, kToolOpacityOnCamera);
+  return r.empty() ? r : r + image_rect.tl();
+}
+
 RenderedFrame render_console(cv::Size canvas, const SurfaceRenderer& surface, const ConsoleInput& in) {
   RenderedFrame f;
   f.image = cv::Mat(canvas, CV_8UC3, kBackground);
@@ -398,12 +532,20 @@ RenderedFrame render_console(cv::Size canvas, const SurfaceRenderer& surface, co
       surface.draw_over_camera(img, at, *in.projection, in.positions_m, in.displacement_m, in.scale_max_m);
       p.box("surface_on_camera", at);
     }
+    if (in.projection && in.tool_on_camera) {
+      const cv::Rect t = draw_tool_over_camera(img, at, *in.projection, *in.tool_on_camera);
+      if (!t.empty()) p.box("tool_on_camera", t, "frame " + std::to_string(in.tool_on_camera->frame_seq));
+    }
     surface_area = l.inset;
     cv::rectangle(img, l.inset, kBackground, cv::FILLED);
   }
   if (drawable) {
     surface.draw(img, surface_area, in.positions_m, in.displacement_m, in.scale_max_m, in.colour_displacement);
     p.box("surface", surface_area);
+    if (in.tool_in_view) {
+      const cv::Rect t = surface.draw_tool(img, surface_area, *in.tool_in_view);
+      if (!t.empty()) p.box("tool", t, "frame " + std::to_string(in.tool_in_view->frame_seq));
+    }
     if (in.surface_stale) {
       grey_out(img, surface_area);
       p.text("surface_stale", "surface STALE", surface_area, text_scale_for(surface_area.height / 6), {255, 255, 255}, true);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -162,6 +163,80 @@ TEST_F(ConsoleRender, TheCameraImageIsTheViewWithTheSurfaceBesideIt) {
   EXPECT_LT(f.find("surface")->rect.area(), camera->rect.area());
   in.camera_view = false;  // the 'v' key: the shaded surface fills the view
   EXPECT_EQ(render_console({1280, 720}, surface, in).find("camera"), nullptr);
+}
+
+// A 160x120 camera 0.3 m above the patch looking down (180 degrees about x), fx = fy = 200 px.
+CameraProjection camera_above() {
+  CameraProjection c;
+  c.image_size = {160, 120};
+  c.camera_matrix = cv::Matx33d(200, 0, 80, 0, 200, 60, 0, 0, 1);
+  c.T_camera_model = cv::Affine3d(cv::Matx33d(1, 0, 0, 0, -1, 0, 0, 0, -1), cv::Vec3d(0, 0, 0.3));
+  c.max_view_radius2 = max_view_radius2(c);
+  return c;
+}
+
+// The indenter upright with its tip at (0.02, 0, 0) of the model.
+ToolView upright_tool() {
+  ToolView t;
+  t.T_model_tool = cv::Affine3d(cv::Matx33d::eye(), cv::Vec3d(0.02, 0.0, 0.0));
+  t.tip_radius_m = 0.0075;
+  t.edge_radius_m = 0.003;
+  t.head_length_m = 0.03;
+  t.shaft_radius_m = 0.003;
+  t.shaft_length_m = 0.15;
+  t.frame_seq = 42;
+  return t;
+}
+
+bool steel_grey(const cv::Scalar& c) {
+  const double hi = std::max({c[0], c[1], c[2]}), lo = std::min({c[0], c[1], c[2]});
+  return hi - lo < 40.0 && (c[0] + c[1] + c[2]) / 3.0 > 60.0;
+}
+
+TEST_F(ConsoleRender, TheToolIsDrawnOverTheCameraImageWhereItsPoseIs) {
+  ConsoleInput in = fresh_input(p, 2, h);
+  in.camera = cv::Mat(120, 160, CV_8UC3, cv::Scalar(200, 40, 160));
+  in.projection = camera_above();
+  in.tool_on_camera = upright_tool();
+  for (const bool colours : {true, false}) {  // the 'o' key turns the displacement colours off, not the tool
+    in.colour_displacement = colours;
+    const RenderedFrame f = render_console({1280, 720}, surface, in);
+    const ElementBox* camera = f.find("camera");
+    const ElementBox* tool = f.find("tool_on_camera");
+    ASSERT_NE(camera, nullptr);
+    ASSERT_NE(tool, nullptr) << "colours " << colours;
+    EXPECT_EQ(tool->content, "frame 42");
+    // Its axis just above the head, (0.02, 0, 0.032) of the model: 0.268 m from the camera.
+    const double s = camera->rect.width / 160.0;
+    const cv::Point axis{camera->rect.x + static_cast<int>(std::lround((80.0 + 200.0 * 0.02 / 0.268) * s)),
+                         camera->rect.y + static_cast<int>(std::lround(60.0 * s))};
+    EXPECT_TRUE(tool->rect.contains(axis)) << tool->rect << " " << axis;
+    EXPECT_TRUE(steel_grey(cv::mean(f.image(cv::Rect(axis.x - 2, axis.y - 2, 5, 5))))) << cv::mean(f.image(cv::Rect(axis.x - 2, axis.y - 2, 5, 5)));
+    // Its footprint: the 15 mm head is about 11 image px across; 20 mm beside the axis it is not there.
+    const cv::Point beside{axis.x, axis.y + static_cast<int>(std::lround(200.0 * 0.02 / 0.3 * s))};
+    EXPECT_FALSE(steel_grey(cv::mean(f.image(cv::Rect(beside.x - 2, beside.y - 2, 5, 5)))));
+    // Nothing of it left of the head's edge (x = 0.0125 m, u about 88): the shaft leans away, to the
+    // right, in perspective towards the camera's side.
+    EXPECT_GE(tool->rect.x, camera->rect.x + static_cast<int>(86.0 * s));
+  }
+  in.tool_on_camera.reset();  // no pose, or one that is not valid: no tool
+  const RenderedFrame none = render_console({1280, 720}, surface, in);
+  EXPECT_EQ(none.find("tool_on_camera"), nullptr);
+}
+
+TEST_F(ConsoleRender, TheToolIsInTheShadedViewWithoutAnImage) {
+  ConsoleInput in = fresh_input(p, 2, h);
+  in.tool_in_view = upright_tool();
+  in.tool_in_view->T_model_tool = cv::Affine3d(cv::Matx33d::eye(), cv::Vec3d(0.0, 0.0, -0.011));  // in the dent
+  const RenderedFrame f = render_console({1280, 720}, surface, in);
+  const ElementBox* tool = f.find("tool");
+  const ElementBox* view = f.find("surface");
+  ASSERT_NE(tool, nullptr);
+  ASSERT_NE(view, nullptr);
+  EXPECT_EQ(tool->rect & view->rect, tool->rect);
+  EXPECT_GT(tool->rect.area(), 400);
+  in.tool_in_view.reset();
+  EXPECT_EQ(render_console({1280, 720}, surface, in).find("tool"), nullptr);
 }
 
 TEST_F(ConsoleRender, TheLegendNamesTheScaleInMillimetres) {

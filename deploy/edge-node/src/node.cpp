@@ -36,6 +36,9 @@ namespace tt::edge_node {
 
 namespace {
 
+// model_id of the SurfaceModel the node publishes (and of everything placed on it).
+constexpr std::uint32_t kPublishedModelId = 1;
+
 // How long before its capture tick a replayed or simulated frame is due (live and fast mode alike).
 constexpr std::int64_t kFrameLeadNs = 1'000'000;
 
@@ -105,6 +108,7 @@ class Node {
   pose::BoardSpec board_;
   frame::CameraIntrinsics intr_;
   tracking::TrackerConfig track_cfg_;  // vision.yaml, as `tissuetrack track` reads it
+  std::optional<recording::ToolGeometry> tool_geometry_;  // the instrument of the kinematic tool pose, if known
   std::unique_ptr<rt::Clock> clock_;
   rt::ManualClock* manual_ = nullptr;
   std::unique_ptr<rt::Scheduler> sched_;
@@ -193,7 +197,7 @@ void Node::start_publisher(std::size_t triangles) {
     pc.frame_period_ns = frame_period_ns_;
     pub_ = std::make_unique<publish::Publisher>(pc);
     publish::SurfaceModelView smv;
-    smv.model_id = 1;
+    smv.model_id = kPublishedModelId;
     smv.name = model_.id;
     smv.rest_positions_m = surface_rest_;
     smv.triangles = surface_triangles_;
@@ -259,6 +263,7 @@ void Node::configure() {
   // what a live source that knows it says (after open_source below).
   const auto use_tool = [this](const recording::ToolGeometry& g) {
     track_cfg_.tool = {g.diameter_m, g.edge_radius_m, g.head_length_m};
+    tool_geometry_ = g;
   };
   if (!rec_dir_.empty()) {
     if (const auto kin = recording::read_tool_kinematics(rec_dir_)) use_tool(kin->geometry);
@@ -338,6 +343,12 @@ void Node::configure() {
 
   if (cfg_.dds) start_publisher(tris.size());
   vision_.set_publisher(pub_.get());
+  if (tool_geometry_) {
+    const auto& g = *tool_geometry_;
+    vision_.set_tool({static_cast<float>(g.diameter_m / 2), static_cast<float>(g.edge_radius_m), static_cast<float>(g.head_length_m),
+                      static_cast<float>(g.shaft_diameter_m / 2), static_cast<float>(g.shaft_length_m)},
+                     kPublishedModelId, board_.T_board_model);
+  }
   fem_.set_publisher(pub_.get());
   labelling_.set_publisher(pub_.get());
   health_.set_publisher(pub_.get());
@@ -570,6 +581,17 @@ void Node::gather_figures(std::int64_t end_ns, std::chrono::steady_clock::time_p
     for (const auto& w : ps.writers) {
       rep_.dds_written += w.written;
       rep_.dds_dropped += w.dropped();
+    }
+    const publish::ImageEncoderStatus& im = ps.camera_image;
+    auto& ci = rep_.camera_images;
+    ci.sent = ps.of(publish::TopicKind::kCameraImage).written;
+    ci.width = im.width;
+    ci.height = im.height;
+    ci.encoder_nice = im.encoder_nice;
+    if (im.encoded > 0) {
+      ci.mean_bytes = static_cast<double>(im.bytes) / static_cast<double>(im.encoded);
+      ci.encode_mean_ms = ms(static_cast<std::int64_t>(im.encode_ns / im.encoded));
+      ci.encode_max_ms = ms(im.encode_max_ns);
     }
   }
   if (labelling_.records_lost() > 0) {

@@ -51,7 +51,11 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
                             : Json(nullptr);
   j["force"] = {{"trusted", r.force.trusted}, {"safe", r.force.safe}, {"fem_invalid", r.force.fem_invalid},
                 {"no_targets", r.force.no_targets}, {"unsettled", r.force.unsettled}, {"refused", r.force.refused}};
-  j["dds"] = {{"enabled", r.dds}, {"written", r.dds_written}, {"dropped", r.dds_dropped}};
+  const auto& ci = r.camera_images;
+  j["dds"] = {{"enabled", r.dds}, {"written", r.dds_written}, {"dropped", r.dds_dropped},
+              {"camera_images", {{"sent", ci.sent}, {"width", ci.width}, {"height", ci.height}, {"mean_bytes", ci.mean_bytes},
+                                 {"encode_mean_ms", ci.encode_mean_ms}, {"encode_max_ms", ci.encode_max_ms},
+                                 {"encoder_nice", ci.encoder_nice}}}};
   j["rt_setup"] = r.rt_setup;
   // What else was written, and what could not be (report.json itself is not listed: it is this file).
   j["outputs"] = r.outputs;
@@ -112,6 +116,11 @@ void print_summary(const RunReport& r, std::FILE* out) {
     std::fprintf(out, "\n");
   }
   if (r.dds) std::fprintf(out, "dds: %" PRIu64 " samples written, %" PRIu64 " dropped\n", r.dds_written, r.dds_dropped);
+  if (r.dds && r.camera_images.sent > 0) {
+    const auto& ci = r.camera_images;
+    std::fprintf(out, "dds: %" PRIu64 " camera images %ux%u, %.1f KB each, encoded in %.2f ms (max %.2f ms) at nice %d\n",
+                 ci.sent, ci.width, ci.height, ci.mean_bytes / 1024.0, ci.encode_mean_ms, ci.encode_max_ms, ci.encoder_nice);
+  }
   std::fprintf(out, "digest of %" PRIu64 " published outputs: %016" PRIx64 "\n", r.published_outputs, r.digest);
   for (const auto& o : r.outputs) std::fprintf(out, "wrote %s\n", o.c_str());
   for (const auto& e : r.output_errors) std::fprintf(out, "NOT WRITTEN: %s\n", e.c_str());

@@ -27,6 +27,13 @@ void VisionStage::warm_up(const frame::CameraIntrinsics& intrinsics) {
   front_.make_targets(blank, summary);
 }
 
+void VisionStage::set_tool(const publish::ToolShapeView& shape, std::uint32_t model_id, const Eigen::Isometry3d& T_board_model) {
+  tool_shape_ = shape;
+  tool_known_ = shape.tip_radius_m > 0.0F;
+  model_id_ = model_id;
+  T_model_board_ = T_board_model.inverse();
+}
+
 void VisionStage::pose(const rt::TickContext&) noexcept {
   have_frame_ = frames_->take();
   if (!have_frame_) return;
@@ -45,6 +52,22 @@ void VisionStage::pose(const rt::TickContext&) noexcept {
   v.markers_seen = static_cast<std::uint16_t>(p.markers_used);
   v.reprojection_error_px = static_cast<float>(p.reprojection_rms_px);
   (void)pub_->try_submit(v);
+  // The robot's tool pose of this frame (board frame) in the model frame, for the console to draw.
+  publish::ToolPoseView tp;
+  tp.frame_seq = f.sequence;
+  tp.capture_ns = f.capture_time_ns;
+  tp.model_id = model_id_;
+  tp.valid = tool_known_ && f.tool_pose_valid;
+  tp.shape = tool_shape_;
+  if (tp.valid) {
+    const auto& b = f.tool_pose;  // tx ty tz qx qy qz qw
+    const Eigen::Quaterniond q_board(b[6], b[3], b[4], b[5]);
+    const Eigen::Vector3d t_model = T_model_board_ * Eigen::Vector3d(b[0], b[1], b[2]);
+    const Eigen::Quaterniond q_model(T_model_board_.linear() * q_board.normalized().toRotationMatrix());
+    tp.translation_m = {t_model.x(), t_model.y(), t_model.z()};
+    tp.rotation_xyzw = {q_model.x(), q_model.y(), q_model.z(), q_model.w()};
+  }
+  (void)pub_->try_submit(tp);
   // The colour frame for the console's view; the publisher takes one in camera_image.every_n_frames
   // (a copy into its preallocated slot) and encodes it on its own thread.
   publish::CameraImageView im;

@@ -10,6 +10,7 @@
 #include "handoffs.hpp"
 #include "tissuetrack/edge_node/node.hpp"
 #include "tissuetrack/frame/rgbd_frame.hpp"
+#include "tissuetrack/publish/samples.hpp"
 #include "tissuetrack/rt/latest.hpp"
 #include "tissuetrack/rt/task_fn.hpp"
 #include "tissuetrack/tracking/tracker.hpp"
@@ -26,6 +27,9 @@ class VisionStage {
                  const tracking::TrackerConfig& config, pose::Trajectory ground_truth,
                  rt::Latest<frame::RgbdFrame>& frames, int overlay_every_n);
   void set_publisher(publish::Publisher* pub) noexcept { pub_ = pub; }
+  // The instrument of the robot's kinematic tool pose, published with each frame's pose (ToolPose)
+  // in the model frame; without it every ToolPose says not valid. Configure time.
+  void set_tool(const publish::ToolShapeView& shape, std::uint32_t model_id, const Eigen::Isometry3d& T_board_model);
   // Pays OpenCV's one-time set-up on a blank grey frame (its thread pool and the detector's buffers:
   // 18 ms against 4 ms afterwards), so the first real frame is not late. Nothing is kept or counted.
   void warm_up(const frame::CameraIntrinsics& intrinsics);
@@ -50,6 +54,10 @@ class VisionStage {
   rt::Latest<TargetPacket> packets_;
   std::array<ImageSlot, 2> images_;
   publish::Publisher* pub_ = nullptr;
+  publish::ToolShapeView tool_shape_;
+  bool tool_known_ = false;
+  std::uint32_t model_id_ = 0;
+  Eigen::Isometry3d T_model_board_ = Eigen::Isometry3d::Identity();
   int overlay_every_n_ = 0;
 
   bool have_frame_ = false;  // pose took frames_->read_slot(); correspondence hands it on

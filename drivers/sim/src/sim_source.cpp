@@ -596,7 +596,8 @@ std::string SimSource::describe() const { return "sim:" + opt_.scene; }
 std::optional<recording::ToolGeometry> SimSource::tool_geometry() const {
   const Scene& sc = impl_->scene;
   if (!sc.kinematics.enabled) return std::nullopt;
-  return recording::ToolGeometry{sc.tool.diameter_m, sc.tool.edge_radius_m, sc.tool.head_length_m};
+  return recording::ToolGeometry{sc.tool.diameter_m, sc.tool.edge_radius_m, sc.tool.head_length_m, sc.tool.shaft_diameter_m,
+                                 sc.tool.shaft_length_m};
 }
 recording::TruthInfo SimSource::truth_info() const { return impl_->info; }
 const recording::TruthFrame& SimSource::last_truth() const { return impl_->truth; }

@@ -1,5 +1,6 @@
 #include "tissuetrack/recording/tool_file.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -14,8 +15,8 @@ std::string format_tool_file(const ToolGeometry& g) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "# The instrument whose kinematic pose tool.txt holds (flat tip, rounded rim). Lengths in m.\n"
-                "diameter: %.6f\nedge_radius: %.6f\nhead_length: %.6f\n",
-                g.diameter_m, g.edge_radius_m, g.head_length_m);
+                "diameter: %.6f\nedge_radius: %.6f\nhead_length: %.6f\nshaft_diameter: %.6f\nshaft_length: %.6f\n",
+                g.diameter_m, g.edge_radius_m, g.head_length_m, g.shaft_diameter_m, g.shaft_length_m);
   return buf;
 }
 
@@ -27,6 +28,8 @@ ToolGeometry parse_tool_file(const std::string& text, const std::string& name) {
     g.diameter_m = root.in_range("diameter", g.diameter_m, 0.0005, 0.2, "m");
     g.edge_radius_m = root.in_range("edge_radius", 0.0, 0.0, g.diameter_m / 2, "m");
     g.head_length_m = root.in_range("head_length", g.head_length_m, 0.0005, 1.0, "m");
+    g.shaft_diameter_m = root.in_range("shaft_diameter", std::min(g.shaft_diameter_m, g.diameter_m), 0.0, g.diameter_m, "m");
+    g.shaft_length_m = root.in_range("shaft_length", g.shaft_length_m, 0.0, 2.0, "m");
     root.finish();
     return g;
   } catch (const config::ConfigError& e) {

@@ -6,11 +6,17 @@ namespace tt::recording {
 namespace {
 
 TEST(ToolFile, GeometryRoundTripsAndBadFieldsAreNamed) {
-  const ToolGeometry g{0.008, 0.0015, 0.025};
+  const ToolGeometry g{0.008, 0.0015, 0.025, 0.004, 0.2};
   const ToolGeometry back = parse_tool_file(format_tool_file(g), "tool.yaml");
   EXPECT_NEAR(back.diameter_m, 0.008, 1e-9);
   EXPECT_NEAR(back.edge_radius_m, 0.0015, 1e-9);
   EXPECT_NEAR(back.head_length_m, 0.025, 1e-9);
+  EXPECT_NEAR(back.shaft_diameter_m, 0.004, 1e-9);
+  EXPECT_NEAR(back.shaft_length_m, 0.2, 1e-9);
+  // A tool.yaml of before the shaft was written: the default shaft, never wider than the head.
+  const ToolGeometry old = parse_tool_file("diameter: 0.005\nedge_radius: 0.001\nhead_length: 0.03\n", "tool.yaml");
+  EXPECT_NEAR(old.shaft_diameter_m, 0.005, 1e-9);
+  EXPECT_NEAR(old.shaft_length_m, 0.15, 1e-9);
   const auto error_of = [](const std::string& text) {
     try {
       (void)parse_tool_file(text, "rec/tool.yaml");
@@ -22,6 +28,7 @@ TEST(ToolFile, GeometryRoundTripsAndBadFieldsAreNamed) {
   EXPECT_NE(error_of("edge_radius: 0.001\n").find("diameter"), std::string::npos);
   EXPECT_NE(error_of("diameter: 0.015\nlength: 0.1\n").find("rec/tool.yaml:2"), std::string::npos);
   EXPECT_NE(error_of("diameter: -1\n").find("rec/tool.yaml:1"), std::string::npos);
+  EXPECT_NE(error_of("diameter: 0.01\nshaft_diameter: 0.02\n").find("rec/tool.yaml:2"), std::string::npos);
 }
 
 TEST(ToolFile, NearestPoseWithinTolerance) {

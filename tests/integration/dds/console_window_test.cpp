@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -90,6 +91,48 @@ cv::Scalar mean_inside(const cv::Mat& img, cv::Rect r) {
   return cv::mean(img(cv::Rect(r.x + m, r.y + m, r.width - 2 * m, r.height - 2 * m) & cv::Rect({}, img.size())));
 }
 
+// Where a model point lands in the window's camera image: the scene's camera (sim_scene.hpp:
+// 0.35 m above the model at (0.01, -0.02), looking down, fx = fy = 200 px, centre (80, 60), no
+// distortion), scaled from the 160x120 image to the image's rectangle in the window.
+cv::Point2d on_camera(const Box& camera, double x, double y, double z) {
+  const double cx = x - 0.01, cy = -(y + 0.02), cz = 0.35 - z;
+  const double u = 80.0 + kCameraFocalPx * cx / cz, v = 60.0 + kCameraFocalPx * cy / cz;
+  return {camera.rect.x + u * camera.rect.width / 160.0, camera.rect.y + v * camera.rect.height / 120.0};
+}
+
+// The tool's steel grey, shaded: no channel far from the others, neither dark nor tissue-coloured.
+bool tool_grey(const cv::Scalar& c) {
+  const double hi = std::max({c[0], c[1], c[2]}), lo = std::min({c[0], c[1], c[2]});
+  return hi - lo < 50.0 && (c[0] + c[1] + c[2]) / 3.0 > 55.0;
+}
+
+cv::Scalar mean_around(const cv::Mat& img, cv::Point2d at, int half) {
+  const cv::Rect r{static_cast<int>(std::lround(at.x)) - half, static_cast<int>(std::lround(at.y)) - half, 2 * half + 1,
+                   2 * half + 1};
+  return cv::mean(img(r & cv::Rect({}, img.size())));
+}
+
+// The tool over the camera image, where the ToolPose of the image's frame and the image's camera
+// pose put it: steel grey on its axis just above the head (the shaft rises from there towards the
+// camera), and not at 20 mm beside its axis, on the side away from the shaft.
+void expect_tool_on_camera(const cv::Mat& img, const Layout& l, const std::string& what) {
+  const Box* camera = l.find("camera");
+  const Box* tool = l.find("tool_on_camera");
+  ASSERT_NE(camera, nullptr) << what;
+  ASSERT_NE(tool, nullptr) << what << ": no tool drawn over the camera image";
+  ASSERT_EQ(tool->content.rfind("frame ", 0), 0U) << what << ": " << tool->content;
+  const std::uint64_t k = std::stoull(tool->content.substr(6));
+  const double x = press_x_m(k), tip_z = -depth_m(k);
+  const cv::Point2d axis = on_camera(*camera, x, 0.0, tip_z + kToolHeadLengthM + 0.002);
+  const cv::Point2d beside = on_camera(*camera, x, -0.02, tip_z);
+  EXPECT_TRUE(tool->rect.contains(cv::Point(axis))) << what << ": the tool is drawn at " << tool->rect << ", its axis projects to " << axis;
+  const int half = std::max(1, camera->rect.width / 160);  // one image pixel
+  const cv::Scalar on_axis = mean_around(img, axis, half);
+  EXPECT_TRUE(tool_grey(on_axis)) << what << ": not the tool's grey where its axis projects (" << axis << "): " << on_axis;
+  const cv::Scalar off_axis = mean_around(img, beside, half);
+  EXPECT_FALSE(tool_grey(off_axis)) << what << ": the tool's grey 20 mm beside its axis (" << beside << "): " << off_axis;
+}
+
 // What the surgeon must see in a frame of a node publishing `level` with a camera image.
 void expect_level_and_camera(const cv::Mat& img, const Layout& l, int level, const std::string& what) {
   ASSERT_EQ(img.size(), l.canvas) << what << ": the frame is drawn at the window's size";
@@ -124,6 +167,7 @@ void expect_level_and_camera(const cv::Mat& img, const Layout& l, int level, con
   const cv::Rect beside{camera->rect.x + static_cast<int>(20 * sx), camera->rect.y + static_cast<int>(45 * sy),
                         std::max(2, static_cast<int>(10 * sx)), std::max(2, static_cast<int>(10 * sy))};
   EXPECT_LT(distance(cv::mean(img(beside)), cam_bgr), 12.0) << what << ": the overlay covers more than the patch";
+  expect_tool_on_camera(img, l, what);
   const cv::Rect window({}, img.size());
   int texts = 0;
   for (const auto& [name, b] : l.boxes) {
@@ -196,10 +240,11 @@ class ConsoleWindow : public ::testing::Test {
                      << "  camera_image:\n    enabled: true\n    every_n_frames: 2\n";
     return f;
   }
-  std::unique_ptr<Process> start_node(const fs::path& config, float force_n) {
+  std::unique_ptr<Process> start_node(const fs::path& config, float force_n, bool tool_valid = true) {
     auto p = std::make_unique<Process>(
         std::vector<std::string>{TT_TEST_NODE, "--config", config.string(), "--vertices", "900", "--rate", "50", "--duration",
-                                 "60", "--force", std::to_string(force_n), "--ready-file", (dir_ / "node.ready").string()},
+                                 "60", "--force", std::to_string(force_n), "--tool-valid", tool_valid ? "1" : "0",
+                                 "--ready-file", (dir_ / "node.ready").string()},
         dir_ / "node.log");
     EXPECT_TRUE(wait_until([&] { return fs::exists(dir_ / "node.ready"); }, 10.0)) << slurp(dir_ / "node.log");
     return p;
@@ -308,6 +353,28 @@ TEST_F(ConsoleWindow, TheWindowShowsTheCameraImageAndThePublishedLevel) {
   EXPECT_EQ(console->wait_exit(), 0) << slurp(dir_ / "console.log");
 }
 
+TEST_F(ConsoleWindow, NoToolIsDrawnWhenItsPoseIsNotValid) {
+  const auto cfg = write_config(134);
+  auto node = start_node(cfg, 1.5F, false);
+  auto console = start_console(cfg);
+  cv::Mat shot;
+  Layout layout;
+  ASSERT_TRUE(window_shows([](const cv::Mat&, const Layout& l) { return l.find("surface_on_camera") != nullptr; }, 20.0, shot,
+                           layout))
+      << slurp(dir_ / "console.log");
+  EXPECT_EQ(layout.find("tool_on_camera"), nullptr) << "a tool drawn from a pose that is not valid";
+  EXPECT_EQ(layout.find("tool"), nullptr) << "a tool in the 3D view from a pose that is not valid";
+  // Where a valid pose would have put it (the press is at x 0..0.02 m), only the surface's colours.
+  const Box* camera = layout.find("camera");
+  ASSERT_NE(camera, nullptr);
+  for (const double x : {0.0, 0.01, 0.02}) {
+    const cv::Point2d axis = on_camera(*camera, x, 0.0, kToolHeadLengthM);
+    EXPECT_FALSE(tool_grey(mean_around(shot, axis, 1))) << "tool grey at " << axis;
+  }
+  console->signal(SIGINT);
+  EXPECT_EQ(console->wait_exit(), 0) << slurp(dir_ / "console.log");
+}
+
 TEST_F(ConsoleWindow, AStoppedNodeShowsTheStaleBannerWithinTheDeadline) {
   ASSERT_NO_FATAL_FAILURE(start_both(132, 0.5F, "bar_current"));
   auto& [node, console, shot, layout] = running_;
@@ -352,6 +419,15 @@ TEST_F(ConsoleWindow, TheKeysToggleTheViewPauseItAndQuit) {
       },
       5.0, shot, layout))
       << slurp(dir_ / "out" / "window.tsv");
+  // The tool in the 3D view too, inside the shaded surface's area, outlined.
+  const Box* tool = layout.find("tool");
+  ASSERT_NE(tool, nullptr) << "no tool in the 3D view\n" << slurp(dir_ / "out" / "window.tsv");
+  const Box* surface = layout.find("surface");
+  EXPECT_EQ(tool->rect & surface->rect, tool->rect) << "the tool leaves the 3D view";
+  EXPECT_GT(tool->rect.area(), 100);
+  cv::Mat light;
+  cv::inRange(shot(tool->rect & cv::Rect({}, shot.size())), cv::Scalar(200, 200, 200), cv::Scalar(255, 255, 255), light);
+  EXPECT_GT(cv::countNonZero(light), 10) << "no outline of the tool in the 3D view";
   // p: the view is paused and says so; the force panel stays live (the bar still shows the level).
   ASSERT_TRUE(press("p"));
   ASSERT_TRUE(window_shows([](const cv::Mat&, const Layout& l) { return l.find("paused") != nullptr; }, 5.0, shot, layout));

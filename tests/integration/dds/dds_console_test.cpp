@@ -97,7 +97,7 @@ TEST_F(DdsConsole, AllTopicsArriveWithTheirContents) {
   auto node = start_node(cfg, "node");
   ASSERT_TRUE(node_ready("node")) << slurp(dir_ / "node.log");
   auto console = start_console(cfg);
-  for (const char* t : {"SurfaceModel", "DeformedSurface", "ForceLevel", "CameraPose", "NodeHealth", "CameraImage"}) {
+  for (const char* t : {"SurfaceModel", "DeformedSurface", "ForceLevel", "CameraPose", "NodeHealth", "CameraImage", "ToolPose"}) {
     EXPECT_TRUE(wait_until([&] { return find_event(events(), "first_sample", t).has_value(); }, 10.0))
         << "no " << t << " reached the console\n" << slurp(dir_ / "console.log");
   }
@@ -139,6 +139,12 @@ TEST_F(DdsConsole, AllTopicsArriveWithTheirContents) {
   EXPECT_TRUE(json_text(s, "pose", "valid").empty());  // a boolean, not text
   EXPECT_NEAR(json_number(s, "pose", "tz"), 0.35, 1e-12);
   EXPECT_EQ(json_number(s, "pose", "markers"), 12);
+  // The tool pose of the last frame the console saw: the scene's indenter, in the model frame.
+  const auto tk = static_cast<std::uint64_t>(json_number(s, "tool", "frame_seq"));
+  EXPECT_EQ(json_number(s, "tool", "model_id"), 7);
+  EXPECT_NEAR(json_number(s, "tool", "tx"), tt::dds_test::press_x_m(tk), 1e-7);
+  EXPECT_NEAR(json_number(s, "tool", "tz"), -tt::dds_test::depth_m(tk), 1e-7);
+  EXPECT_NEAR(json_number(s, "tool", "tip_radius_m"), tt::dds_test::kToolTipRadiusM, 1e-7);
   EXPECT_EQ(json_text(s, "health", "state"), "RUNNING");
   EXPECT_EQ(json_text(s, "health", "node"), "tissuetrack-node");
   EXPECT_EQ(json_number(s, "health", "tasks"), 2);

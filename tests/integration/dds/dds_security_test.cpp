@@ -26,7 +26,7 @@ namespace {
 
 using publish::TopicKind;
 
-constexpr const char* kTopics[] = {"SurfaceModel", "DeformedSurface", "ForceLevel", "CameraPose", "NodeHealth", "CameraImage"};
+constexpr const char* kTopics[] = {"SurfaceModel", "DeformedSurface", "ForceLevel", "CameraPose", "NodeHealth", "CameraImage", "ToolPose"};
 
 // Why a test cannot run here, or "" when openssl and the plugins of the security profile exist.
 std::string missing_prerequisite() {

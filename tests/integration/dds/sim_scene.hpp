@@ -46,13 +46,21 @@ inline constexpr double kCameraFocalPx = 200.0;
 // Indentation depth of frame k (m).
 inline float depth_m(std::uint64_t k) { return 0.004F + 0.003F * std::sin(0.05F * static_cast<float>(k)); }
 
+// Where the indenter presses in frame k: model x of the dent's centre (y = 0).
+inline float press_x_m(std::uint64_t k) { return 0.01F * std::cos(0.02F * static_cast<float>(k)); }
+
+// The indenter (ToolPose): a 15 mm head with a 3 mm rim on a 6 mm shaft, upright, its flat tip at
+// the bottom of the dent, (press_x_m(k), 0, -depth_m(k)) in the model frame.
+inline constexpr float kToolTipRadiusM = 0.0075F, kToolEdgeRadiusM = 0.003F, kToolHeadLengthM = 0.03F,
+                       kToolShaftRadiusM = 0.003F, kToolShaftLengthM = 0.15F;
+
 // Deformed positions and displacement magnitudes of frame k.
 inline void deform(const Scene& s, std::uint64_t k, std::vector<float>& pos, std::vector<float>& disp) {
   const std::size_t n = s.rest_m.size() / 3;
   pos.resize(3 * n);
   disp.resize(n);
   const float d = depth_m(k);
-  const float cx = 0.01F * std::cos(0.02F * static_cast<float>(k));
+  const float cx = press_x_m(k);
   for (std::size_t v = 0; v < n; ++v) {
     const float x = s.rest_m[3 * v], y = s.rest_m[3 * v + 1], z = s.rest_m[3 * v + 2];
     const float r2 = (x - cx) * (x - cx) + y * y;

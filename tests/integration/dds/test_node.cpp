@@ -6,6 +6,7 @@
 // --ready-file: written once the surface model is published (the tests wait for it).
 // --force: publish this force (and its level) on every frame instead of the scene's press.
 // --unknown: publish the level UNKNOWN with this reason (the force still published).
+// --tool-valid 0: every ToolPose says not valid (default 1: the indenter of sim_scene.hpp).
 // The camera image is one flat colour, kCameraBgr, that a test can find on the console's pixels.
 #include <time.h>
 
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
   std::string config, ready, unknown_reason;
   int domain = -1;
   std::uint32_t vertices = 400;
+  bool tool_valid = true;
   double rate_hz = 50.0, duration_s = 30.0, stall_after_s = -1.0, fixed_force_n = -1.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
     else if (a == "--ready-file") ready = v;
     else if (a == "--force") fixed_force_n = std::atof(v);
     else if (a == "--unknown") unknown_reason = v;
+    else if (a == "--tool-valid") tool_valid = std::atoi(v) != 0;
     else {
       std::fprintf(stderr, "tt_dds_test_node: unknown option %s\n", a.c_str());
       return 2;
@@ -111,6 +114,15 @@ int main(int argc, char** argv) {
       pose.rotation_xyzw = tt::dds_test::kCameraRotationXyzw;
       pose.markers_seen = 12;
       (void)pub.try_submit(pose);
+      tt::publish::ToolPoseView tool;
+      tool.frame_seq = k;
+      tool.capture_ns = capture;
+      tool.model_id = 7;
+      tool.valid = tool_valid;
+      tool.translation_m = {tt::dds_test::press_x_m(k), 0.0, -tt::dds_test::depth_m(k)};
+      tool.shape = {tt::dds_test::kToolTipRadiusM, tt::dds_test::kToolEdgeRadiusM, tt::dds_test::kToolHeadLengthM,
+                    tt::dds_test::kToolShaftRadiusM, tt::dds_test::kToolShaftLengthM};
+      (void)pub.try_submit(tool);
       (void)pub.try_submit(tt::publish::CameraImageView{k, capture, 160, 120, 480, bgr});
       if (capture >= next_health) {
         next_health += 1'000'000'000;

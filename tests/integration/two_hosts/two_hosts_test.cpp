@@ -46,7 +46,7 @@ constexpr int kForceLevelBytes = 128;  // ddsperf payload of about a ForceLevel 
 constexpr double kProcessStartS = 30.0;
 
 const char* const kTopics[] = {"SurfaceModel", "DeformedSurface", "ForceLevel", "CameraPose", "NodeHealth",
-                               "CameraImage"};
+                               "CameraImage", "ToolPose"};
 
 // One way of configuring Cyclone for the OR network.
 struct LinkSetup {

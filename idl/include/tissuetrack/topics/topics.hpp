@@ -20,6 +20,7 @@ inline constexpr const char* kCameraPose = "tissuetrack/v1/CameraPose";
 inline constexpr const char* kNodeHealth = "tissuetrack/v1/NodeHealth";
 inline constexpr const char* kCameraImage = "tissuetrack/v1/CameraImage";
 inline constexpr const char* kCameraCalibration = "tissuetrack/v1/CameraCalibration";
+inline constexpr const char* kToolPose = "tissuetrack/v1/ToolPose";
 
 // Wire ceilings from the IDL (configuration may choose smaller preallocations, never larger).
 inline constexpr unsigned kMaxVertices = tissuetrack_v1_MAX_VERTICES;

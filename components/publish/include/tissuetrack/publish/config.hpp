@@ -28,9 +28,9 @@ struct PublishConfig {
   std::int64_t fem_fresh_ns = 100'000'000;
   // Longest a RELIABLE write may block the publisher thread (never an RT thread).
   std::int64_t max_blocking_ns = 20'000'000;
-  // Optional CameraImage (JPEG): off by default.
-  bool camera_image = false;
-  std::uint32_t camera_image_every_n = 5;
+  // CameraImage (JPEG) at a reduced rate: on by default, one frame in camera_image_every_n.
+  bool camera_image = true;
+  std::uint32_t camera_image_every_n = 3;
   std::uint32_t camera_image_max_width = 1280;
   std::uint32_t camera_image_max_height = 720;
   std::uint32_t camera_image_downscale = 2;  // sent at 1/N width and height: a quarter of the encoding for N = 2

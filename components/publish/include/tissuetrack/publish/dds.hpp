@@ -4,7 +4,8 @@
 // Each wrapper owns one handle and deletes it (and with it every child entity) on destruction.
 // Creation failures throw DdsError naming what was being created and Cyclone's return code.
 // Not real-time safe: construct and destroy at configure/shutdown time. dds_write() itself is
-// thread-safe in Cyclone, but tissuetrack only calls it from the publisher thread.
+// thread-safe in Cyclone; tissuetrack calls it from the publisher thread and, for CameraImage
+// only, from the publisher's image encoder thread.
 #include <cstdint>
 #include <stdexcept>
 #include <string>

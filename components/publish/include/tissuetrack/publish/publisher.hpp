@@ -3,7 +3,8 @@
 //
 // Real-time tasks call the try_submit_*() functions: they copy the view into a preallocated sample,
 // hand its index to the publisher thread through a lock-free SPSC ring and return at once. Only the
-// publisher thread (not real-time) calls dds_write. Each try_submit_*() function must be called
+// publisher thread (not real-time) calls dds_write, except for CameraImage: its images go to an
+// encoder thread of their own (nice 10), which resizes, encodes and writes them. Each try_submit_*() function must be called
 // from one thread only (one producer per topic); different topics may use different threads.
 //
 // ForceLevel liveliness (MANUAL_BY_TOPIC) means "the FEM is producing good steps": the node calls
@@ -34,9 +35,20 @@ struct WriterStatus {
   }
 };
 
+// What the image encoder's thread did (CameraImage).
+struct ImageEncoderStatus {
+  std::uint64_t encoded = 0;        // JPEGs made
+  std::uint64_t bytes = 0;          // their bytes, summed
+  std::uint64_t encode_ns = 0;      // resize + encode time, summed
+  std::int64_t encode_max_ns = 0;
+  std::uint32_t width = 0, height = 0;  // as sent (after camera_image.downscale)
+  int encoder_nice = 0;             // the nice value the encoder's thread runs at (0: setting it was refused)
+};
+
 struct PublisherStatus {
   std::array<WriterStatus, kTopicCount> writers{};  // indexed by TopicKind
   std::uint64_t liveliness_assertions = 0;          // dds_assert_liveliness calls made
+  ImageEncoderStatus camera_image;
   [[nodiscard]] const WriterStatus& of(TopicKind k) const { return writers[static_cast<int>(k)]; }
 };
 
@@ -65,6 +77,7 @@ class Publisher {
   [[nodiscard]] bool try_submit(const DeformedSurfaceView& s) noexcept;
   [[nodiscard]] bool try_submit(const ForceLevelView& s) noexcept;
   [[nodiscard]] bool try_submit(const CameraPoseView& s) noexcept;
+  [[nodiscard]] bool try_submit(const ToolPoseView& s) noexcept;
   [[nodiscard]] bool try_submit(const NodeHealthView& s) noexcept;
   // Only every camera_image_every_n-th call is taken; false for the others and when disabled.
   [[nodiscard]] bool try_submit(const CameraImageView& s) noexcept;

@@ -61,6 +61,26 @@ struct CameraPoseView {
   float reprojection_error_px = 0.0F;
 };
 
+// The instrument (ToolPose): a head of tip_radius_m whose flat tip has a rounded rim, on a shaft.
+struct ToolShapeView {
+  float tip_radius_m = 0.0F;
+  float edge_radius_m = 0.0F;
+  float head_length_m = 0.0F;
+  float shaft_radius_m = 0.0F;
+  float shaft_length_m = 0.0F;
+};
+
+// The robot's kinematic tool pose of one frame, tool frame in the model frame (ToolPose).
+struct ToolPoseView {
+  std::uint64_t frame_seq = 0;
+  std::int64_t capture_ns = 0;
+  std::uint32_t model_id = 0;
+  bool valid = false;
+  std::array<double, 3> translation_m{};
+  std::array<double, 4> rotation_xyzw{0.0, 0.0, 0.0, 1.0};
+  ToolShapeView shape;
+};
+
 struct TaskStatisticsView {
   std::string_view name;
   std::uint64_t runs = 0;

@@ -6,8 +6,9 @@
 
 namespace tt::publish {
 
-enum class TopicKind { kSurfaceModel, kDeformedSurface, kForceLevel, kCameraPose, kNodeHealth, kCameraImage, kCameraCalibration };
-inline constexpr int kTopicCount = 7;
+enum class TopicKind { kSurfaceModel, kDeformedSurface, kForceLevel, kCameraPose, kNodeHealth, kCameraImage, kCameraCalibration,
+                       kToolPose };
+inline constexpr int kTopicCount = 8;
 
 const char* topic_name(TopicKind kind);
 const dds_topic_descriptor_t* topic_type(TopicKind kind);

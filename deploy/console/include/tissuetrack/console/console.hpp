@@ -21,6 +21,7 @@ struct ConsoleOptions {
   std::filesystem::path out_dir;            // empty: no files
   bool window = true;                       // only if $DISPLAY is set
   double render_hz = 10.0;
+  double png_hz = 1.0;                      // frame_NNNNN.png (and .tsv) per second, with out_dir
   std::string tissue;                       // thresholds of config/tissues.yaml for the force strip;
                                             // empty: the tissue the model is named after, if any
   cv::Size size_px{1280, 720};              // first window size, and the size of recorded frames

@@ -38,6 +38,27 @@ struct CameraProjection {
 // From the image corners undistorted, with a 5 % margin for the undistortion's own error.
 [[nodiscard]] double max_view_radius2(const CameraProjection& projection);
 
+// The robot's tool of one frame (ToolPose): the tool frame in the model frame (origin at the centre
+// of the flat tip, +z up the shaft) and the instrument's shape.
+struct ToolView {
+  cv::Affine3d T_model_tool;
+  double tip_radius_m = 0.0;
+  double edge_radius_m = 0.0;
+  double head_length_m = 0.0;
+  double shaft_radius_m = 0.0;
+  double shaft_length_m = 0.0;
+  std::uint64_t frame_seq = 0;
+};
+// Steel grey: no level, viridis or tissue colour; shaded from kToolBgr * 0.5 (edge-on) to kToolBgr.
+inline const cv::Scalar kToolBgr{205, 198, 190};
+inline constexpr double kToolOpacityOnCamera = 0.85;
+inline constexpr double kToolOpacityInView = 0.55;  // the press under the tool stays visible
+
+// The tool over the camera image drawn at `image_rect`, through `projection` (the projection of
+// that image's frame): the faces that look at the camera, shaded, outlined. Returns where it was
+// drawn (empty: nothing of it in view).
+cv::Rect draw_tool_over_camera(cv::Mat& img, cv::Rect image_rect, const CameraProjection& projection, const ToolView& tool);
+
 // The deformed surface with Lambert shading (light at the eye), seen from above until the first
 // press, then from the tool's side: along the direction the press moves the tissue, which is about
 // where the camera looks from.
@@ -58,8 +79,12 @@ class SurfaceRenderer {
   // the camera, far first, blended with the image so the tissue stays visible under the colours.
   void draw_over_camera(cv::Mat& img, cv::Rect image_rect, const CameraProjection& projection,
                         std::span<const float> positions_m, std::span<const float> displacement_m, double scale_max_m) const;
+  // The tool in the shaded view drawn by draw() into `area`, with the same view; returns where.
+  cv::Rect draw_tool(cv::Mat& img, cv::Rect area, const ToolView& tool) const;
 
  private:
+  // Where a model point lands in `area` (x right, y down) and its depth from the eye.
+  [[nodiscard]] cv::Point3f to_view(cv::Rect area, const cv::Vec3f& model_point) const;
   void look(const cv::Vec3f& forward);
   std::vector<float> rest_;
   std::vector<std::uint32_t> triangles_;
@@ -88,6 +113,8 @@ struct ConsoleInput {
   double scale_max_m = 0.005, scale_tick_m = 0.001;
   cv::Mat camera;                 // BGR, empty when none is current
   std::optional<CameraProjection> projection;  // the surface is drawn over `camera` when known
+  std::optional<ToolView> tool_on_camera;      // the tool of the image's frame (drawn with `projection`)
+  std::optional<ToolView> tool_in_view;        // the tool of the surface's frame (the shaded view)
   bool camera_view = true;        // the camera image as the main view when there is one
   bool colour_displacement = true;
   bool paused = false;

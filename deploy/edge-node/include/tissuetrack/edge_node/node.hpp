@@ -125,6 +125,13 @@ struct RunReport {
   std::uint64_t published_outputs = 0;
   bool dds = false;
   std::uint64_t dds_written = 0, dds_dropped = 0;
+  // CameraImage (publish.camera_image): JPEGs sent, their size as sent, mean bytes, encode time.
+  struct CameraImages {
+    std::uint64_t sent = 0;
+    std::uint32_t width = 0, height = 0;
+    double mean_bytes = 0.0, encode_mean_ms = 0.0, encode_max_ms = 0.0;
+    int encoder_nice = 0;
+  } camera_images;
   Accuracy accuracy;
   std::vector<std::string> rt_setup;            // what the OS allowed and refused
   std::string stop_reason;                      // "end of stream", "duration", "signal", ...

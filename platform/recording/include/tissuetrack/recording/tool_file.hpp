@@ -13,11 +13,13 @@
 
 namespace tt::recording {
 
-// A flat-tipped cylindrical instrument.
+// A flat-tipped cylindrical instrument: a full-diameter head on a thinner shaft.
 struct ToolGeometry {
   double diameter_m = 0.015;
   double edge_radius_m = 0.0;   // rounded rim of the flat tip (0: sharp)
   double head_length_m = 0.03;  // length of the full-diameter part above the tip
+  double shaft_diameter_m = 0.006;  // above the head (tool.yaml without it: these defaults)
+  double shaft_length_m = 0.15;
 };
 
 std::string format_tool_file(const ToolGeometry& g);
