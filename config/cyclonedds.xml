@@ -28,7 +28,8 @@
       </Peers>
     </Discovery>
     <Internal>
-      <!-- A 20k-vertex DeformedSurface is 320 KB: ask for room for a few (the kernel may cap it at net.core.rmem_max). -->
+      <!-- A 20k-vertex DeformedSurface is 320 KB: ask for room for a few (the kernel may cap it at net.core.rmem_max).
+           CameraImage (on by default, publish.yaml camera_image) adds a 320x240 JPEG of about 10 KB at 10 Hz, BEST_EFFORT like the surface. -->
       <SocketReceiveBufferSize max="2MB"/>
     </Internal>
   </Domain>

@@ -57,11 +57,19 @@ shot stale          146 2 5 --force 2.5
 # the level each showed (header of frame_NNNNN.tsv) and its force. Per level the demo reaches, the
 # frame of that level with the largest force: console_demo_<level>.png; and the first frame after
 # the node stopped, STALE with its last camera image still up: console_demo_stale.png.
-"$console" console --domain 147 --no-window --size 1280x720 --duration 34 --png-hz 5 --out "$work/demo" \
-  > "$work/demo.console.log" 2>&1 &
-cpid=$!
-"$console" run --domain 147 --duration 25 --no-rt --out "$work/demo-run" > "$work/demo.node.log" 2>&1
-wait "$cpid" || true
+# The node first, with SCHED_FIFO where the OS allows it (as in the operating room; without it a
+# loaded machine starves the FEM and the presses are not labelled): a first demo run records the
+# scene (minutes); the console starts once the node publishes, and stays 6 s after the node's 25 s
+# for the STALE frame.
+"$console" run --domain 147 --duration 25 --out "$work/demo-run" > "$work/demo.node.log" 2>&1 &
+npid=$!
+until grep -q "^dds: publishing" "$work/demo.node.log" 2>/dev/null; do
+  kill -0 "$npid" 2>/dev/null || { echo "make-screenshots.sh: the demo node ended before publishing:" >&2; cat "$work/demo.node.log" >&2; exit 1; }
+  sleep 0.2
+done
+"$console" console --domain 147 --no-window --size 1280x720 --duration 31 --png-hz 5 --out "$work/demo" \
+  > "$work/demo.console.log" 2>&1
+wait "$npid" || true
 names=(unknown risk_free minimal_risk potential_risk risk)
 best=("" "" "" "" "")
 best_force=(0 -1 -1 -1 -1)

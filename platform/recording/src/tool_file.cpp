@@ -15,9 +15,17 @@ std::string format_tool_file(const ToolGeometry& g) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "# The instrument whose kinematic pose tool.txt holds (flat tip, rounded rim). Lengths in m.\n"
-                "diameter: %.6f\nedge_radius: %.6f\nhead_length: %.6f\nshaft_diameter: %.6f\nshaft_length: %.6f\n",
-                g.diameter_m, g.edge_radius_m, g.head_length_m, g.shaft_diameter_m, g.shaft_length_m);
-  return buf;
+                "diameter: %.6f\nedge_radius: %.6f\nhead_length: %.6f\n",
+                g.diameter_m, g.edge_radius_m, g.head_length_m);
+  std::string text = buf;
+  // The shaft only when it is not the default: a tool.yaml of the default shaft stays readable by
+  // the readers from before the shaft was part of the file (they refuse keys they do not know).
+  const ToolGeometry defaults;
+  if (g.shaft_diameter_m != defaults.shaft_diameter_m || g.shaft_length_m != defaults.shaft_length_m) {
+    std::snprintf(buf, sizeof buf, "shaft_diameter: %.6f\nshaft_length: %.6f\n", g.shaft_diameter_m, g.shaft_length_m);
+    text += buf;
+  }
+  return text;
 }
 
 ToolGeometry parse_tool_file(const std::string& text, const std::string& name) {
