@@ -121,6 +121,33 @@ struct ImageSlot {
   std::vector<std::uint8_t> jpeg;
 };
 
+// `src` (8-bit BGR) averaged over n x n blocks into `dst` (cols / n x rows / n; reallocated only
+// when the size changes). What cv::resize with INTER_AREA computes for a whole factor, but on the
+// calling thread alone: cv::resize would run on OpenCV's shared worker pool, and while it holds
+// the pool a real-time task's own parallel OpenCV call (the marker detection) runs serially.
+void box_downscale(const cv::Mat& src, int n, cv::Mat& dst) {
+  const int w = std::max(1, src.cols / n), h = std::max(1, src.rows / n);
+  dst.create(h, w, CV_8UC3);
+  const int nn = std::min(n, src.cols) * std::min(n, src.rows);
+  std::vector<int> sum(static_cast<std::size_t>(3) * static_cast<std::size_t>(w));
+  for (int y = 0; y < h; ++y) {
+    std::fill(sum.begin(), sum.end(), 0);
+    for (int dy = 0; dy < n && y * n + dy < src.rows; ++dy) {
+      const std::uint8_t* row = src.ptr<std::uint8_t>(y * n + dy);
+      for (int x = 0; x < w; ++x) {
+        for (int dx = 0; dx < n && x * n + dx < src.cols; ++dx) {
+          const std::uint8_t* p = row + 3 * (x * n + dx);
+          sum[3 * x] += p[0];
+          sum[3 * x + 1] += p[1];
+          sum[3 * x + 2] += p[2];
+        }
+      }
+    }
+    std::uint8_t* out = dst.ptr<std::uint8_t>(y);
+    for (int i = 0; i < 3 * w; ++i) out[i] = static_cast<std::uint8_t>((sum[i] + nn / 2) / nn);
+  }
+}
+
 // What CameraPose and ToolPose share: the frame, its capture time, valid, translation, rotation.
 template <class Wire, class View>
 void copy_stamped_pose(Wire& s, const View& v) noexcept {
@@ -310,7 +337,7 @@ struct Publisher::Impl {
       if (n > 1) {
         // Area averaging into the slot's own buffer (sized once, reused): the console scales the
         // image to its view anyway, and encoding a quarter of the pixels costs a quarter.
-        cv::resize(bgr, slot.scaled, cv::Size(std::max(1, bgr.cols / n), std::max(1, bgr.rows / n)), 0, 0, cv::INTER_AREA);
+        box_downscale(bgr, n, slot.scaled);
         sent = &slot.scaled;
       }
       slot.s.width = static_cast<std::uint32_t>(sent->cols);
