@@ -1,5 +1,6 @@
 #include "tissuetrack/recording/tool_file.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -16,7 +17,15 @@ std::string format_tool_file(const ToolGeometry& g) {
                 "# The instrument whose kinematic pose tool.txt holds (flat tip, rounded rim). Lengths in m.\n"
                 "diameter: %.6f\nedge_radius: %.6f\nhead_length: %.6f\n",
                 g.diameter_m, g.edge_radius_m, g.head_length_m);
-  return buf;
+  std::string text = buf;
+  // The shaft only when it is not the default: a tool.yaml of the default shaft stays readable by
+  // the readers from before the shaft was part of the file (they refuse keys they do not know).
+  const ToolGeometry defaults;
+  if (g.shaft_diameter_m != defaults.shaft_diameter_m || g.shaft_length_m != defaults.shaft_length_m) {
+    std::snprintf(buf, sizeof buf, "shaft_diameter: %.6f\nshaft_length: %.6f\n", g.shaft_diameter_m, g.shaft_length_m);
+    text += buf;
+  }
+  return text;
 }
 
 ToolGeometry parse_tool_file(const std::string& text, const std::string& name) {
@@ -27,6 +36,8 @@ ToolGeometry parse_tool_file(const std::string& text, const std::string& name) {
     g.diameter_m = root.in_range("diameter", g.diameter_m, 0.0005, 0.2, "m");
     g.edge_radius_m = root.in_range("edge_radius", 0.0, 0.0, g.diameter_m / 2, "m");
     g.head_length_m = root.in_range("head_length", g.head_length_m, 0.0005, 1.0, "m");
+    g.shaft_diameter_m = root.in_range("shaft_diameter", std::min(g.shaft_diameter_m, g.diameter_m), 0.0, g.diameter_m, "m");
+    g.shaft_length_m = root.in_range("shaft_length", g.shaft_length_m, 0.0, 2.0, "m");
     root.finish();
     return g;
   } catch (const config::ConfigError& e) {
