@@ -7,13 +7,13 @@
 namespace tt::sim {
 namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr float kNear = 0.05f;  // m: triangles closer than this are not drawn
 constexpr float kAmbient = 0.25f;
 }  // namespace
 
 void Rasteriser::configure(const frame::CameraIntrinsics& k, const cv::Mat& board_texture,
-                           const cv::Matx33d& board_from_texture, const Eigen::Vector3f& table_bgr) {
+                           const cv::Matx33d& board_from_texture, const Eigen::Vector3f& table_bgr, float near_m) {
   k_ = k;
+  near_m_ = near_m;
   texture_ = board_texture.clone();
   texture_from_board_ = board_from_texture.inv();
   table_bgr_ = table_bgr;
@@ -24,10 +24,33 @@ void Rasteriser::configure(const frame::CameraIntrinsics& k, const cv::Mat& boar
 }
 
 void Rasteriser::shade(std::size_t i, const Eigen::Vector3f& albedo, float specular, const Eigen::Vector3f& n,
-                       const Eigen::Vector3f& ray) {
-  // Head light: the light sits at the camera, so light and view directions coincide.
+                       const Eigen::Vector3f& ray, const Eigen::Vector3f& point) {
   const float c = std::abs(n.dot(ray));
   cos_incidence_[i] = c;
+  if (!light_.head_light) {
+    float value[3];
+    if (light_.shading) {
+      // A point light at position_cam_m, a brighter cone about spot_axis_cam, Blinn-Phong highlight.
+      const Eigen::Vector3f to_light = light_.position_cam_m - point;
+      const Eigen::Vector3f l = to_light.normalized();
+      const float cl = std::abs(n.dot(l));
+      const float off_axis = std::acos(std::clamp(-l.dot(light_.spot_axis_cam), -1.0f, 1.0f));
+      const float spot = 1.0f + light_.spot_strength * std::exp(-0.5f * (off_axis * off_axis) /
+                                                                (light_.spot_width_rad * light_.spot_width_rad));
+      const float lit = (kAmbient + (1.0f - kAmbient) * cl) * spot;
+      const Eigen::Vector3f h = (l - ray).normalized();
+      const float hi = specular * std::pow(std::abs(n.dot(h)), 40.0f) * 255.0f;
+      for (int ch = 0; ch < 3; ++ch) value[ch] = albedo[ch] * lit * 255.0f + hi;
+    } else {
+      for (int ch = 0; ch < 3; ++ch) value[ch] = albedo[ch] * 255.0f;
+    }
+    for (int ch = 0; ch < 3; ++ch) {
+      bgr_[3 * i + static_cast<std::size_t>(ch)] =
+          static_cast<std::uint8_t>(std::clamp(light_.gain * value[ch] + light_.offset, 0.0f, 255.0f));
+    }
+    return;
+  }
+  // Head light: the light sits at the camera, so light and view directions coincide.
   const float lit = kAmbient + (1.0f - kAmbient) * c;
   const float hi = specular * std::pow(c, 40.0f) * 255.0f;
   for (int ch = 0; ch < 3; ++ch) {
@@ -53,7 +76,7 @@ void Rasteriser::begin(const Eigen::Isometry3d& T_camera_board) {
       bgr_[3 * i] = bgr_[3 * i + 1] = bgr_[3 * i + 2] = 0;
       if (std::abs(dir.z()) < 1e-9) continue;
       const double z_cam = -origin.z() / dir.z();  // ray parameter = camera z-depth
-      if (!(z_cam > kNear)) continue;
+      if (!(z_cam > near_m_)) continue;
       const Eigen::Vector3d p = origin + z_cam * dir;
       depth_[i] = static_cast<float>(z_cam);
       const cv::Vec3d t = texture_from_board_ * cv::Vec3d(p.x(), p.y(), 1.0);
@@ -72,7 +95,8 @@ void Rasteriser::begin(const Eigen::Isometry3d& T_camera_board) {
                          fu * fv * texture_.at<std::uint8_t>(v0 + 1, u0 + 1);
         albedo.setConstant(static_cast<float>(g / 255.0 * 0.92));
       }
-      shade(i, albedo, 0.0f, plane_normal_cam.cast<float>(), ray_cam.normalized().cast<float>());
+      shade(i, albedo, 0.0f, plane_normal_cam.cast<float>(), ray_cam.normalized().cast<float>(),
+            (z_cam * ray_cam).cast<float>());
     }
   }
 }
@@ -88,7 +112,7 @@ void Rasteriser::draw(const MeshView& mesh) {
     const Eigen::Vector3f& a = mesh.vertices_cam_m[static_cast<std::size_t>(tri[0])];
     const Eigen::Vector3f& b = mesh.vertices_cam_m[static_cast<std::size_t>(tri[1])];
     const Eigen::Vector3f& c = mesh.vertices_cam_m[static_cast<std::size_t>(tri[2])];
-    if (a.z() < kNear || b.z() < kNear || c.z() < kNear) continue;
+    if (a.z() < near_m_ || b.z() < near_m_ || c.z() < near_m_) continue;
     const float ua = fx * a.x() / a.z() + cx, va = fy * a.y() / a.z() + cy;
     const float ub = fx * b.x() / b.z() + cx, vb = fy * b.y() / b.z() + cy;
     const float uc = fx * c.x() / c.z() + cx, vc = fy * c.y() / c.z() + cy;
@@ -102,6 +126,10 @@ void Rasteriser::draw(const MeshView& mesh) {
     const Eigen::Vector3f& na = mesh.normals_cam[static_cast<std::size_t>(tri[0])];
     const Eigen::Vector3f& nb = mesh.normals_cam[static_cast<std::size_t>(tri[1])];
     const Eigen::Vector3f& nc = mesh.normals_cam[static_cast<std::size_t>(tri[2])];
+    const bool textured = mesh.texture != nullptr && !mesh.material_m.empty();
+    const Eigen::Vector3f ma = textured ? mesh.material_m[static_cast<std::size_t>(tri[0])] : Eigen::Vector3f::Zero();
+    const Eigen::Vector3f mb = textured ? mesh.material_m[static_cast<std::size_t>(tri[1])] : Eigen::Vector3f::Zero();
+    const Eigen::Vector3f mc = textured ? mesh.material_m[static_cast<std::size_t>(tri[2])] : Eigen::Vector3f::Zero();
     for (int v = v0; v <= v1; ++v) {
       for (int u = u0; u <= u1; ++u) {
         const float pu = static_cast<float>(u);
@@ -118,8 +146,15 @@ void Rasteriser::draw(const MeshView& mesh) {
         if (!(z < depth_[i]) && !std::isnan(depth_[i])) continue;
         depth_[i] = z;
         const Eigen::Vector3f n = ((l0 / a.z()) * na + (l1 / b.z()) * nb + (l2 / c.z()) * nc).normalized();
-        const Eigen::Vector3f ray = Eigen::Vector3f((pu - cx) / fx, (pv - cy) / fy, 1.0f).normalized();
-        shade(i, mesh.albedo_bgr, mesh.specular, n, ray);
+        const Eigen::Vector3f ray_z1((pu - cx) / fx, (pv - cy) / fy, 1.0f);
+        const Eigen::Vector3f ray = ray_z1.normalized();
+        if (textured) {
+          // The material point under the pixel: rest coordinates interpolated perspective-correctly.
+          const Eigen::Vector3f m = ((l0 / a.z()) * ma + (l1 / b.z()) * mb + (l2 / c.z()) * mc) * z;
+          shade(i, mesh.texture->albedo(m), mesh.specular, n, ray, z * ray_z1);
+        } else {
+          shade(i, mesh.albedo_bgr, mesh.specular, n, ray, z * ray_z1);
+        }
       }
     }
   }

@@ -214,6 +214,9 @@ fem::Model without_surface_caps(fem::Model model, const fem::PrepareOptions& pre
   return out;
 }
 
+
+}  // namespace
+
 recording::PoseStamped to_pose(double stamp, const Eigen::Isometry3d& T) {
   recording::PoseStamped p;
   p.stamp_s = stamp;
@@ -225,7 +228,31 @@ recording::PoseStamped to_pose(double stamp, const Eigen::Isometry3d& T) {
   return p;
 }
 
-}  // namespace
+Eigen::Isometry3d camera_on_path(const CameraPath& c, double t) {
+  const double az = (c.azimuth_deg + c.orbit_deg_per_s * t) * kDeg;
+  const double el = c.elevation_deg * kDeg;
+  // The board's z points into the sheet, so "above the table" is -z.
+  const Eigen::Vector3d pos =
+      c.target_board_m + c.distance_m * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));
+  const Eigen::Vector3d f = (c.target_board_m - pos).normalized();
+  const Eigen::Vector3d up(0, 0, -1);
+  Eigen::Vector3d x = f.cross(up);
+  x = x.norm() < 1e-9 ? Eigen::Vector3d(std::sin(az), -std::cos(az), 0.0) : x.normalized();
+  const Eigen::Vector3d y = f.cross(x);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear().col(0) = x;
+  T.linear().col(1) = y;
+  T.linear().col(2) = f;
+  T.translation() = pos;
+  return T;
+}
+
+ToolMesh tool_mesh(const ToolSpec& tool) {
+  ToolMesh m;
+  add_cylinder(tool.diameter_m / 2, 0.0, tool.head_length_m, true, m.vertices, m.normals, m.triangles);
+  add_cylinder(tool.shaft_diameter_m / 2, tool.head_length_m, tool.length_m(), false, m.vertices, m.normals, m.triangles);
+  return m;
+}
 
 struct SimSource::Impl {
   Scene scene;
@@ -310,24 +337,31 @@ struct SimSource::Impl {
     return true;
   }
 
-  [[nodiscard]] Eigen::Isometry3d camera_in_board(double t) const {
-    const CameraPath& c = scene.camera;
-    const double az = (c.azimuth_deg + c.orbit_deg_per_s * t) * kDeg;
-    const double el = c.elevation_deg * kDeg;
-    // The board's z points into the sheet, so "above the table" is -z.
-    const Eigen::Vector3d pos =
-        c.target_board_m + c.distance_m * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));
-    const Eigen::Vector3d f = (c.target_board_m - pos).normalized();
-    const Eigen::Vector3d up(0, 0, -1);
-    Eigen::Vector3d x = f.cross(up);
-    x = x.norm() < 1e-9 ? Eigen::Vector3d(std::sin(az), -std::cos(az), 0.0) : x.normalized();
-    const Eigen::Vector3d y = f.cross(x);
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear().col(0) = x;
-    T.linear().col(1) = y;
-    T.linear().col(2) = f;
-    T.translation() = pos;
-    return T;
+  [[nodiscard]] Eigen::Isometry3d camera_in_board(double t) const { return camera_on_path(scene.camera, t); }
+
+  // 3. Render: table and board, tissue, tool (which occludes the tissue where it is in front);
+  // 4. the sensor: depth noise and missing depth, colour noise.
+  void render(std::uint64_t seed, const Eigen::Isometry3d& T_camera_board, const Eigen::Isometry3d& T_board_tool,
+              frame::RgbdFrame& f) noexcept {
+    const Scene& sc = scene;
+    auto& m = *this;
+    const Eigen::Isometry3f T_ct = (T_camera_board * T_board_tool).cast<float>();
+    for (std::size_t i = 0; i < m.tool_vertices.size(); ++i) {
+      m.tool_cam[i] = T_ct * m.tool_vertices[i];
+      m.tool_normals_cam[i] = T_ct.linear() * m.tool_normals[i];
+    }
+    m.raster.begin(T_camera_board);
+    m.raster.draw({m.tissue_cam, m.tissue_normals_cam, m.surface_triangles, sc.tissue_bgr, 0.15f});
+    m.raster.draw({m.tool_cam, m.tool_normals_cam, m.tool_triangles, sc.tool_bgr, 0.6f});
+
+    const auto depth = m.raster.depth_m();
+    std::copy(depth.begin(), depth.end(), m.clean_depth.begin());
+    std::copy(depth.begin(), depth.end(), f.depth_m.begin());
+    apply_depth_noise(sc.noise, seed, static_cast<std::uint64_t>(m.frame_index), sc.intrinsics.width_px,
+                      sc.intrinsics.height_px, f.depth_m, m.raster.cos_incidence(), m.scratch);
+    const auto bgr = m.raster.bgr();
+    std::copy(bgr.begin(), bgr.end(), f.bgr.begin());
+    apply_colour_noise(sc.noise, seed, static_cast<std::uint64_t>(m.frame_index), f.bgr);
   }
 };
 
@@ -427,10 +461,10 @@ void SimSource::open() {
     // Rendering resources.
     const pose::BoardTexture tex = pose::render_board_texture(sc.board, 4000.0, 0.012);
     m.raster.configure(sc.intrinsics, tex.image, tex.board_from_texture, sc.table_bgr);
-    add_cylinder(sc.tool.diameter_m / 2, 0.0, sc.tool.head_length_m, true, m.tool_vertices, m.tool_normals,
-                 m.tool_triangles);
-    add_cylinder(sc.tool.shaft_diameter_m / 2, sc.tool.head_length_m, sc.tool.length_m(), false, m.tool_vertices,
-                 m.tool_normals, m.tool_triangles);
+    ToolMesh tm = tool_mesh(sc.tool);
+    m.tool_vertices = std::move(tm.vertices);
+    m.tool_normals = std::move(tm.normals);
+    m.tool_triangles = std::move(tm.triangles);
     m.tool_cam.resize(m.tool_vertices.size());
     m.tool_normals_cam.resize(m.tool_vertices.size());
     m.tissue_cam.resize(m.surface_nodes.size());
@@ -552,26 +586,7 @@ ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept {
     f.tool_pose = {T_kin.translation().x(), T_kin.translation().y(), T_kin.translation().z(), q.x(), q.y(), q.z(), q.w()};
   }
 
-  // 3. Render: table and board, tissue, tool (which occludes the tissue where it is in front).
-  const Eigen::Isometry3f T_ct = (T_camera_board * T_board_tool).cast<float>();
-  for (std::size_t i = 0; i < m.tool_vertices.size(); ++i) {
-    m.tool_cam[i] = T_ct * m.tool_vertices[i];
-    m.tool_normals_cam[i] = T_ct.linear() * m.tool_normals[i];
-  }
-  m.raster.begin(T_camera_board);
-  m.raster.draw({m.tissue_cam, m.tissue_normals_cam, m.surface_triangles, sc.tissue_bgr, 0.15f});
-  m.raster.draw({m.tool_cam, m.tool_normals_cam, m.tool_triangles, sc.tool_bgr, 0.6f});
-
-  // 4. Sensor: depth noise and missing depth, colour noise.
-  const auto depth = m.raster.depth_m();
-  std::copy(depth.begin(), depth.end(), m.clean_depth.begin());
-  std::copy(depth.begin(), depth.end(), f.depth_m.begin());
-  apply_depth_noise(sc.noise, opt_.seed, static_cast<std::uint64_t>(m.frame_index), sc.intrinsics.width_px,
-                    sc.intrinsics.height_px, f.depth_m, m.raster.cos_incidence(), m.scratch);
-  const auto bgr = m.raster.bgr();
-  std::copy(bgr.begin(), bgr.end(), f.bgr.begin());
-  apply_colour_noise(sc.noise, opt_.seed, static_cast<std::uint64_t>(m.frame_index), f.bgr);
-
+  if (opt_.render) m.render(opt_.seed, T_camera_board, T_board_tool, f);
   f.width_px = sc.intrinsics.width_px;
   f.height_px = sc.intrinsics.height_px;
   f.intrinsics = sc.intrinsics;
@@ -605,6 +620,9 @@ const Scene& SimSource::scene() const { return impl_->scene; }
 int SimSource::frame_count() const { return impl_->frames; }
 std::uint64_t SimSource::fem_steps() const { return impl_->fem_steps; }
 std::uint64_t SimSource::unsettled_frames() const { return impl_->unsettled; }
+std::span<const std::array<std::int32_t, 3>> SimSource::surface_triangles() const { return impl_->surface_triangles; }
+std::span<const Eigen::Vector3d> SimSource::surface_rest_model_m() const { return impl_->surface_rest_m; }
+const Eigen::Isometry3d& SimSource::board_from_model() const { return impl_->T_board_model; }
 const SimSource::FrameStats& SimSource::last_frame_stats() const { return impl_->frame_stats; }
 std::span<const float> SimSource::clean_depth_m() const { return impl_->clean_depth; }
 

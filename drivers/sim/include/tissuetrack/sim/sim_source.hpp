@@ -13,9 +13,12 @@
 // read() does the whole simulation of one frame on the calling thread (tens of ms): it allocates
 // nothing after open() and is deterministic for a seed, but it is not meant for a real-time thread.
 // Use recordings of it for timing tests.
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "tissuetrack/frame/frame_source.hpp"
 #include "tissuetrack/recording/tool_file.hpp"
@@ -33,7 +36,24 @@ struct SimOptions {
   const rt::Clock* clock = nullptr;        // nullptr: CLOCK_MONOTONIC (live only)
   int fem_threads = 1;
   double start_stamp_s = 1000.0;          // timestamp of frame 0
+  // false: read() simulates and keeps the truth but renders nothing (the frame's images are left as
+  // they are), for sources that render views of their own (the simulated stereo camera).
+  bool render = true;
 };
+
+// `T` as a recording's pose line (one quaternion sign, w >= 0, so files compare byte for byte).
+recording::PoseStamped to_pose(double stamp_s, const Eigen::Isometry3d& T);
+
+// The pose of a camera on `path` at time t (camera -> board).
+Eigen::Isometry3d camera_on_path(const CameraPath& path, double t_s);
+
+// The indenter as drawn: the head and the shaft as closed cylinders, tool frame.
+struct ToolMesh {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3f> normals;
+  std::vector<std::array<std::int32_t, 3>> triangles;
+};
+ToolMesh tool_mesh(const ToolSpec& tool);
 
 // With the scene's `kinematics` section, every frame also carries the robot's kinematic tool pose
 // (frame.tool_pose: the true pose with the scene's seeded calibration offset and jitter,
@@ -58,6 +78,11 @@ class SimSource final : public frame::FrameSource, public recording::TruthProvid
   [[nodiscard]] std::optional<recording::ToolGeometry> tool_geometry() const override;
 
   [[nodiscard]] const Scene& scene() const;
+  // The truth surface (valid after open()): triangles as in truth_info(), rest positions in the
+  // model frame (the material coordinates of the surface nodes), and the board <- model placement.
+  [[nodiscard]] std::span<const std::array<std::int32_t, 3>> surface_triangles() const;
+  [[nodiscard]] std::span<const Eigen::Vector3d> surface_rest_model_m() const;
+  [[nodiscard]] const Eigen::Isometry3d& board_from_model() const;
   [[nodiscard]] int frame_count() const;
   // FEM steps taken so far, and frames whose truth hit the step budget before settling.
   [[nodiscard]] std::uint64_t fem_steps() const;
