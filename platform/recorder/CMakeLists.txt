@@ -7,3 +7,8 @@ tt_add_test(recorder_test
   SOURCES tests/recorder_test.cpp
   LIBS tissuetrack::recorder tissuetrack::replay tissuetrack::recording
   LABELS unit)
+
+tt_add_test(stereo_recorder_test
+  SOURCES tests/stereo_recorder_test.cpp
+  LIBS tissuetrack::recorder tissuetrack::replay tissuetrack::recording
+  LABELS unit)

@@ -1,7 +1,7 @@
 # Replays a TUM RGB-D recording through the FrameSource interface.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 tt_add_library(replay
-  SOURCES src/replay_source.cpp src/preloaded_source.cpp
+  SOURCES src/replay_source.cpp src/preloaded_source.cpp src/stereo_replay_source.cpp
   PUBLIC_LIBS tissuetrack::frame tissuetrack::recording tissuetrack::rt Threads::Threads)
 
 tt_add_test(replay_test

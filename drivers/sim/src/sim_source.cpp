@@ -228,6 +228,15 @@ recording::PoseStamped to_pose(double stamp, const Eigen::Isometry3d& T) {
   return p;
 }
 
+Eigen::Isometry3d from_pose(const recording::PoseStamped& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(p.quaternion_xyzw[3], p.quaternion_xyzw[0], p.quaternion_xyzw[1], p.quaternion_xyzw[2])
+                   .normalized()
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(p.translation_m[0], p.translation_m[1], p.translation_m[2]);
+  return T;
+}
+
 Eigen::Isometry3d camera_on_path(const CameraPath& c, double t) {
   const double az = (c.azimuth_deg + c.orbit_deg_per_s * t) * kDeg;
   const double el = c.elevation_deg * kDeg;

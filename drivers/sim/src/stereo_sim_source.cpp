@@ -54,14 +54,6 @@ float value_noise(const Eigen::Vector3f& p, std::uint64_t seed) noexcept {
 float sq(float x) { return x * x; }
 
 
-Eigen::Isometry3d from_pose(const recording::PoseStamped& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(p.quaternion_xyzw[3], p.quaternion_xyzw[0], p.quaternion_xyzw[1], p.quaternion_xyzw[2])
-                   .normalized()
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(p.translation_m[0], p.translation_m[1], p.translation_m[2]);
-  return T;
-}
 
 }  // namespace
 

@@ -4,7 +4,9 @@
 #include "tissuetrack/replay/preloaded_source.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
 #include "tissuetrack/rt/clock.hpp"
+#include "tissuetrack/replay/stereo_replay_source.hpp"
 #include "tissuetrack/sim/sim_source.hpp"
+#include "tissuetrack/sim/stereo_sim_source.hpp"
 #include "tissuetrack/v4l2/spec.hpp"
 
 namespace tt::sources {
@@ -31,15 +33,39 @@ std::unique_ptr<frame::FrameSource> make_replay(const std::string& dir, const So
   return std::make_unique<replay::ReplaySource>(std::move(r));
 }
 
-std::unique_ptr<frame::FrameSource> make_sim(const std::string& scene, const SourceOptions& o) {
+sim::SimOptions sim_options(const std::string& scene, const SourceOptions& o) {
   sim::SimOptions s;
   s.scene = scene;
   s.config_dir = o.config_dir;
   s.seed = o.seed;
   s.live = o.live;
   s.clock = o.clock;
-  return std::make_unique<sim::SimSource>(std::move(s));
+  return s;
 }
+
+std::unique_ptr<frame::FrameSource> make_sim(const std::string& scene, const SourceOptions& o) {
+  return std::make_unique<sim::SimSource>(sim_options(scene, o));
+}
+
+std::unique_ptr<frame::StereoSource> make_sim_stereo(const std::string& scene, const SourceOptions& o) {
+  sim::StereoSimOptions s;
+  s.sim = sim_options(scene, o);
+  return std::make_unique<sim::StereoSimSource>(std::move(s));
+}
+
+std::unique_ptr<frame::StereoSource> make_stereo_replay(const std::string& dir, const SourceOptions& o) {
+  replay::StereoReplayOptions r;
+  r.dir = dir;
+  r.pacing = o.live ? replay::Pacing::kRecordedTimestamps : replay::Pacing::kAsFastAsRead;
+  r.clock = o.clock;
+  return std::make_unique<replay::StereoReplaySource>(std::move(r));
+}
+
+constexpr StereoSourceKind kStereoKinds[] = {
+    {"sim-stereo", "sim-stereo:SCENE  the simulated stereo endoscope on config/scenes/SCENE.yaml (drivers/sim)", &make_sim_stereo},
+    {"stereo-replay", "stereo-replay:DIR a stereo recording (rgb.txt, right.txt, stereo.yaml; docs/recording-format.md)",
+     &make_stereo_replay},
+};
 
 std::unique_ptr<frame::FrameSource> make_v4l2(const std::string& argument, const SourceOptions& o) {
   return v4l2::make_source(argument, o.camera_file);
@@ -60,8 +86,11 @@ constexpr SourceKind kKinds[] = {
 std::string usage() {
   std::string u;
   for (const auto& k : kKinds) u += std::string("\n  ") + k.usage + (k.make == nullptr ? " (not in this build)" : "");
+  for (const auto& k : kStereoKinds) u += std::string("\n  ") + k.usage;
   return u;
 }
+
+std::string_view scheme_of(std::string_view spec) { return spec.substr(0, spec.find(':')); }
 
 }  // namespace
 
@@ -80,6 +109,28 @@ std::unique_ptr<frame::FrameSource> make_source(std::string_view spec, const Sou
     return k.make(argument, options);
   }
   throw frame::SourceError("source '" + std::string(spec) + "': unknown kind; expected one of" + usage());
+}
+
+std::span<const StereoSourceKind> stereo_source_kinds() { return kStereoKinds; }
+
+bool is_stereo_spec(std::string_view spec) {
+  if (spec.find(':') == std::string_view::npos) return false;
+  for (const auto& k : kStereoKinds) {
+    if (scheme_of(spec) == k.scheme) return true;
+  }
+  return false;
+}
+
+std::unique_ptr<frame::StereoSource> open_stereo_source(std::string_view spec, const SourceOptions& options) {
+  for (const auto& k : kStereoKinds) {
+    if (spec.find(':') == std::string_view::npos || scheme_of(spec) != k.scheme) continue;
+    const std::string argument(spec.substr(spec.find(':') + 1));
+    if (argument.empty()) throw frame::SourceError("source '" + std::string(spec) + "': nothing after ':'; expected" + usage());
+    auto s = k.make(argument, options);
+    s->open();
+    return s;
+  }
+  throw frame::SourceError("source '" + std::string(spec) + "': not a stereo source; expected one of" + usage());
 }
 
 std::unique_ptr<frame::FrameSource> open_source(std::string_view spec, const SourceOptions& options) {

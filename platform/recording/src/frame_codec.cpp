@@ -31,28 +31,34 @@ cv::Mat decode(const DecodeScratch& scratch) {
   }
 }
 
-std::string size_error(const std::filesystem::path& file, const cv::Mat& m, const frame::RgbdFrame& out) {
-  if (m.cols == out.width_px && m.rows == out.height_px) return {};
-  return file.string() + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + ", camera.yaml says " +
-         std::to_string(out.width_px) + "x" + std::to_string(out.height_px);
+std::string size_error(const std::filesystem::path& file, const cv::Mat& m, int width, int height,
+                       const char* what = "camera.yaml") {
+  if (m.cols == width && m.rows == height) return {};
+  return file.string() + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + ", " + what + " says " +
+         std::to_string(width) + "x" + std::to_string(height);
 }
 
 }  // namespace
 
 std::string decode_colour(const std::filesystem::path& file, frame::RgbdFrame& out, DecodeScratch& scratch) {
+  return decode_bgr(file, out.width_px, out.height_px, out.bgr.data(), scratch);
+}
+
+std::string decode_bgr(const std::filesystem::path& file, int width, int height, std::uint8_t* bgr,
+                       DecodeScratch& scratch, const char* what) {
   if (std::string e = load(file, scratch); !e.empty()) return e;
   const cv::Mat m = decode(scratch);
   if (m.empty()) return file.string() + ": not a decodable image (corrupt or truncated PNG)";
   if (m.depth() != CV_8U) return file.string() + ": colour image is not 8-bit per channel";
-  if (std::string e = size_error(file, m, out); !e.empty()) return e;
-  cv::Mat dst(out.height_px, out.width_px, CV_8UC3, out.bgr.data());
+  if (std::string e = size_error(file, m, width, height, what); !e.empty()) return e;
+  cv::Mat dst(height, width, CV_8UC3, bgr);
   switch (m.channels()) {
     case 3: m.copyTo(dst); break;
     case 1: cv::cvtColor(m, dst, cv::COLOR_GRAY2BGR); break;
     case 4: cv::cvtColor(m, dst, cv::COLOR_BGRA2BGR); break;
     default: return file.string() + ": colour image has " + std::to_string(m.channels()) + " channels";
   }
-  if (dst.data != out.bgr.data()) return file.string() + ": internal error, decoded outside the frame buffer";
+  if (dst.data != bgr) return file.string() + ": internal error, decoded outside the frame buffer";
   return {};
 }
 
@@ -65,7 +71,7 @@ std::string decode_depth(const std::filesystem::path& file, double depth_scale_u
     return file.string() + ": depth image is " + (m.depth() == CV_8U ? std::string("8-bit") : std::string("not 16-bit")) +
            " with " + std::to_string(m.channels()) + " channel(s), expected 16-bit single channel";
   }
-  if (std::string e = size_error(file, m, out); !e.empty()) return e;
+  if (std::string e = size_error(file, m, out.width_px, out.height_px); !e.empty()) return e;
   const float inv = static_cast<float>(1.0 / depth_scale_units_per_m);
   float* dst = out.depth_m.data();
   for (int r = 0; r < m.rows; ++r) {
@@ -84,7 +90,11 @@ std::uint16_t depth_to_units(float depth_m, double depth_scale_units_per_m) {
 }
 
 std::vector<std::uint8_t> encode_colour(const frame::RgbdFrame& f, int compression) {
-  const cv::Mat m(f.height_px, f.width_px, CV_8UC3, const_cast<std::uint8_t*>(f.bgr.data()));
+  return encode_bgr(f.bgr.data(), f.width_px, f.height_px, compression);
+}
+
+std::vector<std::uint8_t> encode_bgr(const std::uint8_t* bgr, int width, int height, int compression) {
+  const cv::Mat m(height, width, CV_8UC3, const_cast<std::uint8_t*>(bgr));
   std::vector<std::uint8_t> out;
   cv::imencode(".png", m, out, {cv::IMWRITE_PNG_COMPRESSION, compression});
   return out;

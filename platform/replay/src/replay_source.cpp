@@ -8,8 +8,7 @@
 
 #include "tissuetrack/recording/frame_codec.hpp"
 #include "tissuetrack/recording/layout.hpp"
-#include "tissuetrack/rt/fixed_pool.hpp"
-#include "tissuetrack/rt/spsc_queue.hpp"
+#include "read_ahead.hpp"
 
 namespace tt::replay {
 namespace fs = std::filesystem;
@@ -18,15 +17,9 @@ using frame::RgbdFrame;
 
 namespace {
 
-enum class ItemKind : std::uint32_t { kFrame, kDrop, kEnd, kFail };
-struct Item {
-  ItemKind kind = ItemKind::kEnd;
-  std::uint32_t slot = 0;
-};
-
+using detail::Item;
+using detail::ItemKind;
 constexpr std::size_t kPool = ReplaySource::kMaxReadAhead;
-// Room for every pool frame plus the drop/end markers that may sit between them.
-constexpr std::size_t kQueue = 2 * kPool + 2;
 
 // A pool slot: the decoded frame and the timestamp it was recorded at.
 struct Slot {
@@ -34,21 +27,14 @@ struct Slot {
   double stamp_s = 0.0;
 };
 
-void pause_briefly() { std::this_thread::sleep_for(std::chrono::microseconds(100)); }
-
 }  // namespace
 
 struct ReplaySource::Impl {
-  rt::FixedPool<Slot, kPool> pool;
-  rt::SpscQueue<Item, kQueue> ready;
+  detail::ReadAhead<Slot, kPool> ahead;
   rt::MonotonicClock monotonic;
   const rt::Clock* clock = nullptr;
   std::int64_t start_ns = 0;
   std::int64_t timeout_ns = 0;
-  std::atomic<std::size_t> in_flight{0};  // slots taken by the reader and not yet released
-  // Consumer (read()) state.
-  bool have_pending = false;
-  Item pending;
   bool ended = false;
   bool failed = false;
   std::uint64_t sequence = 0;
@@ -103,10 +89,10 @@ void ReplaySource::open() {
   }
   const int w = camera_.intrinsics.width_px;
   const int h = camera_.intrinsics.height_px;
-  for (std::uint32_t i = 0; i < kPool; ++i) impl_->pool[i].frame.allocate(w, h);
+  for (std::uint32_t i = 0; i < kPool; ++i) impl_->ahead.pool[i].frame.allocate(w, h);
   // The first pair must decode: a recording whose first frame is wrong is wrong, not unlucky.
   recording::DecodeScratch scratch;
-  RgbdFrame& probe = impl_->pool[0].frame;
+  RgbdFrame& probe = impl_->ahead.pool[0].frame;
   const auto& c = colour_.entries[pairs_[0].colour];
   const auto& d = depth_.entries[pairs_[0].depth];
   if (std::string e = recording::decode_colour(dir / c.file, probe, scratch); !e.empty()) {
@@ -142,13 +128,7 @@ void ReplaySource::set_error(const std::string& e) {
 
 void ReplaySource::reader_main() noexcept {
   Impl& m = *impl_;
-  const auto push = [&](Item it) {
-    while (!m.ready.try_push(it)) {
-      if (stop_.load(std::memory_order_relaxed)) return false;
-      pause_briefly();
-    }
-    return true;
-  };
+  const auto push = [&](Item it) { return m.ahead.push(it, stop_); };
   try {
     recording::DecodeScratch scratch;
     const double first = first_stamp_s();
@@ -159,17 +139,9 @@ void ReplaySource::reader_main() noexcept {
       for (std::size_t pi = 0; pi < pairs_.size(); ++pi) {
         const auto& p = pairs_[pi];
         // Wait for a free slot while no more than read_ahead frames are decoded ahead.
-        std::uint32_t slot = decltype(m.pool)::kNone;
-        while (true) {
-          if (stop_.load(std::memory_order_relaxed)) return;
-          if (m.in_flight.load(std::memory_order_acquire) < opt_.read_ahead) {
-            slot = m.pool.acquire();
-            if (slot != decltype(m.pool)::kNone) break;
-          }
-          pause_briefly();
-        }
-        m.in_flight.fetch_add(1, std::memory_order_acq_rel);
-        Slot& s = m.pool[slot];
+        const std::uint32_t slot = m.ahead.acquire(opt_.read_ahead, stop_);
+        if (slot == m.ahead.kNone) return;
+        Slot& s = m.ahead.pool[slot];
         const auto& c = colour_.entries[p.colour];
         const auto& d = depth_.entries[p.depth];
         std::string e = recording::decode_colour(opt_.dir / c.file, s.frame, scratch);
@@ -180,8 +152,7 @@ void ReplaySource::reader_main() noexcept {
           if (!e.empty()) e = depth_.name + ":" + std::to_string(d.line) + ": " + e;
         }
         if (!e.empty()) {
-          m.pool.release(slot);
-          m.in_flight.fetch_sub(1, std::memory_order_acq_rel);
+          m.ahead.release(slot);
           dropped_.fetch_add(1, std::memory_order_relaxed);
           set_error(e);
           if (!push({ItemKind::kDrop, 0})) return;
@@ -213,25 +184,14 @@ ReadStatus ReplaySource::read(RgbdFrame& frame) noexcept {
   Impl& m = *impl_;
   if (m.ended) return ReadStatus::kEndOfStream;
   if (m.failed || !m.started) return ReadStatus::kFailed;
-  if (!m.have_pending) {
-    if (!m.ready.try_pop(m.pending)) {
-      if (m.timeout_ns <= 0) return ReadStatus::kNotReady;
-      // The reader is a real thread, so waiting for it is measured on the real monotonic clock.
-      const std::int64_t deadline = m.monotonic.now_ns() + m.timeout_ns;
-      while (!m.ready.try_pop(m.pending)) {
-        if (m.monotonic.now_ns() >= deadline) return ReadStatus::kNotReady;
-        pause_briefly();
-      }
-    }
-    m.have_pending = true;
-  }
-  switch (m.pending.kind) {
-    case ItemKind::kDrop: m.have_pending = false; return ReadStatus::kDropped;
+  if (!m.ahead.next(m.timeout_ns, m.monotonic)) return ReadStatus::kNotReady;
+  switch (m.ahead.pending.kind) {
+    case ItemKind::kDrop: m.ahead.have_pending = false; return ReadStatus::kDropped;
     case ItemKind::kEnd: m.ended = true; return ReadStatus::kEndOfStream;
     case ItemKind::kFail: m.failed = true; return ReadStatus::kFailed;
     case ItemKind::kFrame: break;
   }
-  Slot& s = m.pool[m.pending.slot];
+  Slot& s = m.ahead.pool[m.ahead.pending.slot];
   const double rel_s = s.stamp_s - first_stamp_s();
   const bool live = opt_.pacing == Pacing::kRecordedTimestamps;
   const std::int64_t due = m.start_ns + std::llround(rel_s / (live ? opt_.speed : 1.0) * 1e9);
@@ -251,9 +211,8 @@ ReadStatus ReplaySource::read(RgbdFrame& frame) noexcept {
   frame.intrinsics = camera_.intrinsics;
   frame.tool_pose_valid = s.frame.tool_pose_valid;
   frame.tool_pose = s.frame.tool_pose;
-  m.pool.release(m.pending.slot);
-  m.in_flight.fetch_sub(1, std::memory_order_acq_rel);
-  m.have_pending = false;
+  m.ahead.release(m.ahead.pending.slot);
+  m.ahead.have_pending = false;
   delivered_.fetch_add(1, std::memory_order_relaxed);
   if (live && now - due > opt_.late_tolerance_ns) late_.fetch_add(1, std::memory_order_relaxed);
   return ReadStatus::kFrame;

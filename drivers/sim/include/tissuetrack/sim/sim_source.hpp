@@ -43,6 +43,8 @@ struct SimOptions {
 
 // `T` as a recording's pose line (one quaternion sign, w >= 0, so files compare byte for byte).
 recording::PoseStamped to_pose(double stamp_s, const Eigen::Isometry3d& T);
+// The transform of a pose line (quaternion normalised).
+Eigen::Isometry3d from_pose(const recording::PoseStamped& p);
 
 // The pose of a camera on `path` at time t (camera -> board).
 Eigen::Isometry3d camera_on_path(const CameraPath& path, double t_s);

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "tissuetrack/frame/frame_source.hpp"
+#include "tissuetrack/frame/stereo_frame.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
 
 namespace tt::sources {
@@ -46,5 +47,17 @@ struct SourceKind {
 [[nodiscard]] std::unique_ptr<frame::FrameSource> make_source(std::string_view spec, const SourceOptions& options);
 // make_source() followed by open().
 [[nodiscard]] std::unique_ptr<frame::FrameSource> open_source(std::string_view spec, const SourceOptions& options);
+
+// Stereo sources ("sim-stereo:SCENE", "stereo-replay:DIR"), the same way.
+using StereoSourceFactory = std::unique_ptr<frame::StereoSource> (*)(const std::string& argument, const SourceOptions&);
+struct StereoSourceKind {
+  const char* scheme;
+  const char* usage;
+  StereoSourceFactory make;
+};
+[[nodiscard]] std::span<const StereoSourceKind> stereo_source_kinds();
+// Whether `spec` names a stereo source kind (its scheme is one of stereo_source_kinds()).
+[[nodiscard]] bool is_stereo_spec(std::string_view spec);
+[[nodiscard]] std::unique_ptr<frame::StereoSource> open_stereo_source(std::string_view spec, const SourceOptions& options);
 
 }  // namespace tt::sources

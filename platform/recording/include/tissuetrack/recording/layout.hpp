@@ -11,6 +11,10 @@ inline constexpr const char* kDepthDir = "depth";
 inline constexpr const char* kGroundTruth = "groundtruth.txt";  // camera pose in the board frame
 inline constexpr const char* kToolPose = "tool.txt";       // the robot's kinematic tool pose
 inline constexpr const char* kToolFile = "tool.yaml";      // the instrument's geometry
+// Stereo recordings: the left view is rgb.txt / rgb/, the right one these, and stereo.yaml.
+inline constexpr const char* kStereoFile = "stereo.yaml";
+inline constexpr const char* kRightIndex = "right.txt";
+inline constexpr const char* kRightDir = "right";
 inline constexpr const char* kTruthDir = "truth";
 inline constexpr const char* kTruthInfo = "truth/truth.yaml";
 inline constexpr const char* kTruthSurfaceIndex = "truth/surface.txt";
