@@ -40,61 +40,11 @@ int list_cameras() {
   return kExitOk;
 }
 
-int run_record(const RecordArgs& a) {
-  if (a.list_devices) return list_cameras();
-  if (a.source.empty() || a.out.empty()) {
-    std::fprintf(stderr, "tissuetrack record: --source and --out are required (or --list-devices)\n");
-    return kExitUsage;
-  }
-  sources::SourceOptions so;
-  so.live = a.live;
-  so.seed = a.seed;
-  so.camera_file = a.camera;
-  std::unique_ptr<frame::FrameSource> src;
-  try {
-    src = sources::open_source(a.source, so);
-  } catch (const frame::SourceError& e) {
-    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
-    return kExitFailure;
-  }
-  recording::CameraFile camera;
-  camera.intrinsics = src->intrinsics();
-  std::optional<recorder::Recorder> rec_storage;
-  std::string left_out;  // what of the source the copy does not hold, said at the end
-  // A source that knows its ground truth (the simulated camera) also writes truth/ and the board
-  // file it rendered, so the recording describes itself.
-  const auto* truth = dynamic_cast<const recording::TruthProvider*>(src.get());
-  try {
-    rec_storage.emplace(recorder::RecorderOptions{.dir = a.out, .sync_interval_s = a.sync_interval_s, .png_compression = 1},
-                        camera);
-    if (truth != nullptr) {
-      rec_storage->enable_truth(truth->truth_info());
-      rec_storage->copy_in(truth->board_file(), "board.yaml");
-    }
-    // A replayed recording's own description comes along: its board and the camera poses of its
-    // frames. Its per-frame truth/ does not (only a simulated source writes truth frame by frame),
-    // and the copy says so.
-    if (a.source.rfind("replay:", 0) == 0) {
-      const std::filesystem::path from = a.source.substr(7);
-      for (const char* name : {"board.yaml", "groundtruth.txt"}) {
-        if (std::filesystem::is_regular_file(from / name) && truth == nullptr) rec_storage->copy_in(from / name, name);
-      }
-      if (std::filesystem::exists(from / "truth")) {
-        left_out = (from / "truth").string() + " (per-frame truth) is not copied: the copy has no truth/";
-      }
-    }
-    // A source that knows the robot's kinematics writes tool.yaml and tool.txt.
-    if (const auto* kin = dynamic_cast<const recording::KinematicsProvider*>(src.get()); kin != nullptr) {
-      if (const auto geometry = kin->tool_geometry()) rec_storage->enable_tool(*geometry);
-    }
-  } catch (const recording::RecordingError& e) {
-    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
-    return kExitFailure;
-  }
-  recorder::Recorder& rec = *rec_storage;
-
-  frame::RgbdFrame f;
-  f.allocate(camera.intrinsics.width_px, camera.intrinsics.height_px);
+// Reads `src` into `rec` until the end, --frames, --duration or an interrupt (RGB-D and stereo alike).
+template <typename Source, typename Rec, typename Frame>
+int record_frames(const RecordArgs& a, Source& src_ref, Rec& rec, Frame& f, const recording::TruthProvider* truth,
+                  const std::string& left_out) {
+  Source* src = &src_ref;
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
   try {
@@ -160,13 +110,104 @@ int run_record(const RecordArgs& a) {
   return rc;
 }
 
+// Sets up truth/, board.yaml and the kinematics of a recorder from what the source provides.
+template <typename Rec, typename Source>
+const recording::TruthProvider* describe_source(Rec& rec, const Source& src) {
+  const auto* truth = dynamic_cast<const recording::TruthProvider*>(&src);
+  if (truth != nullptr) {
+    rec.enable_truth(truth->truth_info());
+    rec.copy_in(truth->board_file(), "board.yaml");
+  }
+  if (const auto* kin = dynamic_cast<const recording::KinematicsProvider*>(&src); kin != nullptr) {
+    if (const auto geometry = kin->tool_geometry()) rec.enable_tool(*geometry);
+  }
+  return truth;
+}
+
+int run_record_stereo(const RecordArgs& a, const sources::SourceOptions& so) {
+  std::unique_ptr<frame::StereoSource> src;
+  try {
+    src = sources::open_stereo_source(a.source, so);
+  } catch (const frame::SourceError& e) {
+    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
+    return kExitFailure;
+  }
+  const frame::StereoCalibration calibration = src->calibration();
+  std::optional<recorder::StereoRecorder> rec;
+  const recording::TruthProvider* truth = nullptr;
+  try {
+    rec.emplace(recorder::RecorderOptions{.dir = a.out, .sync_interval_s = a.sync_interval_s, .png_compression = 1},
+                calibration);
+    truth = describe_source(*rec, *src);
+  } catch (const recording::RecordingError& e) {
+    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
+    return kExitFailure;
+  }
+  frame::StereoFrame f;
+  f.allocate(calibration.left.width_px, calibration.left.height_px);
+  return record_frames(a, *src, *rec, f, truth, "");
+}
+
+int run_record(const RecordArgs& a) {
+  if (a.list_devices) return list_cameras();
+  if (a.source.empty() || a.out.empty()) {
+    std::fprintf(stderr, "tissuetrack record: --source and --out are required (or --list-devices)\n");
+    return kExitUsage;
+  }
+  sources::SourceOptions so;
+  so.live = a.live;
+  so.seed = a.seed;
+  so.camera_file = a.camera;
+  if (sources::is_stereo_spec(a.source)) return run_record_stereo(a, so);
+  std::unique_ptr<frame::FrameSource> src;
+  try {
+    src = sources::open_source(a.source, so);
+  } catch (const frame::SourceError& e) {
+    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
+    return kExitFailure;
+  }
+  recording::CameraFile camera;
+  camera.intrinsics = src->intrinsics();
+  std::optional<recorder::Recorder> rec_storage;
+  std::string left_out;  // what of the source the copy does not hold, said at the end
+  // A source that knows its ground truth (the simulated camera) also writes truth/ and the board
+  // file it rendered, so the recording describes itself.
+  const recording::TruthProvider* truth = nullptr;
+  try {
+    rec_storage.emplace(recorder::RecorderOptions{.dir = a.out, .sync_interval_s = a.sync_interval_s, .png_compression = 1},
+                        camera);
+    truth = describe_source(*rec_storage, *src);
+    // A replayed recording's own description comes along: its board and the camera poses of its
+    // frames. Its per-frame truth/ does not (only a simulated source writes truth frame by frame),
+    // and the copy says so.
+    if (a.source.rfind("replay:", 0) == 0) {
+      const std::filesystem::path from = a.source.substr(7);
+      for (const char* name : {"board.yaml", "groundtruth.txt"}) {
+        if (std::filesystem::is_regular_file(from / name) && truth == nullptr) rec_storage->copy_in(from / name, name);
+      }
+      if (std::filesystem::exists(from / "truth")) {
+        left_out = (from / "truth").string() + " (per-frame truth) is not copied: the copy has no truth/";
+      }
+    }
+  } catch (const recording::RecordingError& e) {
+    std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
+    return kExitFailure;
+  }
+  recorder::Recorder& rec = *rec_storage;
+
+  frame::RgbdFrame f;
+  f.allocate(camera.intrinsics.width_px, camera.intrinsics.height_px);
+  return record_frames(a, *src, rec, f, truth, left_out);
+}
+
 }  // namespace
 
 void register_record(CLI::App& root, Action& action) {
   auto args = std::make_shared<RecordArgs>();
   std::string kinds;
   for (const auto& k : sources::source_kinds()) kinds += std::string("\n  ") + k.usage;
-  auto* cmd = root.add_subcommand("record", "record a frame source into a TUM RGB-D recording (docs/recording-format.md)");
+  for (const auto& k : sources::stereo_source_kinds()) kinds += std::string("\n  ") + k.usage;
+  auto* cmd = root.add_subcommand("record", "record a frame source into a TUM RGB-D recording, or a stereo source into a stereo recording (docs/recording-format.md)");
   cmd->add_option("--source", args->source, "the source:" + kinds);
   cmd->add_option("--out", args->out, "output directory (created; must be new or empty)");
   cmd->add_flag("--list-devices", args->list_devices, "list V4L2 devices and libcamera cameras with their formats, and exit");

@@ -22,6 +22,7 @@ void register_fem(CLI::App& root, Action& action);
 void register_record(CLI::App& root, Action& action);
 void register_pose(CLI::App& root, Action& action);
 void register_track(CLI::App& root, Action& action);
+void register_stereo_track(CLI::App& root, Action& action);
 void register_labels(CLI::App& root, Action& action);
 void register_console(CLI::App& root, Action& action);
 void register_check_system(CLI::App& root, Action& action);

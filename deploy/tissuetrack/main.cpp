@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   register_record(root, action);
   register_pose(root, action);
   register_track(root, action);
+  register_stereo_track(root, action);
   register_labels(root, action);
   register_console(root, action);
   register_check_system(root, action);

@@ -1,0 +1,435 @@
+// `tissuetrack stereo-track --recording DIR [--out DIR]`: the B-spline deformation recovery of a
+// stereo recording (components/stereo). Per frame: rectify, the stereo warp (left vs right at t:
+// disparity, hence depth) and the temporal warp (left at t0 vs left at t: where the material
+// points of t0 went), both warm-started from the previous frame, the tool masked by its kinematic
+// pose where the recording has it; the lattice points triangulated. Writes frames.csv and
+// points.csv per frame and report.json (with the error against truth/ where the recording has it).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+
+#include "command.hpp"
+#include "tissuetrack/json/json_file.hpp"
+#include "tissuetrack/recording/index_file.hpp"
+#include "tissuetrack/recording/layout.hpp"
+#include "tissuetrack/recording/truth.hpp"
+#include "tissuetrack/replay/stereo_replay_source.hpp"
+#include "tissuetrack/sim/sim_source.hpp"
+#include "tissuetrack/stereo/deformation_recovery.hpp"
+#include "tissuetrack/stereo/rectifier.hpp"
+#include "tissuetrack/stereo/triangulation.hpp"
+
+namespace tt::app {
+namespace {
+namespace fs = std::filesystem;
+
+struct StereoTrackArgs {
+  std::string recording;
+  std::string out;
+  double working_distance_m = 0.08;  // start of the disparity field: f B / this
+  double spacing_px = 32.0;
+  int margin_px = 32;
+  double shaft_length_m = 0.15;      // tool mask: the shaft beyond the head (tool.yaml has the head)
+  int mask_dilation_px = 6;
+  std::optional<std::uint64_t> frames;
+};
+
+
+// The tool (a cylinder of the head's diameter from the tip up the shaft) projected into a
+// rectified view: fills `mask` (nonzero = excluded). `T_rect_tool` maps tool points into that
+// rectified camera's frame. `hull` and `pts` are reused buffers.
+void draw_tool_mask(const Eigen::Isometry3d& T_rect_tool, double radius_m, double length_m, const stereo::RectifiedStereo& rig,
+                    double cx, int dilation_px, cv::Mat& mask, std::vector<cv::Point>& pts, std::vector<cv::Point>& hull) {
+  mask.setTo(0);
+  pts.clear();
+  constexpr int kRing = 24;
+  constexpr int kSteps = 16;
+  for (int s = 0; s <= kSteps; ++s) {
+    const double z = length_m * s / kSteps;
+    for (int k = 0; k < kRing; ++k) {
+      const double a = 2.0 * 3.14159265358979 * k / kRing;
+      const Eigen::Vector3d p = T_rect_tool * Eigen::Vector3d(radius_m * std::cos(a), radius_m * std::sin(a), z);
+      if (p.z() < 0.005) continue;  // behind or at the lens: the rest of the shaft still shows
+      pts.emplace_back(static_cast<int>(std::lround(rig.focal_px * p.x() / p.z() + cx)),
+                       static_cast<int>(std::lround(rig.focal_px * p.y() / p.z() + rig.cy_px)));
+    }
+  }
+  if (pts.size() < 3) return;
+  cv::convexHull(pts, hull);
+  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  if (dilation_px > 0) {
+    cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * dilation_px + 1, 2 * dilation_px + 1)));
+  }
+}
+
+// The truth surface of one frame and a ray cast against it (Moeller-Trumbore, brute force).
+struct Hit {
+  bool ok = false;
+  Eigen::Vector3d point;
+  std::size_t triangle = 0;
+  double b1 = 0, b2 = 0;  // barycentric coordinates of the hit on that triangle
+};
+
+Hit cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const std::vector<std::array<float, 3>>& v,
+         const std::vector<std::array<std::int32_t, 3>>& tris) {
+  Hit best;
+  double best_t = std::numeric_limits<double>::infinity();
+  const auto at = [&](std::int32_t i) {
+    const auto& p = v[static_cast<std::size_t>(i)];
+    return Eigen::Vector3d(p[0], p[1], p[2]);
+  };
+  for (std::size_t k = 0; k < tris.size(); ++k) {
+    const Eigen::Vector3d a = at(tris[k][0]);
+    const Eigen::Vector3d e1 = at(tris[k][1]) - a;
+    const Eigen::Vector3d e2 = at(tris[k][2]) - a;
+    const Eigen::Vector3d p = d.cross(e2);
+    const double det = e1.dot(p);
+    if (std::abs(det) < 1e-15) continue;
+    const double inv = 1.0 / det;
+    const Eigen::Vector3d s = o - a;
+    const double u = s.dot(p) * inv;
+    if (u < 0.0 || u > 1.0) continue;
+    const Eigen::Vector3d q = s.cross(e1);
+    const double w = d.dot(q) * inv;
+    if (w < 0.0 || u + w > 1.0) continue;
+    const double t = e2.dot(q) * inv;
+    if (t > 0.0 && t < best_t) {
+      best_t = t;
+      best = {true, o + t * d, k, u, w};
+    }
+  }
+  return best;
+}
+
+Eigen::Vector3d on_triangle(const Hit& h, const std::vector<std::array<float, 3>>& v,
+                            const std::vector<std::array<std::int32_t, 3>>& tris) {
+  const auto at = [&](std::int32_t i) {
+    const auto& p = v[static_cast<std::size_t>(i)];
+    return Eigen::Vector3d(p[0], p[1], p[2]);
+  };
+  const auto& t = tris[h.triangle];
+  return (1.0 - h.b1 - h.b2) * at(t[0]) + h.b1 * at(t[1]) + h.b2 * at(t[2]);
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::clamp(p * static_cast<double>(v.size() - 1) + 0.5, 0.0, static_cast<double>(v.size() - 1)));
+  return v[i];
+}
+
+json::Json stats_of(const std::vector<double>& v, double scale) {
+  json::Json j;
+  j["count"] = v.size();
+  if (v.empty()) return j;
+  double sum = 0.0;
+  for (const double x : v) sum += x;
+  j["mean"] = scale * sum / static_cast<double>(v.size());
+  j["p50"] = scale * percentile(v, 0.5);
+  j["p95"] = scale * percentile(v, 0.95);
+  j["max"] = scale * *std::max_element(v.begin(), v.end());
+  return j;
+}
+
+int run_stereo_track(const StereoTrackArgs& a) {
+  const fs::path rec_dir = a.recording;
+  const fs::path out_dir = a.out.empty() ? rec_dir / "stereo-track" : fs::path(a.out);
+  replay::StereoReplayOptions ro;
+  ro.dir = rec_dir;
+  replay::StereoReplaySource src(ro);
+  std::optional<recording::TruthReader> truth;
+  std::vector<recording::PoseStamped> camera_poses;
+  try {
+    src.open();
+    if (recording::TruthReader::present(rec_dir)) truth.emplace(rec_dir);
+    if (fs::exists(rec_dir / recording::layout::kGroundTruth)) {
+      camera_poses = recording::read_trajectory(rec_dir / recording::layout::kGroundTruth);
+    }
+  } catch (const frame::SourceError& e) {
+    std::fprintf(stderr, "tissuetrack stereo-track: %s\n", e.what());
+    return kExitFailure;
+  }
+  for (const auto& w : src.warnings()) std::fprintf(stderr, "tissuetrack stereo-track: warning: %s\n", w.c_str());
+  const frame::StereoCalibration cal = src.calibration();
+  stereo::Rectifier rect;
+  stereo::DeformationRecovery disparity;
+  stereo::DeformationRecovery temporal;
+  Eigen::Matrix4d q;
+  try {
+    rect.configure(cal);
+    q = stereo::q_matrix(rect.rig());
+    stereo::RecoveryConfig cfg;
+    cfg.image_size = rect.size();
+    cfg.roi = {a.margin_px, a.margin_px, cfg.image_size.width - 2 * a.margin_px, cfg.image_size.height - 2 * a.margin_px};
+    cfg.spacing_px = a.spacing_px;
+    cfg.kind = stereo::WarpKind::kStereo;
+    cfg.initial_disparity_px = rect.rig().focal_px * rect.rig().baseline_m / a.working_distance_m;
+    disparity.configure(cfg);
+    cfg.kind = stereo::WarpKind::kTemporal;
+    cfg.initial_disparity_px = 0.0;
+    temporal.configure(cfg);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "tissuetrack stereo-track: %s: %s\n", (rec_dir / recording::layout::kStereoFile).c_str(), e.what());
+    return kExitUsage;
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "tissuetrack stereo-track: %s: cannot create: %s\n", out_dir.c_str(), ec.message().c_str());
+    return kExitFailure;
+  }
+  std::ofstream frames_csv(out_dir / "frames.csv");
+  std::ofstream points_csv(out_dir / "points.csv");
+  if (!frames_csv || !points_csv) {
+    std::fprintf(stderr, "tissuetrack stereo-track: %s: cannot write the CSV files\n", out_dir.c_str());
+    return kExitFailure;
+  }
+  frames_csv << "frame,stamp,stereo_iterations,temporal_iterations,stereo_energy,temporal_energy,stereo_det_j_min,"
+                "stereo_det_j_max,temporal_det_j_min,temporal_det_j_max,stereo_solve_ms,temporal_solve_ms,solve_ms,"
+                "valid_points,masked_points,error_mean_mm,error_max_mm,tracked_error_mean_mm\n";
+  points_csv << "frame,stamp,i,j,u_px,v_px,x_m,y_m,z_m,tracked_u_px,tracked_v_px,tracked_x_m,tracked_y_m,tracked_z_m,"
+                "dx_mm,dy_mm,dz_mm,error_mm,tracked_error_mm\n";
+
+  const stereo::BsplineLattice& lat = disparity.lattice();
+  const int knots = lat.knots_x() * lat.knots_y();
+  Eigen::Matrix3Xd points(3, knots);
+  Eigen::Matrix3Xd tracked(3, knots);
+  Eigen::Matrix3Xd first_points(3, knots);
+  std::vector<char> first_valid(static_cast<std::size_t>(knots), 0);
+  std::vector<Hit> first_hits(static_cast<std::size_t>(knots));
+  cv::Mat left0;
+  cv::Mat mask_left(rect.size(), CV_8UC1, cv::Scalar(0));
+  cv::Mat mask_right(rect.size(), CV_8UC1, cv::Scalar(0));
+  cv::Mat mask_left0;
+  std::vector<cv::Point> pts;
+  std::vector<cv::Point> hull;
+  pts.reserve(1024);
+  hull.reserve(1024);
+  const auto geometry = src.tool_geometry();
+  const cv::Matx33d R1 = rect.left_rotation();
+  Eigen::Matrix3d R1e;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R1e(r, c) = R1(r, c);
+  }
+  recording::TruthFrame tf;
+
+  std::vector<double> solve_s, stereo_s, temporal_s, errors, tracked_errors;
+  std::uint64_t frame_no = 0;
+  std::uint64_t dropped = 0;
+  std::uint64_t masked_frames = 0;
+  int stereo_iterations = 0;
+  int temporal_iterations = 0;
+  frame::StereoFrame f;
+  f.allocate(cal.left.width_px, cal.left.height_px);
+  src.start();
+  while (!a.frames || frame_no < *a.frames) {
+    const frame::ReadStatus st = src.read(f);
+    if (st == frame::ReadStatus::kEndOfStream) break;
+    if (st == frame::ReadStatus::kNotReady) continue;  // read() itself waits for the decoder
+    if (st == frame::ReadStatus::kDropped) {
+      ++dropped;
+      std::fprintf(stderr, "tissuetrack stereo-track: dropped a pair: %s\n", src.health().last_error);
+      continue;
+    }
+    if (st == frame::ReadStatus::kFailed) {
+      std::fprintf(stderr, "tissuetrack stereo-track: %s failed: %s\n", src.describe().c_str(), src.health().last_error);
+      return kExitFailure;
+    }
+    if (!rect.rectify(f)) {
+      std::fprintf(stderr, "tissuetrack stereo-track: pair at %.6f is not of the stereo.yaml size\n", f.stamp_s);
+      return kExitFailure;
+    }
+    // The camera pose of this frame (groundtruth.txt) puts the kinematic tool pose into the view.
+    std::optional<Eigen::Isometry3d> T_board_left;
+    const long cam = camera_poses.empty() ? -1 : recording::nearest_pose(camera_poses, f.stamp_s, 1e-4);
+    if (cam >= 0) T_board_left = sim::from_pose(camera_poses[static_cast<std::size_t>(cam)]);
+    const bool masked = geometry && f.tool_pose_valid && T_board_left;
+    if (masked) {
+      const Eigen::Isometry3d T_board_tool =
+          sim::from_pose({0.0, {f.tool_pose[0], f.tool_pose[1], f.tool_pose[2]}, {f.tool_pose[3], f.tool_pose[4], f.tool_pose[5], f.tool_pose[6]}});
+      Eigen::Isometry3d T_rect_left = Eigen::Isometry3d::Identity();
+      T_rect_left.linear() = R1e;
+      const Eigen::Isometry3d T_rl_tool = T_rect_left * T_board_left->inverse() * T_board_tool;
+      Eigen::Isometry3d T_rr_rl = Eigen::Isometry3d::Identity();
+      T_rr_rl.translation() = Eigen::Vector3d(-rect.rig().baseline_m, 0, 0);
+      const double radius = geometry->diameter_m / 2;
+      const double length = geometry->head_length_m + a.shaft_length_m;
+      draw_tool_mask(T_rl_tool, radius, length, rect.rig(), rect.rig().cx_px, a.mask_dilation_px, mask_left, pts, hull);
+      draw_tool_mask(T_rr_rl * T_rl_tool, radius, length, rect.rig(), rect.rig().cx_right_px, a.mask_dilation_px, mask_right,
+                     pts, hull);
+      ++masked_frames;
+    } else {
+      mask_left.setTo(0);
+      mask_right.setTo(0);
+    }
+    if (frame_no == 0) {
+      left0 = rect.left().clone();
+      mask_left0 = mask_left.clone();
+    }
+    // The per-frame solve (no allocation in either).
+    const auto t0 = std::chrono::steady_clock::now();
+    stereo::RecoveryResult rs = disparity.solve(rect.left(), rect.right(), mask_left, mask_right);
+    if (!rs.feasible) {
+      disparity.reset();
+      rs = disparity.solve(rect.left(), rect.right(), mask_left, mask_right);
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    stereo::RecoveryResult rt = temporal.solve(left0, rect.left(), mask_left0, mask_left);
+    if (!rt.feasible) {
+      temporal.reset();
+      rt = temporal.solve(left0, rect.left(), mask_left0, mask_left);
+    }
+    const auto t2 = std::chrono::steady_clock::now();
+    stereo::triangulate_knots(lat, disparity.controls(), q, points);
+    stereo::triangulate_tracked_knots(temporal.lattice(), temporal.controls(), lat, disparity.controls(), q, tracked);
+    const double ss = std::chrono::duration<double>(t1 - t0).count();
+    const double ts = std::chrono::duration<double>(t2 - t1).count();
+    stereo_s.push_back(ss);
+    temporal_s.push_back(ts);
+    solve_s.push_back(ss + ts);
+    stereo_iterations += rs.iterations;
+    temporal_iterations += rt.iterations;
+
+    // Error against the truth: each knot's ray hits the truth surface (the tissue seen there); the
+    // triangulated point should be that hit. Tracked: the material point hit at t0, carried by the
+    // truth to t (same triangle, same barycentric coordinates).
+    const std::optional<std::size_t> ti = truth ? truth->find(f.stamp_s) : std::nullopt;
+    if (ti) truth->load(*ti, tf);
+    const bool evaluate = ti && T_board_left;
+    double frame_sum = 0.0, frame_max = 0.0, tracked_sum = 0.0;
+    int frame_n = 0, tracked_n = 0, valid = 0, masked_points = 0;
+    for (int j = 0; j < lat.knots_y(); ++j) {
+      for (int i = 0; i < lat.knots_x(); ++i) {
+        const int k = j * lat.knots_x() + i;
+        const Eigen::Vector2d px = lat.knot_px(i, j);
+        const Eigen::Vector3d p = points.col(k);
+        const Eigen::Vector3d pt = tracked.col(k);
+        const bool ok = p.allFinite();
+        valid += ok ? 1 : 0;
+        const bool under_tool = mask_left.at<std::uint8_t>(static_cast<int>(px.y()), static_cast<int>(px.x())) != 0;
+        masked_points += under_tool ? 1 : 0;
+        double err = std::nan(""), terr = std::nan("");
+        if (evaluate && ok && !under_tool) {
+          const Eigen::Vector3d ray_rect((px.x() - rect.rig().cx_px) / rect.rig().focal_px,
+                                         (px.y() - rect.rig().cy_px) / rect.rig().focal_px, 1.0);
+          const Eigen::Vector3d o = T_board_left->translation();
+          const Eigen::Vector3d d = T_board_left->linear() * (R1e.transpose() * ray_rect);
+          const Hit h = cast(o, d, tf.surface_m, truth->info().triangles);
+          if (h.ok) {
+            const Eigen::Vector3d pb = *T_board_left * (R1e.transpose() * p);
+            err = (pb - h.point).norm();
+            errors.push_back(err);
+            frame_sum += err;
+            frame_max = std::max(frame_max, err);
+            ++frame_n;
+          }
+          if (frame_no == 0) {
+            first_hits[static_cast<std::size_t>(k)] = h;
+          } else if (first_hits[static_cast<std::size_t>(k)].ok && pt.allFinite()) {
+            const Eigen::Vector3d want = on_triangle(first_hits[static_cast<std::size_t>(k)], tf.surface_m, truth->info().triangles);
+            const Eigen::Vector3d got = *T_board_left * (R1e.transpose() * pt);
+            terr = (got - want).norm();
+            tracked_errors.push_back(terr);
+            tracked_sum += terr;
+            ++tracked_n;
+          }
+        }
+        if (frame_no == 0) {
+          first_points.col(k) = p;
+          first_valid[static_cast<std::size_t>(k)] = ok ? 1 : 0;
+        }
+        const double tu = px.x() + temporal.value_at(0, px.x(), px.y());
+        const double tv = px.y() + temporal.value_at(1, px.x(), px.y());
+        const Eigen::Vector3d disp = first_valid[static_cast<std::size_t>(k)] ? Eigen::Vector3d(1000.0 * (pt - first_points.col(k)))
+                                                                             : Eigen::Vector3d::Constant(std::nan(""));
+        char line[512];
+        std::snprintf(line, sizeof line, "%llu,%.6f,%d,%d,%.2f,%.2f,%.6f,%.6f,%.6f,%.3f,%.3f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                      static_cast<unsigned long long>(frame_no), f.stamp_s, i, j, px.x(), px.y(), p.x(), p.y(), p.z(), tu, tv,
+                      pt.x(), pt.y(), pt.z(), disp.x(), disp.y(), disp.z(), 1000.0 * err, 1000.0 * terr);
+        points_csv << line;
+      }
+    }
+    char line[512];
+    std::snprintf(line, sizeof line, "%llu,%.6f,%d,%d,%.6g,%.6g,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,%d,%d,%.4f,%.4f,%.4f\n",
+                  static_cast<unsigned long long>(frame_no), f.stamp_s, rs.iterations, rt.iterations, rs.energy.total(),
+                  rt.energy.total(), rs.det_j_min, rs.det_j_max, rt.det_j_min, rt.det_j_max, 1000.0 * ss, 1000.0 * ts,
+                  1000.0 * (ss + ts), valid, masked_points, frame_n > 0 ? 1000.0 * frame_sum / frame_n : std::nan(""),
+                  frame_n > 0 ? 1000.0 * frame_max : std::nan(""), tracked_n > 0 ? 1000.0 * tracked_sum / tracked_n : std::nan(""));
+    frames_csv << line;
+    ++frame_no;
+  }
+  src.stop();
+  frames_csv.close();
+  points_csv.close();
+  if (!frames_csv || !points_csv) {
+    std::fprintf(stderr, "tissuetrack stereo-track: %s: writing the CSV files failed\n", out_dir.c_str());
+    return kExitFailure;
+  }
+
+  json::Json report;
+  report["recording"] = rec_dir.string();
+  report["frames"] = frame_no;
+  report["dropped"] = dropped;
+  report["frames_with_tool_mask"] = masked_frames;
+  report["lattice"] = {{"knots_x", lat.knots_x()}, {"knots_y", lat.knots_y()}, {"spacing_px", a.spacing_px},
+                       {"roi", {lat.roi().x_px, lat.roi().y_px, lat.roi().width_px, lat.roi().height_px}}};
+  report["rig"] = {{"focal_px", rect.rig().focal_px}, {"baseline_m", rect.rig().baseline_m},
+                   {"initial_disparity_px", disparity.config().initial_disparity_px}};
+  report["solve_ms"] = {{"stereo", stats_of(stereo_s, 1000.0)}, {"temporal", stats_of(temporal_s, 1000.0)},
+                        {"total", stats_of(solve_s, 1000.0)}};
+  report["lm_iterations_per_frame"] = {
+      {"stereo", frame_no > 0 ? static_cast<double>(stereo_iterations) / static_cast<double>(frame_no) : 0.0},
+      {"temporal", frame_no > 0 ? static_cast<double>(temporal_iterations) / static_cast<double>(frame_no) : 0.0}};
+  if (truth) {
+    report["truth"] = {{"scene", truth->info().scene}, {"seed", truth->info().seed}, {"camera_poses", !camera_poses.empty()}};
+    // 3-D distance of the triangulated lattice points (at t) to the truth surface point seen along
+    // the same ray, and of the tracked material points to where the truth carried them, mm.
+    report["error_mm"] = {{"lattice_points", stats_of(errors, 1000.0)}, {"tracked_points", stats_of(tracked_errors, 1000.0)}};
+  } else {
+    report["truth"] = nullptr;
+  }
+  try {
+    json::write_file(out_dir / "report.json", report);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "tissuetrack stereo-track: %s\n", e.what());
+    return kExitFailure;
+  }
+  std::printf("stereo-track: %llu frames of %s -> %s; solve p50 %.1f ms, p95 %.1f ms", static_cast<unsigned long long>(frame_no),
+              rec_dir.c_str(), out_dir.c_str(), 1000.0 * percentile(solve_s, 0.5), 1000.0 * percentile(solve_s, 0.95));
+  if (!errors.empty()) {
+    const json::Json& e = report["error_mm"]["lattice_points"];
+    std::printf("; lattice point error mean %.2f mm, max %.2f mm", e["mean"].get<double>(), e["max"].get<double>());
+  }
+  std::printf("\n");
+  return kExitOk;
+}
+
+}  // namespace
+
+void register_stereo_track(CLI::App& root, Action& action) {
+  auto args = std::make_shared<StereoTrackArgs>();
+  auto* cmd = root.add_subcommand(
+      "stereo-track",
+      "B-spline deformation recovery of a stereo recording (seed 001): per frame rectify, stereo and temporal warps, "
+      "triangulated lattice points; frames.csv, points.csv and report.json (error against truth/ when present)");
+  cmd->add_option("--recording", args->recording, "stereo recording (rgb.txt, right.txt, stereo.yaml)")->required();
+  cmd->add_option("--out", args->out, "output directory (default: RECORDING/stereo-track)");
+  cmd->add_option("--frames", args->frames, "stop after this many frames");
+  cmd->add_option("--working-distance", args->working_distance_m, "m: the disparity field starts at f B / this")
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--spacing", args->spacing_px, "lattice spacing, px")->check(CLI::Range(8.0, 128.0))->capture_default_str();
+  cmd->add_option("--margin", args->margin_px, "px left out at each image border")->check(CLI::Range(8, 200))->capture_default_str();
+  cmd->callback([&action, args] { action = [args] { return run_stereo_track(*args); }; });
+}
+
+}  // namespace tt::app
