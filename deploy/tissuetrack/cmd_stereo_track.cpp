@@ -48,7 +48,7 @@ struct StereoTrackArgs {
 // rectified view: fills `mask` (nonzero = excluded). `T_rect_tool` maps tool points into that
 // rectified camera's frame. `hull` and `pts` are reused buffers.
 void draw_tool_mask(const Eigen::Isometry3d& T_rect_tool, double radius_m, double length_m, const stereo::RectifiedStereo& rig,
-                    double cx, int dilation_px, cv::Mat& mask, std::vector<cv::Point>& pts, std::vector<cv::Point>& hull) {
+                    double cx, const cv::Mat& dilation, cv::Mat& mask, std::vector<cv::Point>& pts, std::vector<cv::Point>& hull) {
   mask.setTo(0);
   pts.clear();
   constexpr int kRing = 24;
@@ -66,9 +66,7 @@ void draw_tool_mask(const Eigen::Isometry3d& T_rect_tool, double radius_m, doubl
   if (pts.size() < 3) return;
   cv::convexHull(pts, hull);
   cv::fillConvexPoly(mask, hull, cv::Scalar(255));
-  if (dilation_px > 0) {
-    cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * dilation_px + 1, 2 * dilation_px + 1)));
-  }
+  if (!dilation.empty()) cv::dilate(mask, mask, dilation);
 }
 
 // The truth surface of one frame and a ray cast against it (Moeller-Trumbore, brute force).
@@ -215,6 +213,10 @@ int run_stereo_track(const StereoTrackArgs& a) {
   pts.reserve(1024);
   hull.reserve(1024);
   const auto geometry = src.tool_geometry();
+  const cv::Mat dilation =
+      a.mask_dilation_px > 0
+          ? cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * a.mask_dilation_px + 1, 2 * a.mask_dilation_px + 1))
+          : cv::Mat();
   const cv::Matx33d R1 = rect.left_rotation();
   Eigen::Matrix3d R1e;
   for (int r = 0; r < 3; ++r) {
@@ -263,8 +265,8 @@ int run_stereo_track(const StereoTrackArgs& a) {
       T_rr_rl.translation() = Eigen::Vector3d(-rect.rig().baseline_m, 0, 0);
       const double radius = geometry->diameter_m / 2;
       const double length = geometry->head_length_m + a.shaft_length_m;
-      draw_tool_mask(T_rl_tool, radius, length, rect.rig(), rect.rig().cx_px, a.mask_dilation_px, mask_left, pts, hull);
-      draw_tool_mask(T_rr_rl * T_rl_tool, radius, length, rect.rig(), rect.rig().cx_right_px, a.mask_dilation_px, mask_right,
+      draw_tool_mask(T_rl_tool, radius, length, rect.rig(), rect.rig().cx_px, dilation, mask_left, pts, hull);
+      draw_tool_mask(T_rr_rl * T_rl_tool, radius, length, rect.rig(), rect.rig().cx_right_px, dilation, mask_right,
                      pts, hull);
       ++masked_frames;
     } else {

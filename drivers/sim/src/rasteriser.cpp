@@ -21,6 +21,7 @@ void Rasteriser::configure(const frame::CameraIntrinsics& k, const cv::Mat& boar
   depth_.assign(n, kNaN);
   cos_incidence_.assign(n, 0.0f);
   bgr_.assign(3 * n, 0);
+  deferred_.assign(n, Deferred{});
 }
 
 void Rasteriser::shade(std::size_t i, const Eigen::Vector3f& albedo, float specular, const Eigen::Vector3f& n,
@@ -60,6 +61,7 @@ void Rasteriser::shade(std::size_t i, const Eigen::Vector3f& albedo, float specu
 }
 
 void Rasteriser::begin(const Eigen::Isometry3d& T_camera_board) {
+  any_deferred_ = false;
   const Eigen::Isometry3d T_board_camera = T_camera_board.inverse();
   const Eigen::Vector3d origin = T_board_camera.translation();
   const Eigen::Matrix3d R = T_board_camera.linear();
@@ -74,6 +76,7 @@ void Rasteriser::begin(const Eigen::Isometry3d& T_camera_board) {
       depth_[i] = kNaN;
       cos_incidence_[i] = 0.0f;
       bgr_[3 * i] = bgr_[3 * i + 1] = bgr_[3 * i + 2] = 0;
+      deferred_[i].texture = nullptr;
       if (std::abs(dir.z()) < 1e-9) continue;
       const double z_cam = -origin.z() / dir.z();  // ray parameter = camera z-depth
       if (!(z_cam > near_m_)) continue;
@@ -150,14 +153,32 @@ void Rasteriser::draw(const MeshView& mesh) {
         const Eigen::Vector3f ray = ray_z1.normalized();
         if (textured) {
           // The material point under the pixel: rest coordinates interpolated perspective-correctly.
-          const Eigen::Vector3f m = ((l0 / a.z()) * ma + (l1 / b.z()) * mb + (l2 / c.z()) * mc) * z;
-          shade(i, mesh.texture->albedo(m), mesh.specular, n, ray, z * ray_z1);
+          Deferred& d = deferred_[i];
+          d.material = ((l0 / a.z()) * ma + (l1 / b.z()) * mb + (l2 / c.z()) * mc) * z;
+          d.normal = n;
+          d.ray = ray;
+          d.point = z * ray_z1;
+          d.specular = mesh.specular;
+          d.texture = mesh.texture;
+          any_deferred_ = true;
         } else {
+          deferred_[i].texture = nullptr;
           shade(i, mesh.albedo_bgr, mesh.specular, n, ray, z * ray_z1);
         }
       }
     }
   }
+}
+
+void Rasteriser::finish() {
+  if (!any_deferred_) return;
+  for (std::size_t i = 0; i < deferred_.size(); ++i) {
+    Deferred& d = deferred_[i];
+    if (d.texture == nullptr) continue;
+    shade(i, d.texture->albedo(d.material), d.specular, d.normal, d.ray, d.point);
+    d.texture = nullptr;
+  }
+  any_deferred_ = false;
 }
 
 }  // namespace tt::sim

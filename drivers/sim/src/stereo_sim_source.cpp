@@ -162,6 +162,7 @@ struct StereoSimSource::Impl {
     tissue.texture = &*texture;
     r.draw(tissue);
     r.draw({tool_cam, tool_normals_cam, tool.triangles, sc.tool_bgr, 0.6f});
+    r.finish();
   }
 };
 

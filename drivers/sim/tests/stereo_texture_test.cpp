@@ -77,6 +77,7 @@ void render(Rasteriser& r, const Patch& patch, bool deformed, const SurfaceTextu
   mesh.material_m = patch.rest;
   mesh.texture = &texture;
   r.draw(mesh);
+  r.finish();
 }
 
 // Encodes the rest coordinates into the colour: 20 mm per 255 levels around the patch centre.

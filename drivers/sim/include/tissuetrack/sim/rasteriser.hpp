@@ -59,6 +59,9 @@ class Rasteriser {
   // Fills every pixel with the table plane Z = 0 of the board frame (textured where the sheet is).
   void begin(const Eigen::Isometry3d& T_camera_board);
   void draw(const MeshView& mesh);
+  // Shades the pixels left to textured meshes (their texture is looked up once per visible pixel,
+  // not for every triangle drawn over it). Call after the last draw() of a frame that has any.
+  void finish();
 
   // Results of the frame: z-depth (NaN where nothing), cos of the incidence angle, BGR8.
   [[nodiscard]] std::span<const float> depth_m() const { return depth_; }
@@ -80,6 +83,17 @@ class Rasteriser {
   std::vector<float> depth_;
   std::vector<float> cos_incidence_;
   std::vector<std::uint8_t> bgr_;
+  // Deferred shading of textured pixels: what shade() needs, kept per pixel until finish().
+  struct Deferred {
+    Eigen::Vector3f material;
+    Eigen::Vector3f normal;
+    Eigen::Vector3f ray;
+    Eigen::Vector3f point;
+    float specular = 0.0f;
+    const SurfaceTexture* texture = nullptr;  // nullptr: the pixel is shaded already
+  };
+  std::vector<Deferred> deferred_;
+  bool any_deferred_ = false;
 };
 
 }  // namespace tt::sim
