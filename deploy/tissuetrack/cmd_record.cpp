@@ -124,6 +124,23 @@ const recording::TruthProvider* describe_source(Rec& rec, const Source& src) {
   return truth;
 }
 
+// A replayed recording's own description comes along: its board and the camera poses of its
+// frames. Its per-frame truth/ does not (only a simulated source writes truth frame by frame);
+// returns the note that says so ("" when there is nothing to say).
+template <typename Rec>
+std::string copy_replay_description(const std::string& source, const std::string& scheme, Rec& rec,
+                                    const recording::TruthProvider* truth) {
+  if (source.rfind(scheme, 0) != 0) return {};
+  const std::filesystem::path from = source.substr(scheme.size());
+  for (const char* name : {"board.yaml", "groundtruth.txt"}) {
+    if (std::filesystem::is_regular_file(from / name) && truth == nullptr) rec.copy_in(from / name, name);
+  }
+  if (std::filesystem::exists(from / "truth")) {
+    return (from / "truth").string() + " (per-frame truth) is not copied: the copy has no truth/";
+  }
+  return {};
+}
+
 int run_record_stereo(const RecordArgs& a, const sources::SourceOptions& so) {
   std::unique_ptr<frame::StereoSource> src;
   try {
@@ -135,17 +152,19 @@ int run_record_stereo(const RecordArgs& a, const sources::SourceOptions& so) {
   const frame::StereoCalibration calibration = src->calibration();
   std::optional<recorder::StereoRecorder> rec;
   const recording::TruthProvider* truth = nullptr;
+  std::string left_out;
   try {
     rec.emplace(recorder::RecorderOptions{.dir = a.out, .sync_interval_s = a.sync_interval_s, .png_compression = 1},
                 calibration);
     truth = describe_source(*rec, *src);
+    left_out = copy_replay_description(a.source, "stereo-replay:", *rec, truth);
   } catch (const recording::RecordingError& e) {
     std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
     return kExitFailure;
   }
   frame::StereoFrame f;
   f.allocate(calibration.left.width_px, calibration.left.height_px);
-  return record_frames(a, *src, *rec, f, truth, "");
+  return record_frames(a, *src, *rec, f, truth, left_out);
 }
 
 int run_record(const RecordArgs& a) {
@@ -177,18 +196,7 @@ int run_record(const RecordArgs& a) {
     rec_storage.emplace(recorder::RecorderOptions{.dir = a.out, .sync_interval_s = a.sync_interval_s, .png_compression = 1},
                         camera);
     truth = describe_source(*rec_storage, *src);
-    // A replayed recording's own description comes along: its board and the camera poses of its
-    // frames. Its per-frame truth/ does not (only a simulated source writes truth frame by frame),
-    // and the copy says so.
-    if (a.source.rfind("replay:", 0) == 0) {
-      const std::filesystem::path from = a.source.substr(7);
-      for (const char* name : {"board.yaml", "groundtruth.txt"}) {
-        if (std::filesystem::is_regular_file(from / name) && truth == nullptr) rec_storage->copy_in(from / name, name);
-      }
-      if (std::filesystem::exists(from / "truth")) {
-        left_out = (from / "truth").string() + " (per-frame truth) is not copied: the copy has no truth/";
-      }
-    }
+    left_out = copy_replay_description(a.source, "replay:", *rec_storage, truth);
   } catch (const recording::RecordingError& e) {
     std::fprintf(stderr, "tissuetrack record: %s\n", e.what());
     return kExitFailure;

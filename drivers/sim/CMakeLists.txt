@@ -28,7 +28,7 @@ endif()
 # The stereo endoscope on the kidney scene (meshes it once, tens of frames of FEM): integration.
 tt_add_test(stereo_sim_test
   SOURCES tests/stereo_sim_test.cpp
-  LIBS tissuetrack::sim tissuetrack::stereo
+  LIBS tissuetrack::sim tissuetrack::stereo tissuetrack::alloc_guard
   LABELS integration
   TIMEOUT 600)
 if(TARGET stereo_sim_test)

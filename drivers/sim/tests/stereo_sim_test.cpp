@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "tissuetrack/rt/testing/allocation_counter.hpp"
 #include "tissuetrack/stereo/rectifier.hpp"
 
 namespace tt::sim {
@@ -113,8 +114,16 @@ TEST(StereoSim, KidneyRigDisparityMatchesDepthTruthAndLight) {
   src.start();
   const int deformed_frame = 36;  // 1.2 s: deep in the first press
   double render_s = 0.0;
+  ASSERT_TRUE(rt::testing::interposer_active());
+  std::uint64_t allocations = 0;
   for (int i = 0; i <= deformed_frame; ++i) {
-    ASSERT_EQ(src.read(f), frame::ReadStatus::kFrame) << src.health().last_error;
+    {
+      // After the first frame, read() (simulation, both views, truth) allocates nothing.
+      rt::testing::AllocationCounter counter;
+      ASSERT_EQ(src.read(f), frame::ReadStatus::kFrame) << src.health().last_error;
+      counter.stop();
+      if (i > 0) allocations += counter.allocations();
+    }
     render_s += src.last_render_s();
     // The truth is the simulation's, with the left camera's pose.
     ASSERT_TRUE(src.last_truth().camera_pose.has_value());
@@ -135,6 +144,7 @@ TEST(StereoSim, KidneyRigDisparityMatchesDepthTruthAndLight) {
   }
   std::printf("render: %.1f ms per pair (both views, texture, light, noise)\n", 1000.0 * render_s / (deformed_frame + 1));
   RecordProperty("render_ms_per_pair", std::to_string(1000.0 * render_s / (deformed_frame + 1)));
+  EXPECT_EQ(allocations, 0u);
   // The tool is in the view and the kinematics come along.
   EXPECT_TRUE(f.tool_pose_valid);
 }
