@@ -41,6 +41,7 @@ struct StereoTrackArgs {
   double shaft_length_m = 0.15;      // tool mask: the shaft beyond the head (tool.yaml has the head)
   int mask_dilation_px = 6;
   std::optional<std::uint64_t> frames;
+  bool normalise = true;             // temporal warp: the left image at t brought to t0's mean and spread
 };
 
 
@@ -198,6 +199,7 @@ int run_stereo_track(const StereoTrackArgs& a) {
                 "dx_mm,dy_mm,dz_mm,error_mm,tracked_error_mm\n";
 
   const stereo::BsplineLattice& lat = disparity.lattice();
+  const cv::Rect roi_rect(lat.roi().x_px, lat.roi().y_px, lat.roi().width_px, lat.roi().height_px);
   const int knots = lat.knots_x() * lat.knots_y();
   Eigen::Matrix3Xd points(3, knots);
   Eigen::Matrix3Xd tracked(3, knots);
@@ -205,6 +207,8 @@ int run_stereo_track(const StereoTrackArgs& a) {
   std::vector<char> first_valid(static_cast<std::size_t>(knots), 0);
   std::vector<Hit> first_hits(static_cast<std::size_t>(knots));
   cv::Mat left0;
+  cv::Mat left_t;
+  cv::Scalar mean0, sd0;
   cv::Mat mask_left(rect.size(), CV_8UC1, cv::Scalar(0));
   cv::Mat mask_right(rect.size(), CV_8UC1, cv::Scalar(0));
   cv::Mat mask_left0;
@@ -276,6 +280,18 @@ int run_stereo_track(const StereoTrackArgs& a) {
     if (frame_no == 0) {
       left0 = rect.left().clone();
       mask_left0 = mask_left.clone();
+      left_t = left0.clone();
+      cv::meanStdDev(left0(roi_rect), mean0, sd0);
+    }
+    // The light changes over time (gain, offset): the temporal warp compares left at t, given t0's
+    // mean and spread over the lattice's region, with left at t0.
+    if (a.normalise) {
+      cv::Scalar mean_t, sd_t;
+      cv::meanStdDev(rect.left()(roi_rect), mean_t, sd_t);
+      const double gain = sd_t[0] > 1e-6 ? sd0[0] / sd_t[0] : 1.0;
+      rect.left().convertTo(left_t, CV_8U, gain, mean0[0] - gain * mean_t[0]);
+    } else {
+      rect.left().copyTo(left_t);
     }
     // The per-frame solve (no allocation in either).
     const auto t0 = std::chrono::steady_clock::now();
@@ -285,10 +301,10 @@ int run_stereo_track(const StereoTrackArgs& a) {
       rs = disparity.solve(rect.left(), rect.right(), mask_left, mask_right);
     }
     const auto t1 = std::chrono::steady_clock::now();
-    stereo::RecoveryResult rt = temporal.solve(left0, rect.left(), mask_left0, mask_left);
+    stereo::RecoveryResult rt = temporal.solve(left0, left_t, mask_left0, mask_left);
     if (!rt.feasible) {
       temporal.reset();
-      rt = temporal.solve(left0, rect.left(), mask_left0, mask_left);
+      rt = temporal.solve(left0, left_t, mask_left0, mask_left);
     }
     const auto t2 = std::chrono::steady_clock::now();
     stereo::triangulate_knots(lat, disparity.controls(), q, points);
@@ -431,6 +447,8 @@ void register_stereo_track(CLI::App& root, Action& action) {
       ->capture_default_str();
   cmd->add_option("--spacing", args->spacing_px, "lattice spacing, px")->check(CLI::Range(8.0, 128.0))->capture_default_str();
   cmd->add_option("--margin", args->margin_px, "px left out at each image border")->check(CLI::Range(8, 200))->capture_default_str();
+  cmd->add_flag("!--no-normalise", args->normalise,
+                "temporal warp on the raw left images (default: left at t brought to t0's mean and spread first)");
   cmd->callback([&action, args] { action = [args] { return run_stereo_track(*args); }; });
 }
 
