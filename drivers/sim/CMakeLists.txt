@@ -26,11 +26,15 @@ if(TARGET sim_test)
 endif()
 
 # The stereo endoscope on the kidney scene (meshes it once, tens of frames of FEM): integration.
-tt_add_test(stereo_sim_test
-  SOURCES tests/stereo_sim_test.cpp
-  LIBS tissuetrack::sim tissuetrack::stereo tissuetrack::alloc_guard
-  LABELS integration
-  TIMEOUT 600)
-if(TARGET stereo_sim_test)
-  target_compile_definitions(stereo_sim_test PRIVATE TT_TEST_CONFIG_DIR="${TT_CONFIG_DIR}")
+# It counts allocations with rt's counting allocator, which sanitizer builds do not have (they
+# interpose the allocator themselves).
+if(NOT SANITIZER)
+  tt_add_test(stereo_sim_test
+    SOURCES tests/stereo_sim_test.cpp
+    LIBS tissuetrack::sim tissuetrack::stereo tissuetrack::alloc_guard
+    LABELS integration
+    TIMEOUT 600)
+  if(TARGET stereo_sim_test)
+    target_compile_definitions(stereo_sim_test PRIVATE TT_TEST_CONFIG_DIR="${TT_CONFIG_DIR}")
+  endif()
 endif()
