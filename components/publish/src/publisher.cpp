@@ -117,7 +117,8 @@ struct HealthSlot {
 struct ImageSlot {
   tissuetrack_v1_CameraImage s{};
   std::vector<std::uint8_t> bgr;
-  cv::Mat scaled;  // the downscaled image (publisher thread)
+  cv::Mat scaled;  // the downscaled image (encoder thread)
+  std::vector<int> row_sums;  // box_downscale's accumulator, kept with the image it serves
   std::vector<std::uint8_t> jpeg;
 };
 
@@ -125,11 +126,11 @@ struct ImageSlot {
 // when the size changes). What cv::resize with INTER_AREA computes for a whole factor, but on the
 // calling thread alone: cv::resize would run on OpenCV's shared worker pool, and while it holds
 // the pool a real-time task's own parallel OpenCV call (the marker detection) runs serially.
-void box_downscale(const cv::Mat& src, int n, cv::Mat& dst) {
+void box_downscale(const cv::Mat& src, int n, cv::Mat& dst, std::vector<int>& sum) {
   const int w = std::max(1, src.cols / n), h = std::max(1, src.rows / n);
   dst.create(h, w, CV_8UC3);
   const int nn = std::min(n, src.cols) * std::min(n, src.rows);
-  std::vector<int> sum(static_cast<std::size_t>(3) * static_cast<std::size_t>(w));
+  sum.resize(static_cast<std::size_t>(3) * static_cast<std::size_t>(w));  // allocates on the first image only
   for (int y = 0; y < h; ++y) {
     std::fill(sum.begin(), sum.end(), 0);
     for (int dy = 0; dy < n && y * n + dy < src.rows; ++dy) {
@@ -337,7 +338,7 @@ struct Publisher::Impl {
       if (n > 1) {
         // Area averaging into the slot's own buffer (sized once, reused): the console scales the
         // image to its view anyway, and encoding a quarter of the pixels costs a quarter.
-        box_downscale(bgr, n, slot.scaled);
+        box_downscale(bgr, n, slot.scaled, slot.row_sums);
         sent = &slot.scaled;
       }
       slot.s.width = static_cast<std::uint32_t>(sent->cols);
