@@ -37,7 +37,8 @@ case "$mode" in
     (cd build && ctest --output-on-failure --no-tests=error -j "$jobs" -LE timing)
     # A timing test that fails is run once more: one burst of stalls on a shared host (46-70 ms,
     # seen on this 2-core box on every scene alike) is not the node's, while a real regression
-    # fails twice. Both runs print their figures.
+    # fails twice. Both runs print their figures. The live and 1 kHz tests also measure the host
+    # alongside (stalls, speed) and judge only runs it left inside the envelope.
     (cd build && ctest --output-on-failure --no-tests=ignore -L timing --repeat until-pass:2)
     # What ships: a Release build without tests or benchmarks, packed into the .deb and checked.
     rm -f build-release/tissuetrack_*.deb

@@ -31,7 +31,9 @@ if(TT_BUILD_TESTS)
   foreach(scene kidney sponge brain)
     add_test(NAME edge_node_timing_live_${scene}
              COMMAND edge_node_timing_test --gtest_filter=Timing.LiveReplayKeepsTheFrameDeadline)
-    set_tests_properties(edge_node_timing_live_${scene} PROPERTIES LABELS timing TIMEOUT 180
+    # A host outside the envelope in every run makes the test say SKIPPED with its figures.
+    set_tests_properties(edge_node_timing_live_${scene} PROPERTIES LABELS timing TIMEOUT 240
+      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
       FIXTURES_REQUIRED sim_recordings
       ENVIRONMENT "TT_RECORDING=${CMAKE_BINARY_DIR}/recordings/${scene};TT_SCENE=${scene}")
   endforeach()

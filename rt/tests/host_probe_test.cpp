@@ -1,0 +1,57 @@
+#include <gtest/gtest.h>
+
+#include <time.h>
+
+#include "tissuetrack/rt/clock.hpp"
+#include "tissuetrack/rt/host_probe.hpp"
+
+namespace tt::rt {
+namespace {
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+TEST(HostProbe, AccountsForEveryPeriodOnEveryCpu) {
+  HostProbeOptions o;
+  o.period_ns = 1'000'000;
+  o.max_duration_ns = 5'000'000'000;
+  HostProbe probe(o);
+  const std::int64_t t_before = monotonic_ns();
+  probe.start();
+  const std::int64_t t_started = monotonic_ns();
+  MonotonicClock clock;
+  clock.sleep_until_ns(t_started + 300'000'000);
+  const std::int64_t t_stop = monotonic_ns();
+  const HostProbeReport r = probe.stop();
+  const std::int64_t t_after = monotonic_ns();
+  r.print(stdout);
+  ASSERT_GE(r.cpus, 1);
+  // A period either woke its sleeper or was counted as stalled: none is lost, none invented.
+  const auto per_cpu_max = static_cast<std::uint64_t>((t_after - t_before) / o.period_ns + 1);
+  const auto per_cpu_min = static_cast<std::uint64_t>((t_stop - t_started) / o.period_ns - 2);
+  EXPECT_LE(r.periods, per_cpu_max * static_cast<std::uint64_t>(r.cpus));
+  EXPECT_GE(r.periods, per_cpu_min * static_cast<std::uint64_t>(r.cpus));
+  EXPECT_LE(r.stalled + r.slow, r.periods);
+  EXPECT_GT(r.work_p05_ns, 0);
+  EXPECT_LE(r.work_p05_ns, r.work_p50_ns);
+  EXPECT_LE(r.lateness_p99_ns, r.lateness_max_ns);
+}
+
+TEST(HostProbe, StopsWhenItsReservedStorageIsFull) {
+  HostProbeOptions o;
+  o.period_ns = 1'000'000;
+  o.max_duration_ns = 20'000'000;  // 21 periods of storage per CPU
+  HostProbe probe(o);
+  probe.start();
+  MonotonicClock clock;
+  clock.sleep_until_ns(monotonic_ns() + 200'000'000);
+  const HostProbeReport r = probe.stop();
+  // Recording ends with the storage: periods after that are neither recorded nor blamed on the host.
+  EXPECT_LE(r.periods - r.stalled, 21u * static_cast<std::uint64_t>(r.cpus));
+}
+
+}  // namespace
+}  // namespace tt::rt
