@@ -17,7 +17,9 @@
 #
 # Environment: TT_LABELS_TISSUES (default "sponge kidney brain"), TT_LABELS_TRAIN_SEEDS (default
 # "11 12 13"), TT_LABELS_HELDOUT_SEEDS ("101 102"), TT_LABELS_FRAMES (frames per recording, default
-# the whole scene), TT_LABELS_WORK (default BUILD_DIR/labels-training).
+# the whole scene), TT_LABELS_WORK (default BUILD_DIR/labels-training), TT_LABELS_FROM_FRAMES=1
+# (train and evaluate from the frames tables a previous run kept in TT_LABELS_WORK/frames, without
+# tracking again: for comparing options; the tables must come from the current tracker).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$here/build}
@@ -69,8 +71,20 @@ for tissue in "${tissues[@]}"; do
   train=() heldout=()
   for s in "${train_seeds[@]}"; do train+=("$work/$tissue-train-$s"); done
   for s in "${heldout_seeds[@]}"; do heldout+=("$work/$tissue-heldout-$s"); done
+  if [ "${TT_LABELS_FROM_FRAMES:-0}" = 1 ]; then
+    train_frames=() heldout_frames=()
+    for d in "${train[@]}"; do train_frames+=("$work/frames/$(basename "$d").csv"); done
+    for d in "${heldout[@]}"; do heldout_frames+=("$work/frames/$(basename "$d").csv"); done
+    "$tt" labels train --tissue "$tissue" --frames "${train_frames[@]}" --out "$here/config/labels/$tissue.yaml" \
+      | tee "$work/$tissue-training.txt"
+    "$tt" labels evaluate --model "$here/config/labels/$tissue.yaml" --tissue "$tissue" --frames "${heldout_frames[@]}" \
+      | tee "$work/$tissue-heldout-evaluation.txt"
+    continue
+  fi
+  # The tracked frames tables are kept (frames/), so other features or K can be compared with
+  # `labels train|evaluate --frames` without tracking again.
   "$tt" labels train --tissue "$tissue" --recordings "${train[@]}" --out "$here/config/labels/$tissue.yaml" \
-    | tee "$work/$tissue-training.txt"
+    --export-frames "$work/frames" | tee "$work/$tissue-training.txt"
   "$tt" labels evaluate --model "$here/config/labels/$tissue.yaml" --tissue "$tissue" --recordings "${heldout[@]}" \
-    | tee "$work/$tissue-heldout-evaluation.txt"
+    --export-frames "$work/frames" | tee "$work/$tissue-heldout-evaluation.txt"
 done

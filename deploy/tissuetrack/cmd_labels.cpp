@@ -110,7 +110,7 @@ struct TrainArgs {
   std::string features = tl::default_features().to_string();
   std::string fit = tl::fit_mode_name(tl::TrainOptions{}.fit);
   std::string calibration = tl::calibration_mode_name(tl::TrainOptions{}.calibration);
-  int components = 16;
+  int components = tl::kDefaultComponents;
   std::uint64_t seed = 1;
   int restarts = tl::EmOptions{}.restarts;
 };

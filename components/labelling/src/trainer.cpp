@@ -34,8 +34,9 @@ ForceCalibrationMode calibration_mode_from_name(const std::string& name) {
 }
 
 FeatureSet default_features() {
-  return FeatureSet::from_mask(static_cast<std::uint8_t>((1U << static_cast<unsigned>(Feature::kForceN)) |
-                                                         (1U << static_cast<unsigned>(Feature::kDepthM))));
+  // The force alone (decision 0501, measured on held-out recordings): the colour then never
+  // contradicts the force shown beside it.
+  return FeatureSet::from_mask(static_cast<std::uint8_t>(1U << static_cast<unsigned>(Feature::kForceN)));
 }
 
 namespace {

@@ -47,7 +47,7 @@ TEST(LabelsCli, TrainThenEvaluateOnHeldOutTables) {
   ASSERT_EQ(t.rc, 0) << t.out;
   EXPECT_NE(t.out.find("training frames:"), std::string::npos) << t.out;
   const auto m = tl::load_label_model(model, "brain");
-  EXPECT_EQ(m.features.to_string(), "force_n,depth_m");
+  EXPECT_EQ(m.features.to_string(), "force_n");
   EXPECT_EQ(m.training.fit, "per_level");
 
   const CliRun e = run("labels evaluate --model " + model.string() + " --tissue brain --frames" + held);

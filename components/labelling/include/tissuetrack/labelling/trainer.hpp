@@ -51,6 +51,8 @@ ForceCalibrationMode calibration_mode_from_name(const std::string& name);
 
 // The default feature set (docs/decisions/0501).
 FeatureSet default_features();
+// Mixture components K in total that `labels train` fits unless told otherwise (decision 0501).
+inline constexpr int kDefaultComponents = 8;
 
 struct TrainOptions {
   FeatureSet features = default_features();
