@@ -48,6 +48,7 @@ MatcherConfig parse_matcher_config(config::Section s) {
   c.rest_conflict_slope = s.in_range("rest_conflict_slope", c.rest_conflict_slope, 0.0, 100.0, "");
   c.tool_kinematics = s.boolean("tool_kinematics", c.tool_kinematics);
   c.tool_contact_margin_m = s.in_range("tool_contact_margin_m", c.tool_contact_margin_m, 0.0, 0.01, "m");
+  c.tool_mask_margin_m = s.in_range("tool_mask_margin_m", c.tool_mask_margin_m, 0.0, 0.01, "m");
   c.search = s.choice("search", "grid", {"grid", "octree"}) == "octree" ? SearchBackend::kOctree : SearchBackend::kGrid;
   s.finish();
   return c;
@@ -240,6 +241,26 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
     const Eigen::Vector3f t = T_model_camera.translation();
     const Eigen::Vector3f lo = m.crop_box.min(), hi = m.crop_box.max();
     const int stride = m.config.pixel_stride;
+    // The instrument at its kinematic pose, in the model frame (mask off: radius 0).
+    Eigen::Matrix3f R_tool = Eigen::Matrix3f::Identity();
+    Eigen::Vector3f t_tool = Eigen::Vector3f::Zero();
+    float mask_r2 = 0.0f, mask_below = 0.0f;
+    if (m.config.tool_mask_margin_m > 0.0 && m.config.tool_mask_radius_m > 0.0 && frame.tool_pose_valid) {
+      const auto& q = frame.tool_pose;
+      const Eigen::Quaterniond rot(q[6], q[3], q[4], q[5]);
+      if (std::all_of(q.begin(), q.end(), [](double x) { return std::isfinite(x); }) && rot.norm() > 0.5) {
+        Eigen::Isometry3d T_board_tool = Eigen::Isometry3d::Identity();
+        T_board_tool.linear() = rot.normalized().toRotationMatrix();
+        T_board_tool.translation() = Eigen::Vector3d(q[0], q[1], q[2]);
+        const Eigen::Isometry3f T_tool_model = (m.T_model_board * T_board_tool).inverse().cast<float>();
+        R_tool = T_tool_model.linear();
+        t_tool = T_tool_model.translation();
+        const auto r = static_cast<float>(m.config.tool_mask_radius_m + m.config.tool_mask_margin_m);
+        mask_r2 = r * r;
+        mask_below = static_cast<float>(m.config.tool_mask_margin_m);
+      }
+    }
+    std::uint32_t masked = 0;
     for (int v = v0; v <= v1; v += stride) {
       const float* row = frame.depth_m.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
       const float yv = (static_cast<float>(v) - cy) / fy;
@@ -250,10 +271,18 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
         const Eigen::Vector3f pc(d * (static_cast<float>(u) - cx) / fx, d * yv, d);
         const Eigen::Vector3f p = R * pc + t;
         if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+        if (mask_r2 > 0.0f) {
+          const Eigen::Vector3f pt = R_tool * p + t_tool;
+          if (pt.z() > -mask_below && pt.x() * pt.x() + pt.y() * pt.y() < mask_r2) {
+            ++masked;
+            continue;
+          }
+        }
         if (n < capacity) staging[n++] = p;
       }
     }
     r.timings.crop_ns = since_ns(t_crop);
+    r.tool_masked_points = masked;
     if (finite == 0) return FrameStatus::kNoDepth;
     if (n == 0) return FrameStatus::kNoPointsInBox;
 

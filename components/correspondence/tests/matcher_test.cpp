@@ -162,6 +162,62 @@ TEST(Matcher, ToolWallNextToAPressedKeypointIsNotTakenForRestTissue) {
   EXPECT_EQ(deep_rest_first, 0);
 }
 
+// With the instrument's kinematic pose, its wall is left out of the cloud: in the seed's order and
+// without the anchor rule, no rest anchor is put on a pressed keypoint, and the tissue beside the
+// tool keeps its points (targets outside the footprint still follow the dimple).
+TEST(Matcher, ToolMaskLeavesTheInstrumentsWallOutOfTheCloud) {
+  const Scene s = tool_press();
+  MatcherConfig plain, masked;
+  plain.rest_conflict_slope = masked.rest_conflict_slope = 0.0;
+  masked.tool_mask_margin_m = 0.002;  // 4 sigma of the depth noise below
+  masked.tool_mask_radius_m = s.tool_radius_m;
+  Rig without(s, plain), with(s, masked);
+  int deep_rest_without = 0, deep_rest_with = 0, deformed_with = 0;
+  for (int view = 0; view < 4; ++view) {
+    const auto T = testing::camera_above(s, 0.5, 20.0 + 8.0 * view);
+    frame::RgbdFrame f = testing::render_depth(s, with.intr, T, 0.0005, 30 + view);
+    f.tool_pose_valid = true;  // the tool frame at the centre of the flat tip, +z up the shaft
+    f.tool_pose = {s.dimple_xy.x(), s.dimple_xy.y(), s.surface_z(s.dimple_xy.x(), s.dimple_xy.y()), 0, 0, 0, 1};
+    for (Rig* rig : {&without, &with}) {
+      const FrameResult r = rig->matcher.process(f, rig->T_board_model * T, true, rig->targets);
+      ASSERT_EQ(r.status, FrameStatus::kOk);
+      if (rig == &with) EXPECT_GT(r.tool_masked_points, 20u) << "the wall is in view";
+      else EXPECT_EQ(r.tool_masked_points, 0u);
+      for (const Target& t : rig->targets) {
+        const Eigen::Vector3d rest = rig->model.mesh.nodes_m[static_cast<std::size_t>(t.node)];
+        const double truth_z = s.surface_z(rest.x(), rest.y());
+        if (t.kind == TargetKind::kRest) {
+          if (rest.z() - truth_z > 0.5 * s.dimple_depth_m) ++(rig == &with ? deep_rest_with : deep_rest_without);
+        } else if (rig == &with && Eigen::Vector2d(rest.x(), rest.y()).norm() > s.tool_radius_m + 0.002) {
+          ++deformed_with;
+          EXPECT_LT(std::abs(t.position_m.z() - truth_z), 0.002) << "at " << rest.transpose();
+        }
+      }
+    }
+  }
+  std::printf("rest anchors on keypoints pressed more than half the dimple: without the mask %d, with it %d; "
+              "deformed targets beside the tool with it %d\n", deep_rest_without, deep_rest_with, deformed_with);
+  EXPECT_GT(deep_rest_without, 0);  // the failure the mask removes exists in this scene
+  EXPECT_EQ(deep_rest_with, 0);
+  EXPECT_GT(deformed_with, 0);
+}
+
+TEST(Matcher, ToolMaskNeedsAValidToolPose) {
+  const Scene s = tool_press();
+  MatcherConfig masked;
+  masked.tool_mask_margin_m = 0.001;
+  masked.tool_mask_radius_m = s.tool_radius_m;
+  Rig rig(s, masked);
+  const auto T = testing::camera_above(s, 0.5, 20.0);
+  frame::RgbdFrame f = testing::render_depth(s, rig.intr, T, 0.0, 1);
+  f.tool_pose = {0, 0, s.surface_z(0, 0), 0, 0, 0, 1};
+  f.tool_pose_valid = false;
+  EXPECT_EQ(rig.matcher.process(f, T, true, rig.targets).tool_masked_points, 0u);
+  f.tool_pose_valid = true;
+  f.tool_pose = {0, 0, std::nan(""), 0, 0, 0, 1};
+  EXPECT_EQ(rig.matcher.process(f, T, true, rig.targets).tool_masked_points, 0u) << "a non-finite pose masks nothing";
+}
+
 // In the seed's order, the rest anchors the tool's wall produces next to deep targets contradict
 // them (no tissue surface drops that steeply) and are dropped; anchors on tissue that is really at
 // rest are kept (decision 0458).

@@ -72,7 +72,9 @@ void VisionFrontEnd::configure(const fem::Model& model, const pose::BoardSpec& b
                                const frame::CameraIntrinsics& intrinsics, const TrackerConfig& config,
                                pose::Trajectory ground_truth) {
   pose_.configure(board, config.pose, intrinsics, std::move(ground_truth));
-  matcher_.configure(model, board.T_board_model, intrinsics, config.matcher);
+  correspondence::MatcherConfig matcher_config = config.matcher;
+  matcher_config.tool_mask_radius_m = config.matcher.tool_kinematics ? 0.5 * config.tool.diameter_m : 0.0;
+  matcher_.configure(model, board.T_board_model, intrinsics, matcher_config);
   visual_ = matcher_.make_target_list();
   const fem::NodeSet* support = config.support_set.empty() ? nullptr : model.find_set(config.support_set);
   tool_ = correspondence::ToolTargets{};

@@ -110,6 +110,7 @@ struct Timings {
 struct FrameResult {
   FrameStatus status = FrameStatus::kPoseInvalid;
   KeypointCounts keypoints;
+  std::uint32_t tool_masked_points = 0;  // depth points in the crop left out as the instrument's
   std::uint32_t cloud_points = 0;  // points kept after the crop
   Timings timings;
 };
@@ -155,6 +156,13 @@ struct MatcherConfig {
   // onto its face; they replace visual targets for the same nodes.
   bool tool_kinematics = false;
   double tool_contact_margin_m = 0.0;
+  // Depth points on the instrument at its kinematic pose (a frame's tool pose): closer to its axis
+  // than its radius plus this margin and above its tip face minus the margin are the instrument's
+  // wall, not tissue, and are left out of the cloud, so the OBB tests cannot take the wall for a
+  // dented or a resting surface. 0: off. Needs tool_mask_radius_m, which the tracker sets from the
+  // instrument's geometry (the recording's tool.yaml).
+  double tool_mask_margin_m = 0.0;
+  double tool_mask_radius_m = 0.0;
 };
 // Reads the `correspondence` section of config/vision.yaml; finish() is called on it.
 MatcherConfig parse_matcher_config(config::Section section);
