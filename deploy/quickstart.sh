@@ -39,7 +39,9 @@ case "$mode" in
     # seen on this 2-core box on every scene alike) is not the node's, while a real regression
     # fails twice. Both runs print their figures. The live and 1 kHz tests also measure the host
     # alongside (stalls, speed) and judge only runs it left inside the envelope.
-    (cd build && ctest --output-on-failure --no-tests=ignore -L timing --repeat until-pass:2)
+    # A timing test SKIPPED for a host outside the envelope is named again at the end.
+    (cd build && ctest --output-on-failure --no-tests=ignore -L timing --repeat until-pass:2) | tee build/timing-tests.log
+    timing_skipped=$(sed -n 's/^[[:space:]]*[0-9]* - \(.*\) (Skipped)$/\1/p' build/timing-tests.log | tr '\n' ' ')
     # What ships: a Release build without tests or benchmarks, packed into the .deb and checked.
     rm -f build-release/tissuetrack_*.deb
     release_start=$(date +%s)
@@ -66,7 +68,7 @@ case "$mode" in
     (cd build-tsan && ctest --output-on-failure --no-tests=error -j "$jobs" -L rt)
     # The recording parsers under libFuzzer for 60 s (clang-14, its own build dir); a finding fails CI.
     FUZZ_BUILD_DIR="$here/build-fuzz" "$here/tests/fuzz/run.sh" 60
-    echo "quickstart test: all suites passed in $(( $(date +%s) - start )) s${install_skipped:+ (WARNING: the install test did not run: $install_skipped)}"
+    echo "quickstart test: all suites passed in $(( $(date +%s) - start )) s${install_skipped:+ (WARNING: the install test did not run: $install_skipped)}${timing_skipped:+ (WARNING: timing tests SKIPPED, the host was outside their envelope: ${timing_skipped% }; build/timing-tests.log has the figures)}"
     ;;
   *)
     echo "usage: deploy/quickstart.sh [test]" >&2
