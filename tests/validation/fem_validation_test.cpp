@@ -23,6 +23,7 @@
 #include "tissuetrack/fem/structured_mesh.hpp"
 #include "ccx_dat.hpp"
 #include "../../components/fem/tests/homogeneous_cube.hpp"
+#include "../../components/fem/tests/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 namespace tt::fem {
@@ -32,7 +33,7 @@ const Material kKidney{"KIDNEY", 1000.0, 1500.0, 0.45};
 const Material kSponge{"SPONGE", 14.3, 76261.0, 0.30};
 
 fs::path work_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("tt_fem_validation_" + std::to_string(::getpid())) / name;
+  const fs::path d = testing::scratch_dir("tt_fem_validation_") / name;
   fs::create_directories(d);
   return d;
 }

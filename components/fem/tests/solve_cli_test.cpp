@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "cli_run.hpp"
+#include "scratch_dir.hpp"
 
 namespace {
 
@@ -24,7 +25,7 @@ const std::string kModel =
     "*MATERIAL, NAME=SOFT\n*ELASTIC\n1500, 0.45\n*SOLID SECTION, ELSET=EALL, MATERIAL=SOFT\n";
 
 fs::path write_deck(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / ("tt_fem_cli_" + std::to_string(::getpid()));
+  const fs::path& dir = tt::fem::testing::scratch_dir("tt_fem_cli_");
   fs::create_directories(dir);
   const fs::path f = dir / name;
   std::ofstream(f) << text;
