@@ -434,8 +434,10 @@ class Console {
     in.node_name = node_name_;
     in.health_state = health_state_;
     in.health_reason = health_reason_;
-    in.health_old = !health_state_.empty() && now - health_rx_ns_ > 3'000'000'000;
-    if (!force_latency_ms_.empty()) in.latency_ms = force_latency_ms_.back();
+    const HealthView health = health_view(in.level.stale, !health_state_.empty(), now - health_rx_ns_,
+                                          force_latency_ms_.empty() ? std::nullopt : std::optional<double>(force_latency_ms_.back()));
+    in.health_old = health.old;
+    in.latency_ms = health.latency_ms;
     // A paused view keeps its surface and image; the force panel stays live.
     if (!paused_ || frozen_positions_.empty()) {
       frozen_positions_ = positions_;

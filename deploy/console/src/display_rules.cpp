@@ -71,4 +71,12 @@ double strip_top_n(const std::optional<LevelThresholds>& thresholds, const Force
   return top > 0.0 ? top : 1.0;
 }
 
+HealthView health_view(bool level_stale, bool have_report, std::int64_t report_age_ns,
+                       std::optional<double> last_latency_ms) noexcept {
+  HealthView v;
+  v.old = have_report && (level_stale || report_age_ns > kHealthOldAfterNs);
+  if (!level_stale) v.latency_ms = last_latency_ms;
+  return v;
+}
+
 }  // namespace tt::console

@@ -98,4 +98,16 @@ TEST(ConsoleForceHistory, KeepsTenSecondsAndTheStripShowsEveryBand) {
 }
 
 }  // namespace
+TEST(HealthView, StaleDataShowsNoCurrentHealthOrLatency) {
+  const HealthView fresh = health_view(false, true, 1'000'000'000, 23.4);
+  EXPECT_FALSE(fresh.old);
+  ASSERT_TRUE(fresh.latency_ms.has_value());
+  EXPECT_DOUBLE_EQ(*fresh.latency_ms, 23.4);
+  const HealthView stale = health_view(true, true, 1'000'000'000, 23.4);
+  EXPECT_TRUE(stale.old) << "a RUNNING report from before the data stopped is not the node's state now";
+  EXPECT_FALSE(stale.latency_ms.has_value());
+  EXPECT_TRUE(health_view(false, true, kHealthOldAfterNs + 1, 23.4).old);
+  EXPECT_FALSE(health_view(true, false, 0, std::nullopt).old) << "no report: nothing to mark old";
+}
+
 }  // namespace tt::console

@@ -55,6 +55,16 @@ struct Banner {
 // STALE wins over UNKNOWN: old data says nothing about the level now.
 [[nodiscard]] Banner banner_for(const LevelState& s);
 
+// The node's last health report and the last force latency as the health box shows them. While the
+// level is STALE neither is current: the report is marked old and no latency is given.
+struct HealthView {
+  bool old = false;
+  std::optional<double> latency_ms;
+};
+inline constexpr std::int64_t kHealthOldAfterNs = 3'000'000'000;
+[[nodiscard]] HealthView health_view(bool level_stale, bool have_report, std::int64_t report_age_ns,
+                                     std::optional<double> last_latency_ms) noexcept;
+
 // The frame border flashes for kFlashS after the shown level changes to POTENTIAL_RISK or RISK
 // (from any other level, UNKNOWN or STALE), in that level's colour.
 class AlarmFlash {
