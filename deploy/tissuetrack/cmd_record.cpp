@@ -6,6 +6,7 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "command.hpp"
 #include "tissuetrack/libcamera/libcamera_source.hpp"

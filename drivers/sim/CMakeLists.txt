@@ -1,7 +1,8 @@
 # The simulated RGB-D camera with FEM ground truth ("sim:SCENE").
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc aruco)
 tt_add_library(sim
-  SOURCES src/depth_noise.cpp src/rasteriser.cpp src/scene.cpp src/tool_motion.cpp src/tool_contact.cpp src/sim_source.cpp src/stereo_sim_source.cpp
+  SOURCES src/depth_noise.cpp src/rasteriser.cpp src/scene.cpp src/tool_motion.cpp src/tool_contact.cpp src/sim_source.cpp
+          src/simulated_camera.cpp src/stereo_sim_source.cpp
   PUBLIC_LIBS tissuetrack::frame tissuetrack::recording tissuetrack::rt tissuetrack::pose
               tissuetrack::fem Eigen3::Eigen opencv_core
   PRIVATE_LIBS tissuetrack::config opencv_imgproc)

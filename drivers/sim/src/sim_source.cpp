@@ -22,6 +22,7 @@
 #include "tissuetrack/sim/rasteriser.hpp"
 #include "tissuetrack/sim/tool_contact.hpp"
 #include "tissuetrack/sim/tool_motion.hpp"
+#include "simulation.hpp"
 
 namespace tt::sim {
 namespace fs = std::filesystem;
@@ -263,126 +264,61 @@ ToolMesh tool_mesh(const ToolSpec& tool) {
   return m;
 }
 
-struct SimSource::Impl {
-  Scene scene;
-  fs::path config_dir;
-  fem::Model model;
-  fem::Stepper stepper;
-  int tool_set = -1;
-  int support_set = -1;
-  int steps_per_check = 25;
-  int max_steps_per_frame = 4000;
-  double mass_scaling = 1.0;
-  double total_mass_kg = 0.0;
-  bool settled = true;          // the state is in equilibrium with the tool's last pose
-  ToolContact contact;
-  std::uint64_t fem_steps = 0;
-  std::uint64_t unsettled = 0;
-  SimSource::FrameStats frame_stats;
-  std::size_t tracker_elements = 0;
-  std::size_t surface_caps_removed = 0;
-  Eigen::Isometry3d T_board_model = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d T_tool_offset = Eigen::Isometry3d::Identity();  // kinematic calibration error
-  ToolMotion motion;
-
-  // Surface of the truth mesh, compactly indexed.
-  std::vector<std::int32_t> surface_nodes;
-  std::vector<Eigen::Vector3d> surface_rest_m;
-  std::vector<std::array<std::int32_t, 3>> surface_triangles;
-
-  // Rendering.
-  Rasteriser raster;
-  std::vector<Eigen::Vector3f> tissue_cam;
-  std::vector<Eigen::Vector3f> tissue_normals_cam;
-  std::vector<Eigen::Vector3f> tool_vertices;
-  std::vector<Eigen::Vector3f> tool_normals;
-  std::vector<std::array<std::int32_t, 3>> tool_triangles;
-  std::vector<Eigen::Vector3f> tool_cam;
-  std::vector<Eigen::Vector3f> tool_normals_cam;
-  std::vector<std::uint8_t> scratch;
-  std::vector<float> clean_depth;
-
-  recording::TruthInfo info;
-  recording::TruthFrame truth;
-  int frame_index = 0;
-  int frames = 0;
-  bool started = false;
-  bool failed = false;
-  rt::MonotonicClock monotonic;
-  const rt::Clock* clock = nullptr;
-  std::int64_t start_ns = 0;
-  std::atomic<std::uint64_t> delivered{0};
-  std::atomic<std::uint64_t> late{0};
-  mutable std::mutex error_mutex;  // guards last_error; taken only on the failure path
-  std::string last_error;
-
-  // Moves the tool from `from` to `to` over the first move_steps steps, updating the contact from the
-  // current positions every steps_per_check steps, then steps on until the mesh settles or the
-  // frame's step budget is spent. Nothing is stepped when the state has settled and the tool either
-  // stands still or touches nothing. Returns false when the FEM became invalid.
-  bool settle(const ToolState& from, const ToolState& to) noexcept {
-    const bool moved = !(from.tip_model_m == to.tip_model_m && from.axis_model == to.axis_model);
-    if (settled && !moved) return true;
-    if (settled && contact.active_count() == 0 && contact.max_penetration_m(to, stepper.positions_m()) <= 0.0) return true;
-    settled = false;
-    // The tool moves through the frame's whole step budget: the slowest the tissue can be led.
-    const int move_checks = moved ? std::max(1, max_steps_per_frame / steps_per_check) : 0;
-    for (int check = 0, steps = 0; steps < max_steps_per_frame; ++check) {
-      const ToolState tool = check < move_checks ? interpolate(from, to, (check + 1.0) / move_checks) : to;
-      const bool changed = contact.update(tool, stepper.positions_m());
-      if (stepper.set_targets(tool_set, contact.targets(tool)) != fem::TargetStatus::kOk) return false;
-      if (!stepper.step_n(steps_per_check)) return false;
-      steps += steps_per_check;
-      fem_steps += static_cast<std::uint64_t>(steps_per_check);
-      const fem::StepStats& st = stepper.stats();
-      frame_stats.min_det_f = std::min(frame_stats.min_det_f, st.min_det_f);
-      const double speed = total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg) : 0.0;
-      if (check + 1 >= move_checks && !changed && st.residual <= scene.settle_residual && speed <= scene.settle_speed_m_per_s) {
-        settled = true;
-        break;
-      }
+bool Simulation::settle(const ToolState& from, const ToolState& to) noexcept {
+  const bool moved = !(from.tip_model_m == to.tip_model_m && from.axis_model == to.axis_model);
+  if (settled && !moved) return true;
+  if (settled && contact.active_count() == 0 && contact.max_penetration_m(to, stepper.positions_m()) <= 0.0) return true;
+  settled = false;
+  // The tool moves through the frame's whole step budget: the slowest the tissue can be led.
+  const int move_checks = moved ? std::max(1, max_steps_per_frame / steps_per_check) : 0;
+  for (int check = 0, steps = 0; steps < max_steps_per_frame; ++check) {
+    const ToolState tool = check < move_checks ? interpolate(from, to, (check + 1.0) / move_checks) : to;
+    const bool changed = contact.update(tool, stepper.positions_m());
+    if (stepper.set_targets(tool_set, contact.targets(tool)) != fem::TargetStatus::kOk) return false;
+    if (!stepper.step_n(steps_per_check)) return false;
+    steps += steps_per_check;
+    fem_steps += static_cast<std::uint64_t>(steps_per_check);
+    const fem::StepStats& st = stepper.stats();
+    frame_stats.min_det_f = std::min(frame_stats.min_det_f, st.min_det_f);
+    const double speed = total_mass_kg > 0 ? std::sqrt(2.0 * st.kinetic_energy_j / total_mass_kg) : 0.0;
+    if (check + 1 >= move_checks && !changed && st.residual <= scene.settle_residual && speed <= scene.settle_speed_m_per_s) {
+      settled = true;
+      break;
     }
-    if (!settled) ++unsettled;
-    return true;
   }
+  if (!settled) ++unsettled;
+  return true;
+}
 
-  [[nodiscard]] Eigen::Isometry3d camera_in_board(double t) const { return camera_on_path(scene.camera, t); }
-
-  // 3. Render: table and board, tissue, tool (which occludes the tissue where it is in front);
-  // 4. the sensor: depth noise and missing depth, colour noise.
-  void render(std::uint64_t seed, const Eigen::Isometry3d& T_camera_board, const Eigen::Isometry3d& T_board_tool,
-              frame::RgbdFrame& f) noexcept {
-    const Scene& sc = scene;
-    auto& m = *this;
-    const Eigen::Isometry3f T_ct = (T_camera_board * T_board_tool).cast<float>();
-    for (std::size_t i = 0; i < m.tool_vertices.size(); ++i) {
-      m.tool_cam[i] = T_ct * m.tool_vertices[i];
-      m.tool_normals_cam[i] = T_ct.linear() * m.tool_normals[i];
-    }
-    m.raster.begin(T_camera_board);
-    m.raster.draw({m.tissue_cam, m.tissue_normals_cam, m.surface_triangles, sc.tissue_bgr, 0.15f});
-    m.raster.draw({m.tool_cam, m.tool_normals_cam, m.tool_triangles, sc.tool_bgr, 0.6f});
-
-    const auto depth = m.raster.depth_m();
-    std::copy(depth.begin(), depth.end(), m.clean_depth.begin());
-    std::copy(depth.begin(), depth.end(), f.depth_m.begin());
-    apply_depth_noise(sc.noise, seed, static_cast<std::uint64_t>(m.frame_index), sc.intrinsics.width_px,
-                      sc.intrinsics.height_px, f.depth_m, m.raster.cos_incidence(), m.scratch);
-    const auto bgr = m.raster.bgr();
-    std::copy(bgr.begin(), bgr.end(), f.bgr.begin());
-    apply_colour_noise(sc.noise, seed, static_cast<std::uint64_t>(m.frame_index), f.bgr);
+void Simulation::render(std::uint64_t seed, const Eigen::Isometry3d& T_camera_board, const Eigen::Isometry3d& T_board_tool,
+                        frame::RgbdFrame& f) noexcept {
+  const Scene& sc = scene;
+  auto& m = *this;
+  const Eigen::Isometry3f T_ct = (T_camera_board * T_board_tool).cast<float>();
+  for (std::size_t i = 0; i < m.tool_vertices.size(); ++i) {
+    m.tool_cam[i] = T_ct * m.tool_vertices[i];
+    m.tool_normals_cam[i] = T_ct.linear() * m.tool_normals[i];
   }
-};
+  m.raster.begin(T_camera_board);
+  m.raster.draw({m.tissue_cam, m.tissue_normals_cam, m.surface_triangles, sc.tissue_bgr, 0.15f});
+  m.raster.draw({m.tool_cam, m.tool_normals_cam, m.tool_triangles, sc.tool_bgr, 0.6f});
 
-SimSource::SimSource(SimOptions options) : opt_(std::move(options)), impl_(std::make_unique<Impl>()) {}
-SimSource::~SimSource() = default;
+  const auto depth = m.raster.depth_m();
+  std::copy(depth.begin(), depth.end(), m.clean_depth.begin());
+  std::copy(depth.begin(), depth.end(), f.depth_m.begin());
+  apply_depth_noise(sc.noise, seed, static_cast<std::uint64_t>(m.frame_index), sc.intrinsics.width_px,
+                    sc.intrinsics.height_px, f.depth_m, m.raster.cos_incidence(), m.scratch);
+  const auto bgr = m.raster.bgr();
+  std::copy(bgr.begin(), bgr.end(), f.bgr.begin());
+  apply_colour_noise(sc.noise, seed, static_cast<std::uint64_t>(m.frame_index), f.bgr);
+}
 
-void SimSource::open() {
-  Impl& m = *impl_;
-  m.config_dir = opt_.config_dir.empty() ? config::default_config_dir() : opt_.config_dir;
+void Simulation::open() {
+  Simulation& m = *this;
+  m.config_dir = opt.config_dir.empty() ? config::default_config_dir() : opt.config_dir;
   try {
-    m.scene = load_scene(opt_.scene, m.config_dir);
-    m.scene.presses = jittered_presses(m.scene.presses, m.scene.jitter, opt_.seed);
+    m.scene = load_scene(opt.scene, m.config_dir);
+    m.scene.presses = jittered_presses(m.scene.presses, m.scene.jitter, opt.seed);
     const Scene& sc = m.scene;
     m.T_board_model = sc.board.T_board_model;
 
@@ -449,7 +385,7 @@ void SimSource::open() {
     // Quasi-static truth (docs/decisions/0303-quasi-static-truth.md): every frame is stepped until
     // the mesh settles on the frame's contact, so physical time and density play no part.
     fem::StepperConfig cfg;
-    cfg.threads = std::clamp(opt_.fem_threads, 1, 8);
+    cfg.threads = std::clamp(opt.fem_threads, 1, 8);
     cfg.time_step_s = tracker.time_step_s;
     cfg.ramp_steps = m.steps_per_check;  // contact targets move between updates, not in jumps
     cfg.sets = {{"support", support != nullptr ? support->nodes.size() : 0}, {"tool", s.nodes.size()}};
@@ -483,7 +419,7 @@ void SimSource::open() {
     m.clean_depth.resize(pixels);
 
     m.info.scene = sc.name;
-    m.info.seed = opt_.seed;
+    m.info.seed = opt.seed;
     m.info.tool_diameter_m = sc.tool.diameter_m;
     m.info.tool_length_m = sc.tool.length_m();
     m.info.surface_vertices = m.surface_nodes.size();
@@ -496,41 +432,35 @@ void SimSource::open() {
     m.truth.camera_pose = recording::PoseStamped{};
     m.truth.stamp_text.reserve(32);
     m.frames = sc.frame_count();
-    if (sc.kinematics.enabled) m.T_tool_offset = kinematic_offset(sc.kinematics, opt_.seed);
+    if (sc.kinematics.enabled) m.T_tool_offset = kinematic_offset(sc.kinematics, opt.seed);
   } catch (const config::ConfigError& e) {
     throw frame::SourceError(e.what());
   } catch (const fem::ModelError& e) {
-    throw frame::SourceError(std::string("sim:") + opt_.scene + ": " + e.what());
+    throw frame::SourceError(std::string("sim:") + opt.scene + ": " + e.what());
   }
-  m.clock = opt_.clock != nullptr ? opt_.clock : &m.monotonic;
+  m.clock = opt.clock != nullptr ? opt.clock : &m.monotonic;
 }
 
-frame::CameraIntrinsics SimSource::intrinsics() const { return impl_->scene.intrinsics; }
-
-void SimSource::start() {
-  Impl& m = *impl_;
-  if (m.frames == 0) throw frame::SourceError("sim:" + opt_.scene + ": start() before a successful open()");
+void Simulation::start() {
+  Simulation& m = *this;
+  if (m.frames == 0) throw frame::SourceError("sim:" + opt.scene + ": start() before a successful open()");
   m.started = true;
   m.start_ns = m.clock->now_ns();
 }
 
-void SimSource::stop() noexcept {}
-
-ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept {
-  Impl& m = *impl_;
+ReadStatus Simulation::read(frame::RgbdFrame& f) noexcept {
+  Simulation& m = *this;
   if (!m.started || m.failed) return ReadStatus::kFailed;
   if (m.frame_index >= m.frames) return ReadStatus::kEndOfStream;
   const Scene& sc = m.scene;
   const auto pixels = m.clean_depth.size();
   if (f.bgr.size() != 3 * pixels || f.depth_m.size() != pixels) {
-    std::lock_guard<std::mutex> lock(m.error_mutex);
-    m.failed = true;
-    m.last_error = "read(): the frame is not allocated for the camera size";
+    m.fail("read(): the frame is not allocated for the camera size");
     return ReadStatus::kFailed;
   }
   const double t = m.frame_index / sc.fps;
   const std::int64_t due = m.start_ns + std::llround(t * 1e9);
-  if (opt_.live) {
+  if (opt.live) {
     const std::int64_t now = m.clock->now_ns();
     if (now < due) return ReadStatus::kNotReady;
     if (now - due > 10'000'000) m.late.fetch_add(1, std::memory_order_relaxed);
@@ -578,7 +508,7 @@ ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept {
   T_model_tool.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), tool.axis_model).toRotationMatrix();
   T_model_tool.translation() = tool.tip_model_m;
   const Eigen::Isometry3d T_board_tool = m.T_board_model * T_model_tool;
-  const double stamp = opt_.start_stamp_s + t;
+  const double stamp = opt.start_stamp_s + t;
   m.truth.stamp_s = stamp;
   char stamp_text[32];
   std::snprintf(stamp_text, sizeof stamp_text, "%.6f", stamp);  // as recording::format_stamp, no allocation
@@ -590,12 +520,12 @@ ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept {
   f.tool_pose_valid = sc.kinematics.enabled;
   if (sc.kinematics.enabled) {
     const Eigen::Isometry3d T_kin =
-        T_board_tool * m.T_tool_offset * kinematic_jitter(sc.kinematics, opt_.seed, static_cast<std::uint64_t>(m.frame_index));
+        T_board_tool * m.T_tool_offset * kinematic_jitter(sc.kinematics, opt.seed, static_cast<std::uint64_t>(m.frame_index));
     const Eigen::Quaterniond q(T_kin.rotation());
     f.tool_pose = {T_kin.translation().x(), T_kin.translation().y(), T_kin.translation().z(), q.x(), q.y(), q.z(), q.w()};
   }
 
-  if (opt_.render) m.render(opt_.seed, T_camera_board, T_board_tool, f);
+  if (opt.render) m.render(opt.seed, T_camera_board, T_board_tool, f);
   f.width_px = sc.intrinsics.width_px;
   f.height_px = sc.intrinsics.height_px;
   f.intrinsics = sc.intrinsics;
@@ -607,33 +537,43 @@ ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept {
   return ReadStatus::kFrame;
 }
 
-frame::SourceHealth SimSource::health() const noexcept {
+frame::SourceHealth Simulation::health() const noexcept {
   frame::SourceHealth h;
-  h.delivered = impl_->delivered.load(std::memory_order_relaxed);
-  h.late = impl_->late.load(std::memory_order_relaxed);
-  std::lock_guard<std::mutex> lock(impl_->error_mutex);
-  std::snprintf(h.last_error, sizeof h.last_error, "%s", impl_->last_error.c_str());
+  h.delivered = delivered.load(std::memory_order_relaxed);
+  h.late = late.load(std::memory_order_relaxed);
+  std::lock_guard<std::mutex> lock(error_mutex);
+  std::snprintf(h.last_error, sizeof h.last_error, "%s", last_error.c_str());
   return h;
 }
 
-std::string SimSource::describe() const { return "sim:" + opt_.scene; }
-std::optional<recording::ToolGeometry> SimSource::tool_geometry() const {
-  const Scene& sc = impl_->scene;
-  if (!sc.kinematics.enabled) return std::nullopt;
-  return recording::ToolGeometry{sc.tool.diameter_m, sc.tool.edge_radius_m, sc.tool.head_length_m, sc.tool.shaft_diameter_m,
-                                 sc.tool.shaft_length_m};
+void Simulation::fail(const char* what) noexcept {
+  std::lock_guard<std::mutex> lock(error_mutex);
+  failed = true;
+  try {
+    last_error = what;
+  } catch (...) {
+  }
 }
-recording::TruthInfo SimSource::truth_info() const { return impl_->info; }
-const recording::TruthFrame& SimSource::last_truth() const { return impl_->truth; }
-fs::path SimSource::board_file() const { return impl_->scene.board_file; }
-const Scene& SimSource::scene() const { return impl_->scene; }
-int SimSource::frame_count() const { return impl_->frames; }
-std::uint64_t SimSource::fem_steps() const { return impl_->fem_steps; }
-std::uint64_t SimSource::unsettled_frames() const { return impl_->unsettled; }
-std::span<const std::array<std::int32_t, 3>> SimSource::surface_triangles() const { return impl_->surface_triangles; }
-std::span<const Eigen::Vector3d> SimSource::surface_rest_model_m() const { return impl_->surface_rest_m; }
-const Eigen::Isometry3d& SimSource::board_from_model() const { return impl_->T_board_model; }
-const SimSource::FrameStats& SimSource::last_frame_stats() const { return impl_->frame_stats; }
-std::span<const float> SimSource::clean_depth_m() const { return impl_->clean_depth; }
+
+std::optional<recording::ToolGeometry> Simulation::tool_geometry() const {
+  if (!scene.kinematics.enabled) return std::nullopt;
+  return recording::ToolGeometry{scene.tool.diameter_m, scene.tool.edge_radius_m, scene.tool.head_length_m,
+                                 scene.tool.shaft_diameter_m, scene.tool.shaft_length_m};
+}
+
+SimSource::SimSource(SimOptions options) : SimulatedCamera("sim:" + options.scene) {
+  sim_ = std::make_unique<Simulation>(std::move(options));
+}
+
+void SimSource::open() { sim_->open(); }
+frame::CameraIntrinsics SimSource::intrinsics() const { return sim_->scene.intrinsics; }
+ReadStatus SimSource::read(frame::RgbdFrame& f) noexcept { return sim_->read(f); }
+std::uint64_t SimSource::fem_steps() const { return sim_->fem_steps; }
+std::uint64_t SimSource::unsettled_frames() const { return sim_->unsettled; }
+std::span<const std::array<std::int32_t, 3>> SimSource::surface_triangles() const { return sim_->surface_triangles; }
+std::span<const Eigen::Vector3d> SimSource::surface_rest_model_m() const { return sim_->surface_rest_m; }
+const Eigen::Isometry3d& SimSource::board_from_model() const { return sim_->T_board_model; }
+const SimSource::FrameStats& SimSource::last_frame_stats() const { return sim_->frame_stats; }
+std::span<const float> SimSource::clean_depth_m() const { return sim_->clean_depth; }
 
 }  // namespace tt::sim

@@ -4,12 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <numbers>
-#include <optional>
 
 #include "tissuetrack/pose/board_cv.hpp"
 #include "tissuetrack/sim/depth_noise.hpp"
+#include "simulation.hpp"
 
 namespace tt::sim {
 namespace {
@@ -96,7 +95,6 @@ Lighting lighting_at(std::uint64_t seed, double t_s, double baseline_m) {
 }
 
 struct StereoSimSource::Impl {
-  std::unique_ptr<SimSource> sim;
   frame::RgbdFrame rgbd;  // the simulation's frame (its images stay empty)
   frame::StereoCalibration calib;
   CameraPath path;        // the left camera's
@@ -111,36 +109,25 @@ struct StereoSimSource::Impl {
   std::vector<Eigen::Vector3f> tool_cam;
   std::vector<Eigen::Vector3f> tool_normals_cam;
   std::vector<float> left_depth;
-  recording::TruthFrame truth;
   Eigen::Isometry3d T_board_left = Eigen::Isometry3d::Identity();
   Lighting light;
   double render_s = 0.0;
   std::uint64_t frame_index = 0;
-  bool failed = false;
-  mutable std::mutex error_mutex;  // guards last_error; taken only on the failure path
-  std::string last_error;
-
-  void fail(const char* what) noexcept {
-    std::lock_guard<std::mutex> lock(error_mutex);
-    failed = true;
-    try {
-      last_error = what;
-    } catch (...) {
-    }
-  }
+  bool failed = false;  // a read() was given a wrongly sized pair
 
   // Renders one view from camera pose T_cam_board (tissue vertices in the board frame are in
-  // truth.surface_m), with the light given in the left camera frame moved into this camera.
+  // sim.truth.surface_m), with the light given in the left camera frame moved into this camera.
   void render(Rasteriser& r, const Eigen::Isometry3d& T_cam_left, const Eigen::Isometry3d& T_left_board,
-              const Eigen::Isometry3d& T_board_tool, const Scene& sc) noexcept {
+              const Eigen::Isometry3d& T_board_tool, const Simulation& sim) noexcept {
+    const Scene& sc = sim.scene;
     const Eigen::Isometry3d T_cam_board = T_cam_left * T_left_board;
     const Eigen::Isometry3f T_cb = T_cam_board.cast<float>();
     for (std::size_t i = 0; i < material.size(); ++i) {
-      const auto& b = truth.surface_m[i];
+      const auto& b = sim.truth.surface_m[i];
       tissue_cam[i] = T_cb * Eigen::Vector3f(b[0], b[1], b[2]);
       tissue_normals_cam[i].setZero();
     }
-    for (const auto& tri : sim->surface_triangles()) {
+    for (const auto& tri : sim.surface_triangles) {
       const Eigen::Vector3f& a = tissue_cam[static_cast<std::size_t>(tri[0])];
       const Eigen::Vector3f n = (tissue_cam[static_cast<std::size_t>(tri[1])] - a).cross(tissue_cam[static_cast<std::size_t>(tri[2])] - a);
       for (const auto v : tri) tissue_normals_cam[static_cast<std::size_t>(v)] += n;
@@ -157,7 +144,7 @@ struct StereoSimSource::Impl {
     l.spot_axis_cam = T_cl.linear() * light.spot_axis_cam;
     r.set_lighting(l);
     r.begin(T_cam_board);
-    MeshView tissue{tissue_cam, tissue_normals_cam, sim->surface_triangles(), sc.tissue_bgr, 0.15f};
+    MeshView tissue{tissue_cam, tissue_normals_cam, sim.surface_triangles, sc.tissue_bgr, 0.15f};
     tissue.material_m = material;
     tissue.texture = &*texture;
     r.draw(tissue);
@@ -166,7 +153,8 @@ struct StereoSimSource::Impl {
   }
 };
 
-StereoSimSource::StereoSimSource(StereoSimOptions options) : opt_(std::move(options)), impl_(std::make_unique<Impl>()) {}
+StereoSimSource::StereoSimSource(StereoSimOptions options)
+    : SimulatedCamera("sim-stereo:" + options.sim.scene), opt_(std::move(options)), impl_(std::make_unique<Impl>()) {}
 StereoSimSource::~StereoSimSource() = default;
 
 void StereoSimSource::open() {
@@ -179,9 +167,9 @@ void StereoSimSource::open() {
   Impl& m = *impl_;
   SimOptions so = opt_.sim;
   so.render = false;
-  m.sim = std::make_unique<SimSource>(so);
-  m.sim->open();
-  const Scene& sc = m.sim->scene();
+  sim_ = std::make_unique<Simulation>(so);
+  sim_->open();
+  const Scene& sc = sim_->scene;
   m.rgbd.allocate(sc.intrinsics.width_px, sc.intrinsics.height_px);
 
   frame::CameraIntrinsics k;
@@ -196,12 +184,12 @@ void StereoSimSource::open() {
   m.T_right_left.translation() = Eigen::Vector3d(-rig.baseline_m, 0.0, 0.0);
 
   // The left camera looks along the RGB-D camera's direction of view at the top of the rest tissue.
-  const auto rest = m.sim->surface_rest_model_m();
+  const std::span<const Eigen::Vector3d> rest = sim_->surface_rest_m;
   double top = 0.0;
   for (const auto& p : rest) top = std::max(top, p.z());
   m.path = sc.camera;
   m.path.distance_m = rig.working_distance_m;
-  m.path.target_board_m = sc.camera.target_board_m + m.sim->board_from_model().linear() * Eigen::Vector3d(0, 0, top);
+  m.path.target_board_m = sc.camera.target_board_m + sim_->T_board_model.linear() * Eigen::Vector3d(0, 0, top);
 
   m.material.resize(rest.size());
   for (std::size_t i = 0; i < rest.size(); ++i) m.material[i] = rest[i].cast<float>();
@@ -215,51 +203,35 @@ void StereoSimSource::open() {
   m.left.configure(k, tex.image, tex.board_from_texture, sc.table_bgr, 0.005f);
   m.right.configure(k, tex.image, tex.board_from_texture, sc.table_bgr, 0.005f);
   m.left_depth.resize(static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px));
-  m.truth.surface_m.resize(rest.size());
-  m.truth.stamp_text.reserve(32);
-  m.truth.camera_pose = recording::PoseStamped{};
 }
 
 frame::StereoCalibration StereoSimSource::calibration() const { return impl_->calib; }
 
-void StereoSimSource::start() {
-  if (!impl_->sim) throw frame::SourceError("sim-stereo:" + opt_.sim.scene + ": start() before a successful open()");
-  impl_->sim->start();
-}
-
-void StereoSimSource::stop() noexcept {
-  if (impl_->sim) impl_->sim->stop();
-}
-
 frame::ReadStatus StereoSimSource::read(frame::StereoFrame& f) noexcept {
   Impl& m = *impl_;
-  if (!m.sim || m.failed) return frame::ReadStatus::kFailed;
+  if (!sim_ || m.failed) return frame::ReadStatus::kFailed;
   const auto bytes = m.left_depth.size() * 3;
   if (f.left_bgr.size() != bytes || f.right_bgr.size() != bytes) {
-    m.fail("read(): the frame is not allocated for the rig's image size");
+    m.failed = true;
+    sim_->fail("read(): the frame is not allocated for the rig's image size");
     return frame::ReadStatus::kFailed;
   }
-  const frame::ReadStatus st = m.sim->read(m.rgbd);
+  const frame::ReadStatus st = sim_->read(m.rgbd);
   if (st != frame::ReadStatus::kFrame) return st;
-  const Scene& sc = m.sim->scene();
+  const Scene& sc = sim_->scene;
   const auto t0 = std::chrono::steady_clock::now();
-  const recording::TruthFrame& truth = m.sim->last_truth();
-  std::copy(truth.surface_m.begin(), truth.surface_m.end(), m.truth.surface_m.begin());
-  m.truth.stamp_s = truth.stamp_s;
-  m.truth.stamp_text.assign(truth.stamp_text);
-  m.truth.tool_pose = truth.tool_pose;
-  m.truth.tool_force_n = truth.tool_force_n;
+  recording::TruthFrame& truth = sim_->truth;
   const double t = static_cast<double>(m.frame_index) / sc.fps;
   m.T_board_left = camera_on_path(m.path, t);
-  *m.truth.camera_pose = to_pose(truth.stamp_s, m.T_board_left);
+  *truth.camera_pose = to_pose(truth.stamp_s, m.T_board_left);  // the truth's camera is the left one
   const Eigen::Isometry3d T_left_board = m.T_board_left.inverse();
   const Eigen::Isometry3d T_board_tool = from_pose(truth.tool_pose);
   m.light = lighting_at(opt_.sim.seed, t, opt_.rig.baseline_m);
 
-  m.render(m.left, Eigen::Isometry3d::Identity(), T_left_board, T_board_tool, sc);
+  m.render(m.left, Eigen::Isometry3d::Identity(), T_left_board, T_board_tool, *sim_);
   std::copy(m.left.bgr().begin(), m.left.bgr().end(), f.left_bgr.begin());
   std::copy(m.left.depth_m().begin(), m.left.depth_m().end(), m.left_depth.begin());
-  m.render(m.right, m.T_right_left, T_left_board, T_board_tool, sc);
+  m.render(m.right, m.T_right_left, T_left_board, T_board_tool, *sim_);
   std::copy(m.right.bgr().begin(), m.right.bgr().end(), f.right_bgr.begin());
   apply_colour_noise(sc.noise, opt_.sim.seed, m.frame_index, f.left_bgr);
   apply_colour_noise(sc.noise, opt_.sim.seed ^ kRightNoiseSalt, m.frame_index, f.right_bgr);
@@ -277,20 +249,6 @@ frame::ReadStatus StereoSimSource::read(frame::StereoFrame& f) noexcept {
   return frame::ReadStatus::kFrame;
 }
 
-frame::SourceHealth StereoSimSource::health() const noexcept {
-  frame::SourceHealth h = impl_->sim ? impl_->sim->health() : frame::SourceHealth{};
-  std::lock_guard<std::mutex> lock(impl_->error_mutex);
-  if (!impl_->last_error.empty()) std::snprintf(h.last_error, sizeof h.last_error, "%s", impl_->last_error.c_str());
-  return h;
-}
-
-std::string StereoSimSource::describe() const { return "sim-stereo:" + opt_.sim.scene; }
-recording::TruthInfo StereoSimSource::truth_info() const { return impl_->sim->truth_info(); }
-const recording::TruthFrame& StereoSimSource::last_truth() const { return impl_->truth; }
-std::filesystem::path StereoSimSource::board_file() const { return impl_->sim->board_file(); }
-std::optional<recording::ToolGeometry> StereoSimSource::tool_geometry() const { return impl_->sim->tool_geometry(); }
-int StereoSimSource::frame_count() const { return impl_->sim->frame_count(); }
-const Scene& StereoSimSource::scene() const { return impl_->sim->scene(); }
 std::span<const float> StereoSimSource::left_depth_m() const { return impl_->left_depth; }
 const Eigen::Isometry3d& StereoSimSource::left_camera_in_board() const { return impl_->T_board_left; }
 const Lighting& StereoSimSource::last_lighting() const { return impl_->light; }

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <string>
 
@@ -12,10 +13,12 @@
 
 namespace tt::recorder {
 namespace fs = std::filesystem;
+namespace layout = recording::layout;
 using recording::RecordingError;
 
-namespace detail {
+namespace {
 
+// The recording directory: must not exist or be empty; `subdirs` are created in it.
 void create_layout(const fs::path& dir, std::initializer_list<const char*> subdirs, int png_compression) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_empty(dir, ec)) {
@@ -30,31 +33,103 @@ void create_layout(const fs::path& dir, std::initializer_list<const char*> subdi
   }
 }
 
-void copy_file_in(const fs::path& dir, const fs::path& source, const std::string& name) {
-  std::ifstream in(source, std::ios::binary);
-  if (!in) throw RecordingError(source.string() + ": cannot open to copy into the recording");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  recording::write_file(dir / name, bytes.data(), bytes.size());
-}
-
+// The timestamp text of a frame and whether it increases on `last` after rounding (frames > 0).
 bool next_stamp(double stamp_s, std::uint64_t frames, double last_stamp_s, std::string& stamp, double& rounded) {
   stamp = recording::format_stamp(stamp_s);
   rounded = std::stod(stamp);
   return frames == 0 || rounded > last_stamp_s;
 }
 
-void FrameExtras::enable_truth(const fs::path& dir, const recording::TruthInfo& info) { truth_.emplace(dir, info); }
+void sync_every(const RecorderOptions& opt, std::chrono::steady_clock::time_point& last_sync) {
+  const auto now = std::chrono::steady_clock::now();
+  if (std::chrono::duration<double>(now - last_sync).count() >= opt.sync_interval_s) {
+    recording::sync_filesystem(opt.dir);
+    last_sync = now;
+  }
+}
 
-void FrameExtras::enable_tool(const fs::path& dir, const recording::ToolGeometry& geometry) {
+void write_png(const fs::path& dir, const std::string& name, const std::vector<std::uint8_t>& png, const std::string& stamp) {
+  if (png.empty()) throw RecordingError(dir.string() + ": PNG encoding failed at " + stamp);
+  recording::write_file(dir / name, png.data(), png.size());
+}
+
+}  // namespace
+
+RecordingWriter::RecordingWriter(RecorderOptions options, Layout layout)
+    : opt_(std::move(options)), layout_(std::move(layout)) {
+  create_layout(opt_.dir, {layout_.streams[0].dir, layout_.streams[1].dir}, opt_.png_compression);
+  const std::string& text = layout_.calibration_text;
+  recording::write_file(opt_.dir / layout_.calibration_file, text.data(), text.size());
+  for (std::size_t i = 0; i < index_.size(); ++i) {
+    index_[i] = recording::AppendFile(opt_.dir / layout_.streams[i].index);
+    index_[i].append(std::string("# ") + layout_.streams[i].lists + "\n# file: recorded by tissuetrack\n# timestamp filename\n");
+  }
+  recording::sync_filesystem(opt_.dir);
+  last_sync_ = std::chrono::steady_clock::now();
+}
+
+RecordingWriter::~RecordingWriter() {
+  try {
+    close();
+  } catch (const std::exception&) {
+  }
+}
+
+void RecordingWriter::enable_truth(const recording::TruthInfo& info) {
+  if (frames_ > 0) throw RecordingError(opt_.dir.string() + ": truth must be enabled before the first frame");
+  truth_.emplace(opt_.dir, info);
+}
+
+void RecordingWriter::enable_tool(const recording::ToolGeometry& geometry) {
+  if (frames_ > 0) throw RecordingError(opt_.dir.string() + ": kinematics must be enabled before the first frame");
   const std::string text = recording::format_tool_file(geometry);
-  recording::write_file(dir / recording::layout::kToolFile, text.data(), text.size());
-  tool_ = recording::AppendFile(dir / recording::layout::kToolPose);
+  recording::write_file(opt_.dir / layout::kToolFile, text.data(), text.size());
+  tool_ = recording::AppendFile(opt_.dir / layout::kToolPose);
   tool_.append("# tool pose from the robot's kinematics (tool -> board; an estimate, not truth)\n"
                "# timestamp tx ty tz qx qy qz qw\n");
 }
 
-void FrameExtras::write(const fs::path& dir, const std::string& stamp, double rounded, const recording::TruthFrame* truth,
-                        bool tool_pose_valid, const std::array<double, 7>& tool_pose) {
+void RecordingWriter::copy_in(const fs::path& source, const std::string& name) {
+  std::ifstream in(source, std::ios::binary);
+  if (!in) throw RecordingError(source.string() + ": cannot open to copy into the recording");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  recording::write_file(opt_.dir / name, bytes.data(), bytes.size());
+}
+
+template <typename Frame, typename Encode>
+bool RecordingWriter::write_frame(const Frame& f, bool sized, double second_stamp_s, const recording::TruthFrame* truth,
+                                  Encode encode) {
+  if (closed_) throw RecordingError(opt_.dir.string() + ": write after close");
+  const auto& k = layout_.camera;
+  if (f.width_px != k.width_px || f.height_px != k.height_px || !sized) {
+    throw RecordingError(opt_.dir.string() + ": " + layout_.frame_noun + " is " + std::to_string(f.width_px) + "x" +
+                         std::to_string(f.height_px) + ", the recording's " + layout_.calibration_file + " says " +
+                         std::to_string(k.width_px) + "x" + std::to_string(k.height_px));
+  }
+  std::string stamp;
+  double rounded = 0.0;
+  if (!next_stamp(f.stamp_s, frames_, last_stamp_s_, stamp, rounded)) {
+    ++refused_;
+    return false;
+  }
+  std::array<std::string, 2> files;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    files[i] = std::string(layout_.streams[i].dir) + "/" + stamp + ".png";
+    write_png(opt_.dir, files[i], encode(i), stamp);
+  }
+  write_extras(stamp, rounded, truth, f.tool_pose_valid, f.tool_pose);
+  // The index lines last: a frame is part of the recording only once its images, truth and poses
+  // are complete (a disk that fills up on the truth leaves the frame out of the index too).
+  index_[0].append(stamp + " " + files[0] + "\n");
+  index_[1].append(recording::format_stamp(second_stamp_s) + " " + files[1] + "\n");
+  ++frames_;
+  last_stamp_s_ = rounded;
+  sync_every(opt_, last_sync_);
+  return true;
+}
+
+void RecordingWriter::write_extras(const std::string& stamp, double rounded, const recording::TruthFrame* truth,
+                                   bool tool_pose_valid, const std::array<double, 7>& tool_pose) {
   if (truth_ && truth != nullptr) {
     recording::TruthFrame t = *truth;
     t.stamp_s = rounded;
@@ -62,7 +137,7 @@ void FrameExtras::write(const fs::path& dir, const std::string& stamp, double ro
     truth_->write(t);
     if (t.camera_pose) {
       if (!groundtruth_.is_open()) {
-        groundtruth_ = recording::AppendFile(dir / recording::layout::kGroundTruth);
+        groundtruth_ = recording::AppendFile(opt_.dir / layout::kGroundTruth);
         groundtruth_.append("# camera pose in the board frame (camera -> board)\n# timestamp tx ty tz qx qy qz qw\n");
       }
       const auto& p = t.camera_pose->translation_m;
@@ -82,169 +157,42 @@ void FrameExtras::write(const fs::path& dir, const std::string& stamp, double ro
   }
 }
 
-void FrameExtras::close() {
+void RecordingWriter::close() {
+  if (closed_) return;
+  closed_ = true;
+  for (auto& index : index_) index.close();
   if (truth_) truth_->close();
   groundtruth_.close();
   tool_.close();
+  recording::sync_filesystem(opt_.dir);
 }
-
-}  // namespace detail
-
-namespace {
-
-void sync_every(const RecorderOptions& opt, std::chrono::steady_clock::time_point& last_sync) {
-  const auto now = std::chrono::steady_clock::now();
-  if (std::chrono::duration<double>(now - last_sync).count() >= opt.sync_interval_s) {
-    recording::sync_filesystem(opt.dir);
-    last_sync = now;
-  }
-}
-
-void write_png(const fs::path& dir, const std::string& name, const std::vector<std::uint8_t>& png, const std::string& stamp) {
-  if (png.empty()) throw RecordingError(dir.string() + ": PNG encoding failed at " + stamp);
-  recording::write_file(dir / name, png.data(), png.size());
-}
-
-}  // namespace
 
 Recorder::Recorder(RecorderOptions options, const recording::CameraFile& camera)
-    : opt_(std::move(options)), camera_(camera) {
-  detail::create_layout(opt_.dir, {recording::layout::kColourDir, recording::layout::kDepthDir}, opt_.png_compression);
-  const std::string cam = recording::format_camera_file(camera_);
-  recording::write_file(opt_.dir / recording::layout::kCameraFile, cam.data(), cam.size());
-  rgb_ = recording::AppendFile(opt_.dir / recording::layout::kColourIndex);
-  rgb_.append("# color images\n# file: recorded by tissuetrack\n# timestamp filename\n");
-  depth_ = recording::AppendFile(opt_.dir / recording::layout::kDepthIndex);
-  depth_.append("# depth maps\n# file: recorded by tissuetrack\n# timestamp filename\n");
-  recording::sync_filesystem(opt_.dir);
-  last_sync_ = std::chrono::steady_clock::now();
-}
-
-Recorder::~Recorder() {
-  try {
-    close();
-  } catch (const std::exception&) {
-  }
-}
-
-void Recorder::enable_truth(const recording::TruthInfo& info) {
-  if (frames_ > 0) throw RecordingError(opt_.dir.string() + ": truth must be enabled before the first frame");
-  extras_.enable_truth(opt_.dir, info);
-}
-
-void Recorder::enable_tool(const recording::ToolGeometry& geometry) {
-  if (frames_ > 0) throw RecordingError(opt_.dir.string() + ": kinematics must be enabled before the first frame");
-  extras_.enable_tool(opt_.dir, geometry);
-}
-
-void Recorder::copy_in(const fs::path& source, const std::string& name) { detail::copy_file_in(opt_.dir, source, name); }
+    : RecordingWriter(std::move(options), {layout::kCameraFile, recording::format_camera_file(camera), camera.intrinsics, "frame",
+                                           {{{layout::kColourDir, layout::kColourIndex, "color images"},
+                                             {layout::kDepthDir, layout::kDepthIndex, "depth maps"}}}}) {}
 
 bool Recorder::write(const frame::RgbdFrame& f, const recording::TruthFrame* truth) {
-  if (closed_) throw RecordingError(opt_.dir.string() + ": write after close");
-  const auto& k = camera_.intrinsics;
-  if (f.width_px != k.width_px || f.height_px != k.height_px || f.bgr.size() != f.pixel_count() * 3 ||
-      f.depth_m.size() != f.pixel_count()) {
-    throw RecordingError(opt_.dir.string() + ": frame is " + std::to_string(f.width_px) + "x" +
-                         std::to_string(f.height_px) + ", the recording's camera.yaml says " +
-                         std::to_string(k.width_px) + "x" + std::to_string(k.height_px));
-  }
-  std::string stamp;
-  double rounded = 0.0;
-  if (!detail::next_stamp(f.stamp_s, frames_, last_stamp_s_, stamp, rounded)) {
-    ++refused_;
-    return false;
-  }
-  const std::string colour_file = std::string(recording::layout::kColourDir) + "/" + stamp + ".png";
-  const std::string depth_file = std::string(recording::layout::kDepthDir) + "/" + stamp + ".png";
-  write_png(opt_.dir, colour_file, recording::encode_colour(f, opt_.png_compression), stamp);
-  write_png(opt_.dir, depth_file, recording::encode_depth(f, k.depth_scale_units_per_m, opt_.png_compression), stamp);
-  extras_.write(opt_.dir, stamp, rounded, truth, f.tool_pose_valid, f.tool_pose);
-  // The index lines last: a frame is part of the recording only once its images, truth and poses
-  // are complete (a disk that fills up on the truth leaves the frame out of the index too).
-  rgb_.append(stamp + " " + colour_file + "\n");
-  depth_.append(stamp + " " + depth_file + "\n");
-  ++frames_;
-  last_stamp_s_ = rounded;
-  sync_every(opt_, last_sync_);
-  return true;
-}
-
-void Recorder::close() {
-  if (closed_) return;
-  closed_ = true;
-  rgb_.close();
-  depth_.close();
-  extras_.close();
-  recording::sync_filesystem(opt_.dir);
+  const bool sized = f.bgr.size() == f.pixel_count() * 3 && f.depth_m.size() == f.pixel_count();
+  return write_frame(f, sized, f.stamp_s, truth, [&](std::size_t stream) {
+    return stream == 0 ? recording::encode_colour(f, png_compression())
+                       : recording::encode_depth(f, camera().depth_scale_units_per_m, png_compression());
+  });
 }
 
 StereoRecorder::StereoRecorder(RecorderOptions options, const frame::StereoCalibration& calibration)
-    : opt_(std::move(options)), calibration_(calibration) {
-  detail::create_layout(opt_.dir, {recording::layout::kColourDir, recording::layout::kRightDir}, opt_.png_compression);
-  const std::string text = recording::format_stereo_file(calibration_);
-  recording::write_file(opt_.dir / recording::layout::kStereoFile, text.data(), text.size());
-  left_ = recording::AppendFile(opt_.dir / recording::layout::kColourIndex);
-  left_.append("# color images (left camera of a stereo pair)\n# file: recorded by tissuetrack\n# timestamp filename\n");
-  right_ = recording::AppendFile(opt_.dir / recording::layout::kRightIndex);
-  right_.append("# color images (right camera of a stereo pair)\n# file: recorded by tissuetrack\n# timestamp filename\n");
-  recording::sync_filesystem(opt_.dir);
-  last_sync_ = std::chrono::steady_clock::now();
-}
-
-StereoRecorder::~StereoRecorder() {
-  try {
-    close();
-  } catch (const std::exception&) {
-  }
-}
-
-void StereoRecorder::enable_truth(const recording::TruthInfo& info) {
-  if (frames_ > 0) throw RecordingError(opt_.dir.string() + ": truth must be enabled before the first frame");
-  extras_.enable_truth(opt_.dir, info);
-}
-
-void StereoRecorder::enable_tool(const recording::ToolGeometry& geometry) {
-  if (frames_ > 0) throw RecordingError(opt_.dir.string() + ": kinematics must be enabled before the first frame");
-  extras_.enable_tool(opt_.dir, geometry);
-}
-
-void StereoRecorder::copy_in(const fs::path& source, const std::string& name) { detail::copy_file_in(opt_.dir, source, name); }
+    : RecordingWriter(std::move(options),
+                      {layout::kStereoFile, recording::format_stereo_file(calibration), calibration.left, "pair",
+                       {{{layout::kColourDir, layout::kColourIndex, "color images (left camera of a stereo pair)"},
+                         {layout::kRightDir, layout::kRightIndex, "color images (right camera of a stereo pair)"}}}}) {}
 
 bool StereoRecorder::write(const frame::StereoFrame& f, const recording::TruthFrame* truth) {
-  if (closed_) throw RecordingError(opt_.dir.string() + ": write after close");
-  const auto& k = calibration_.left;
-  const auto bytes = static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px) * 3;
-  if (f.width_px != k.width_px || f.height_px != k.height_px || f.left_bgr.size() != bytes || f.right_bgr.size() != bytes) {
-    throw RecordingError(opt_.dir.string() + ": pair is " + std::to_string(f.width_px) + "x" + std::to_string(f.height_px) +
-                         ", the recording's stereo.yaml says " + std::to_string(k.width_px) + "x" +
-                         std::to_string(k.height_px));
-  }
-  std::string stamp;
-  double rounded = 0.0;
-  if (!detail::next_stamp(f.stamp_s, frames_, last_stamp_s_, stamp, rounded)) {
-    ++refused_;
-    return false;
-  }
-  const std::string left_file = std::string(recording::layout::kColourDir) + "/" + stamp + ".png";
-  const std::string right_file = std::string(recording::layout::kRightDir) + "/" + stamp + ".png";
-  write_png(opt_.dir, left_file, recording::encode_bgr(f.left_bgr.data(), k.width_px, k.height_px, opt_.png_compression), stamp);
-  write_png(opt_.dir, right_file, recording::encode_bgr(f.right_bgr.data(), k.width_px, k.height_px, opt_.png_compression), stamp);
-  extras_.write(opt_.dir, stamp, rounded, truth, f.tool_pose_valid, f.tool_pose);
-  left_.append(stamp + " " + left_file + "\n");
-  right_.append(recording::format_stamp(f.right_stamp_s) + " " + right_file + "\n");
-  ++frames_;
-  last_stamp_s_ = rounded;
-  sync_every(opt_, last_sync_);
-  return true;
-}
-
-void StereoRecorder::close() {
-  if (closed_) return;
-  closed_ = true;
-  left_.close();
-  right_.close();
-  extras_.close();
-  recording::sync_filesystem(opt_.dir);
+  const auto bytes = static_cast<std::size_t>(f.width_px) * static_cast<std::size_t>(f.height_px) * 3;
+  return write_frame(f, f.left_bgr.size() == bytes && f.right_bgr.size() == bytes, f.right_stamp_s, truth,
+                     [&](std::size_t stream) {
+                       const auto& bgr = stream == 0 ? f.left_bgr : f.right_bgr;
+                       return recording::encode_bgr(bgr.data(), f.width_px, f.height_px, png_compression());
+                     });
 }
 
 }  // namespace tt::recorder

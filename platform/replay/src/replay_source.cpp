@@ -1,44 +1,19 @@
 #include "tissuetrack/replay/replay_source.hpp"
 
 #include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstring>
 
 #include "tissuetrack/recording/frame_codec.hpp"
 #include "tissuetrack/recording/layout.hpp"
-#include "read_ahead.hpp"
+#include "replay_stream.hpp"
 
 namespace tt::replay {
 namespace fs = std::filesystem;
 using frame::ReadStatus;
 using frame::RgbdFrame;
 
-namespace {
-
-using detail::Item;
-using detail::ItemKind;
-constexpr std::size_t kPool = ReplaySource::kMaxReadAhead;
-
-// A pool slot: the decoded frame and the timestamp it was recorded at.
-struct Slot {
-  RgbdFrame frame;
-  double stamp_s = 0.0;
-};
-
-}  // namespace
-
 struct ReplaySource::Impl {
-  detail::ReadAhead<Slot, kPool> ahead;
-  rt::MonotonicClock monotonic;
-  const rt::Clock* clock = nullptr;
-  std::int64_t start_ns = 0;
-  std::int64_t timeout_ns = 0;
-  bool ended = false;
-  bool failed = false;
-  std::uint64_t sequence = 0;
-  bool started = false;
+  detail::ReplayStream<RgbdFrame, kMaxReadAhead, &RgbdFrame::bgr, &RgbdFrame::depth_m> stream;
 };
 
 ReplaySource::ReplaySource(ReplayOptions options) : opt_(std::move(options)), impl_(std::make_unique<Impl>()) {}
@@ -89,47 +64,39 @@ void ReplaySource::open() {
   }
   const int w = camera_.intrinsics.width_px;
   const int h = camera_.intrinsics.height_px;
-  for (std::uint32_t i = 0; i < kPool; ++i) impl_->ahead.pool[i].frame.allocate(w, h);
+  for (std::uint32_t i = 0; i < kMaxReadAhead; ++i) impl_->stream.pool_frame(i).allocate(w, h);
   // The first pair must decode: a recording whose first frame is wrong is wrong, not unlucky.
   recording::DecodeScratch scratch;
-  RgbdFrame& probe = impl_->ahead.pool[0].frame;
-  const auto& c = colour_.entries[pairs_[0].colour];
-  const auto& d = depth_.entries[pairs_[0].depth];
-  if (std::string e = recording::decode_colour(dir / c.file, probe, scratch); !e.empty()) {
-    throw recording::RecordingError(colour_.name + ":" + std::to_string(c.line) + ": " + e);
+  if (std::string e = decode(0, 0.0, impl_->stream.pool_frame(0), scratch); !e.empty()) throw recording::RecordingError(e);
+  impl_->stream.configure(opt_, first_stamp_s(),
+                          "read(): the frame is not allocated for the camera size " + std::to_string(w) + "x" +
+                              std::to_string(h));
+}
+
+std::string ReplaySource::decode(std::size_t pair, double offset_s, RgbdFrame& out, recording::DecodeScratch& scratch) const {
+  const auto& c = colour_.entries[pairs_[pair].colour];
+  const auto& d = depth_.entries[pairs_[pair].depth];
+  if (std::string e = recording::decode_colour(opt_.dir / c.file, out, scratch); !e.empty()) {
+    return colour_.name + ":" + std::to_string(c.line) + ": " + e;
   }
-  if (std::string e = recording::decode_depth(dir / d.file, camera_.intrinsics.depth_scale_units_per_m, probe, scratch);
+  if (std::string e = recording::decode_depth(opt_.dir / d.file, camera_.intrinsics.depth_scale_units_per_m, out, scratch);
       !e.empty()) {
-    throw recording::RecordingError(depth_.name + ":" + std::to_string(d.line) + ": " + e);
+    return depth_.name + ":" + std::to_string(d.line) + ": " + e;
   }
-  impl_->clock = opt_.clock != nullptr ? opt_.clock : &impl_->monotonic;
-  impl_->timeout_ns = opt_.read_timeout_ns >= 0 ? opt_.read_timeout_ns
-                                                : (opt_.pacing == Pacing::kAsFastAsRead ? 1'000'000'000 : 0);
+  out.stamp_s = c.stamp_s + offset_s;
+  out.tool_pose_valid = tool_index_[pair] >= 0;
+  if (out.tool_pose_valid) {
+    const auto& tp = tool_->poses[static_cast<std::size_t>(tool_index_[pair])];
+    const auto& t = tp.translation_m;
+    const auto& q = tp.quaternion_xyzw;
+    out.tool_pose = {t[0], t[1], t[2], q[0], q[1], q[2], q[3]};
+  }
+  return {};
 }
 
 void ReplaySource::start() {
-  if (pairs_.empty()) throw recording::RecordingError(opt_.dir.string() + ": start() before a successful open()");
-  if (impl_->started) throw recording::RecordingError(opt_.dir.string() + ": a replay source starts only once");
-  impl_->started = true;
-  impl_->start_ns = impl_->clock->now_ns();
-  stop_.store(false);
-  reader_ = std::thread([this] { reader_main(); });
-}
-
-void ReplaySource::stop() noexcept {
-  stop_.store(true);
-  if (reader_.joinable()) reader_.join();
-}
-
-void ReplaySource::set_error(const std::string& e) {
-  std::lock_guard<std::mutex> lock(error_mutex_);
-  last_error_ = e;
-}
-
-void ReplaySource::reader_main() noexcept {
-  Impl& m = *impl_;
-  const auto push = [&](Item it) { return m.ahead.push(it, stop_); };
-  try {
+  // The reader thread: every pair in order, again while looping, each pass stamped later.
+  impl_->stream.start(opt_.dir, "replay reader", [this] {
     recording::DecodeScratch scratch;
     const double first = first_stamp_s();
     const double span = colour_.entries[pairs_.back().colour].stamp_s - first;
@@ -137,105 +104,21 @@ void ReplaySource::reader_main() noexcept {
     double offset = 0.0;
     do {
       for (std::size_t pi = 0; pi < pairs_.size(); ++pi) {
-        const auto& p = pairs_[pi];
-        // Wait for a free slot while no more than read_ahead frames are decoded ahead.
-        const std::uint32_t slot = m.ahead.acquire(opt_.read_ahead, stop_);
-        if (slot == m.ahead.kNone) return;
-        Slot& s = m.ahead.pool[slot];
-        const auto& c = colour_.entries[p.colour];
-        const auto& d = depth_.entries[p.depth];
-        std::string e = recording::decode_colour(opt_.dir / c.file, s.frame, scratch);
-        if (!e.empty()) {
-          e = colour_.name + ":" + std::to_string(c.line) + ": " + e;
-        } else {
-          e = recording::decode_depth(opt_.dir / d.file, camera_.intrinsics.depth_scale_units_per_m, s.frame, scratch);
-          if (!e.empty()) e = depth_.name + ":" + std::to_string(d.line) + ": " + e;
-        }
-        if (!e.empty()) {
-          m.ahead.release(slot);
-          dropped_.fetch_add(1, std::memory_order_relaxed);
-          set_error(e);
-          if (!push({ItemKind::kDrop, 0})) return;
-          continue;
-        }
-        s.stamp_s = c.stamp_s + offset;
-        s.frame.tool_pose_valid = tool_index_[pi] >= 0;
-        if (s.frame.tool_pose_valid) {
-          const auto& tp = tool_->poses[static_cast<std::size_t>(tool_index_[pi])];
-          const auto& t = tp.translation_m;
-          const auto& q = tp.quaternion_xyzw;
-          s.frame.tool_pose = {t[0], t[1], t[2], q[0], q[1], q[2], q[3]};
-        }
-        if (!push({ItemKind::kFrame, slot})) return;
+        if (!impl_->stream.decode_next([&](RgbdFrame& f) { return decode(pi, offset, f, scratch); })) return false;
       }
       offset += span + period;
     } while (opt_.loop);
-    push({ItemKind::kEnd, 0});
-  } catch (const std::exception& e) {
-    set_error(std::string("replay reader: ") + e.what());
-    push({ItemKind::kFail, 0});
-  } catch (...) {
-    set_error("replay reader: unknown failure");
-    push({ItemKind::kFail, 0});
-  }
+    return true;
+  });
 }
+
+void ReplaySource::stop() noexcept { impl_->stream.stop(); }
 
 ReadStatus ReplaySource::read(RgbdFrame& frame) noexcept {
-  Impl& m = *impl_;
-  if (m.ended) return ReadStatus::kEndOfStream;
-  if (m.failed || !m.started) return ReadStatus::kFailed;
-  if (!m.ahead.next(m.timeout_ns, m.monotonic)) return ReadStatus::kNotReady;
-  switch (m.ahead.pending.kind) {
-    case ItemKind::kDrop: m.ahead.have_pending = false; return ReadStatus::kDropped;
-    case ItemKind::kEnd: m.ended = true; return ReadStatus::kEndOfStream;
-    case ItemKind::kFail: m.failed = true; return ReadStatus::kFailed;
-    case ItemKind::kFrame: break;
-  }
-  Slot& s = m.ahead.pool[m.ahead.pending.slot];
-  const double rel_s = s.stamp_s - first_stamp_s();
-  const bool live = opt_.pacing == Pacing::kRecordedTimestamps;
-  const std::int64_t due = m.start_ns + std::llround(rel_s / (live ? opt_.speed : 1.0) * 1e9);
-  const std::int64_t now = live ? m.clock->now_ns() : due;
-  if (live && now < due) return ReadStatus::kNotReady;
-  if (frame.bgr.size() != s.frame.bgr.size() || frame.depth_m.size() != s.frame.depth_m.size()) {
-    bad_frame_buffer_.store(true, std::memory_order_relaxed);
-    return ReadStatus::kFailed;
-  }
-  std::copy(s.frame.bgr.begin(), s.frame.bgr.end(), frame.bgr.begin());
-  std::copy(s.frame.depth_m.begin(), s.frame.depth_m.end(), frame.depth_m.begin());
-  frame.width_px = s.frame.width_px;
-  frame.height_px = s.frame.height_px;
-  frame.sequence = m.sequence++;
-  frame.stamp_s = s.stamp_s;
-  frame.capture_time_ns = due;
-  frame.intrinsics = camera_.intrinsics;
-  frame.tool_pose_valid = s.frame.tool_pose_valid;
-  frame.tool_pose = s.frame.tool_pose;
-  m.ahead.release(m.ahead.pending.slot);
-  m.ahead.have_pending = false;
-  delivered_.fetch_add(1, std::memory_order_relaxed);
-  if (live && now - due > opt_.late_tolerance_ns) late_.fetch_add(1, std::memory_order_relaxed);
-  return ReadStatus::kFrame;
+  return impl_->stream.read(frame, [this](const RgbdFrame&, RgbdFrame& out) noexcept { out.intrinsics = camera_.intrinsics; });
 }
 
-frame::SourceHealth ReplaySource::health() const noexcept {
-  frame::SourceHealth h;
-  h.delivered = delivered_.load(std::memory_order_relaxed);
-  h.dropped = dropped_.load(std::memory_order_relaxed);
-  h.late = late_.load(std::memory_order_relaxed);
-  std::string e;
-  try {
-    std::lock_guard<std::mutex> lock(error_mutex_);
-    e = last_error_;
-  } catch (...) {
-  }
-  if (bad_frame_buffer_.load(std::memory_order_relaxed)) {
-    e = "read(): the frame is not allocated for the camera size " + std::to_string(camera_.intrinsics.width_px) +
-        "x" + std::to_string(camera_.intrinsics.height_px);
-  }
-  std::snprintf(h.last_error, sizeof h.last_error, "%s", e.c_str());
-  return h;
-}
+frame::SourceHealth ReplaySource::health() const noexcept { return impl_->stream.health(); }
 
 std::optional<recording::ToolGeometry> ReplaySource::tool_geometry() const {
   if (!tool_) return std::nullopt;

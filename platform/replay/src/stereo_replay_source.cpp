@@ -1,13 +1,11 @@
 #include "tissuetrack/replay/stereo_replay_source.hpp"
 
-#include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
 #include "tissuetrack/recording/layout.hpp"
 #include "tissuetrack/recording/stereo_file.hpp"
-#include "read_ahead.hpp"
+#include "replay_stream.hpp"
 
 namespace tt::replay {
 namespace fs = std::filesystem;
@@ -15,14 +13,6 @@ using frame::ReadStatus;
 using recording::RecordingError;
 
 namespace {
-
-using detail::Item;
-using detail::ItemKind;
-constexpr std::size_t kPool = StereoReplaySource::kMaxReadAhead;
-
-struct Slot {
-  frame::StereoFrame frame;
-};
 
 std::string stamp_text(double s) {
   char buf[48];
@@ -33,15 +23,7 @@ std::string stamp_text(double s) {
 }  // namespace
 
 struct StereoReplaySource::Impl {
-  detail::ReadAhead<Slot, kPool> ahead;
-  rt::MonotonicClock monotonic;
-  const rt::Clock* clock = nullptr;
-  std::int64_t start_ns = 0;
-  std::int64_t timeout_ns = 0;
-  bool ended = false;
-  bool failed = false;
-  bool started = false;
-  std::uint64_t sequence = 0;
+  detail::ReplayStream<frame::StereoFrame, kMaxReadAhead, &frame::StereoFrame::left_bgr, &frame::StereoFrame::right_bgr> stream;
 };
 
 StereoReplaySource::StereoReplaySource(StereoReplayOptions options)
@@ -103,12 +85,14 @@ void StereoReplaySource::open() {
       tool_index_[i] = recording::nearest_pose(tool_->poses, left_.entries[i].stamp_s, opt_.tool_tolerance_s);
     }
   }
-  for (std::uint32_t i = 0; i < kPool; ++i) impl_->ahead.pool[i].frame.allocate(calibration_.left.width_px, calibration_.left.height_px);
+  const int w = calibration_.left.width_px;
+  const int h = calibration_.left.height_px;
+  for (std::uint32_t i = 0; i < kMaxReadAhead; ++i) impl_->stream.pool_frame(i).allocate(w, h);
   recording::DecodeScratch scratch;
-  if (std::string e = decode(0, impl_->ahead.pool[0].frame, scratch); !e.empty()) throw RecordingError(e);
-  impl_->clock = opt_.clock != nullptr ? opt_.clock : &impl_->monotonic;
-  impl_->timeout_ns = opt_.read_timeout_ns >= 0 ? opt_.read_timeout_ns
-                                                : (opt_.pacing == Pacing::kAsFastAsRead ? 1'000'000'000 : 0);
+  if (std::string e = decode(0, impl_->stream.pool_frame(0), scratch); !e.empty()) throw RecordingError(e);
+  impl_->stream.configure(opt_, left_.entries.front().stamp_s,
+                          "read(): the pair is not allocated for the stereo.yaml size " + std::to_string(w) + "x" +
+                              std::to_string(h));
 }
 
 std::string StereoReplaySource::decode(std::size_t i, frame::StereoFrame& out, recording::DecodeScratch& scratch) const {
@@ -134,107 +118,25 @@ std::string StereoReplaySource::decode(std::size_t i, frame::StereoFrame& out, r
 }
 
 void StereoReplaySource::start() {
-  if (pairs_ == 0) throw RecordingError(opt_.dir.string() + ": start() before a successful open()");
-  if (impl_->started) throw RecordingError(opt_.dir.string() + ": a replay source starts only once");
-  impl_->started = true;
-  impl_->start_ns = impl_->clock->now_ns();
-  stop_.store(false);
-  reader_ = std::thread([this] { reader_main(); });
-}
-
-void StereoReplaySource::stop() noexcept {
-  stop_.store(true);
-  if (reader_.joinable()) reader_.join();
-}
-
-void StereoReplaySource::set_error(const std::string& e) {
-  std::lock_guard<std::mutex> lock(error_mutex_);
-  last_error_ = e;
-}
-
-void StereoReplaySource::reader_main() noexcept {
-  Impl& m = *impl_;
-  const auto push = [&](Item it) { return m.ahead.push(it, stop_); };
-  try {
+  // The reader thread: every pair in order.
+  impl_->stream.start(opt_.dir, "stereo replay reader", [this] {
     recording::DecodeScratch scratch;
     for (std::size_t i = 0; i < pairs_; ++i) {
-      const std::uint32_t slot = m.ahead.acquire(opt_.read_ahead, stop_);
-      if (slot == m.ahead.kNone) return;
-      if (std::string e = decode(i, m.ahead.pool[slot].frame, scratch); !e.empty()) {
-        m.ahead.release(slot);
-        dropped_.fetch_add(1, std::memory_order_relaxed);
-        set_error(e);
-        if (!push({ItemKind::kDrop, 0})) return;
-        continue;
-      }
-      if (!push({ItemKind::kFrame, slot})) return;
+      if (!impl_->stream.decode_next([&](frame::StereoFrame& f) { return decode(i, f, scratch); })) return false;
     }
-    push({ItemKind::kEnd, 0});
-  } catch (const std::exception& e) {
-    set_error(std::string("stereo replay reader: ") + e.what());
-    push({ItemKind::kFail, 0});
-  } catch (...) {
-    set_error("stereo replay reader: unknown failure");
-    push({ItemKind::kFail, 0});
-  }
+    return true;
+  });
 }
+
+void StereoReplaySource::stop() noexcept { impl_->stream.stop(); }
 
 ReadStatus StereoReplaySource::read(frame::StereoFrame& frame) noexcept {
-  Impl& m = *impl_;
-  if (m.ended) return ReadStatus::kEndOfStream;
-  if (m.failed || !m.started) return ReadStatus::kFailed;
-  if (!m.ahead.next(m.timeout_ns, m.monotonic)) return ReadStatus::kNotReady;
-  switch (m.ahead.pending.kind) {
-    case ItemKind::kDrop: m.ahead.have_pending = false; return ReadStatus::kDropped;
-    case ItemKind::kEnd: m.ended = true; return ReadStatus::kEndOfStream;
-    case ItemKind::kFail: m.failed = true; return ReadStatus::kFailed;
-    case ItemKind::kFrame: break;
-  }
-  const frame::StereoFrame& s = m.ahead.pool[m.ahead.pending.slot].frame;
-  const double rel_s = s.stamp_s - left_.entries.front().stamp_s;
-  const bool live = opt_.pacing == Pacing::kRecordedTimestamps;
-  const std::int64_t due = m.start_ns + std::llround(rel_s / (live ? opt_.speed : 1.0) * 1e9);
-  const std::int64_t now = live ? m.clock->now_ns() : due;
-  if (live && now < due) return ReadStatus::kNotReady;
-  if (frame.left_bgr.size() != s.left_bgr.size() || frame.right_bgr.size() != s.right_bgr.size()) {
-    bad_frame_buffer_.store(true, std::memory_order_relaxed);
-    return ReadStatus::kFailed;
-  }
-  std::copy(s.left_bgr.begin(), s.left_bgr.end(), frame.left_bgr.begin());
-  std::copy(s.right_bgr.begin(), s.right_bgr.end(), frame.right_bgr.begin());
-  frame.width_px = s.width_px;
-  frame.height_px = s.height_px;
-  frame.sequence = m.sequence++;
-  frame.stamp_s = s.stamp_s;
-  frame.right_stamp_s = s.right_stamp_s;
-  frame.capture_time_ns = due;
-  frame.tool_pose_valid = s.tool_pose_valid;
-  frame.tool_pose = s.tool_pose;
-  m.ahead.release(m.ahead.pending.slot);
-  m.ahead.have_pending = false;
-  delivered_.fetch_add(1, std::memory_order_relaxed);
-  if (live && now - due > opt_.late_tolerance_ns) late_.fetch_add(1, std::memory_order_relaxed);
-  return ReadStatus::kFrame;
+  return impl_->stream.read(frame, [](const frame::StereoFrame& decoded, frame::StereoFrame& out) noexcept {
+    out.right_stamp_s = decoded.right_stamp_s;
+  });
 }
 
-frame::SourceHealth StereoReplaySource::health() const noexcept {
-  frame::SourceHealth h;
-  h.delivered = delivered_.load(std::memory_order_relaxed);
-  h.dropped = dropped_.load(std::memory_order_relaxed);
-  h.late = late_.load(std::memory_order_relaxed);
-  std::string e;
-  try {
-    std::lock_guard<std::mutex> lock(error_mutex_);
-    e = last_error_;
-    if (bad_frame_buffer_.load(std::memory_order_relaxed)) {
-      e = "read(): the pair is not allocated for the stereo.yaml size " + std::to_string(calibration_.left.width_px) +
-          "x" + std::to_string(calibration_.left.height_px);
-    }
-  } catch (...) {
-  }
-  std::snprintf(h.last_error, sizeof h.last_error, "%s", e.c_str());
-  return h;
-}
+frame::SourceHealth StereoReplaySource::health() const noexcept { return impl_->stream.health(); }
 
 std::optional<recording::ToolGeometry> StereoReplaySource::tool_geometry() const {
   if (!tool_) return std::nullopt;

@@ -15,16 +15,16 @@
 // Use recordings of it for timing tests.
 #include <array>
 #include <cstdint>
-#include <memory>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "tissuetrack/frame/frame_source.hpp"
-#include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/sim/scene.hpp"
+#include "tissuetrack/sim/simulated_camera.hpp"
 
 namespace tt::sim {
 
@@ -60,32 +60,19 @@ ToolMesh tool_mesh(const ToolSpec& tool);
 // With the scene's `kinematics` section, every frame also carries the robot's kinematic tool pose
 // (frame.tool_pose: the true pose with the scene's seeded calibration offset and jitter,
 // KinematicsModel in scene.hpp); tool_geometry() then gives the instrument for tool.yaml.
-class SimSource final : public frame::FrameSource, public recording::TruthProvider, public recording::KinematicsProvider {
+class SimSource final : public SimulatedCamera<frame::FrameSource> {
  public:
   explicit SimSource(SimOptions options);
-  ~SimSource() override;
 
   void open() override;
   [[nodiscard]] frame::CameraIntrinsics intrinsics() const override;
-  void start() override;
   [[nodiscard]] frame::ReadStatus read(frame::RgbdFrame& frame) noexcept override;
-  void stop() noexcept override;
-  [[nodiscard]] frame::SourceHealth health() const noexcept override;
-  [[nodiscard]] std::string describe() const override;
 
-  [[nodiscard]] recording::TruthInfo truth_info() const override;
-  [[nodiscard]] const recording::TruthFrame& last_truth() const override;
-  [[nodiscard]] std::filesystem::path board_file() const override;
-
-  [[nodiscard]] std::optional<recording::ToolGeometry> tool_geometry() const override;
-
-  [[nodiscard]] const Scene& scene() const;
   // The truth surface (valid after open()): triangles as in truth_info(), rest positions in the
   // model frame (the material coordinates of the surface nodes), and the board <- model placement.
   [[nodiscard]] std::span<const std::array<std::int32_t, 3>> surface_triangles() const;
   [[nodiscard]] std::span<const Eigen::Vector3d> surface_rest_model_m() const;
   [[nodiscard]] const Eigen::Isometry3d& board_from_model() const;
-  [[nodiscard]] int frame_count() const;
   // FEM steps taken so far, and frames whose truth hit the step budget before settling.
   [[nodiscard]] std::uint64_t fem_steps() const;
   [[nodiscard]] std::uint64_t unsettled_frames() const;
@@ -101,11 +88,6 @@ class SimSource final : public frame::FrameSource, public recording::TruthProvid
   [[nodiscard]] const FrameStats& last_frame_stats() const;
   // The clean (noise-free) z-depth of the last frame, for noise statistics.
   [[nodiscard]] std::span<const float> clean_depth_m() const;
-
- private:
-  struct Impl;
-  SimOptions opt_;
-  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace tt::sim

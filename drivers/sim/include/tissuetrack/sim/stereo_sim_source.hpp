@@ -19,13 +19,12 @@
 // real-time thread.
 #include <cstdint>
 #include <memory>
-#include <string>
+#include <span>
 
 #include "tissuetrack/frame/stereo_frame.hpp"
-#include "tissuetrack/recording/tool_file.hpp"
-#include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/sim/rasteriser.hpp"
 #include "tissuetrack/sim/sim_source.hpp"
+#include "tissuetrack/sim/simulated_camera.hpp"
 
 namespace tt::sim {
 
@@ -60,29 +59,16 @@ struct StereoSimOptions {
   StereoRig rig;
 };
 
-class StereoSimSource final : public frame::StereoSource,
-                              public recording::TruthProvider,
-                              public recording::KinematicsProvider {
+// Truth as SimSource's, with camera_pose the LEFT camera's pose (camera -> board).
+class StereoSimSource final : public SimulatedCamera<frame::StereoSource> {
  public:
   explicit StereoSimSource(StereoSimOptions options);
   ~StereoSimSource() override;
 
   void open() override;
   [[nodiscard]] frame::StereoCalibration calibration() const override;
-  void start() override;
   [[nodiscard]] frame::ReadStatus read(frame::StereoFrame& frame) noexcept override;
-  void stop() noexcept override;
-  [[nodiscard]] frame::SourceHealth health() const noexcept override;
-  [[nodiscard]] std::string describe() const override;
 
-  // Truth as SimSource's, with camera_pose the LEFT camera's pose (camera -> board).
-  [[nodiscard]] recording::TruthInfo truth_info() const override;
-  [[nodiscard]] const recording::TruthFrame& last_truth() const override;
-  [[nodiscard]] std::filesystem::path board_file() const override;
-  [[nodiscard]] std::optional<recording::ToolGeometry> tool_geometry() const override;
-
-  [[nodiscard]] int frame_count() const;
-  [[nodiscard]] const Scene& scene() const;
   // The last frame: clean z-depth of the left view (m, NaN: nothing), left camera pose
   // (camera -> board), and its light.
   [[nodiscard]] std::span<const float> left_depth_m() const;

@@ -8,17 +8,16 @@
 // whole: at most `read_ahead` decoded frames exist at a time. A recording with tool.txt and tool.yaml
 // hands each frame the kinematic tool pose nearest its timestamp (frame.tool_pose); without them the
 // frames' tool pose is invalid.
-#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <mutex>
+#include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "tissuetrack/frame/frame_source.hpp"
 #include "tissuetrack/recording/camera_file.hpp"
+#include "tissuetrack/recording/frame_codec.hpp"
 #include "tissuetrack/recording/index_file.hpp"
 #include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/rt/clock.hpp"
@@ -80,8 +79,9 @@ class ReplaySource final : public frame::FrameSource, public recording::Kinemati
 
  private:
   struct Impl;
-  void reader_main() noexcept;
-  void set_error(const std::string& e);
+  // "" or the message naming index file and line for pair `pair`, stamped `offset_s` later than
+  // recorded (looping).
+  std::string decode(std::size_t pair, double offset_s, frame::RgbdFrame& out, recording::DecodeScratch& scratch) const;
 
   ReplayOptions opt_;
   recording::CameraFile camera_;
@@ -91,15 +91,7 @@ class ReplaySource final : public frame::FrameSource, public recording::Kinemati
   std::optional<recording::ToolKinematics> tool_;
   std::vector<long> tool_index_;  // per pair: index into tool_->poses, -1 for none
   std::vector<std::string> warnings_;
-  std::unique_ptr<Impl> impl_;
-  std::thread reader_;
-  std::atomic<bool> stop_{false};
-  std::atomic<std::uint64_t> delivered_{0};
-  std::atomic<std::uint64_t> dropped_{0};
-  std::atomic<std::uint64_t> late_{0};
-  std::atomic<bool> bad_frame_buffer_{false};
-  mutable std::mutex error_mutex_;  // guards last_error_; never taken by read()
-  std::string last_error_;
+  std::unique_ptr<Impl> impl_;  // the reader thread and the decoded frames
 };
 
 }  // namespace tt::replay

@@ -12,14 +12,11 @@
 // such pairs are drops (read() returns kDropped, health() names the file). start() runs a reader
 // thread that decodes ahead into a fixed pool; read() is real-time safe (copies, no allocation,
 // no lock).
-#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "tissuetrack/frame/stereo_frame.hpp"
@@ -63,8 +60,6 @@ class StereoReplaySource final : public frame::StereoSource, public recording::K
 
  private:
   struct Impl;
-  void reader_main() noexcept;
-  void set_error(const std::string& e);
   // "" or the message naming index file, line and image for pair i.
   std::string decode(std::size_t i, frame::StereoFrame& out, recording::DecodeScratch& scratch) const;
 
@@ -76,15 +71,7 @@ class StereoReplaySource final : public frame::StereoSource, public recording::K
   std::optional<recording::ToolKinematics> tool_;
   std::vector<long> tool_index_;
   std::vector<std::string> warnings_;
-  std::unique_ptr<Impl> impl_;
-  std::thread reader_;
-  std::atomic<bool> stop_{false};
-  std::atomic<std::uint64_t> delivered_{0};
-  std::atomic<std::uint64_t> dropped_{0};
-  std::atomic<std::uint64_t> late_{0};
-  std::atomic<bool> bad_frame_buffer_{false};
-  mutable std::mutex error_mutex_;  // guards last_error_; never taken by read()
-  std::string last_error_;
+  std::unique_ptr<Impl> impl_;  // the reader thread and the decoded pairs
 };
 
 }  // namespace tt::replay
