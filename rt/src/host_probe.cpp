@@ -93,6 +93,7 @@ HostProbe::~HostProbe() {
 }
 
 void HostProbe::start() {
+  if (!impl_->sleepers.empty()) (void)stop();  // a second start() begins a new measurement
   // One sleeper on every CPU this process may run on.
   cpu_set_t allowed;
   CPU_ZERO(&allowed);
@@ -104,7 +105,7 @@ void HostProbe::start() {
   const auto capacity = static_cast<std::size_t>(impl_->options.max_duration_ns / impl_->options.period_ns) + 1;
   impl_->stop.store(false);
   impl_->sleepers.resize(cpus.size());
-  // Half a period out of phase with tasks released on whole periods of the same clock.
+  // The sleepers' phase against the tasks under test is arbitrary; their work takes a few us.
   const std::int64_t epoch = now_ns() + impl_->options.period_ns / 2;
   for (std::size_t i = 0; i < cpus.size(); ++i) {
     auto& s = impl_->sleepers[i];

@@ -44,7 +44,7 @@ class HostProbe {
   HostProbe(const HostProbe&) = delete;
   HostProbe& operator=(const HostProbe&) = delete;
 
-  void start();                        // allocates; then the sleepers run until stop()
+  void start();                        // allocates; then the sleepers run until stop() (a running probe is stopped first)
   HostProbeReport stop();              // joins the sleepers and summarises
 
  private:
