@@ -1,8 +1,9 @@
 #include "tissuetrack/rt/host_probe.hpp"
 
+#include "tissuetrack/rt/clock.hpp"
+
 #include <pthread.h>
 #include <sched.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,20 +14,6 @@
 namespace tt::rt {
 
 namespace {
-std::int64_t now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-void sleep_until(std::int64_t t_ns) noexcept {
-  timespec ts{};
-  ts.tv_sec = t_ns / 1'000'000'000;
-  ts.tv_nsec = t_ns % 1'000'000'000;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
-  }
-}
-
 // A dependent floating-point chain: no memory traffic, so only the CPU's own speed changes it.
 double fixed_work(double x) noexcept {
   for (int i = 0; i < 2000; ++i) x = x * 1.0000001 + 1e-9;
@@ -64,21 +51,22 @@ struct HostProbe::Impl {
     sched_param sp{};
     sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
     s.fifo = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+    MonotonicClock clock;
     const std::int64_t period = options.period_ns;
     std::int64_t next = epoch_ns;
     while (!stop.load(std::memory_order_relaxed) && s.recorded < s.lateness_ns.size()) {
       next += period;
-      sleep_until(next);
-      const std::int64_t woke = now_ns();
+      clock.sleep_until_ns(next);
+      const std::int64_t woke = clock.now_ns();
       const std::int64_t first_late = woke - next;
       if (first_late >= period) {  // whole periods went by: count them, and resume on the current one
         const std::int64_t passed = first_late / period;
         s.missed += static_cast<std::uint64_t>(passed);
         next += passed * period;
       }
-      const std::int64_t t0 = now_ns();
+      const std::int64_t t0 = clock.now_ns();
       s.sink = fixed_work(s.sink);
-      const std::int64_t t1 = now_ns();
+      const std::int64_t t1 = clock.now_ns();
       s.lateness_ns[s.recorded] = first_late;
       s.work_ns[s.recorded] = t1 - t0;
       ++s.recorded;
@@ -106,7 +94,7 @@ void HostProbe::start() {
   impl_->stop.store(false);
   impl_->sleepers.resize(cpus.size());
   // The sleepers' phase against the tasks under test is arbitrary; their work takes a few us.
-  const std::int64_t epoch = now_ns() + impl_->options.period_ns / 2;
+  const std::int64_t epoch = MonotonicClock{}.now_ns() + impl_->options.period_ns / 2;
   for (std::size_t i = 0; i < cpus.size(); ++i) {
     auto& s = impl_->sleepers[i];
     s.cpu = cpus[i];

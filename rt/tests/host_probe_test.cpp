@@ -1,18 +1,12 @@
 #include <gtest/gtest.h>
 
-#include <time.h>
-
 #include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/rt/host_probe.hpp"
 
 namespace tt::rt {
 namespace {
 
-std::int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+std::int64_t monotonic_ns() { return MonotonicClock{}.now_ns(); }
 
 TEST(HostProbe, AccountsForEveryPeriodOnEveryCpu) {
   HostProbeOptions o;
