@@ -1,4 +1,5 @@
 #include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/correspondence/tool_targets.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -246,12 +247,8 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
     Eigen::Vector3f t_tool = Eigen::Vector3f::Zero();
     float mask_r2 = 0.0f, mask_below = 0.0f;
     if (m.config.tool_mask_margin_m > 0.0 && m.config.tool_mask_radius_m > 0.0 && frame.tool_pose_valid) {
-      const auto& q = frame.tool_pose;
-      const Eigen::Quaterniond rot(q[6], q[3], q[4], q[5]);
-      if (std::all_of(q.begin(), q.end(), [](double x) { return std::isfinite(x); }) && rot.norm() > 0.5) {
-        Eigen::Isometry3d T_board_tool = Eigen::Isometry3d::Identity();
-        T_board_tool.linear() = rot.normalized().toRotationMatrix();
-        T_board_tool.translation() = Eigen::Vector3d(q[0], q[1], q[2]);
+      Eigen::Isometry3d T_board_tool;
+      if (board_from_tool_pose(frame.tool_pose, T_board_tool)) {
         const Eigen::Isometry3f T_tool_model = (m.T_model_board * T_board_tool).inverse().cast<float>();
         R_tool = T_tool_model.linear();
         t_tool = T_tool_model.translation();

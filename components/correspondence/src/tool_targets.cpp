@@ -34,17 +34,22 @@ void ToolTargets::configure(const fem::Model& model, const Eigen::Isometry3d& T_
   }
 }
 
-bool ToolTargets::model_from_tool(const std::array<double, 7>& pose, bool valid,
-                                  Eigen::Isometry3d& T_model_tool) const noexcept {
-  if (!valid || !enabled()) return false;
+bool board_from_tool_pose(const std::array<double, 7>& pose, Eigen::Isometry3d& T_board_tool) noexcept {
   for (const double v : pose) {
     if (!std::isfinite(v)) return false;
   }
   const Eigen::Quaterniond q(pose[6], pose[3], pose[4], pose[5]);
   if (!(q.norm() > 0.5)) return false;
-  Eigen::Isometry3d T_board_tool = Eigen::Isometry3d::Identity();
+  T_board_tool = Eigen::Isometry3d::Identity();
   T_board_tool.linear() = q.normalized().toRotationMatrix();
   T_board_tool.translation() = Eigen::Vector3d(pose[0], pose[1], pose[2]);
+  return true;
+}
+
+bool ToolTargets::model_from_tool(const std::array<double, 7>& pose, bool valid,
+                                  Eigen::Isometry3d& T_model_tool) const noexcept {
+  Eigen::Isometry3d T_board_tool;
+  if (!valid || !enabled() || !board_from_tool_pose(pose, T_board_tool)) return false;
   T_model_tool = T_model_board_ * T_board_tool;
   return true;
 }

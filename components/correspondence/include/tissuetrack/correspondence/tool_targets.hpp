@@ -29,6 +29,10 @@ struct ToolShape {
   double head_length_m = 0.03; // full-diameter part above the tip
 };
 
+// The instrument's pose `tx ty tz qx qy qz qw` (tool frame -> board frame) as a transform; false if a
+// value is not finite or the quaternion is degenerate.
+bool board_from_tool_pose(const std::array<double, 7>& pose, Eigen::Isometry3d& T_board_tool) noexcept;
+
 class ToolTargets {
  public:
   // Candidates: the model's surface nodes except `excluded` (nodes held otherwise, e.g. the
