@@ -16,7 +16,7 @@ node:
     threads: 2              # stepper threads incl. the fem_step thread (decision 0307: deep presses need the second core)
     worker_cpu: 0           # the second stepper thread on the vision core ...
     worker_priority: 85     # ... above capture (80) and vision (70): it steps in lockstep with fem_step, and the FEM idles once settled
-    steps_per_tick: 32      # TLED steps per fem_step run (300 Hz): the budget per period (2 threads: about 2.6 ms)
+    steps_per_tick: 32      # TLED steps per fem_step run (300 Hz) at most, settle rule every tracking.steps_per_check (2 threads: about 2.4 ms)
     max_relax_ticks: 8      # ticks; a frame is labelled at the latest this long after its targets (256 steps: a red press needs up to 240)
   health:
     camera_lost_s: 0.5      # s without a frame: camera lost, SAFE (label UNKNOWN)

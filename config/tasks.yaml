@@ -55,7 +55,7 @@ tasks:
   - name: fem_step
     group: fem
     rate_hz: 300
-    budget_ns: 3000000      # 3 ms of the 3.333 ms tick: 24 quasi-static steps of the 6k kidney take 2.6 ms (p50), 2.9 ms (p99)
+    budget_ns: 3000000      # 3 ms of the 3.333 ms tick: 32 quasi-static steps of the 6k kidney on 2 threads take 2.3-2.4 ms (p50), 3.2 ms (p90) in the node
     deadline_ns: 3333333
 
   - name: capture

@@ -15,6 +15,7 @@ void FemStage::configure(const fem::Model& model, const Eigen::Isometry3d& T_boa
                          rt::Latest<TargetPacket>& packets) {
   packets_ = &packets;
   steps_per_tick_ = settings.steps_per_tick;
+  steps_per_check_ = std::max(1, std::min(config.steps_per_check, settings.steps_per_tick));
   surface_nodes_.assign(surface_nodes.begin(), surface_nodes.end());
   if (settings.worker_setup && (settings.worker_priority > 0 || settings.worker_cpu >= 0)) {
     config.stepper.on_worker_start = [this, settings](int worker) {
@@ -73,10 +74,18 @@ void FemStage::run(const rt::TickContext&) noexcept {
   // Once settled the state is the equilibrium within the settle rule; more steps would only spend
   // the CPU the other stages (and a second FEM thread) need.
   bool valid = relaxer_.stepper().stats().valid;
+  bool settled = idle_;
   ticks_.fetch_add(1, std::memory_order_relaxed);
   if (!idle_) {
-    valid = relaxer_.step(steps_per_tick_);
-    cur_.steps_since_targets += steps_per_tick_;
+    // The settle rule (and its contact rounds) every steps_per_check steps, as `track` checks it: a
+    // contact round found inside the tick goes on inside it, and a state settled early stops stepping.
+    for (int done = 0; done < steps_per_tick_ && valid && !settled;) {
+      const int n = std::min(steps_per_check_, steps_per_tick_ - done);
+      valid = relaxer_.step(n);
+      done += n;
+      cur_.steps_since_targets += n;
+      if (valid) settled = relaxer_.check_settled();  // the tracker's settle rule (vision.yaml, tracking)
+    }
   } else {
     idle_ticks_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -96,8 +105,8 @@ void FemStage::run(const rt::TickContext&) noexcept {
   s.residual = static_cast<float>(st.residual);
   s.error_bound_m = static_cast<float>(st.error_bound_m);
   s.speed_m_per_s = static_cast<float>(speed);
-  s.settled = idle_ || relaxer_.check_settled();  // the tracker's settle rule (vision.yaml, tracking)
-  idle_ = s.settled && valid;
+  s.settled = settled && valid;
+  idle_ = s.settled;
   s.q = labelling::fem_quantities(relaxer_.stepper(), relaxer_.force_set(), relaxer_.driven_nodes());
   const auto pos = relaxer_.stepper().positions_m();
   const auto disp = relaxer_.stepper().displacements_m();

@@ -1,7 +1,8 @@
 #pragma once
 // The FEM stage (task `fem_step`, every base tick): takes the newest targets if there are any, then
-// a fixed budget of TLED steps toward them with the tracker's relaxer and settle rule; it never
-// waits for vision, and it stops stepping once settled on the current targets. An invalid state is
+// a fixed budget of TLED steps toward them with the tracker's relaxer, checking its settle rule every
+// tracking.steps_per_check steps as `track` does; it never waits for vision, and it stops stepping
+// once settled on the current targets. An invalid state is
 // reported on that tick and restarted on the next. Each tick ends with a snapshot for labelling.
 #include <atomic>
 #include <cstdint>
@@ -58,6 +59,7 @@ class FemStage {
   publish::Publisher* pub_ = nullptr;
   std::vector<std::int32_t> surface_nodes_;
   int steps_per_tick_ = 24;
+  int steps_per_check_ = 16;  // tracking.steps_per_check, at most steps_per_tick
   double mass_kg_ = 0.0;  // of the masses stepped (fictitious when quasi-static), for the speed
 
   FemProgress cur_;
