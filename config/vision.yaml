@@ -15,7 +15,7 @@ pose:
 correspondence:
   crop_margin_m: 0.010          # m, around the model's bounding box
   pixel_stride: 1               # use every n-th depth pixel
-  min_depth_m: 0.10             # m, readings outside [min, max] are ignored
+  min_depth_m: 0.02             # m, readings outside [min, max] are ignored (a stereo endoscope works at 60-100 mm)
   max_depth_m: 3.0
   max_view_angle_deg: 75        # deg, keypoint normal vs direction to the camera
   occlusion_tolerance_m: 0.006  # m, measured depth this much nearer than the keypoint: hidden

@@ -3,7 +3,7 @@
 tt_add_library(evaluation
   SOURCES src/surface_truth.cpp src/error_stats.cpp src/recording_run.cpp src/label_frames.cpp
   PUBLIC_LIBS tissuetrack::tracking tissuetrack::recording tissuetrack::labelling tissuetrack::fem tissuetrack::json
-  PRIVATE_LIBS tissuetrack::replay)
+  PRIVATE_LIBS tissuetrack::replay tissuetrack::sources)
 
 tt_add_test(evaluation_test
   SOURCES tests/evaluation_test.cpp tests/handmade_recording.cpp ${TT_SOURCE_DIR}/components/correspondence/tests/synthetic_scene.cpp

@@ -1,8 +1,9 @@
 #!/bin/bash
-# stereo_track_cli.sh TISSUETRACK WORKDIR
+# stereo_track_cli.sh TISSUETRACK WORKDIR CONFIG_DIR
 set -euo pipefail
 tt=$1
 work=$2
+config=$3
 rm -rf "$work"
 mkdir -p "$work"
 frames=${TT_STEREO_FRAMES:-45}
@@ -38,6 +39,45 @@ for row in rows:
 pts = list(csv.DictReader(open(out + "/points.csv")))
 check(len(pts) == frames * r["lattice"]["knots_x"] * r["lattice"]["knots_y"], "one points.csv row per knot and frame")
 PY
+
+# The stereo depth drives the FEM tracker: the node (--fast) and `track` on the stereo recording.
+# The endoscope sees no marker board: the camera pose is its kinematic pose (groundtruth.txt).
+cp -r "$config" "$work/cfg"
+sed -i 's/^  source: markers /  source: groundtruth /' "$work/cfg/vision.yaml"
+grep -q "^  source: groundtruth " "$work/cfg/vision.yaml" || { echo "FAIL: could not set pose.source in vision.yaml"; exit 1; }
+"$tt" run --config "$work/cfg/node.yaml" --source "stereo-replay:$work/rec" --fast --no-dds --out "$work/node" > "$work/node.log"
+model="${XDG_CACHE_HOME:-$HOME/.cache}/tissuetrack/models/kidney.ttm"
+"$tt" track --model "$model" --recording "$work/rec" --config "$work/cfg/vision.yaml" --vtu-every 0 --out "$work/track" > "$work/track_fem.log"
+python3 - "$work" "$frames" <<'PY'
+import json, sys
+work, frames = sys.argv[1], int(sys.argv[2])
+def check(ok, what):
+    if not ok:
+        print("FAIL:", what); sys.exit(1)
+r = json.load(open(work + "/node/report.json"))
+a = r["accuracy"]
+print("node on stereo depth:", {k: a.get(k) for k in ("frames", "mean_vertex_error_mm", "max_vertex_error_mm", "force_rms_n", "peak_true_force_n")},
+      "trusted", r["force"]["trusted"])
+check(r["frames"]["processed"] == frames, f"node processed {r['frames']['processed']} of {frames} frames")
+check(r["force"]["trusted"] == frames, f"a trusted force on {r['force']['trusted']} of {frames} frames")
+check(a["frames"] == frames, "every frame evaluated against truth")
+check(a["mean_vertex_error_mm"] < 0.5, f"mean vertex error {a['mean_vertex_error_mm']:.3f} mm, expected < 0.5 mm")
+check(a["max_vertex_error_mm"] < 5.0, f"max vertex error {a['max_vertex_error_mm']:.3f} mm, expected < 5 mm")
+t = json.load(open(work + "/track/errors.json"))
+rec = t["recordings"][0]
+v = rec["vertex_error"]
+print("track on stereo depth: tracked", rec["tracked"], "of", rec["frames"], "vertex error mm", v)
+check(rec["frames"] == frames and rec["tracked"] == frames, f"track tracked {rec['tracked']} of {rec['frames']} frames")
+check(rec["pose_valid"] == frames, "a camera pose on every frame")
+check(v["mean"] < 0.5, f"track's mean vertex error {v['mean']:.3f} mm, expected < 0.5 mm")
+check(abs(v["mean"] - a["mean_vertex_error_mm"]) <= 0.1 * max(v["mean"], a["mean_vertex_error_mm"]),
+      f"track ({v['mean']:.4f} mm) and the node ({a['mean_vertex_error_mm']:.4f} mm) within 10 %")
+PY
+# A stereo source is refused in live mode, saying why and what to use.
+if "$tt" run --source "stereo-replay:$work/rec" --no-dds --duration 1 > "$work/live.log" 2>&1; then
+  echo "FAIL: the node ran a stereo source in live mode"; exit 1
+fi
+grep -q "with --fast only" "$work/live.log" || { echo "FAIL: the live refusal does not say why:"; cat "$work/live.log"; exit 1; }
 
 # A recording without stereo.yaml is refused, naming the file.
 mkdir -p "$work/bad"

@@ -102,6 +102,14 @@ void Trajectory::add(double stamp_s, const Eigen::Isometry3d& pose) {
   poses_.push_back(pose);
 }
 
+Trajectory Trajectory::followed_by(const Eigen::Isometry3d& camera_from_other) const {
+  Trajectory t;
+  t.stamps_ = stamps_;
+  t.poses_.reserve(poses_.size());
+  for (const auto& p : poses_) t.poses_.push_back(p * camera_from_other);
+  return t;
+}
+
 bool Trajectory::lookup(double stamp_s, double max_offset_s, Eigen::Isometry3d& pose) const noexcept {
   const auto best = frame::nearest_stamp(stamps_, stamp_s, max_offset_s);
   if (!best) return false;

@@ -24,6 +24,7 @@
 #include "tissuetrack/publish/security.hpp"
 #include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/recording/truth.hpp"
+#include "tissuetrack/sources/stereo_depth_source.hpp"
 #include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/rt/process_setup.hpp"
 #include "tissuetrack/rt/scheduler.hpp"
@@ -47,6 +48,7 @@ volatile std::sig_atomic_t g_stop = 0;
 // The recording directory behind a source spec, if it is one.
 std::filesystem::path recording_dir_of(const std::string& spec) {
   if (spec.rfind("replay:", 0) == 0) return spec.substr(7);
+  if (spec.rfind("stereo-replay:", 0) == 0) return spec.substr(14);
   if (spec.find(':') == std::string::npos && std::filesystem::is_directory(spec)) return spec;
   return {};
 }
@@ -160,7 +162,14 @@ void Node::open_source() {
     so.config_dir = cfg_.config_dir;
     so.preload = opt_.preload;
     so.wait_for_decoder = opt_.fast;
-    source_ = sources::make_source(rec_dir_.empty() ? spec : "replay:" + rec_dir_.string(), so);
+    const bool stereo = sources::is_stereo_spec(spec);
+    // The stereo depth is solved inside the source's read() (about 0.2 s a pair): it would hold the
+    // capture task for frame periods, so it runs on the manual clock only.
+    if (stereo && !opt_.fast) {
+      throw frame::SourceError("source '" + spec + "': a stereo source runs in the node with --fast only (its depth is solved in read(), "
+                               "about 0.2 s a pair); `tissuetrack track --recording DIR` tracks a stereo recording offline");
+    }
+    source_ = sources::make_source(rec_dir_.empty() || stereo ? spec : "replay:" + rec_dir_.string(), so);
   }
   source_->open();
   for (const auto& w : source_->warnings()) detail::log_to(opt_.log, "source: warning: %s\n", w.c_str());  // names the file
@@ -279,6 +288,10 @@ void Node::configure() {
   pose::Trajectory traj;
   if (track_cfg_.pose.source == pose::PoseSource::kGroundTruth) {
     traj = pose::Trajectory::load(rec_dir_ / "groundtruth.txt");
+    // A stereo source's frames are its rectified left camera's.
+    if (const auto* stereo = dynamic_cast<const sources::StereoDepthSource*>(source_.get())) {
+      traj = traj.followed_by(stereo->left_from_rectified());
+    }
   }
 
   // Published surface: the model's surface nodes, triangles re-indexed over them.

@@ -10,7 +10,10 @@
 
 #include "tissuetrack/evaluation/surface_truth.hpp"
 #include "tissuetrack/recording/camera_file.hpp"
+#include "tissuetrack/recording/layout.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
+#include "tissuetrack/replay/stereo_replay_source.hpp"
+#include "tissuetrack/sources/stereo_depth_source.hpp"
 #include "tissuetrack/json/json_file.hpp"
 
 namespace tt::evaluation {
@@ -24,6 +27,20 @@ double rotation_error_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b
   return std::abs(d.angle()) * 180.0 / M_PI;
 }
 
+bool is_stereo_recording(const std::filesystem::path& dir) {
+  return std::filesystem::exists(dir / recording::layout::kStereoFile) && std::filesystem::exists(dir / recording::layout::kRightIndex);
+}
+
+namespace {
+
+std::unique_ptr<sources::StereoDepthSource> stereo_depth_of(const std::filesystem::path& dir) {
+  replay::StereoReplayOptions ro;
+  ro.dir = dir;
+  return std::make_unique<sources::StereoDepthSource>(std::make_unique<replay::StereoReplaySource>(std::move(ro)));
+}
+
+}  // namespace
+
 RecordingInfo inspect_recording(const std::filesystem::path& dir, const std::filesystem::path& board_file) {
   if (!std::filesystem::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a recording directory");
   RecordingInfo info;
@@ -31,8 +48,19 @@ RecordingInfo inspect_recording(const std::filesystem::path& dir, const std::fil
   info.name = std::filesystem::weakly_canonical(dir).filename().string();
   info.board_file = pose::resolve_board_file(dir, board_file);
   info.board = pose::load_board(info.board_file);
-  info.intrinsics = recording::read_camera_file(dir / "camera.yaml").intrinsics;
-  if (std::filesystem::exists(dir / "groundtruth.txt")) info.groundtruth = pose::Trajectory::load(dir / "groundtruth.txt");
+  info.stereo = is_stereo_recording(dir);
+  if (info.stereo) {
+    // The frames are the rectified left camera's (stereo_depth_source.hpp); so is the camera pose.
+    auto src = stereo_depth_of(dir);
+    src->open();
+    info.intrinsics = src->intrinsics();
+    if (std::filesystem::exists(dir / "groundtruth.txt")) {
+      info.groundtruth = pose::Trajectory::load(dir / "groundtruth.txt").followed_by(src->left_from_rectified());
+    }
+  } else {
+    info.intrinsics = recording::read_camera_file(dir / "camera.yaml").intrinsics;
+    if (std::filesystem::exists(dir / "groundtruth.txt")) info.groundtruth = pose::Trajectory::load(dir / "groundtruth.txt");
+  }
   info.has_truth = recording::TruthReader::present(dir);
   if (const auto kin = recording::read_tool_kinematics(dir)) info.tool = kin->geometry;
   return info;
@@ -44,11 +72,17 @@ namespace {
 // the node's replay), calling `on_frame` for each. Returns the counts.
 Counts replay_frames(const std::filesystem::path& dir, std::size_t max_frames,
                      const std::function<void(const frame::RgbdFrame&)>& on_frame) {
-  replay::ReplayOptions ro;
-  ro.dir = dir;
-  ro.pacing = replay::Pacing::kAsFastAsRead;
-  ro.read_timeout_ns = 2'000'000'000;
-  replay::ReplaySource src(ro);
+  std::unique_ptr<frame::FrameSource> source;
+  if (is_stereo_recording(dir)) {
+    source = stereo_depth_of(dir);
+  } else {
+    replay::ReplayOptions ro;
+    ro.dir = dir;
+    ro.pacing = replay::Pacing::kAsFastAsRead;
+    ro.read_timeout_ns = 2'000'000'000;
+    source = std::make_unique<replay::ReplaySource>(ro);
+  }
+  frame::FrameSource& src = *source;
   src.open();
   for (const auto& w : src.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());  // names the file
   const frame::CameraIntrinsics intr = src.intrinsics();

@@ -7,6 +7,7 @@
 #include "tissuetrack/replay/stereo_replay_source.hpp"
 #include "tissuetrack/sim/sim_source.hpp"
 #include "tissuetrack/sim/stereo_sim_source.hpp"
+#include "tissuetrack/sources/stereo_depth_source.hpp"
 #include "tissuetrack/v4l2/spec.hpp"
 
 namespace tt::sources {
@@ -58,6 +59,7 @@ std::unique_ptr<frame::StereoSource> make_stereo_replay(const std::string& dir, 
   r.dir = dir;
   r.pacing = o.live ? replay::Pacing::kRecordedTimestamps : replay::Pacing::kAsFastAsRead;
   r.clock = o.clock;
+  if (o.live) r.read_timeout_ns = o.wait_for_decoder ? 10'000'000'000LL : 0;  // as make_replay
   return std::make_unique<replay::StereoReplaySource>(std::move(r));
 }
 
@@ -107,6 +109,13 @@ std::unique_ptr<frame::FrameSource> make_source(std::string_view spec, const Sou
       throw frame::SourceError("source '" + std::string(spec) + "': the " + k.scheme + " driver is not part of this build");
     }
     return k.make(argument, options);
+  }
+  // A stereo source seen as an RGB-D camera: the depth of its disparity field (stereo_depth_source.hpp).
+  for (const auto& k : kStereoKinds) {
+    if (colon == std::string_view::npos || scheme != k.scheme) continue;
+    const std::string argument(spec.substr(colon + 1));
+    if (argument.empty()) throw frame::SourceError("source '" + std::string(spec) + "': nothing after ':'; expected" + usage());
+    return std::make_unique<StereoDepthSource>(k.make(argument, options));
   }
   throw frame::SourceError("source '" + std::string(spec) + "': unknown kind; expected one of" + usage());
 }

@@ -125,7 +125,7 @@ struct Health {
 struct MatcherConfig {
   double crop_margin_m = 0.010;          // added around the model's box (tissue bulges, noise)
   int pixel_stride = 1;                  // use every n-th depth pixel in both directions
-  double min_depth_m = 0.10;
+  double min_depth_m = 0.02;             // readings outside [min, max] are ignored (a stereo endoscope works at 60-100 mm)
   double max_depth_m = 3.0;
   double max_view_angle_deg = 75.0;      // keypoint normal vs direction to the camera
   double occlusion_tolerance_m = 0.006;  // measured depth this much nearer than the keypoint: hidden

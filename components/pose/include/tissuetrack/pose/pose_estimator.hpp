@@ -77,6 +77,9 @@ class Trajectory {
   // Nearest sample within max_offset_s, or false.
   bool lookup(double stamp_s, double max_offset_s, Eigen::Isometry3d& pose) const noexcept;
   [[nodiscard]] std::size_t size() const noexcept { return stamps_.size(); }
+  // Every pose followed by `camera_from_other`: the trajectory of another camera rigidly fixed to
+  // this one (a stereo rig's rectified left camera: StereoDepthSource::left_from_rectified()).
+  [[nodiscard]] Trajectory followed_by(const Eigen::Isometry3d& camera_from_other) const;
 
  private:
   std::vector<double> stamps_;  // sorted

@@ -39,7 +39,12 @@ struct RecordingInfo {
   pose::Trajectory groundtruth;         // empty without groundtruth.txt
   bool has_truth = false;               // truth/ present
   std::optional<recording::ToolGeometry> tool;  // tool.yaml, when the recording has tool.txt
+  // A stereo recording (stereo.yaml, right.txt): its frames are the stereo depth of the rectified
+  // left camera (sources::StereoDepthSource), `intrinsics` and `groundtruth` that camera's.
+  bool stereo = false;
 };
+// Whether `dir` holds a stereo recording (docs/recording-format.md).
+bool is_stereo_recording(const std::filesystem::path& dir);
 // Throws (recording::RecordingError, config::ConfigError, std::runtime_error) naming the file.
 RecordingInfo inspect_recording(const std::filesystem::path& dir, const std::filesystem::path& board_file = {});
 
