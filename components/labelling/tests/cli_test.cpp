@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "../../fem/tests/scratch_dir.hpp"
 #include "cli_run.hpp"
 #include "synthetic_presses.hpp"
 #include "tissuetrack/labelling/frames_csv.hpp"
@@ -37,7 +38,7 @@ std::string tables(const fs::path& dir, const std::string& prefix, std::uint64_t
 }  // namespace
 
 TEST(LabelsCli, TrainThenEvaluateOnHeldOutTables) {
-  const fs::path dir = fs::temp_directory_path() / "tt_labels_cli";
+  const fs::path dir = tt::fem::testing::scratch_dir("tt_labels_cli_");
   fs::create_directories(dir);
   const std::string train = tables(dir, "train", 100, 8);
   const std::string held = tables(dir, "held", 900, 4);

@@ -4,12 +4,18 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../../fem/tests/scratch_dir.hpp"
 #include "tissuetrack/labelling/frames_csv.hpp"
 
 namespace tl = tt::labelling;
 
 namespace {
-std::filesystem::path temp(const std::string& n) { return std::filesystem::temp_directory_path() / ("tt_frames_" + n + ".csv"); }
+// In a per-process scratch directory, removed when every test passed.
+std::filesystem::path temp(const std::string& n) {
+  const std::filesystem::path& dir = tt::fem::testing::scratch_dir("tt_frames_");
+  std::filesystem::create_directories(dir);
+  return dir / (n + ".csv");
+}
 std::string error_of(const std::string& text) {
   const auto p = temp("bad");
   std::ofstream(p) << text;

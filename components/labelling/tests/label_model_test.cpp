@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../../fem/tests/scratch_dir.hpp"
 #include "test_models.hpp"
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/labelling/label_model.hpp"
@@ -16,7 +17,12 @@ using tl::testing::valid_input;
 
 namespace {
 
-fs::path temp(const std::string& name) { return fs::temp_directory_path() / ("tt_label_model_" + name + ".yaml"); }
+// In a per-process scratch directory, removed when every test passed.
+fs::path temp(const std::string& name) {
+  const fs::path& dir = tt::fem::testing::scratch_dir("tt_label_model_");
+  fs::create_directories(dir);
+  return dir / (name + ".yaml");
+}
 
 std::string read(const fs::path& p) {
   std::ifstream f(p);

@@ -57,7 +57,11 @@ inline constexpr int kDefaultComponents = 8;
 struct TrainOptions {
   FeatureSet features = default_features();
   FitMode fit = FitMode::kPerLevel;
-  EmOptions em;  // em.components is the total K
+  EmOptions em = [] {  // em.components is the total K
+    EmOptions e;
+    e.components = kDefaultComponents;
+    return e;
+  }();
   // A component whose posterior-weighted training mass is below this many frames is "empty" and
   // mapped by its force mean instead of by vote.
   double min_component_mass_frames = 1.0;
