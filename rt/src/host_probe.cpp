@@ -34,6 +34,7 @@ struct HostProbe::Impl {
     std::thread thread;
     std::vector<std::int64_t> lateness_ns;
     std::vector<std::int64_t> work_ns;
+    std::vector<std::int64_t> due_ns;
     std::size_t recorded = 0;
     std::uint64_t missed = 0;  // periods that passed without a wake-up
     bool fifo = false;
@@ -69,6 +70,7 @@ struct HostProbe::Impl {
       const std::int64_t t1 = clock.now_ns();
       s.lateness_ns[s.recorded] = first_late;
       s.work_ns[s.recorded] = t1 - t0;
+      s.due_ns[s.recorded] = woke - first_late;
       ++s.recorded;
     }
   }
@@ -100,6 +102,7 @@ void HostProbe::start() {
     s.cpu = cpus[i];
     s.lateness_ns.assign(capacity, 0);
     s.work_ns.assign(capacity, 0);
+    s.due_ns.assign(capacity, 0);
     s.thread = std::thread([this, &s, epoch] { impl_->run(s, epoch); });
   }
 }
@@ -120,8 +123,12 @@ HostProbeReport HostProbe::stop() {
     r.periods += s.recorded + s.missed;
     r.stalled += s.missed;
     for (std::size_t i = 0; i < s.recorded; ++i) {
-      if (late[i] > impl_->options.stall_ns) ++r.stalled;
-      else if (static_cast<double>(work[i]) > slow_limit) ++r.slow;
+      if (late[i] > impl_->options.stall_ns) {
+        ++r.stalled;
+        r.stalls.push_back({s.cpu, s.due_ns[i], s.due_ns[i] + late[i]});
+      } else if (static_cast<double>(work[i]) > slow_limit) {
+        ++r.slow;
+      }
     }
     all_lateness.insert(all_lateness.end(), late.begin(), late.end());
     all_work.insert(all_work.end(), work.begin(), work.end());

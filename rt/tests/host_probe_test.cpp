@@ -34,6 +34,30 @@ TEST(HostProbe, AccountsForEveryPeriodOnEveryCpu) {
   EXPECT_LE(r.lateness_p99_ns, r.lateness_max_ns);
 }
 
+TEST(HostProbe, RecordsWhenEachStallHappened) {
+  HostProbeOptions o;
+  o.period_ns = 1'000'000;
+  o.stall_ns = 0;  // every wake-up is a little late: every period is a stall, with its times
+  o.max_duration_ns = 2'000'000'000;
+  HostProbe probe(o);
+  const std::int64_t t_before = monotonic_ns();
+  probe.start();
+  MonotonicClock clock;
+  clock.sleep_until_ns(monotonic_ns() + 100'000'000);
+  const HostProbeReport r = probe.stop();
+  const std::int64_t t_after = monotonic_ns();
+  ASSERT_GT(r.stalls.size(), 50u * static_cast<std::uint64_t>(r.cpus));
+  EXPECT_LE(r.stalls.size(), r.stalled);
+  for (const auto& st : r.stalls) {
+    EXPECT_GE(st.from_ns, t_before);
+    EXPECT_LT(st.from_ns, st.to_ns);
+    EXPECT_LE(st.to_ns, t_after);
+  }
+  EXPECT_TRUE(r.stalled_within(r.stalls.front().from_ns, r.stalls.front().from_ns));
+  EXPECT_FALSE(r.stalled_within(t_before - 10'000'000, t_before - 1));  // before the probe ran
+  EXPECT_FALSE(r.stalled_within(t_after + 1, t_after + 10'000'000));
+}
+
 TEST(HostProbe, StopsWhenItsReservedStorageIsFull) {
   HostProbeOptions o;
   o.period_ns = 1'000'000;

@@ -569,6 +569,7 @@ void Node::gather_figures(std::int64_t end_ns, std::chrono::steady_clock::time_p
   rep_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   // A stop during the start-up delay ends before the first tick: no time has run.
   rep_.run_s = std::max(0.0, ms(end_ns - start_ns_) / 1000.0);
+  rep_.start_ns = start_ns_;
   capture_.report(rep_);
   vision_.report(rep_);
   fem_.report(rep_);

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 namespace tt::rt {
 
@@ -19,6 +20,12 @@ struct HostProbeOptions {
   std::int64_t stall_ns = 2'000'000;   // a wake-up later than this is a stall of the CPU
   double slow_factor = 1.8;            // work slower than this times its 5th percentile is a slow period
   std::int64_t max_duration_ns = 120'000'000'000;  // storage is reserved for this long at start()
+};
+
+// One stall: a sleeper due at from_ns (CLOCK_MONOTONIC, as rt::MonotonicClock) woke at to_ns.
+struct HostStall {
+  int cpu = 0;
+  std::int64_t from_ns = 0, to_ns = 0;
 };
 
 struct HostProbeReport {
@@ -31,6 +38,14 @@ struct HostProbeReport {
   std::int64_t lateness_max_ns = 0;
   std::int64_t work_p05_ns = 0;
   std::int64_t work_p50_ns = 0;
+  std::vector<HostStall> stalls;       // every stalled period, in time order per CPU
+  // Whether a stall on any CPU overlaps [from_ns, to_ns]: work that ran then may have lost that time.
+  [[nodiscard]] bool stalled_within(std::int64_t from_ns, std::int64_t to_ns) const noexcept {
+    for (const auto& s : stalls) {
+      if (s.from_ns <= to_ns && s.to_ns >= from_ns) return true;
+    }
+    return false;
+  }
   [[nodiscard]] double disturbed_fraction() const noexcept {
     return periods ? static_cast<double>(stalled + slow) / static_cast<double>(periods) : 0.0;
   }

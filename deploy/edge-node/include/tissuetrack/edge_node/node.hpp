@@ -100,6 +100,7 @@ struct RunReport {
   int steps_per_tick = 0;
   bool tool_kinematics = false;    // the robot's tool pose drives the surface under the tool (decision 0459)
   double wall_s = 0.0, run_s = 0.0;      // wall time; node time (manual clock in fast mode)
+  std::int64_t start_ns = 0;             // the run's start on the node's clock (CLOCK_MONOTONIC live); timeline.csv's run_s counts from it
   std::uint64_t frames_in = 0;           // delivered by the source
   std::uint64_t frames_processed = 0;    // labelled and handed off for publishing
   std::uint64_t frames_dropped = 0;      // replaced before vision took them (not queued)
