@@ -12,7 +12,7 @@
 #include "tissuetrack/recording/camera_file.hpp"
 #include "tissuetrack/recording/layout.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
-#include "tissuetrack/replay/stereo_replay_source.hpp"
+#include "tissuetrack/sources/sources.hpp"
 #include "tissuetrack/sources/stereo_depth_source.hpp"
 #include "tissuetrack/json/json_file.hpp"
 
@@ -31,16 +31,6 @@ bool is_stereo_recording(const std::filesystem::path& dir) {
   return std::filesystem::exists(dir / recording::layout::kStereoFile) && std::filesystem::exists(dir / recording::layout::kRightIndex);
 }
 
-namespace {
-
-std::unique_ptr<sources::StereoDepthSource> stereo_depth_of(const std::filesystem::path& dir) {
-  replay::StereoReplayOptions ro;
-  ro.dir = dir;
-  return std::make_unique<sources::StereoDepthSource>(std::make_unique<replay::StereoReplaySource>(std::move(ro)));
-}
-
-}  // namespace
-
 RecordingInfo inspect_recording(const std::filesystem::path& dir, const std::filesystem::path& board_file) {
   if (!std::filesystem::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a recording directory");
   RecordingInfo info;
@@ -51,8 +41,9 @@ RecordingInfo inspect_recording(const std::filesystem::path& dir, const std::fil
   info.stereo = is_stereo_recording(dir);
   if (info.stereo) {
     // The frames are the rectified left camera's (stereo_depth_source.hpp); so is the camera pose.
-    auto src = stereo_depth_of(dir);
-    src->open();
+    const auto opened = sources::open_source("stereo-replay:" + dir.string(), {});
+    const auto* src = dynamic_cast<const sources::StereoDepthSource*>(opened.get());
+    if (src == nullptr) throw std::runtime_error(dir.string() + ": a stereo recording gave no stereo depth source");
     info.intrinsics = src->intrinsics();
     if (std::filesystem::exists(dir / "groundtruth.txt")) {
       info.groundtruth = pose::Trajectory::load(dir / "groundtruth.txt").followed_by(src->left_from_rectified());
@@ -74,7 +65,7 @@ Counts replay_frames(const std::filesystem::path& dir, std::size_t max_frames,
                      const std::function<void(const frame::RgbdFrame&)>& on_frame) {
   std::unique_ptr<frame::FrameSource> source;
   if (is_stereo_recording(dir)) {
-    source = stereo_depth_of(dir);
+    source = sources::make_source("stereo-replay:" + dir.string(), {});  // the factory's stereo depth
   } else {
     replay::ReplayOptions ro;
     ro.dir = dir;
