@@ -1,6 +1,7 @@
 tt_add_library(rt
   SOURCES
     src/clock.cpp
+    src/fork_join.cpp
     src/host_probe.cpp
     src/process_setup.cpp
     src/scheduler.cpp
@@ -24,6 +25,7 @@ tt_add_test(rt_test
   SOURCES
     tests/clock_test.cpp
     tests/fixed_pool_test.cpp
+    tests/fork_join_test.cpp
     tests/host_probe_test.cpp
     tests/latest_test.cpp
     tests/mailbox_test.cpp

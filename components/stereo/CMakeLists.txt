@@ -2,9 +2,9 @@
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc calib3d)
 tt_add_library(stereo
   SOURCES src/bspline_lattice.cpp src/lm_solver.cpp src/pyramid.cpp src/warp_cost.cpp
-          src/deformation_recovery.cpp src/triangulation.cpp src/rectifier.cpp
+          src/deformation_recovery.cpp src/triangulation.cpp src/rectifier.cpp src/tool_silhouette.cpp
   PUBLIC_LIBS Eigen3::Eigen opencv_core tissuetrack::frame
-  PRIVATE_LIBS opencv_imgproc opencv_calib3d)
+  PRIVATE_LIBS opencv_imgproc opencv_calib3d tissuetrack::rt)
 
 tt_add_test(stereo_test
   SOURCES tests/bspline_test.cpp tests/cost_test.cpp tests/recovery_test.cpp tests/params_test.cpp

@@ -26,6 +26,7 @@
 #include "tissuetrack/sim/sim_source.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
 #include "tissuetrack/stereo/rectifier.hpp"
+#include "tissuetrack/stereo/tool_silhouette.hpp"
 #include "tissuetrack/stereo/triangulation.hpp"
 
 namespace tt::app {
@@ -38,37 +39,13 @@ struct StereoTrackArgs {
   double working_distance_m = 0.08;  // start of the disparity field: f B / this
   double spacing_px = 32.0;
   int margin_px = 32;
+  int threads = 2;                   // per warp: the data term's threads (results do not depend on it)
   double shaft_length_m = 0.15;      // tool mask: the shaft beyond the head (tool.yaml has the head)
   int mask_dilation_px = 6;
   std::optional<std::uint64_t> frames;
   bool normalise = true;             // temporal warp: the left image at t brought to t0's mean and spread
 };
 
-
-// The tool (a cylinder of the head's diameter from the tip up the shaft) projected into a
-// rectified view: fills `mask` (nonzero = excluded). `T_rect_tool` maps tool points into that
-// rectified camera's frame. `hull` and `pts` are reused buffers.
-void draw_tool_mask(const Eigen::Isometry3d& T_rect_tool, double radius_m, double length_m, const stereo::RectifiedStereo& rig,
-                    double cx, const cv::Mat& dilation, cv::Mat& mask, std::vector<cv::Point>& pts, std::vector<cv::Point>& hull) {
-  mask.setTo(0);
-  pts.clear();
-  constexpr int kRing = 24;
-  constexpr int kSteps = 16;
-  for (int s = 0; s <= kSteps; ++s) {
-    const double z = length_m * s / kSteps;
-    for (int k = 0; k < kRing; ++k) {
-      const double a = 2.0 * 3.14159265358979 * k / kRing;
-      const Eigen::Vector3d p = T_rect_tool * Eigen::Vector3d(radius_m * std::cos(a), radius_m * std::sin(a), z);
-      if (p.z() < 0.005) continue;  // behind or at the lens: the rest of the shaft still shows
-      pts.emplace_back(static_cast<int>(std::lround(rig.focal_px * p.x() / p.z() + cx)),
-                       static_cast<int>(std::lround(rig.focal_px * p.y() / p.z() + rig.cy_px)));
-    }
-  }
-  if (pts.size() < 3) return;
-  cv::convexHull(pts, hull);
-  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
-  if (!dilation.empty()) cv::dilate(mask, mask, dilation);
-}
 
 // The truth surface of one frame and a ray cast against it (Moeller-Trumbore, brute force).
 struct Hit {
@@ -172,6 +149,7 @@ int run_stereo_track(const StereoTrackArgs& a) {
     cfg.spacing_px = a.spacing_px;
     cfg.kind = stereo::WarpKind::kStereo;
     cfg.initial_disparity_px = rect.rig().focal_px * rect.rig().baseline_m / a.working_distance_m;
+    cfg.threads = a.threads;
     disparity.configure(cfg);
     cfg.kind = stereo::WarpKind::kTemporal;
     cfg.initial_disparity_px = 0.0;
@@ -212,15 +190,12 @@ int run_stereo_track(const StereoTrackArgs& a) {
   cv::Mat mask_left(rect.size(), CV_8UC1, cv::Scalar(0));
   cv::Mat mask_right(rect.size(), CV_8UC1, cv::Scalar(0));
   cv::Mat mask_left0;
-  std::vector<cv::Point> pts;
-  std::vector<cv::Point> hull;
-  pts.reserve(1024);
-  hull.reserve(1024);
   const auto geometry = src.tool_geometry();
-  const cv::Mat dilation =
-      a.mask_dilation_px > 0
-          ? cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * a.mask_dilation_px + 1, 2 * a.mask_dilation_px + 1))
-          : cv::Mat();
+  stereo::ToolSilhouette tool;
+  if (geometry) {
+    tool.configure(rect.rig(), rect.size(), geometry->diameter_m / 2, geometry->head_length_m + a.shaft_length_m,
+                   a.mask_dilation_px);
+  }
   const cv::Matx33d R1 = rect.left_rotation();
   Eigen::Matrix3d R1e;
   for (int r = 0; r < 3; ++r) {
@@ -264,14 +239,7 @@ int run_stereo_track(const StereoTrackArgs& a) {
           sim::from_pose({0.0, {f.tool_pose[0], f.tool_pose[1], f.tool_pose[2]}, {f.tool_pose[3], f.tool_pose[4], f.tool_pose[5], f.tool_pose[6]}});
       Eigen::Isometry3d T_rect_left = Eigen::Isometry3d::Identity();
       T_rect_left.linear() = R1e;
-      const Eigen::Isometry3d T_rl_tool = T_rect_left * T_board_left->inverse() * T_board_tool;
-      Eigen::Isometry3d T_rr_rl = Eigen::Isometry3d::Identity();
-      T_rr_rl.translation() = Eigen::Vector3d(-rect.rig().baseline_m, 0, 0);
-      const double radius = geometry->diameter_m / 2;
-      const double length = geometry->head_length_m + a.shaft_length_m;
-      draw_tool_mask(T_rl_tool, radius, length, rect.rig(), rect.rig().cx_px, dilation, mask_left, pts, hull);
-      draw_tool_mask(T_rr_rl * T_rl_tool, radius, length, rect.rig(), rect.rig().cx_right_px, dilation, mask_right,
-                     pts, hull);
+      tool.draw(T_rect_left * T_board_left->inverse() * T_board_tool, mask_left, mask_right);
       ++masked_frames;
     } else {
       mask_left.setTo(0);
@@ -447,6 +415,9 @@ void register_stereo_track(CLI::App& root, Action& action) {
       ->capture_default_str();
   cmd->add_option("--spacing", args->spacing_px, "lattice spacing, px")->check(CLI::Range(8.0, 128.0))->capture_default_str();
   cmd->add_option("--margin", args->margin_px, "px left out at each image border")->check(CLI::Range(8, 200))->capture_default_str();
+  cmd->add_option("--threads", args->threads, "threads per warp solve (the results do not depend on it)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
   cmd->add_flag("!--no-normalise", args->normalise,
                 "temporal warp on the raw left images (default: left at t brought to t0's mean and spread first)");
   cmd->callback([&action, args] { action = [args] { return run_stereo_track(*args); }; });

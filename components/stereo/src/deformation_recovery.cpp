@@ -1,5 +1,6 @@
 #include "tissuetrack/stereo/deformation_recovery.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -34,6 +35,8 @@ void RecoveryConfig::validate() const {
   if (levels < 1 || levels > kMaxLevels) fail("levels", std::to_string(levels), "an integer in [1, 6]");
   if (warm_levels < 1 || warm_levels > levels)
     fail("warm_levels", std::to_string(warm_levels), "an integer in [1, levels]");
+  if (warm_max_iterations < 1) fail("warm_max_iterations", std::to_string(warm_max_iterations), "an integer >= 1");
+  if (threads < 1 || threads > 8) fail("threads", std::to_string(threads), "an integer in [1, 8]");
   if (finest_stride < 1 || finest_stride > 4)
     fail("finest_stride", std::to_string(finest_stride), "an integer in [1, 4]");
   if (!std::isfinite(initial_disparity_px))
@@ -45,7 +48,7 @@ void RecoveryConfig::validate() const {
 void DeformationRecovery::configure(const RecoveryConfig& config) {
   config.validate();
   cost_.configure(config.kind, config.image_size, BsplineLattice(config.roi, config.spacing_px), config.levels,
-                  config.cost, config.finest_stride);
+                  config.cost, config.finest_stride, config.threads);
   config_ = config;
   solver_.configure(cost_.num_params(), cost_.band(), config.lm);
   x_.setZero(cost_.num_params());
@@ -71,10 +74,11 @@ RecoveryResult DeformationRecovery::solve(const cv::Mat& reference, const cv::Ma
   RecoveryResult res;
   Problem problem(cost_);
   const int top = (warm_ ? config_.warm_levels : config_.levels) - 1;
+  const int max_iterations = warm_ ? std::min(config_.warm_max_iterations, config_.lm.max_iterations) : config_.lm.max_iterations;
   x_level_ = x_ * (1.0 / static_cast<double>(1 << top));
   for (int l = top; l >= 0; --l) {
     cost_.set_level(l);
-    const LmReport rep = solver_.solve(problem, x_level_);
+    const LmReport rep = solver_.solve(problem, x_level_, max_iterations);
     res.level_iterations[static_cast<std::size_t>(l)] = rep.iterations;
     res.iterations += rep.iterations;
     res.rejections += rep.rejections;

@@ -43,11 +43,11 @@ bool BandMatrix::cholesky() noexcept {
     col[0] = d;
     const int kmax = std::min(band_, n_ - 1 - j);
     for (int k = 1; k <= kmax; ++k) col[k] /= d;
-    // Right-looking update of the trailing band: A(j+i, j+k) -= L(j+i, j) L(j+k, j).
+    // Right-looking update of the trailing band: A(j+i, j+k) -= L(j+i, j) L(j+k, j), one
+    // contiguous column segment at a time (Eigen vectorises it).
     for (int k = 1; k <= kmax; ++k) {
-      double* ck = s + static_cast<std::ptrdiff_t>(j + k) * ld;
-      const double lk = col[k];
-      for (int i = k; i <= kmax; ++i) ck[i - k] -= col[i] * lk;
+      Eigen::Map<Eigen::VectorXd> ck(s + static_cast<std::ptrdiff_t>(j + k) * ld, kmax - k + 1);
+      ck.noalias() -= col[k] * Eigen::Map<const Eigen::VectorXd>(col + k, kmax - k + 1);
     }
   }
   return true;
@@ -95,7 +95,7 @@ void LmSolver::configure(int n, int band, const LmParams& params) {
   x_trial_.setZero(n);
 }
 
-LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x) noexcept {
+LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x, int max_iterations) noexcept {
   LmReport rep;
   double e = problem.evaluate(x, &h_, &g_);
   rep.energy = e;
@@ -105,7 +105,7 @@ LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x) noexcept {
     return rep;
   }
   double lambda = params_.initial_lambda;
-  for (int it = 0; it < params_.max_iterations; ++it) {
+  for (int it = 0; it < max_iterations; ++it) {
     const Eigen::Index n = x.size();
     const double max_diag = h_.storage().row(0).maxCoeff();
     // A floor on the damping keeps controls that no pixel sees (and no prior ties) solvable.

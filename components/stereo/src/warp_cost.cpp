@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pyramid.hpp"
+#include "tissuetrack/rt/fork_join.hpp"
 
 namespace tt::stereo {
 
@@ -63,6 +64,11 @@ inline Penalty penalty_of(double j, const CostParams& p) noexcept {
 
 }  // namespace
 
+WarpCost::WarpCost() = default;
+WarpCost::~WarpCost() = default;
+WarpCost::WarpCost(WarpCost&&) noexcept = default;
+WarpCost& WarpCost::operator=(WarpCost&&) noexcept = default;
+
 void CostParams::validate() const {
   if (!std::isfinite(tukey_c) || tukey_c <= 0) bad("tukey_c", tukey_c, "a finite value > 0 (grey levels)");
   if (!std::isfinite(gamma) || gamma < 0) bad("gamma", gamma, "a finite value >= 0");
@@ -83,9 +89,10 @@ void WarpCost::set_params(const CostParams& params) {
 }
 
 void WarpCost::configure(WarpKind kind, cv::Size image_size, const BsplineLattice& lattice, int levels,
-                         const CostParams& params, int finest_stride) {
+                         const CostParams& params, int finest_stride, int threads) {
   params.validate();
   if (finest_stride < 1 || finest_stride > 4) bad("finest_stride", finest_stride, "an integer in [1, 4]");
+  if (threads < 1 || threads > rt::ForkJoin::kMaxThreads) bad("threads", threads, "an integer in [1, 8]");
   finest_stride_ = finest_stride;
   const Roi& roi = lattice.roi();
   if (image_size.width <= 0 || image_size.height <= 0)
@@ -118,6 +125,7 @@ void WarpCost::configure(WarpKind kind, cv::Size image_size, const BsplineLattic
     if (l + 1 < levels) L.tmp.create(sz.height, (sz.width + 1) / 2, CV_32F);
     sz = cv::Size((sz.width + 1) / 2, (sz.height + 1) / 2);
   }
+  if (!team_ || team_->threads() != threads) team_ = std::make_unique<rt::ForkJoin>(threads);
   build_tables();
   build_smoothness();
   level_ = 0;
@@ -156,6 +164,12 @@ void WarpCost::build_tables() {
     L.nrows = (L.row1 - L.row0 + L.stride - 1) / L.stride;
     fill(L.ncols, L.col0, L.stride, roi.x_px * sc, ncx, L.col_cell, L.col_w, L.col_ww);
     fill(L.nrows, L.row0, L.stride, roi.y_px * sc, ncy, L.row_cell, L.row_w, L.row_ww);
+    // Sampled rows by lattice cell row (row_cell never decreases): the data term's tasks.
+    L.chunk_first.assign(static_cast<std::size_t>(ncy) + 1, L.nrows);
+    for (int yi = L.nrows - 1; yi >= 0; --yi) L.chunk_first[static_cast<std::size_t>(L.row_cell[static_cast<std::size_t>(yi)])] = yi;
+    for (int cy = ncy - 1; cy >= 0; --cy)
+      L.chunk_first[static_cast<std::size_t>(cy)] =
+          std::min(L.chunk_first[static_cast<std::size_t>(cy)], L.chunk_first[static_cast<std::size_t>(cy) + 1]);
   }
 
   // Local unknown l = (b * 4 + a) * dims + c for control (cx + a, cy + b), component c.
@@ -191,9 +205,17 @@ void WarpCost::build_tables() {
         scatter_[static_cast<std::size_t>(cell) * pairs_ + p] = probe.offset(std::max(gi, gj), std::min(gi, gj));
       }
     }
-  row_t_.assign(static_cast<std::size_t>(dims_) * lattice_.controls_x(), 0.0);
-  row_s_.assign(static_cast<std::size_t>(ncx) * 3 * 10, 0.0);
-  row_q_.assign(static_cast<std::size_t>(ncx) * dims_ * 4, 0.0);
+  const auto threads = static_cast<std::size_t>(team_->threads());
+  row_t_size_ = static_cast<std::size_t>(dims_) * lattice_.controls_x();
+  row_s_size_ = static_cast<std::size_t>(ncx) * 3 * 10;
+  row_q_size_ = static_cast<std::size_t>(ncx) * dims_ * 4;
+  row_t_.assign(threads * row_t_size_, 0.0);
+  row_s_.assign(threads * row_s_size_, 0.0);
+  row_q_.assign(threads * row_q_size_, 0.0);
+  chunk_g_.setZero(num_params(), ncy);
+  chunk_data_.assign(static_cast<std::size_t>(ncy), 0.0);
+  chunk_penalty_.assign(static_cast<std::size_t>(ncy), 0.0);
+  chunk_pixels_.assign(static_cast<std::size_t>(ncy), 0);
 
   const int sub = params_.penalty_subdivision;
   nqx_ = ncx * sub + 1;
@@ -209,6 +231,11 @@ void WarpCost::build_tables() {
   };
   fillq(nqx_, ncx, qx_cell_, qx_w_);
   fillq(nqy_, ncy, qy_cell_, qy_w_);
+  q_chunk_first_.assign(static_cast<std::size_t>(ncy) + 1, nqy_);
+  for (int qj = nqy_ - 1; qj >= 0; --qj) q_chunk_first_[static_cast<std::size_t>(qy_cell_[static_cast<std::size_t>(qj)])] = qj;
+  for (int cy = ncy - 1; cy >= 0; --cy)
+    q_chunk_first_[static_cast<std::size_t>(cy)] =
+        std::min(q_chunk_first_[static_cast<std::size_t>(cy)], q_chunk_first_[static_cast<std::size_t>(cy) + 1]);
 }
 
 void WarpCost::build_smoothness() {
@@ -340,25 +367,27 @@ void WarpCost::det_j_range(const Eigen::VectorXd& x, double& min_det, double& ma
 }
 
 template <int D>
-EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g,
-                                    unsigned terms) noexcept {
-  EnergyTerms e;
-  const bool derivs = h != nullptr && g != nullptr;
-  if (derivs) {
-    h->set_zero();
-    g->setZero();
-    std::fill(local_h_.begin(), local_h_.end(), 0.0);
-    std::fill(cell_acc_.begin(), cell_acc_.end(), 0.0);
-  }
+void WarpCost::cell_row_task(const Eigen::VectorXd& x, bool derivs, unsigned terms, int chunk, int thread) noexcept {
   const Level& L = levels_[static_cast<std::size_t>(level_)];
   const int ncx = lattice_.cells_x(), nx = lattice_.controls_x();
   const double c = params_.tukey_c, c2 = c * c, rho_max = c2 / 6.0, inv_c2 = 1.0 / c2;
-
-  // A sampled pixel stands for stride^2 pixels, so the terms keep their balance at any stride.
   const double area = static_cast<double>(L.stride) * L.stride;
+  const int w = L.mov.cols, hgt = L.mov.rows;
+  double* row_t = &row_t_[static_cast<std::size_t>(thread) * row_t_size_];
+  double* row_s = &row_s_[static_cast<std::size_t>(thread) * row_s_size_];
+  double* row_q = &row_q_[static_cast<std::size_t>(thread) * row_q_size_];
+  double* g = chunk_g_.col(chunk).data();
+  // This task's cells: lattice cell row `chunk`.
+  const auto ncells_x = static_cast<std::size_t>(ncx);
+  const std::size_t cell0 = static_cast<std::size_t>(chunk) * ncells_x;
+  const std::size_t acc_size = static_cast<std::size_t>(kChannels) * 100;
+  if (derivs) std::fill(g, g + chunk_g_.rows(), 0.0);
+  double data = 0.0;
+  int pixels = 0;
   if (terms & kTermData) {
-    const int w = L.mov.cols, hgt = L.mov.rows;
-    for (int yi = 0; yi < L.nrows; ++yi) {
+    if (derivs) std::fill(&cell_acc_[cell0 * acc_size], &cell_acc_[(cell0 + ncells_x) * acc_size], 0.0);
+    const int row_end = L.chunk_first[static_cast<std::size_t>(chunk) + 1];
+    for (int yi = L.chunk_first[static_cast<std::size_t>(chunk)]; yi < row_end; ++yi) {
       const int y = L.row0 + yi * L.stride;
       const int cy = L.row_cell[static_cast<std::size_t>(yi)];
       const double* wy = &L.row_w[static_cast<std::size_t>(yi) * 4];
@@ -367,11 +396,11 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
         for (int k = 0; k < D; ++k) {
           double t = 0.0;
           for (int b = 0; b < 4; ++b) t += x[lattice_.index(i, cy + b) * D + k] * wy[b];
-          row_t_[static_cast<std::size_t>(k * nx + i)] = t;
+          row_t[k * nx + i] = t;
         }
       if (derivs) {
-        std::fill(row_s_.begin(), row_s_.end(), 0.0);
-        std::fill(row_q_.begin(), row_q_.end(), 0.0);
+        std::fill(row_s, row_s + row_s_size_, 0.0);
+        std::fill(row_q, row_q + row_q_size_, 0.0);
       }
       const float* ref_row = L.ref.ptr<float>(y);
       const std::uint8_t* exr = has_ex_ref_ ? L.ex_ref.ptr<std::uint8_t>(y) : nullptr;
@@ -382,7 +411,7 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
         const double* wx = &L.col_w[static_cast<std::size_t>(xi) * 4];
         double f[D];
         for (int k = 0; k < D; ++k) {
-          const double* t = &row_t_[static_cast<std::size_t>(k * nx + cx)];
+          const double* t = &row_t[k * nx + cx];
           f[k] = t[0] * wx[0] + t[1] * wx[1] + t[2] * wx[2] + t[3] * wx[3];
         }
         double v = 0, gx = 0, gy = 0, xs = 0, ys = 0;
@@ -422,23 +451,23 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
             L.ex_mov.at<std::uint8_t>(static_cast<int>(ys + 0.5), static_cast<int>(xs + 0.5)))
           continue;
         if (!inside) {  // outside the moving image: as a rejected outlier, no influence
-          e.data += rho_max;
+          data += rho_max;
           continue;
         }
-        ++e.pixels;
+        ++pixels;
         const double r = v - ref_row[px];
         const double u2 = r * r * inv_c2;
         if (u2 >= 1.0) {
-          e.data += rho_max;
+          data += rho_max;
           continue;
         }
         const double z = 1.0 - u2, z2 = z * z;
-        e.data += rho_max * (1.0 - z2 * z);
+        data += rho_max * (1.0 - z2 * z);
         if (!derivs) continue;
         const double drho = r * z2;  // rho'(r); the IRLS weight rho'(r) / r is z2
         const double* ww = &L.col_ww[static_cast<std::size_t>(xi) * 10];
-        double* s = &row_s_[static_cast<std::size_t>(cx) * 30];
-        double* q = &row_q_[static_cast<std::size_t>(cx) * D * 4];
+        double* s = &row_s[static_cast<std::size_t>(cx) * 30];
+        double* q = &row_q[static_cast<std::size_t>(cx) * D * 4];
         if constexpr (D == 1) {
           const double hq = z2 * gx * gx, gq = drho * gx;
           for (int k = 0; k < 10; ++k) s[k] += hq * ww[k];
@@ -462,7 +491,7 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
       const double* wwy = &L.row_ww[static_cast<std::size_t>(yi) * 10];
       for (int cx = 0; cx < ncx; ++cx) {
         const int cell = cy * ncx + cx;
-        const double* s = &row_s_[static_cast<std::size_t>(cx) * 30];
+        const double* s = &row_s[static_cast<std::size_t>(cx) * 30];
         double* acc = &cell_acc_[static_cast<std::size_t>(cell) * kChannels * 100];
         for (int ch = 0; ch < (D == 1 ? 1 : kChannels); ++ch)
           for (int aa = 0; aa < 10; ++aa) {
@@ -470,48 +499,81 @@ EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eig
             double* t = acc + ch * 100 + aa * 10;
             for (int bb = 0; bb < 10; ++bb) t[bb] += sa * wwy[bb];
           }
-        const double* q = &row_q_[static_cast<std::size_t>(cx) * D * 4];
+        const double* q = &row_q[static_cast<std::size_t>(cx) * D * 4];
         const int* cg = &cell_globals_[static_cast<std::size_t>(cell) * local_];
         for (int b = 0; b < 4; ++b)
           for (int a = 0; a < 4; ++a)
-            for (int k = 0; k < D; ++k) (*g)[cg[(b * 4 + a) * D + k]] += area * q[k * 4 + a] * wy[b];
+            for (int k = 0; k < D; ++k) g[cg[(b * 4 + a) * D + k]] += area * q[k * 4 + a] * wy[b];
       }
     }
-  }
-
-  e.data *= area;
-  if (derivs && (terms & kTermData)) {
-    for (std::size_t cell = 0; cell < static_cast<std::size_t>(lattice_.cells_x() * lattice_.cells_y()); ++cell) {
-      const double* acc = &cell_acc_[cell * kChannels * 100];
-      double* lh = &local_h_[cell * static_cast<std::size_t>(pairs_)];
-      for (int p = 0; p < pairs_; ++p) lh[p] = acc[pair_acc_[static_cast<std::size_t>(p)]];
+    if (derivs) {
+      for (std::size_t cell = cell0; cell < cell0 + ncells_x; ++cell) {
+        const double* acc = &cell_acc_[cell * acc_size];
+        double* lh = &local_h_[cell * static_cast<std::size_t>(pairs_)];
+        for (int p = 0; p < pairs_; ++p) lh[p] = acc[pair_acc_[static_cast<std::size_t>(p)]];
+      }
     }
+  } else if (derivs) {
+    std::fill(&local_h_[cell0 * static_cast<std::size_t>(pairs_)],
+              &local_h_[(cell0 + ncells_x) * static_cast<std::size_t>(pairs_)], 0.0);
   }
+  chunk_data_[static_cast<std::size_t>(chunk)] = data * area;
+  chunk_pixels_[static_cast<std::size_t>(chunk)] = pixels;
 
+  // The penalty points of this cell row.
+  double penalty = 0.0;
   if (terms & kTermPenalty) {
     const double sub = params_.penalty_subdivision;
-    const double area = (L.s / sub) * (L.s / sub);
+    const double qarea = (L.s / sub) * (L.s / sub);
     double dj[32];
-    for (int qn = 0; qn < penalty_points(); ++qn) {
+    const int q0 = q_chunk_first_[static_cast<std::size_t>(chunk)] * nqx_;
+    const int q1 = q_chunk_first_[static_cast<std::size_t>(chunk) + 1] * nqx_;
+    for (int qn = q0; qn < q1; ++qn) {
       const double j = jacobian_at<D>(x, qn, derivs ? dj : nullptr);
       const Penalty pen = penalty_of(j, params_);
       if (!std::isfinite(pen.v)) {
-        e.penalty = pen.v;
-        return e;
+        penalty = pen.v;
+        break;
       }
-      e.penalty += area * pen.v;
+      penalty += qarea * pen.v;
       if (!derivs) continue;
-      const int qi = qn % nqx_, qj = qn / nqx_;
-      const int cell = qy_cell_[static_cast<std::size_t>(qj)] * ncx + qx_cell_[static_cast<std::size_t>(qi)];
+      const int qi = qn % nqx_;
+      const int cell = chunk * ncx + qx_cell_[static_cast<std::size_t>(qi)];
       const int* cg = &cell_globals_[static_cast<std::size_t>(cell) * local_];
-      for (int l = 0; l < 16 * D; ++l) (*g)[cg[l]] += area * pen.d1 * dj[l];
-      const double hc = area * std::max(pen.d2, 0.0);  // Gauss-Newton: keep the Hessian PSD
+      for (int l = 0; l < 16 * D; ++l) g[cg[l]] += qarea * pen.d1 * dj[l];
+      const double hc = qarea * std::max(pen.d2, 0.0);  // Gauss-Newton: keep the Hessian PSD
       if (hc > 0.0) {
         double* lh = &local_h_[static_cast<std::size_t>(cell) * pairs_];
         for (int p = 0; p < pairs_; ++p)
           lh[p] += hc * dj[pair_l1_[static_cast<std::size_t>(p)]] * dj[pair_l2_[static_cast<std::size_t>(p)]];
       }
     }
+  }
+  chunk_penalty_[static_cast<std::size_t>(chunk)] = penalty;
+}
+
+template <int D>
+EnergyTerms WarpCost::evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g,
+                                    unsigned terms) noexcept {
+  EnergyTerms e;
+  const bool derivs = h != nullptr && g != nullptr;
+  if (derivs) {
+    h->set_zero();
+    g->setZero();
+  }
+  if (terms & (kTermData | kTermPenalty)) {
+    // One task per lattice cell row: it writes only that row's cells and its own gradient,
+    // energy and penalty slots, which are summed in row order here, so the result is the same
+    // for any thread count.
+    const int chunks = lattice_.cells_y();
+    team_->run(chunks, [&](int chunk, int thread) noexcept { cell_row_task<D>(x, derivs, terms, chunk, thread); });
+    for (int c = 0; c < chunks; ++c) {
+      e.data += chunk_data_[static_cast<std::size_t>(c)];
+      e.pixels += chunk_pixels_[static_cast<std::size_t>(c)];
+      e.penalty += chunk_penalty_[static_cast<std::size_t>(c)];
+      if (derivs) *g += chunk_g_.col(c);
+    }
+    if (!std::isfinite(e.penalty)) return e;  // past the barrier: no derivatives needed
   }
 
   if (derivs) {

@@ -156,18 +156,24 @@ TEST(StereoRecovery, BitIdenticalAcrossRunsAndThreadCounts) {
   const RecoveryConfig cfg = small_stereo();
   const ts::ProceduralTexture tex(26, cfg.image_size);
   const ts::Pair p = ts::stereo_pair(tex, cfg.image_size, ts::disparity_bump(3.0, 4.0, 130, 90, 35), 2.0);
-  auto run = [&](int threads) {
-    cv::setNumThreads(threads);
+  // Both the solver's own data-term threads and OpenCV's (pyramid) threads.
+  auto run = [&](int threads, int opencv_threads) {
+    cv::setNumThreads(opencv_threads);
+    RecoveryConfig c = cfg;
+    c.threads = threads;
     DeformationRecovery r;
-    r.configure(cfg);
+    r.configure(c);
     r.solve(p.reference, p.moving);
     r.solve(p.reference, p.moving);  // and the warm-started path
     return r.controls();
   };
   const int saved = cv::getNumThreads();
-  const Eigen::VectorXd a = run(1), b = run(1), c = run(2);
+  const Eigen::VectorXd a = run(1, 1), b = run(1, 1), c = run(1, 2), d = run(2, 1), e = run(3, 2);
   cv::setNumThreads(saved);
   ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())));
-  EXPECT_EQ(0, std::memcmp(a.data(), c.data(), sizeof(double) * static_cast<std::size_t>(a.size())));
+  const auto bytes = sizeof(double) * static_cast<std::size_t>(a.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), bytes)) << "two runs";
+  EXPECT_EQ(0, std::memcmp(a.data(), c.data(), bytes)) << "2 OpenCV threads";
+  EXPECT_EQ(0, std::memcmp(a.data(), d.data(), bytes)) << "2 solver threads";
+  EXPECT_EQ(0, std::memcmp(a.data(), e.data(), bytes)) << "3 solver threads";
 }

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
+#include "tissuetrack/stereo/tool_silhouette.hpp"
 #include "tissuetrack/stereo/triangulation.hpp"
 
 using namespace tt::stereo;
@@ -66,4 +68,31 @@ TEST(StereoTriangulation, RejectsBadRig) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("baseline_m"), std::string::npos);
   }
+}
+
+// The instrument's silhouette: a tool hanging straight below the rectified left camera covers the
+// principal point in the left view and lies one disparity (f B / Z) to the left in the right view.
+TEST(ToolSilhouette, CoversTheToolInBothViewsAndNothingBehindTheCamera) {
+  const tt::stereo::RectifiedStereo rig{500.0, 0.005, 160.0, 120.0, 160.0};
+  tt::stereo::ToolSilhouette tool;
+  tool.configure(rig, cv::Size(320, 240), 0.004, 0.02, 0);
+  // Tool axis along the camera's -z (the shaft goes back towards the lens), tip 80 mm away.
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0.0, 0.0, 0.08);
+  cv::Mat left, right;
+  ASSERT_TRUE(tool.draw(T, left, right));
+  ASSERT_EQ(left.size(), cv::Size(320, 240));
+  EXPECT_NE(left.at<std::uint8_t>(120, 160), 0);
+  EXPECT_EQ(left.at<std::uint8_t>(120, 160 + 60), 0);  // beyond the radius at the tip (25 px)
+  const int disparity = static_cast<int>(std::lround(500.0 * 0.005 / 0.08));  // 31 px
+  EXPECT_NE(right.at<std::uint8_t>(120, 160 - disparity), 0);
+  EXPECT_EQ(right.at<std::uint8_t>(120, 160 + 40), 0);
+  // Behind the camera: nothing to draw, both masks cleared.
+  T.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
+  EXPECT_FALSE(tool.draw(T, left, right));
+  EXPECT_EQ(cv::countNonZero(left), 0);
+  EXPECT_EQ(cv::countNonZero(right), 0);
+  EXPECT_THROW(tool.configure(rig, cv::Size(320, 240), 0.0, 0.02, 0), std::invalid_argument);
+  EXPECT_THROW(tool.configure(rig, cv::Size(320, 240), 0.004, 0.02, -1), std::invalid_argument);
 }

@@ -163,11 +163,12 @@ void Node::open_source() {
     so.preload = opt_.preload;
     so.wait_for_decoder = opt_.fast;
     const bool stereo = sources::is_stereo_spec(spec);
-    // The stereo depth is solved inside the source's read() (about 0.2 s a pair): it would hold the
-    // capture task for frame periods, so it runs on the manual clock only.
+    // The stereo depth is solved inside the source's read() on two threads (11-24 ms a pair): on
+    // the node's two cores, beside the FEM and the vision stage, it would hold the capture task
+    // for frame periods, so it runs on the manual clock only.
     if (stereo && !opt_.fast) {
       throw frame::SourceError("source '" + spec + "': a stereo source runs in the node with --fast only (its depth is solved in read(), "
-                               "about 0.2 s a pair); `tissuetrack track --recording DIR` tracks a stereo recording offline");
+                               "on both cores, which the FEM needs); `tissuetrack track --recording DIR` tracks a stereo recording offline");
     }
     source_ = sources::make_source(rec_dir_.empty() || stereo ? spec : "replay:" + rec_dir_.string(), so);
   }

@@ -43,9 +43,10 @@ void StereoDepthSource::open() {
   if (!s.pairs) throw frame::SourceError("stereo depth: no stereo source");
   const StereoDepthOptions& o = s.options;
   if (!(o.working_distance_m > 0.0) || !(o.spacing_px > 0.0) || o.margin_px < 0 || !(o.min_depth_m > 0.0) ||
-      !(o.max_depth_m > o.min_depth_m)) {
+      !(o.max_depth_m > o.min_depth_m) || o.threads < 1 || o.threads > 8) {
     throw frame::SourceError("stereo depth (" + s.pairs->describe() +
-                             "): expected working_distance_m > 0, spacing_px > 0, margin_px >= 0, 0 < min_depth_m < max_depth_m");
+                             "): expected working_distance_m > 0, spacing_px > 0, margin_px >= 0, 0 < min_depth_m < "
+                             "max_depth_m, threads in [1, 8]");
   }
   s.pairs->open();
   const frame::StereoCalibration cal = s.pairs->calibration();
@@ -57,6 +58,7 @@ void StereoDepthSource::open() {
     cfg.spacing_px = o.spacing_px;
     cfg.kind = stereo::WarpKind::kStereo;
     cfg.initial_disparity_px = s.rect.rig().focal_px * s.rect.rig().baseline_m / o.working_distance_m;
+    cfg.threads = o.threads;
     s.disparity.configure(cfg);
   } catch (const std::invalid_argument& e) {
     throw frame::SourceError(s.pairs->describe() + ": stereo.yaml: " + e.what());

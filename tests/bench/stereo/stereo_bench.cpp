@@ -1,6 +1,9 @@
 // Stereo deformation recovery at 640x480 on synthetic textured pairs with a disparity bump
 // (ms per pair, LM iterations, disparity RMSE), OpenCV's StereoSGBM on the same pairs, and the
 // seed's Table I analogue on a fold (minimum energy and det J range per penalty setting).
+// With a stereo recording as argument (e.g. `tissuetrack record --source sim-stereo:kidney`), also
+// the stereo warp's ms per rectified pair of it on 1 and 2 threads, and StereoSGBM on the same
+// pairs; `tissuetrack stereo-track` gives the accuracy on such a recording.
 // Prints figures; asserts nothing.
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -14,7 +17,9 @@
 #include <vector>
 
 #include "../../../components/stereo/tests/synthetic.hpp"
+#include "tissuetrack/replay/stereo_replay_source.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
+#include "tissuetrack/stereo/rectifier.hpp"
 
 using namespace tt::stereo;
 namespace ts = tt::stereo::testing;
@@ -100,10 +105,10 @@ void ours(const RecoveryConfig& cfg, const Sequence& seq) {
   }
   double mean_rmse = 0;
   for (double e : rmse) mean_rmse += e / static_cast<double>(rmse.size());
-  std::printf("ours (B-spline LM, 1 thread): %dx%d, ROI %dx%d, spacing %.0f px, %d levels (%d warm), %d lattice controls, "
-              "full-resolution sampling stride %d\n",
-              cfg.image_size.width, cfg.image_size.height, roi.width_px, roi.height_px, cfg.spacing_px, cfg.levels,
-              cfg.warm_levels, r.lattice().num_controls(), cfg.finest_stride);
+  std::printf("ours (B-spline LM, %d thread(s)): %dx%d, ROI %dx%d, spacing %.0f px, %d levels (%d warm, at most %d LM "
+              "iterations), %d lattice controls, full-resolution sampling stride %d\n",
+              cfg.threads, cfg.image_size.width, cfg.image_size.height, roi.width_px, roi.height_px, cfg.spacing_px,
+              cfg.levels, cfg.warm_levels, cfg.warm_max_iterations, r.lattice().num_controls(), cfg.finest_stride);
   std::printf("  cold first pair: %.2f ms, %d LM iterations, RMSE %.4f px\n", cold_wall, cold_iters, cold_rmse);
   std::printf("  warm pairs (%zu): wall ms p50 %.2f p95 %.2f max %.2f | cpu ms p50 %.2f p95 %.2f\n", wall.size(),
               pct(wall, 0.5), pct(wall, 0.95), pct(wall, 1.0), pct(cpu, 0.5), pct(cpu, 0.95));
@@ -114,6 +119,77 @@ void ours(const RecoveryConfig& cfg, const Sequence& seq) {
   for (const auto& li : level_iters) std::printf(" %.0f", pct(li, 0.5));
   std::printf("\n");
 
+}
+
+// The stereo warp on a recording's rectified pairs, as StereoDepthSource runs it, against
+// StereoSGBM (disparity range around the working distance's) on the same pairs.
+void recording(const char* dir) {
+  tt::replay::StereoReplayOptions o;
+  o.dir = dir;
+  tt::replay::StereoReplaySource src(o);
+  src.open();
+  Rectifier rect;
+  rect.configure(src.calibration());
+  std::vector<cv::Mat> lefts, rights;
+  tt::frame::StereoFrame f;
+  f.allocate(src.calibration().left.width_px, src.calibration().left.height_px);
+  src.start();
+  for (;;) {
+    const tt::frame::ReadStatus st = src.read(f);
+    if (st == tt::frame::ReadStatus::kEndOfStream || st == tt::frame::ReadStatus::kFailed) break;
+    if (st != tt::frame::ReadStatus::kFrame || !rect.rectify(f)) continue;
+    lefts.push_back(rect.left().clone());
+    rights.push_back(rect.right().clone());
+  }
+  src.stop();
+  if (lefts.empty()) {
+    std::printf("\nrecording %s: no pairs\n", dir);
+    return;
+  }
+  RecoveryConfig cfg;
+  cfg.image_size = rect.size();
+  cfg.roi = {32, 32, cfg.image_size.width - 64, cfg.image_size.height - 64};
+  cfg.initial_disparity_px = rect.rig().focal_px * rect.rig().baseline_m / 0.08;  // StereoDepthSource's start
+  std::printf("\nrecording %s: %zu rectified %dx%d pairs, stereo warp as StereoDepthSource runs it\n", dir, lefts.size(),
+              cfg.image_size.width, cfg.image_size.height);
+  double p50_1 = 0.0;
+  for (const int threads : {1, 2}) {
+    cfg.threads = threads;
+    DeformationRecovery r;
+    r.configure(cfg);
+    std::vector<double> wall, iters, det_min;
+    for (std::size_t k = 0; k < lefts.size(); ++k) {
+      const double w0 = now_ms();
+      RecoveryResult res = r.solve(lefts[k], rights[k]);
+      if (!res.feasible) {
+        r.reset();
+        res = r.solve(lefts[k], rights[k]);
+      }
+      const double w1 = now_ms();
+      if (k == 0) continue;  // the cold start
+      wall.push_back(w1 - w0);
+      iters.push_back(res.iterations);
+      det_min.push_back(res.det_j_min);
+    }
+    if (threads == 1) p50_1 = pct(wall, 0.5);
+    std::printf("  ours, %d thread(s): wall ms p50 %.2f p95 %.2f max %.2f (p50 %.2fx of 1 thread) | LM iterations median %.0f "
+                "max %.0f | min det J %.3f\n",
+                threads, pct(wall, 0.5), pct(wall, 0.95), pct(wall, 1.0), pct(wall, 0.5) / p50_1, pct(iters, 0.5),
+                pct(iters, 1.0), pct(det_min, 0.0));
+  }
+  const int block = 5;
+  const int d0 = static_cast<int>(std::floor(rect.rig().focal_px * rect.rig().baseline_m / 0.15));  // 150 mm
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(d0, 64, block, 8 * block * block, 32 * block * block, 1, 0, 10, 100, 2,
+                                                        cv::StereoSGBM::MODE_SGBM);
+  std::vector<double> swall;
+  cv::Mat disp;
+  for (std::size_t k = 0; k < lefts.size(); ++k) {
+    const double w0 = now_ms();
+    sgbm->compute(lefts[k], rights[k], disp);
+    swall.push_back(now_ms() - w0);
+  }
+  std::printf("  cv::StereoSGBM (64 disparities from %d, block 5, %d OpenCV thread(s)): wall ms p50 %.2f p95 %.2f\n", d0,
+              cv::getNumThreads(), pct(swall, 0.5), pct(swall, 0.95));
 }
 
 void sgbm(const Sequence& seq) {
@@ -189,14 +265,26 @@ void table_one() {
 
 }  // namespace
 
-int main() {
-  cv::setNumThreads(1);  // both methods on one core: figures are per pair per core
-  RecoveryConfig cfg;  // defaults: 640x480, ROI 576x416 at (32, 32), spacing 32 px, 3 levels, 2 when warm
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // SGBM on one core; ours on 1 thread, then on 2
+  // Defaults: 640x480, ROI 576x416 at (32, 32), spacing 32 px, 3 levels, 1 when warm, stride 2.
+  RecoveryConfig cfg;
   const Sequence seq = make_sequence(cfg);
+  cfg.finest_stride = 1;  // every full-resolution pixel: the baseline the faster settings are measured against
   ours(cfg, seq);
-  cfg.finest_stride = 2;  // the faster setting: a quarter of the full-resolution samples
+  cfg.finest_stride = RecoveryConfig{}.finest_stride;
+  ours(cfg, seq);
+  cfg.threads = 2;
   ours(cfg, seq);
   sgbm(seq);
   table_one();
+  if (argc > 1) {
+    try {
+      recording(argv[1]);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "stereo_bench: %s: %s\n", argv[1], e.what());
+      return 1;
+    }
+  }
   return 0;
 }

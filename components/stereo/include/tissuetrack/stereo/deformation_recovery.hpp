@@ -11,7 +11,7 @@
 // moving = right); with kind == temporal they are 2-D displacements of material points from the
 // reference frame (left at t0) to the moving frame (left at t). One class, one solver.
 //
-// solve() allocates nothing and is deterministic (one thread, fixed order); it throws
+// solve() allocates nothing and is deterministic (fixed order, the same for any `threads`); it throws
 // std::invalid_argument only for images that do not match the configuration, before any work.
 #include <opencv2/core.hpp>
 
@@ -32,9 +32,14 @@ struct RecoveryConfig {
   Roi roi{32, 32, 576, 416};
   double spacing_px = 32.0;           // lattice spacing at full resolution
   int levels = 3;                     // pyramid levels (1 = full resolution only)
-  int warm_levels = 2;                // levels used when warm-started from the previous frame
+  // Warm-started from the previous frame (30 Hz: the field moved little), only the finest levels
+  // run, each for at most warm_max_iterations; the coarse levels only served to pull it off the
+  // depth edges it had settled on (decision 0602, amendment).
+  int warm_levels = 1;
+  int warm_max_iterations = 4;
   double initial_disparity_px = 0.0;  // stereo start (and reset) value; temporal starts at zero
-  int finest_stride = 1;              // data samples every n-th pixel and row at full resolution
+  int finest_stride = 2;              // data samples every n-th pixel and row at full resolution
+  int threads = 1;                    // data term threads (the caller included); results do not depend on it
   CostParams cost{};
   LmParams lm{};
   void validate() const;              // throws std::invalid_argument naming the field

@@ -71,7 +71,11 @@ class LmProblem {
 class LmSolver {
  public:
   void configure(int n, int band, const LmParams& params);  // allocates
-  [[nodiscard]] LmReport solve(LmProblem& problem, Eigen::VectorXd& x) noexcept;
+  [[nodiscard]] LmReport solve(LmProblem& problem, Eigen::VectorXd& x) noexcept {
+    return solve(problem, x, params_.max_iterations);
+  }
+  // With another iteration limit for this call (e.g. a warm start).
+  [[nodiscard]] LmReport solve(LmProblem& problem, Eigen::VectorXd& x, int max_iterations) noexcept;
   [[nodiscard]] const LmParams& params() const noexcept { return params_; }
 
  private:

@@ -23,10 +23,15 @@
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "tissuetrack/stereo/bspline_lattice.hpp"
 #include "tissuetrack/stereo/lm_solver.hpp"
+
+namespace tt::rt {
+class ForkJoin;
+}
 
 namespace tt::stereo {
 
@@ -59,10 +64,16 @@ class WarpCost {
  public:
   // finest_stride: the data term samples every finest_stride-th pixel and row at full resolution
   // (each sample weighted by the area it stands for); coarser levels use every pixel.
+  // threads: the data term runs on this many threads (the caller and threads - 1 workers started
+  // here); the energy and derivatives are the same for any count.
   // Throws std::invalid_argument for an ROI outside the image, levels < 1 or too many for the
-  // ROI, a stride outside [1, 4], or invalid params.
+  // ROI, a stride outside [1, 4], threads outside [1, 8], or invalid params.
   void configure(WarpKind kind, cv::Size image_size, const BsplineLattice& lattice, int levels,
-                 const CostParams& params, int finest_stride = 1);
+                 const CostParams& params, int finest_stride = 1, int threads = 1);
+  WarpCost();
+  ~WarpCost();
+  WarpCost(WarpCost&&) noexcept;  // the worker team moves with it (its threads never see the cost)
+  WarpCost& operator=(WarpCost&&) noexcept;
   void set_params(const CostParams& params);  // validates; no allocation
 
   [[nodiscard]] WarpKind kind() const noexcept { return kind_; }
@@ -98,7 +109,10 @@ class WarpCost {
     int stride = 1, ncols = 0, nrows = 0;        // sampled: col0 + i * stride, i < ncols
     std::vector<int> col_cell, row_cell;
     std::vector<double> col_w, col_ww, row_w, row_ww;  // 4 weights and their 10 distinct products
+    std::vector<int> chunk_first;  // sampled rows of lattice cell row c: [chunk_first[c], chunk_first[c + 1])
   };
+  template <int D>
+  void cell_row_task(const Eigen::VectorXd& x, bool derivs, unsigned terms, int chunk, int thread) noexcept;
   template <int D>
   EnergyTerms evaluate_impl(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g, unsigned terms) noexcept;
   template <int D>
@@ -125,12 +139,20 @@ class WarpCost {
   std::vector<int> scatter_;        // cell * pairs_ + p -> offset into the band storage
   std::vector<double> local_h_;     // cell * pairs_ + p
   std::vector<double> cell_acc_;    // cell * 300 + channel * 100 + x-product * 10 + y-product
-  std::vector<double> row_t_;       // dims * controls_x: controls combined along the current row
-  std::vector<double> row_s_, row_q_;  // per cell column: channel sums of the current row
+  std::unique_ptr<rt::ForkJoin> team_;
+  // Per thread: controls combined along the current row (dims * controls_x), and per cell column
+  // the channel sums of that row.
+  std::vector<double> row_t_, row_s_, row_q_;
+  std::size_t row_t_size_ = 0, row_s_size_ = 0, row_q_size_ = 0;
+  // Per cell row (data-term task): its gradient, energy and pixel count, summed in row order.
+  Eigen::MatrixXd chunk_g_;
+  std::vector<double> chunk_data_, chunk_penalty_;
+  std::vector<int> chunk_pixels_;
   BandMatrix smooth_;               // K of int |grad Phi|^2 (one component)
   Eigen::VectorXd kx_;
   int nqx_ = 0, nqy_ = 0;
   std::vector<int> qx_cell_, qy_cell_;
+  std::vector<int> q_chunk_first_;   // penalty rows of cell row c: [q_chunk_first_[c], q_chunk_first_[c + 1])
   std::vector<double> qx_w_, qy_w_;  // 4 weights then 4 derivatives (lattice units) per point
 };
 

@@ -11,8 +11,8 @@
 // the initial field, or det J <= 0 somewhere) is dropped and counted, and no depth is delivered
 // from it (health().last_error says why).
 //
-// The solve runs inside read(): about 0.2 s a pair on the simulated endoscope's recordings on a
-// 2-core machine of the CI's class (17-33 ms on the benchmark's synthetic pairs, decision 0602).
+// The solve runs inside read(): about 20 ms (p50) and 40 ms (p95) a pair on the simulated
+// endoscope's recordings on a 2-core machine of the CI's class (decision 0602, amendment).
 // That is for offline runs (`track`, the node's --fast), not for a live camera loop; the node
 // refuses a stereo source in live mode.
 #include <memory>
@@ -34,6 +34,7 @@ struct StereoDepthOptions {
   int margin_px = 32;                // left out at each border of the rectified view
   double min_depth_m = 0.02;         // depth outside [min, max] is delivered as NaN
   double max_depth_m = 0.5;
+  int threads = 2;                   // the warp's data-term threads (results do not depend on it)
 };
 
 // What the last delivered pair's solve did.
