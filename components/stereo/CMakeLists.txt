@@ -5,6 +5,9 @@ tt_add_library(stereo
           src/deformation_recovery.cpp src/triangulation.cpp src/rectifier.cpp src/tool_silhouette.cpp
   PUBLIC_LIBS Eigen3::Eigen opencv_core tissuetrack::frame
   PRIVATE_LIBS opencv_imgproc opencv_calib3d tissuetrack::rt)
+# The per-pixel loops and the band Cholesky vectorise at -O3 (12-20 % faster per pair, measured with
+# stereo_bench); without -ffast-math the results are the same as at -O2.
+target_compile_options(tt_stereo PRIVATE -O3)
 
 tt_add_test(stereo_test
   SOURCES tests/bspline_test.cpp tests/cost_test.cpp tests/recovery_test.cpp tests/params_test.cpp

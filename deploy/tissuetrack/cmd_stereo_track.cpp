@@ -209,6 +209,9 @@ int run_stereo_track(const StereoTrackArgs& a) {
   std::uint64_t masked_frames = 0;
   int stereo_iterations = 0;
   int temporal_iterations = 0;
+  std::vector<double> stereo_iters, temporal_iters;
+  double stereo_det_min = std::numeric_limits<double>::infinity(), temporal_det_min = stereo_det_min;
+  Eigen::Vector3d tracked_sq = Eigen::Vector3d::Zero();  // board frame, m^2
   frame::StereoFrame f;
   f.allocate(cal.left.width_px, cal.left.height_px);
   src.start();
@@ -284,6 +287,10 @@ int run_stereo_track(const StereoTrackArgs& a) {
     solve_s.push_back(ss + ts);
     stereo_iterations += rs.iterations;
     temporal_iterations += rt.iterations;
+    stereo_iters.push_back(rs.iterations);
+    temporal_iters.push_back(rt.iterations);
+    stereo_det_min = std::min(stereo_det_min, rs.det_j_min);
+    temporal_det_min = std::min(temporal_det_min, rt.det_j_min);
 
     // Error against the truth: each knot's ray hits the truth surface (the tissue seen there); the
     // triangulated point should be that hit. Tracked: the material point hit at t0, carried by the
@@ -325,6 +332,7 @@ int run_stereo_track(const StereoTrackArgs& a) {
             const Eigen::Vector3d got = *T_board_left * (R1e.transpose() * pt);
             terr = (got - want).norm();
             tracked_errors.push_back(terr);
+            tracked_sq += (got - want).cwiseAbs2();
             tracked_sum += terr;
             ++tracked_n;
           }
@@ -372,6 +380,9 @@ int run_stereo_track(const StereoTrackArgs& a) {
                    {"initial_disparity_px", disparity.config().initial_disparity_px}};
   report["solve_ms"] = {{"stereo", stats_of(stereo_s, 1000.0)}, {"temporal", stats_of(temporal_s, 1000.0)},
                         {"total", stats_of(solve_s, 1000.0)}};
+  report["lm_iterations_median"] = {{"stereo", percentile(stereo_iters, 0.5)}, {"temporal", percentile(temporal_iters, 0.5)}};
+  // Smallest det J of any frame: > 0 means no warp folded anywhere.
+  report["det_j_min"] = {{"stereo", frame_no > 0 ? stereo_det_min : 0.0}, {"temporal", frame_no > 0 ? temporal_det_min : 0.0}};
   report["lm_iterations_per_frame"] = {
       {"stereo", frame_no > 0 ? static_cast<double>(stereo_iterations) / static_cast<double>(frame_no) : 0.0},
       {"temporal", frame_no > 0 ? static_cast<double>(temporal_iterations) / static_cast<double>(frame_no) : 0.0}};
@@ -380,6 +391,10 @@ int run_stereo_track(const StereoTrackArgs& a) {
     // 3-D distance of the triangulated lattice points (at t) to the truth surface point seen along
     // the same ray, and of the tracked material points to where the truth carried them, mm.
     report["error_mm"] = {{"lattice_points", stats_of(errors, 1000.0)}, {"tracked_points", stats_of(tracked_errors, 1000.0)}};
+    // Per axis of the board frame (the target is 0.5 mm on each).
+    const double n = static_cast<double>(tracked_errors.size());
+    const Eigen::Vector3d rmse = n > 0 ? Eigen::Vector3d((tracked_sq / n).cwiseSqrt() * 1000.0) : Eigen::Vector3d::Zero();
+    report["tracked_points_rmse_mm"] = {{"x", rmse.x()}, {"y", rmse.y()}, {"z", rmse.z()}, {"count", tracked_errors.size()}};
   } else {
     report["truth"] = nullptr;
   }
@@ -389,11 +404,18 @@ int run_stereo_track(const StereoTrackArgs& a) {
     std::fprintf(stderr, "tissuetrack stereo-track: %s\n", e.what());
     return kExitFailure;
   }
-  std::printf("stereo-track: %llu frames of %s -> %s; solve p50 %.1f ms, p95 %.1f ms", static_cast<unsigned long long>(frame_no),
-              rec_dir.c_str(), out_dir.c_str(), 1000.0 * percentile(solve_s, 0.5), 1000.0 * percentile(solve_s, 0.95));
+  std::printf("stereo-track: %llu frames of %s -> %s; solve p50 %.1f ms, p95 %.1f ms (stereo warp p95 %.1f ms, temporal "
+              "%.1f ms); LM iterations median %.0f / %.0f; min det J %.3f / %.3f",
+              static_cast<unsigned long long>(frame_no), rec_dir.c_str(), out_dir.c_str(), 1000.0 * percentile(solve_s, 0.5),
+              1000.0 * percentile(solve_s, 0.95), 1000.0 * percentile(stereo_s, 0.95), 1000.0 * percentile(temporal_s, 0.95),
+              percentile(stereo_iters, 0.5), percentile(temporal_iters, 0.5), report["det_j_min"]["stereo"].get<double>(),
+              report["det_j_min"]["temporal"].get<double>());
   if (!errors.empty()) {
     const json::Json& e = report["error_mm"]["lattice_points"];
-    std::printf("; lattice point error mean %.2f mm, max %.2f mm", e["mean"].get<double>(), e["max"].get<double>());
+    const json::Json& r = report["tracked_points_rmse_mm"];
+    std::printf("; lattice point error mean %.2f mm, max %.2f mm; tracked points RMSE x %.2f y %.2f z %.2f mm",
+                e["mean"].get<double>(), e["max"].get<double>(), r["x"].get<double>(), r["y"].get<double>(),
+                r["z"].get<double>());
   }
   std::printf("\n");
   return kExitOk;

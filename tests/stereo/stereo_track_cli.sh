@@ -31,6 +31,11 @@ check(e["p50"] < 1.0, f"median 3-D error of the lattice points {e['p50']:.2f} mm
 check(e["mean"] < 2.0, f"mean 3-D error of the lattice points {e['mean']:.2f} mm, expected < 2 mm")
 t = r["error_mm"]["tracked_points"]
 check(t["p50"] < 1.5, f"median error of the tracked material points {t['p50']:.2f} mm, expected < 1.5 mm")
+check(r["det_j_min"]["stereo"] > 0 and r["det_j_min"]["temporal"] > 0, f"det J > 0 in every frame: {r['det_j_min']}")
+check(r["lm_iterations_median"]["stereo"] <= 20 and r["lm_iterations_median"]["temporal"] <= 20,
+      f"median LM iterations at most 20: {r['lm_iterations_median']}")
+rm = r["tracked_points_rmse_mm"]
+check(rm["count"] == t["count"] and all(0 < rm[k] < 3.0 for k in "xyz"), f"per-axis RMSE of the tracked points: {rm}")
 rows = list(csv.DictReader(open(out + "/frames.csv")))
 check(len(rows) == frames, "one frames.csv row per frame")
 for row in rows:
