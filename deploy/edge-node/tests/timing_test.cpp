@@ -145,12 +145,14 @@ struct HostAttribution {
   double miss_fraction_unhit = 0.0;  // (late frames not hit + dropped + superseded) / frames in
 };
 
-HostAttribution attribute_to_host(const RunReport& r, const rt::HostProbeReport& host, const std::filesystem::path& timeline) {
+// deadline_s: the node's frame deadline (health.frame_deadline_s), the bound a late frame broke.
+HostAttribution attribute_to_host(const RunReport& r, const rt::HostProbeReport& host, const std::filesystem::path& timeline,
+                                  double deadline_s) {
   HostAttribution a;
   const Timeline t = read_timeline(timeline);
   const std::size_t run_s = t.column("run_s"), latency = t.column("latency_ms");
   if (run_s >= t.header.size() || latency >= t.header.size()) return a;
-  const double deadline_ms = 1e3 / 30.0;
+  const double deadline_ms = 1e3 * deadline_s;
   std::vector<double> unhit;
   for (const auto& row : t.rows) {
     if (row.size() != t.header.size()) continue;
@@ -206,7 +208,7 @@ TEST(Timing, LiveReplayKeepsTheFrameDeadline) {
     std::printf("HOST FEM speed: %.1f ns per element-step on '%s' (before %.1f, after %.1f): the FEM at its full rate "
                 "needs %.2f of its %d core(s) (envelope <= %.2f)\n",
                 speed_ns, r.model_id.c_str(), speed_before_ns, speed_after_ns, demand, r.fem_threads, kFemDemandMax);
-    hosted = attribute_to_host(r, host, o.out_dir / "timeline.csv");
+    hosted = attribute_to_host(r, host, o.out_dir / "timeline.csv", o.config.health.frame_deadline_s);
     std::printf("run %d: p50 %.2f ms, p99 %.2f ms, misses %.3f %%; %zu of %zu frames overlapped a host stall (%zu of their %zu late "
                 "frames); the frames the host left alone: p99 %.2f ms, misses %.3f %%\n",
                 attempt, r.latency_p50_ms, r.latency_p99_ms, 100 * r.deadline_miss_fraction, hosted.hit, hosted.frames,
