@@ -49,6 +49,9 @@ TEST(StereoParams, ConfigureRejectsBadValues) {
   expect_invalid(with([](RecoveryConfig& c) { c.levels = 5; }), "levels");  // ROI too small for 5
   expect_invalid(with([](RecoveryConfig& c) { c.warm_levels = 3; }), "warm_levels");
   expect_invalid(with([](RecoveryConfig& c) { c.finest_stride = 0; }), "finest_stride");
+  expect_invalid(with([](RecoveryConfig& c) { c.warm_max_iterations = 0; }), "warm_max_iterations");
+  expect_invalid(with([](RecoveryConfig& c) { c.threads = 0; }), "threads");
+  expect_invalid(with([](RecoveryConfig& c) { c.threads = 9; }), "threads");
   expect_invalid(with([](RecoveryConfig& c) { c.cost.tukey_c = kNaN; }), "tukey_c");
   expect_invalid(with([](RecoveryConfig& c) { c.cost.gamma = -1; }), "gamma");
   expect_invalid(with([](RecoveryConfig& c) { c.cost.phi = kNaN; }), "phi");
