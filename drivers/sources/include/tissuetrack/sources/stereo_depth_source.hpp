@@ -11,8 +11,8 @@
 // the initial field, or det J <= 0 somewhere) is dropped and counted, and no depth is delivered
 // from it (health().last_error says why).
 //
-// The solve runs inside read(): about 20 ms (p50) and 40 ms (p95) a pair on the simulated
-// endoscope's recordings on a 2-core machine of the CI's class (decision 0602, amendment).
+// The solve runs inside read() on `threads` threads: p50 8-11 ms, p95 15-25 ms a pair on the
+// simulated endoscope's recordings on a 2-core machine of the CI's class (decision 0602, amendment).
 // That is for offline runs (`track`, the node's --fast), not for a live camera loop; the node
 // refuses a stereo source in live mode.
 #include <memory>
