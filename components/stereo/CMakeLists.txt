@@ -9,11 +9,12 @@ tt_add_library(stereo
 # stereo_bench); without -ffast-math the results are the same as at -O2.
 target_compile_options(tt_stereo PRIVATE -O3)
 
+# Label rt as well: the solve runs on an rt::ForkJoin team, so CI runs these under ThreadSanitizer.
 tt_add_test(stereo_test
   SOURCES tests/bspline_test.cpp tests/cost_test.cpp tests/recovery_test.cpp tests/params_test.cpp
           tests/triangulation_test.cpp tests/rectifier_test.cpp tests/synthetic.cpp
   LIBS tissuetrack::stereo
-  LABELS unit)
+  LABELS unit rt)
 
 # Zero allocations in the per-frame solve, with rt's counting allocator (absent in sanitizer
 # builds, which interpose the allocator themselves).
