@@ -18,6 +18,7 @@
 
 #include "../../../components/stereo/tests/synthetic.hpp"
 #include "tissuetrack/replay/stereo_replay_source.hpp"
+#include "tissuetrack/sources/stereo_depth_source.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
 #include "tissuetrack/stereo/rectifier.hpp"
 
@@ -121,8 +122,8 @@ void ours(const RecoveryConfig& cfg, const Sequence& seq) {
 
 }
 
-// The stereo warp on a recording's rectified pairs, as StereoDepthSource runs it, against
-// StereoSGBM (disparity range around the working distance's) on the same pairs.
+// The stereo warp on a recording's pairs, timed inside sources::StereoDepthSource (its own
+// configuration), against StereoSGBM on the same rectified pairs.
 void recording(const char* dir) {
   tt::replay::StereoReplayOptions o;
   o.dir = dir;
@@ -146,31 +147,35 @@ void recording(const char* dir) {
     std::printf("\nrecording %s: no pairs\n", dir);
     return;
   }
-  RecoveryConfig cfg;
-  cfg.image_size = rect.size();
-  cfg.roi = {32, 32, cfg.image_size.width - 64, cfg.image_size.height - 64};
-  cfg.initial_disparity_px = rect.rig().focal_px * rect.rig().baseline_m / 0.08;  // StereoDepthSource's start
-  std::printf("\nrecording %s: %zu rectified %dx%d pairs, stereo warp as StereoDepthSource runs it\n", dir, lefts.size(),
-              cfg.image_size.width, cfg.image_size.height);
+  std::printf("\nrecording %s: %zu rectified %dx%d pairs, the stereo warp of sources::StereoDepthSource\n", dir,
+              lefts.size(), rect.size().width, rect.size().height);
   double p50_1 = 0.0;
   for (const int threads : {1, 2}) {
-    cfg.threads = threads;
-    DeformationRecovery r;
-    r.configure(cfg);
+    tt::replay::StereoReplayOptions ro;
+    ro.dir = dir;
+    tt::sources::StereoDepthOptions depth;
+    depth.threads = threads;
+    tt::sources::StereoDepthSource source(std::make_unique<tt::replay::StereoReplaySource>(ro), depth);
+    source.open();
+    tt::frame::RgbdFrame frame;
+    frame.allocate(source.intrinsics().width_px, source.intrinsics().height_px);
+    source.start();
     std::vector<double> wall, iters, det_min;
-    for (std::size_t k = 0; k < lefts.size(); ++k) {
-      const double w0 = now_ms();
-      RecoveryResult res = r.solve(lefts[k], rights[k]);
-      if (!res.feasible) {
-        r.reset();
-        res = r.solve(lefts[k], rights[k]);
+    for (bool first = true;;) {
+      const tt::frame::ReadStatus st = source.read(frame);
+      if (st == tt::frame::ReadStatus::kEndOfStream || st == tt::frame::ReadStatus::kFailed) break;
+      if (st != tt::frame::ReadStatus::kFrame) continue;
+      const tt::sources::StereoDepthSolve solve = source.last_solve();
+      if (first) {  // the cold start
+        first = false;
+        continue;
       }
-      const double w1 = now_ms();
-      if (k == 0) continue;  // the cold start
-      wall.push_back(w1 - w0);
-      iters.push_back(res.iterations);
-      det_min.push_back(res.det_j_min);
+      wall.push_back(solve.solve_ms);
+      iters.push_back(solve.iterations);
+      det_min.push_back(solve.det_j_min);
     }
+    source.stop();
+    if (wall.empty()) continue;
     if (threads == 1) p50_1 = pct(wall, 0.5);
     std::printf("  ours, %d thread(s): wall ms p50 %.2f p95 %.2f max %.2f (p50 %.2fx of 1 thread) | LM iterations median %.0f "
                 "max %.0f | min det J %.3f\n",

@@ -11,7 +11,6 @@
 // atomic wait (a futex), so an idle team costs no CPU. One caller at a time; body must not throw.
 #include <atomic>
 #include <cstdint>
-#include <memory>
 #include <thread>
 #include <type_traits>
 #include <vector>
