@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git ca-certificates
+  ccache                             # the quickstart's builds reuse objects across clones
   clang-14 libclang-rt-14-dev        # libFuzzer targets
   # maths, vision, geometry
   libeigen3-dev

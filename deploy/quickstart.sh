@@ -13,9 +13,17 @@ jobs=$(nproc)
 
 "$here/deploy/install-deps.sh"
 
+# ccache keyed on paths relative to the checkout, so a second clone of the same commit (CI's clean
+# clone) reuses the first one's objects instead of compiling for an hour on two cores.
+export CCACHE_BASEDIR="$here" CCACHE_NOHASHDIR=true
+launcher=()
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+
 configure_and_build() {  # dir, build target ('all' or tests_<label>), extra cmake args...
   local dir=$1 target=$2; shift 2
-  cmake -S "$here" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
+  cmake -S "$here" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" "$@"
   cmake --build "$dir" --parallel "$jobs" --target "$target"
 }
 
