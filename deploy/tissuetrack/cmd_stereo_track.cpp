@@ -25,6 +25,7 @@
 #include "tissuetrack/replay/stereo_replay_source.hpp"
 #include "tissuetrack/sim/sim_source.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
+#include "tissuetrack/stereo/local_contrast.hpp"
 #include "tissuetrack/stereo/rectifier.hpp"
 #include "tissuetrack/stereo/tool_silhouette.hpp"
 #include "tissuetrack/stereo/triangulation.hpp"
@@ -43,7 +44,8 @@ struct StereoTrackArgs {
   double shaft_length_m = 0.15;      // tool mask: the shaft beyond the head (tool.yaml has the head)
   int mask_dilation_px = 6;
   std::optional<std::uint64_t> frames;
-  bool normalise = true;             // temporal warp: the left image at t brought to t0's mean and spread
+  std::string photometric = "local";  // temporal warp: local (contrast), global (mean and spread) or raw
+  double contrast_sigma_px = 9.0;     // local: the neighbourhood's Gaussian sigma
 };
 
 
@@ -139,9 +141,12 @@ int run_stereo_track(const StereoTrackArgs& a) {
   stereo::Rectifier rect;
   stereo::DeformationRecovery disparity;
   stereo::DeformationRecovery temporal;
+  stereo::LocalContrast contrast;
+  const bool local = a.photometric == "local";
   Eigen::Matrix4d q;
   try {
     rect.configure(cal);
+    if (local) contrast.configure(rect.size(), a.contrast_sigma_px, 4.0);
     q = stereo::q_matrix(rect.rig());
     stereo::RecoveryConfig cfg;
     cfg.image_size = rect.size();
@@ -212,6 +217,10 @@ int run_stereo_track(const StereoTrackArgs& a) {
   std::vector<double> stereo_iters, temporal_iters;
   double stereo_det_min = std::numeric_limits<double>::infinity(), temporal_det_min = stereo_det_min;
   Eigen::Vector3d tracked_sq = Eigen::Vector3d::Zero();  // board frame, m^2
+  // Displacement since t0, tracked against true (board frame, m^2): a static depth bias at a knot
+  // cancels here, where the position error above keeps it.
+  Eigen::Vector3d displacement_sq = Eigen::Vector3d::Zero();
+  Eigen::Matrix3Xd first_tracked_board(3, knots);
   frame::StereoFrame f;
   f.allocate(cal.left.width_px, cal.left.height_px);
   src.start();
@@ -248,15 +257,22 @@ int run_stereo_track(const StereoTrackArgs& a) {
       mask_left.setTo(0);
       mask_right.setTo(0);
     }
-    if (frame_no == 0) {
+    if (frame_no == 0 && local) {
+      contrast.apply(rect.left(), left0);
+      mask_left0 = mask_left.clone();
+      left_t = left0.clone();
+    } else if (frame_no == 0) {
       left0 = rect.left().clone();
       mask_left0 = mask_left.clone();
       left_t = left0.clone();
       cv::meanStdDev(left0(roi_rect), mean0, sd0);
     }
-    // The light changes over time (gain, offset): the temporal warp compares left at t, given t0's
-    // mean and spread over the lattice's region, with left at t0.
-    if (a.normalise) {
+    // The light changes over time (gain, offset, a cone sweeping the scene): the temporal warp
+    // compares left at t with left at t0 both locally contrast-normalised, or with t given t0's mean
+    // and spread over the lattice's region (global).
+    if (local) {
+      contrast.apply(rect.left(), left_t);
+    } else if (a.photometric == "global") {
       cv::Scalar mean_t, sd_t;
       cv::meanStdDev(rect.left()(roi_rect), mean_t, sd_t);
       const double gain = sd_t[0] > 1e-6 ? sd0[0] / sd_t[0] : 1.0;
@@ -327,12 +343,15 @@ int run_stereo_track(const StereoTrackArgs& a) {
           }
           if (frame_no == 0) {
             first_hits[static_cast<std::size_t>(k)] = h;
+            first_tracked_board.col(k) = *T_board_left * (R1e.transpose() * pt);
           } else if (first_hits[static_cast<std::size_t>(k)].ok && pt.allFinite()) {
             const Eigen::Vector3d want = on_triangle(first_hits[static_cast<std::size_t>(k)], tf.surface_m, truth->info().triangles);
             const Eigen::Vector3d got = *T_board_left * (R1e.transpose() * pt);
             terr = (got - want).norm();
             tracked_errors.push_back(terr);
             tracked_sq += (got - want).cwiseAbs2();
+            const Eigen::Vector3d& want0 = first_hits[static_cast<std::size_t>(k)].point;
+            displacement_sq += ((got - first_tracked_board.col(k)) - (want - want0)).cwiseAbs2();
             tracked_sum += terr;
             ++tracked_n;
           }
@@ -380,6 +399,7 @@ int run_stereo_track(const StereoTrackArgs& a) {
                    {"initial_disparity_px", disparity.config().initial_disparity_px}};
   report["solve_ms"] = {{"stereo", stats_of(stereo_s, 1000.0)}, {"temporal", stats_of(temporal_s, 1000.0)},
                         {"total", stats_of(solve_s, 1000.0)}};
+  report["temporal_images"] = {{"photometric", a.photometric}, {"contrast_sigma_px", local ? a.contrast_sigma_px : 0.0}};
   report["lm_iterations_median"] = {{"stereo", percentile(stereo_iters, 0.5)}, {"temporal", percentile(temporal_iters, 0.5)}};
   // Smallest det J of any frame: > 0 means no warp folded anywhere.
   report["det_j_min"] = {{"stereo", frame_no > 0 ? stereo_det_min : 0.0}, {"temporal", frame_no > 0 ? temporal_det_min : 0.0}};
@@ -395,6 +415,9 @@ int run_stereo_track(const StereoTrackArgs& a) {
     const double n = static_cast<double>(tracked_errors.size());
     const Eigen::Vector3d rmse = n > 0 ? Eigen::Vector3d((tracked_sq / n).cwiseSqrt() * 1000.0) : Eigen::Vector3d::Zero();
     report["tracked_points_rmse_mm"] = {{"x", rmse.x()}, {"y", rmse.y()}, {"z", rmse.z()}, {"count", tracked_errors.size()}};
+    // The figure: the 3-D displacement of the tracked visible points against the truth's.
+    const Eigen::Vector3d drmse = n > 0 ? Eigen::Vector3d((displacement_sq / n).cwiseSqrt() * 1000.0) : Eigen::Vector3d::Zero();
+    report["tracked_displacement_rmse_mm"] = {{"x", drmse.x()}, {"y", drmse.y()}, {"z", drmse.z()}, {"count", tracked_errors.size()}};
   } else {
     report["truth"] = nullptr;
   }
@@ -413,9 +436,11 @@ int run_stereo_track(const StereoTrackArgs& a) {
   if (!errors.empty()) {
     const json::Json& e = report["error_mm"]["lattice_points"];
     const json::Json& r = report["tracked_points_rmse_mm"];
-    std::printf("; lattice point error mean %.2f mm, max %.2f mm; tracked points RMSE x %.2f y %.2f z %.2f mm",
+    const json::Json& d = report["tracked_displacement_rmse_mm"];
+    std::printf("; lattice point error mean %.2f mm, max %.2f mm; tracked points RMSE x %.2f y %.2f z %.2f mm, "
+                "their displacement RMSE x %.2f y %.2f z %.2f mm",
                 e["mean"].get<double>(), e["max"].get<double>(), r["x"].get<double>(), r["y"].get<double>(),
-                r["z"].get<double>());
+                r["z"].get<double>(), d["x"].get<double>(), d["y"].get<double>(), d["z"].get<double>());
   }
   std::printf("\n");
   return kExitOk;
@@ -440,8 +465,14 @@ void register_stereo_track(CLI::App& root, Action& action) {
   cmd->add_option("--threads", args->threads, "threads per warp solve (the results do not depend on it)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
-  cmd->add_flag("!--no-normalise", args->normalise,
-                "temporal warp on the raw left images (default: left at t brought to t0's mean and spread first)");
+  cmd->add_option("--photometric", args->photometric,
+                  "temporal warp's images: local (each pixel's z-score in a Gaussian neighbourhood), global (left at t "
+                  "brought to t0's mean and spread over the lattice's region) or raw")
+      ->check(CLI::IsMember({"local", "global", "raw"}))
+      ->capture_default_str();
+  cmd->add_option("--contrast-sigma", args->contrast_sigma_px, "px: the local normalisation's Gaussian sigma")
+      ->check(CLI::Range(1.0, 64.0))
+      ->capture_default_str();
   cmd->callback([&action, args] { action = [args] { return run_stereo_track(*args); }; });
 }
 

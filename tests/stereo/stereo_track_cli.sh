@@ -36,6 +36,12 @@ check(r["lm_iterations_median"]["stereo"] <= 20 and r["lm_iterations_median"]["t
       f"median LM iterations at most 20: {r['lm_iterations_median']}")
 rm = r["tracked_points_rmse_mm"]
 check(rm["count"] == t["count"] and all(0 < rm[k] < 3.0 for k in "xyz"), f"per-axis RMSE of the tracked points: {rm}")
+dm = r["tracked_displacement_rmse_mm"]
+print("tracked points RMSE mm:", rm, "their displacement:", dm)
+check(r["temporal_images"]["photometric"] == "local", f"the temporal warp's default images: {r['temporal_images']}")
+# 0.38 / 0.49 / 0.66 mm (x / y / z) on these frames with the local normalisation; the target over a whole
+# recording with presses is 0.5 mm.
+check(dm["count"] == t["count"] and all(0 < dm[k] < 0.8 for k in "xyz"), f"per-axis displacement RMSE: {dm}")
 rows = list(csv.DictReader(open(out + "/frames.csv")))
 check(len(rows) == frames, "one frames.csv row per frame")
 for row in rows:

@@ -1,6 +1,7 @@
 // Analytic derivatives of every term against central finite differences of the energy.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "synthetic.hpp"
@@ -157,4 +158,38 @@ TEST(StereoBandMatrix, CholeskySolvesAgainstDense) {
   Eigen::VectorXd x = b;
   a.solve_in_place(x);
   EXPECT_LT((dense * x - b).norm(), 1e-10);
+}
+
+// A stiff wall that the Gauss-Newton model does not see: E = (x - 10)^2 + w(x), w growing as
+// 1e6 (x - 1)^4 beyond x = 1, with a model Hessian of only the quadratic. From x = 0 the full step
+// lands at 10, deep in the wall; the damping must rise ~1e5-fold before a step lowers the energy.
+class WallProblem final : public LmProblem {
+ public:
+  double evaluate(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g) noexcept override {
+    const double over = std::max(x[0] - 1.0, 0.0);
+    if (h) {
+      h->set_zero();
+      h->storage()(0, 0) = 2.0;
+    }
+    if (g) (*g)[0] = 2.0 * (x[0] - 10.0) + 4.0e6 * over * over * over;
+    return (x[0] - 10.0) * (x[0] - 10.0) + 1.0e6 * over * over * over * over;
+  }
+};
+
+TEST(StereoLmSolver, FindsADescentStepPastAWallTheModelDoesNotSee) {
+  WallProblem problem;
+  LmSolver solver;
+  solver.configure(1, 0, LmParams{});
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(1);
+  const LmReport r = solver.solve(problem, x);
+  EXPECT_GT(x[0], 0.5) << "the solve stopped where it started";
+  EXPECT_LT(r.energy, 90.0);
+  // Eight rejections (4^8 more damping) are not enough: the solver gives up without moving, which is
+  // how the temporal warp froze against its Jacobian barrier.
+  LmParams few;
+  few.max_rejections = 8;
+  solver.configure(1, 0, few);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
+  (void)solver.solve(problem, y);
+  EXPECT_EQ(y[0], 0.0);
 }

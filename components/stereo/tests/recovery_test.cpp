@@ -12,14 +12,6 @@ namespace {
 
 RecoveryConfig small_stereo() { return ts::make_config(cv::Size(256, 192), Roi{32, 24, 192, 144}, 24.0, 3, 2); }
 
-// RMS disparity error over the ROI shrunk by one lattice spacing.
-double interior_rms(const DeformationRecovery& r, const ts::Field& truth, int comp = 0) {
-  const Roi& roi = r.config().roi;
-  const int m = static_cast<int>(r.config().spacing_px);
-  return ts::rms_error([&](double x, double y) { return r.value_at(comp, x, y); }, truth, roi.x_px + m, roi.y_px + m,
-                       roi.x_px + roi.width_px - m, roi.y_px + roi.height_px - m);
-}
-
 }  // namespace
 
 TEST(StereoRecovery, IdenticalViewsGiveTheIdentityWarp) {
@@ -48,14 +40,14 @@ TEST_P(StereoBumpRecovery, RecoversASmoothDisparityBumpThenAWarmStartedOne) {
   DeformationRecovery r;
   r.configure(cfg);
   const RecoveryResult res = r.solve(p.reference, p.moving);
-  EXPECT_LT(interior_rms(r, truth), 0.05) << "iterations " << res.iterations;
+  EXPECT_LT(ts::interior_rms(r, truth), 0.05) << "iterations " << res.iterations;
   EXPECT_LE(res.iterations, 20);
   EXPECT_NEAR(res.energy.total(), r.energy().total(), 1e-9 * std::max(1.0, res.energy.total()));
   // A warm-started second frame with a slightly different bump converges from the first.
   const ts::Field truth2 = ts::disparity_bump(3.2, 4.3, 132, 90, 35);
   const ts::Pair p2 = ts::stereo_pair(tex, cfg.image_size, truth2);
   const RecoveryResult res2 = r.solve(p2.reference, p2.moving);
-  EXPECT_LT(interior_rms(r, truth2), 0.05);
+  EXPECT_LT(ts::interior_rms(r, truth2), 0.05);
   EXPECT_LE(res2.iterations, res.iterations);
 }
 
@@ -107,8 +99,8 @@ TEST(StereoTemporalRecovery, RecoversASmoothDisplacement) {
   DeformationRecovery r;
   r.configure(cfg);
   const RecoveryResult res = r.solve(p.reference, p.moving);
-  EXPECT_LT(interior_rms(r, u, 0), 0.05) << res.iterations;
-  EXPECT_LT(interior_rms(r, v, 1), 0.05);
+  EXPECT_LT(ts::interior_rms(r, u, 0), 0.05) << res.iterations;
+  EXPECT_LT(ts::interior_rms(r, v, 1), 0.05);
 }
 
 namespace {

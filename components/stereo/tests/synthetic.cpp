@@ -119,4 +119,11 @@ double rms_error(const Field& estimate, const Field& truth, int x0, int y0, int 
   return n ? std::sqrt(s / static_cast<double>(n)) : 0.0;
 }
 
+double interior_rms(const DeformationRecovery& r, const Field& truth, int comp) {
+  const Roi& roi = r.config().roi;
+  const int m = static_cast<int>(r.config().spacing_px);
+  return rms_error([&](double x, double y) { return r.value_at(comp, x, y); }, truth, roi.x_px + m, roi.y_px + m,
+                   roi.x_px + roi.width_px - m, roi.y_px + roi.height_px - m);
+}
+
 }  // namespace tt::stereo::testing

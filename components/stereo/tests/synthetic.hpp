@@ -61,5 +61,7 @@ inline constexpr std::uint64_t kFoldTextureSeed = 25;
 
 // RMS of (estimate - truth) over the pixels of [x0, x1) x [y0, y1).
 double rms_error(const Field& estimate, const Field& truth, int x0, int y0, int x1, int y1);
+// RMS error of a recovered field's component over the ROI shrunk by one lattice spacing.
+double interior_rms(const DeformationRecovery& r, const Field& truth, int comp = 0);
 
 }  // namespace tt::stereo::testing

@@ -43,7 +43,11 @@ struct LmParams {
   double initial_lambda = 1e-4;  // Marquardt damping, relative to diag(H)
   double step_tol = 0.02;        // stop when max |dx| is below this (px of the current level)
   double rel_energy_tol = 1e-4;  // stop when an accepted step lowers the energy by less than this
-  int max_rejections = 8;        // rejected trial steps per iteration before giving up
+  // Rejected trial steps per iteration before giving up; each one raises the damping 4x. 20 reach
+  // 4^20 ~ 1e12 times the start, a short gradient step: near the Jacobian barrier the Gauss-Newton
+  // model underestimates the curvature by orders of magnitude, and with 8 the temporal warp froze
+  // there for 36 frames on end while the camera moved (decision 0602, second amendment).
+  int max_rejections = 20;
   void validate() const;         // throws std::invalid_argument naming the field
 };
 
