@@ -46,6 +46,7 @@ struct StereoTrackArgs {
   std::optional<std::uint64_t> frames;
   std::string photometric = "local";  // temporal warp: local (contrast), global (mean and spread) or raw
   double contrast_sigma_px = 9.0;     // local: the neighbourhood's Gaussian sigma
+  double max_inclination_deg = 70.0;  // points on steeper surfaces (or spread depth edges) are left out
 };
 
 
@@ -177,13 +178,15 @@ int run_stereo_track(const StereoTrackArgs& a) {
   }
   frames_csv << "frame,stamp,stereo_iterations,temporal_iterations,stereo_energy,temporal_energy,stereo_det_j_min,"
                 "stereo_det_j_max,temporal_det_j_min,temporal_det_j_max,stereo_solve_ms,temporal_solve_ms,solve_ms,"
-                "valid_points,masked_points,error_mean_mm,error_max_mm,tracked_error_mean_mm\n";
+                "valid_points,masked_points,error_mean_mm,error_max_mm,tracked_error_mean_mm,steep_points\n";
   points_csv << "frame,stamp,i,j,u_px,v_px,x_m,y_m,z_m,tracked_u_px,tracked_v_px,tracked_x_m,tracked_y_m,tracked_z_m,"
                 "dx_mm,dy_mm,dz_mm,error_mm,tracked_error_mm\n";
 
   const stereo::BsplineLattice& lat = disparity.lattice();
   const cv::Rect roi_rect(lat.roi().x_px, lat.roi().y_px, lat.roi().width_px, lat.roi().height_px);
   const int knots = lat.knots_x() * lat.knots_y();
+  const double max_inclination_tan = std::tan(a.max_inclination_deg * std::acos(-1.0) / 180.0);
+  long long steep_points = 0, steep_tracked_points = 0;
   Eigen::Matrix3Xd points(3, knots);
   Eigen::Matrix3Xd tracked(3, knots);
   Eigen::Matrix3Xd first_points(3, knots);
@@ -294,8 +297,12 @@ int run_stereo_track(const StereoTrackArgs& a) {
       rt = temporal.solve(left0, left_t, mask_left0, mask_left);
     }
     const auto t2 = std::chrono::steady_clock::now();
-    stereo::triangulate_knots(lat, disparity.controls(), q, points);
-    stereo::triangulate_tracked_knots(temporal.lattice(), temporal.controls(), lat, disparity.controls(), q, tracked);
+    int steep = 0, steep_tracked = 0;
+    stereo::triangulate_knots(lat, disparity.controls(), q, points, max_inclination_tan, &steep);
+    stereo::triangulate_tracked_knots(temporal.lattice(), temporal.controls(), lat, disparity.controls(), q, tracked,
+                                      max_inclination_tan, &steep_tracked);
+    steep_points += steep;
+    steep_tracked_points += steep_tracked;
     const double ss = std::chrono::duration<double>(t1 - t0).count();
     const double ts = std::chrono::duration<double>(t2 - t1).count();
     stereo_s.push_back(ss);
@@ -372,11 +379,12 @@ int run_stereo_track(const StereoTrackArgs& a) {
       }
     }
     char line[512];
-    std::snprintf(line, sizeof line, "%llu,%.6f,%d,%d,%.6g,%.6g,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,%d,%d,%.4f,%.4f,%.4f\n",
+    std::snprintf(line, sizeof line, "%llu,%.6f,%d,%d,%.6g,%.6g,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,%d,%d,%.4f,%.4f,%.4f,%d\n",
                   static_cast<unsigned long long>(frame_no), f.stamp_s, rs.iterations, rt.iterations, rs.energy.total(),
                   rt.energy.total(), rs.det_j_min, rs.det_j_max, rt.det_j_min, rt.det_j_max, 1000.0 * ss, 1000.0 * ts,
                   1000.0 * (ss + ts), valid, masked_points, frame_n > 0 ? 1000.0 * frame_sum / frame_n : std::nan(""),
-                  frame_n > 0 ? 1000.0 * frame_max : std::nan(""), tracked_n > 0 ? 1000.0 * tracked_sum / tracked_n : std::nan(""));
+                  frame_n > 0 ? 1000.0 * frame_max : std::nan(""), tracked_n > 0 ? 1000.0 * tracked_sum / tracked_n : std::nan(""),
+                  steep);
     frames_csv << line;
     ++frame_no;
   }
@@ -399,6 +407,10 @@ int run_stereo_track(const StereoTrackArgs& a) {
                    {"initial_disparity_px", disparity.config().initial_disparity_px}};
   report["solve_ms"] = {{"stereo", stats_of(stereo_s, 1000.0)}, {"temporal", stats_of(temporal_s, 1000.0)},
                         {"total", stats_of(solve_s, 1000.0)}};
+  // Knot-frames left out (no point, no displacement) because the disparity field put them on a
+  // surface inclined beyond max_inclination_deg: lattice points at t, tracked points at their pixel at t.
+  report["steep"] = {{"max_inclination_deg", a.max_inclination_deg}, {"lattice_points", steep_points},
+                     {"tracked_points", steep_tracked_points}};
   report["temporal_images"] = {{"photometric", a.photometric}, {"contrast_sigma_px", local ? a.contrast_sigma_px : 0.0}};
   report["lm_iterations_median"] = {{"stereo", percentile(stereo_iters, 0.5)}, {"temporal", percentile(temporal_iters, 0.5)}};
   // Smallest det J of any frame: > 0 means no warp folded anywhere.
@@ -469,6 +481,11 @@ void register_stereo_track(CLI::App& root, Action& action) {
                   "temporal warp's images: local (each pixel's z-score in a Gaussian neighbourhood), global (left at t "
                   "brought to t0's mean and spread over the lattice's region) or raw")
       ->check(CLI::IsMember({"local", "global", "raw"}))
+      ->capture_default_str();
+  cmd->add_option("--max-inclination", args->max_inclination_deg,
+                  "deg: lattice and tracked points where the disparity field's slope says the surface is inclined "
+                  "more than this to the image plane (a grazing view, a depth edge) are left out; 90 keeps all")
+      ->check(CLI::Range(10.0, 90.0))
       ->capture_default_str();
   cmd->add_option("--contrast-sigma", args->contrast_sigma_px, "px: the local normalisation's Gaussian sigma")
       ->check(CLI::Range(1.0, 64.0))

@@ -39,14 +39,19 @@ check(rm["count"] == t["count"] and all(0 < rm[k] < 3.0 for k in "xyz"), f"per-a
 dm = r["tracked_displacement_rmse_mm"]
 print("tracked points RMSE mm:", rm, "their displacement:", dm)
 check(r["temporal_images"]["photometric"] == "local", f"the temporal warp's default images: {r['temporal_images']}")
-# 0.38 / 0.49 / 0.66 mm (x / y / z) on these frames with the local normalisation; the target over a whole
-# recording with presses is 0.5 mm.
-check(dm["count"] == t["count"] and all(0 < dm[k] < 0.8 for k in "xyz"), f"per-axis displacement RMSE: {dm}")
+# The issue's target, 0.5 mm per axis (0.38 / 0.49 / 0.66 mm on these frames before points on steep
+# surfaces were left out).
+check(dm["count"] == t["count"] and all(0 < dm[k] < 0.5 for k in "xyz"), f"per-axis displacement RMSE: {dm}")
+st = r["steep"]
+knots = r["lattice"]["knots_x"] * r["lattice"]["knots_y"]
+check(st["max_inclination_deg"] == 70 and 0 < st["lattice_points"] < 0.35 * frames * knots,
+      f"lattice points left out on steep surfaces are counted, and are a minority: {st}")
 rows = list(csv.DictReader(open(out + "/frames.csv")))
 check(len(rows) == frames, "one frames.csv row per frame")
 for row in rows:
     check(float(row["stereo_det_j_min"]) > 0 and float(row["temporal_det_j_min"]) > 0, f"det J > 0 in frame {row['frame']}")
     check(int(row["stereo_iterations"]) > 0, f"LM iterations in frame {row['frame']}")
+    check(int(row["valid_points"]) + int(row["steep_points"]) <= knots, f"valid and steep points in frame {row['frame']}")
 pts = list(csv.DictReader(open(out + "/points.csv")))
 check(len(pts) == frames * r["lattice"]["knots_x"] * r["lattice"]["knots_y"], "one points.csv row per knot and frame")
 PY

@@ -96,3 +96,39 @@ TEST(ToolSilhouette, CoversTheToolInBothViewsAndNothingBehindTheCamera) {
   EXPECT_THROW(tool.configure(rig, cv::Size(320, 240), 0.0, 0.02, 0), std::invalid_argument);
   EXPECT_THROW(tool.configure(rig, cv::Size(320, 240), 0.004, 0.02, -1), std::invalid_argument);
 }
+
+// A plane inclined by theta about the camera's y axis through the principal point: 1/z, hence the
+// disparity, is linear in x, which the cubic B-spline reproduces exactly. Its inclination reads
+// tan(theta) on the principal column; knots beyond the limit are left out and counted.
+TEST(StereoTriangulation, InclinationOfAPlaneAndPointsBeyondTheLimitLeftOut) {
+  const RectifiedStereo rig{700.0, 0.005, 320.0, 240.0, 320.0};
+  const Eigen::Matrix4d q = q_matrix(rig);
+  const BsplineLattice lat(Roi{224, 176, 192, 128}, 32.0);  // knots at x = 224..416, 320 among them
+  const double z0 = 0.08;
+  const auto disparity_for = [&](double tan_theta) {
+    // z = z0 + tan(theta) X  =>  d(x) = f B / z0 (1 - tan(theta) (x - cx) / f).
+    Eigen::VectorXd d(lat.num_controls());
+    for (int j = 0; j < lat.controls_y(); ++j)
+      for (int i = 0; i < lat.controls_x(); ++i) {
+        const double x = lat.roi().x_px + (i - 1) * lat.spacing_px();
+        d[lat.index(i, j)] = rig.focal_px * rig.baseline_m / z0 * (1.0 - tan_theta * (x - rig.cx_px) / rig.focal_px);
+      }
+    return d;
+  };
+  for (const double deg : {0.0, 30.0, 60.0, 75.0}) {
+    const double t = std::tan(deg * std::acos(-1.0) / 180.0);
+    EXPECT_NEAR(surface_inclination_tan(lat, disparity_for(t), rig.focal_px, 320.0, 240.0), t, 1e-9 + 1e-9 * t) << deg;
+  }
+  Eigen::Matrix3Xd pts(3, lat.knots_x() * lat.knots_y());
+  int steep = -1;
+  // 60 degrees against a 70 degree limit: every knot kept; against 50: every knot left out.
+  EXPECT_EQ(triangulate_knots(lat, disparity_for(std::tan(60.0 * std::acos(-1.0) / 180.0)), q, pts,
+                              std::tan(70.0 * std::acos(-1.0) / 180.0), &steep),
+            pts.cols());
+  EXPECT_EQ(steep, 0);
+  EXPECT_EQ(triangulate_knots(lat, disparity_for(std::tan(60.0 * std::acos(-1.0) / 180.0)), q, pts,
+                              std::tan(50.0 * std::acos(-1.0) / 180.0), &steep),
+            0);
+  EXPECT_EQ(steep, pts.cols());
+  EXPECT_TRUE(std::isnan(pts(2, 0)));
+}
