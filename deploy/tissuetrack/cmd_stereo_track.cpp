@@ -427,7 +427,7 @@ int run_stereo_track(const StereoTrackArgs& a) {
     const double n = static_cast<double>(tracked_errors.size());
     const Eigen::Vector3d rmse = n > 0 ? Eigen::Vector3d((tracked_sq / n).cwiseSqrt() * 1000.0) : Eigen::Vector3d::Zero();
     report["tracked_points_rmse_mm"] = {{"x", rmse.x()}, {"y", rmse.y()}, {"z", rmse.z()}, {"count", tracked_errors.size()}};
-    // The figure: the 3-D displacement of the tracked visible points against the truth's.
+    // The accuracy target's figure: the 3-D displacement of the tracked visible points against the truth's.
     const Eigen::Vector3d drmse = n > 0 ? Eigen::Vector3d((displacement_sq / n).cwiseSqrt() * 1000.0) : Eigen::Vector3d::Zero();
     report["tracked_displacement_rmse_mm"] = {{"x", drmse.x()}, {"y", drmse.y()}, {"z", drmse.z()}, {"count", tracked_errors.size()}};
   } else {

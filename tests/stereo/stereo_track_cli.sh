@@ -39,7 +39,7 @@ check(rm["count"] == t["count"] and all(0 < rm[k] < 3.0 for k in "xyz"), f"per-a
 dm = r["tracked_displacement_rmse_mm"]
 print("tracked points RMSE mm:", rm, "their displacement:", dm)
 check(r["temporal_images"]["photometric"] == "local", f"the temporal warp's default images: {r['temporal_images']}")
-# The issue's target, 0.5 mm per axis (0.38 / 0.49 / 0.66 mm on these frames before points on steep
+# The accuracy target, 0.5 mm per axis (0.38 / 0.49 / 0.66 mm on these frames before points on steep
 # surfaces were left out).
 check(dm["count"] == t["count"] and all(0 < dm[k] < 0.5 for k in "xyz"), f"per-axis displacement RMSE: {dm}")
 st = r["steep"]
