@@ -46,6 +46,11 @@ SyntheticRecording make_synthetic_recording(const std::filesystem::path& root, i
   std::filesystem::remove_all(root);
   std::filesystem::create_directories(root);
   SyntheticRecording r;
+  r.root_remover = std::shared_ptr<const std::filesystem::path>(new std::filesystem::path(root), [](const std::filesystem::path* p) {
+    std::error_code ec;
+    std::filesystem::remove_all(*p, ec);
+    delete p;
+  });
   r.dir = root / "recording";
   r.frames = frames;
   correspondence::testing::Scene scene;

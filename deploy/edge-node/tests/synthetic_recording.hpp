@@ -3,6 +3,7 @@
 // released, rendered as depth, with the camera pose in groundtruth.txt and a node configuration
 // (model, board, vision with the ground-truth pose) next to it. Small: a few dozen frames.
 #include <filesystem>
+#include <memory>
 
 namespace tt::edge_node::testing {
 
@@ -10,6 +11,9 @@ struct SyntheticRecording {
   std::filesystem::path dir;         // the recording (replay:DIR)
   std::filesystem::path node_yaml;   // node configuration for it
   int frames = 0;
+  // Removes the whole root when the last copy goes: ctest runs every test case as a process of its
+  // own, each writing its own root, and they filled /tmp by gigabytes over repeated runs.
+  std::shared_ptr<const std::filesystem::path> root_remover;
 };
 
 // Writes everything under `root` (created); root/slab_unstable.ttm is the model with a time step
