@@ -260,12 +260,12 @@ int run_stereo_track(const StereoTrackArgs& a) {
       mask_left.setTo(0);
       mask_right.setTo(0);
     }
-    if (frame_no == 0 && local) {
-      contrast.apply(rect.left(), left0);
-      mask_left0 = mask_left.clone();
-      left_t = left0.clone();
-    } else if (frame_no == 0) {
-      left0 = rect.left().clone();
+    if (frame_no == 0) {
+      if (local) {
+        contrast.apply(rect.left(), left0);
+      } else {
+        left0 = rect.left().clone();
+      }
       mask_left0 = mask_left.clone();
       left_t = left0.clone();
       cv::meanStdDev(left0(roi_rect), mean0, sd0);
