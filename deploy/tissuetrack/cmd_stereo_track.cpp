@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -32,6 +33,12 @@
 
 namespace tt::app {
 namespace {
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+}
 namespace fs = std::filesystem;
 
 struct StereoTrackArgs {
@@ -98,6 +105,108 @@ Eigen::Vector3d on_triangle(const Hit& h, const std::vector<std::array<float, 3>
   const auto& t = tris[h.triangle];
   return (1.0 - h.b1 - h.b2) * at(t[0]) + h.b1 * at(t[1]) + h.b2 * at(t[2]);
 }
+
+// Seed 001's Fig. 8: the recovered displacement at the tool's contact point against the robot's
+// true tool motion while in contact. The contact point of a press is the material point under the
+// centre of the tool's flat tip when the truth first reports a contact force (the truth surface
+// along the tool axis). Its pixel in the left view at t0, carried by the temporal warp to t and
+// triangulated with the stereo disparity at t, gives the estimate; the tool hides that point, so
+// both warps give there only what the smoothness term carries in from the visible rim.
+class ContactPointEvaluation {
+ public:
+  struct Geometry {
+    const Eigen::Matrix3d* R_rect_left;  // rectified <- left camera
+    const stereo::RectifiedStereo* rig;
+    const Eigen::Matrix4d* q;
+    const stereo::BsplineLattice* lattice;
+  };
+  explicit ContactPointEvaluation(const Geometry& g) : g_(g) {}
+
+  void first_frame(const recording::TruthFrame& tf, const Eigen::Isometry3d& T_board_left) {
+    surface0_ = tf.surface_m;
+    T_board_left0_ = T_board_left;
+  }
+
+  // One frame with truth and a camera pose; writes a contact.csv line while in contact.
+  void frame(std::uint64_t frame_no, double stamp_s, const recording::TruthFrame& tf,
+             const std::vector<std::array<std::int32_t, 3>>& triangles, const Eigen::Isometry3d& T_board_left,
+             const stereo::DeformationRecovery& temporal, const stereo::DeformationRecovery& disparity, std::ostream& csv) {
+    const Eigen::Vector3d force(tf.tool_force_n[0], tf.tool_force_n[1], tf.tool_force_n[2]);
+    const bool contact = force.norm() > 0.0;
+    if (!contact) {
+      in_contact_ = false;
+      return;
+    }
+    const Eigen::Isometry3d T_board_tool = sim::from_pose(tf.tool_pose);
+    const Eigen::Vector3d tip = T_board_tool.translation();
+    if (!in_contact_) {  // a press begins: find its material point and its pixel at t0
+      in_contact_ = true;
+      ++presses_;
+      tracking_ = false;
+      const Eigen::Vector3d axis = T_board_tool.linear().col(2);  // +z: up the shaft, away from the tissue
+      const Hit h = cast(tip + 0.01 * axis, -axis, tf.surface_m, triangles);
+      if (!h.ok || surface0_.empty()) return;
+      const Eigen::Vector3d at_t0 = on_triangle(h, surface0_, triangles);
+      const Eigen::Vector3d r = *g_.R_rect_left * (T_board_left0_.inverse() * at_t0);
+      if (!(r.z() > 0.0)) return;
+      pixel0_ = {g_.rig->focal_px * r.x() / r.z() + g_.rig->cx_px, g_.rig->focal_px * r.y() / r.z() + g_.rig->cy_px};
+      const stereo::Roi& roi = g_.lattice->roi();
+      if (pixel0_.x() < roi.x_px || pixel0_.y() < roi.y_px || pixel0_.x() > roi.x_px + roi.width_px ||
+          pixel0_.y() > roi.y_px + roi.height_px) {
+        ++outside_lattice_;
+        return;
+      }
+      if (!estimate(T_board_left, temporal, disparity, estimate0_)) return;
+      tip0_ = tip;
+      tracking_ = true;
+    }
+    if (!tracking_) return;
+    Eigen::Vector3d est;
+    if (!estimate(T_board_left, temporal, disparity, est)) return;
+    const Eigen::Vector3d got = est - estimate0_, want = tip - tip0_;
+    sq_ += (got - want).cwiseAbs2();
+    ++frames_;
+    max_depth_m_ = std::max(max_depth_m_, want.norm());
+    char line[256];
+    std::snprintf(line, sizeof line, "%llu,%.6f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f\n",
+                  static_cast<unsigned long long>(frame_no), stamp_s, presses_, 1000.0 * want.x(), 1000.0 * want.y(),
+                  1000.0 * want.z(), 1000.0 * got.x(), 1000.0 * got.y(), 1000.0 * got.z(), force.norm());
+    csv << line;
+  }
+
+  [[nodiscard]] json::Json report() const {
+    const Eigen::Vector3d rmse = frames_ > 0 ? Eigen::Vector3d((sq_ / frames_).cwiseSqrt() * 1000.0) : Eigen::Vector3d::Zero();
+    json::Json j;
+    j["presses"] = presses_;
+    j["presses_outside_lattice"] = outside_lattice_;
+    j["frames"] = frames_;
+    j["largest_tool_motion_mm"] = 1000.0 * max_depth_m_;
+    j["rmse_mm"] = {{"x", rmse.x()}, {"y", rmse.y()}, {"z", rmse.z()}};
+    j["reference"] = "the true tool tip's motion since the press began (board frame)";
+    return j;
+  }
+
+ private:
+  bool estimate(const Eigen::Isometry3d& T_board_left, const stereo::DeformationRecovery& temporal,
+                const stereo::DeformationRecovery& disparity, Eigen::Vector3d& out_board) const {
+    const double x = pixel0_.x() + temporal.value_at(0, pixel0_.x(), pixel0_.y());
+    const double y = pixel0_.y() + temporal.value_at(1, pixel0_.x(), pixel0_.y());
+    Eigen::Vector3d r;
+    if (!stereo::triangulate(*g_.q, x, y, disparity.value_at(0, x, y), r)) return false;
+    out_board = T_board_left * (g_.R_rect_left->transpose() * r);
+    return true;
+  }
+
+  Geometry g_;
+  std::vector<std::array<float, 3>> surface0_;
+  Eigen::Isometry3d T_board_left0_ = Eigen::Isometry3d::Identity();
+  bool in_contact_ = false, tracking_ = false;
+  Eigen::Vector2d pixel0_ = Eigen::Vector2d::Zero();
+  Eigen::Vector3d estimate0_ = Eigen::Vector3d::Zero(), tip0_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sq_ = Eigen::Vector3d::Zero();
+  int presses_ = 0, outside_lattice_ = 0, frames_ = 0;
+  double max_depth_m_ = 0.0;
+};
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return std::nan("");
@@ -178,7 +287,9 @@ int run_stereo_track(const StereoTrackArgs& a) {
   }
   frames_csv << "frame,stamp,stereo_iterations,temporal_iterations,stereo_energy,temporal_energy,stereo_det_j_min,"
                 "stereo_det_j_max,temporal_det_j_min,temporal_det_j_max,stereo_solve_ms,temporal_solve_ms,solve_ms,"
-                "valid_points,masked_points,error_mean_mm,error_max_mm,tracked_error_mean_mm,steep_points\n";
+                "valid_points,masked_points,error_mean_mm,error_max_mm,tracked_error_mean_mm,steep_points,stereo_rejections,temporal_rejections,"
+                "stereo_full_evaluations,temporal_full_evaluations,stereo_energy_evaluations,temporal_energy_evaluations,"
+                "stereo_factorizations,temporal_factorizations\n";
   points_csv << "frame,stamp,i,j,u_px,v_px,x_m,y_m,z_m,tracked_u_px,tracked_v_px,tracked_x_m,tracked_y_m,tracked_z_m,"
                 "dx_mm,dy_mm,dz_mm,error_mm,tracked_error_mm\n";
 
@@ -210,8 +321,13 @@ int run_stereo_track(const StereoTrackArgs& a) {
     for (int c = 0; c < 3; ++c) R1e(r, c) = R1(r, c);
   }
   recording::TruthFrame tf;
+  const stereo::RectifiedStereo rig = rect.rig();
+  ContactPointEvaluation contact({&R1e, &rig, &q, &temporal.lattice()});
+  std::ofstream contact_csv(out_dir / "contact.csv");
+  contact_csv << "frame,stamp,press,tool_dx_mm,tool_dy_mm,tool_dz_mm,dx_mm,dy_mm,dz_mm,true_force_n\n";
 
   std::vector<double> solve_s, stereo_s, temporal_s, errors, tracked_errors;
+  std::vector<double> stereo_cpu_s, temporal_cpu_s;  // the calling thread's CPU time (a loaded host's steal left out)
   std::uint64_t frame_no = 0;
   std::uint64_t dropped = 0;
   std::uint64_t masked_frames = 0;
@@ -285,18 +401,23 @@ int run_stereo_track(const StereoTrackArgs& a) {
     }
     // The per-frame solve (no allocation in either).
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_s();
     stereo::RecoveryResult rs = disparity.solve(rect.left(), rect.right(), mask_left, mask_right);
     if (!rs.feasible) {
       disparity.reset();
       rs = disparity.solve(rect.left(), rect.right(), mask_left, mask_right);
     }
     const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = thread_cpu_s();
     stereo::RecoveryResult rt = temporal.solve(left0, left_t, mask_left0, mask_left);
     if (!rt.feasible) {
       temporal.reset();
       rt = temporal.solve(left0, left_t, mask_left0, mask_left);
     }
     const auto t2 = std::chrono::steady_clock::now();
+    const double c2 = thread_cpu_s();
+    stereo_cpu_s.push_back(c1 - c0);
+    temporal_cpu_s.push_back(c2 - c1);
     int steep = 0, steep_tracked = 0;
     stereo::triangulate_knots(lat, disparity.controls(), q, points, max_inclination_tan, &steep);
     stereo::triangulate_tracked_knots(temporal.lattice(), temporal.controls(), lat, disparity.controls(), q, tracked,
@@ -321,6 +442,10 @@ int run_stereo_track(const StereoTrackArgs& a) {
     const std::optional<std::size_t> ti = truth ? truth->find(f.stamp_s) : std::nullopt;
     if (ti) truth->load(*ti, tf);
     const bool evaluate = ti && T_board_left;
+    if (evaluate) {
+      if (frame_no == 0) contact.first_frame(tf, *T_board_left);
+      contact.frame(frame_no, f.stamp_s, tf, truth->info().triangles, *T_board_left, temporal, disparity, contact_csv);
+    }
     double frame_sum = 0.0, frame_max = 0.0, tracked_sum = 0.0;
     int frame_n = 0, tracked_n = 0, valid = 0, masked_points = 0;
     for (int j = 0; j < lat.knots_y(); ++j) {
@@ -379,19 +504,21 @@ int run_stereo_track(const StereoTrackArgs& a) {
       }
     }
     char line[512];
-    std::snprintf(line, sizeof line, "%llu,%.6f,%d,%d,%.6g,%.6g,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,%d,%d,%.4f,%.4f,%.4f,%d\n",
+    std::snprintf(line, sizeof line, "%llu,%.6f,%d,%d,%.6g,%.6g,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.3f,%d,%d,%.4f,%.4f,%.4f,%d,%d,%d,%d,%d,%d,%d,%d,%d\n",
                   static_cast<unsigned long long>(frame_no), f.stamp_s, rs.iterations, rt.iterations, rs.energy.total(),
                   rt.energy.total(), rs.det_j_min, rs.det_j_max, rt.det_j_min, rt.det_j_max, 1000.0 * ss, 1000.0 * ts,
                   1000.0 * (ss + ts), valid, masked_points, frame_n > 0 ? 1000.0 * frame_sum / frame_n : std::nan(""),
                   frame_n > 0 ? 1000.0 * frame_max : std::nan(""), tracked_n > 0 ? 1000.0 * tracked_sum / tracked_n : std::nan(""),
-                  steep);
+                  steep, rs.rejections, rt.rejections, rs.full_evaluations, rt.full_evaluations, rs.energy_evaluations,
+                  rt.energy_evaluations, rs.factorizations, rt.factorizations);
     frames_csv << line;
     ++frame_no;
   }
   src.stop();
   frames_csv.close();
   points_csv.close();
-  if (!frames_csv || !points_csv) {
+  contact_csv.close();
+  if (!frames_csv || !points_csv || !contact_csv) {
     std::fprintf(stderr, "tissuetrack stereo-track: %s: writing the CSV files failed\n", out_dir.c_str());
     return kExitFailure;
   }
@@ -406,6 +533,7 @@ int run_stereo_track(const StereoTrackArgs& a) {
   report["rig"] = {{"focal_px", rect.rig().focal_px}, {"baseline_m", rect.rig().baseline_m},
                    {"initial_disparity_px", disparity.config().initial_disparity_px}};
   report["solve_ms"] = {{"stereo", stats_of(stereo_s, 1000.0)}, {"temporal", stats_of(temporal_s, 1000.0)},
+                        {"stereo_caller_cpu", stats_of(stereo_cpu_s, 1000.0)}, {"temporal_caller_cpu", stats_of(temporal_cpu_s, 1000.0)},
                         {"total", stats_of(solve_s, 1000.0)}};
   // Knot-frames left out (no point, no displacement) because the disparity field put them on a
   // surface inclined beyond max_inclination_deg: lattice points at t, tracked points at their pixel at t.
@@ -430,6 +558,7 @@ int run_stereo_track(const StereoTrackArgs& a) {
     // The accuracy target's figure: the 3-D displacement of the tracked visible points against the truth's.
     const Eigen::Vector3d drmse = n > 0 ? Eigen::Vector3d((displacement_sq / n).cwiseSqrt() * 1000.0) : Eigen::Vector3d::Zero();
     report["tracked_displacement_rmse_mm"] = {{"x", drmse.x()}, {"y", drmse.y()}, {"z", drmse.z()}, {"count", tracked_errors.size()}};
+    report["contact_point"] = contact.report();
   } else {
     report["truth"] = nullptr;
   }
@@ -453,6 +582,11 @@ int run_stereo_track(const StereoTrackArgs& a) {
                 "their displacement RMSE x %.2f y %.2f z %.2f mm",
                 e["mean"].get<double>(), e["max"].get<double>(), r["x"].get<double>(), r["y"].get<double>(),
                 r["z"].get<double>(), d["x"].get<double>(), d["y"].get<double>(), d["z"].get<double>());
+    const json::Json& c = report["contact_point"];
+    if (c["frames"].get<int>() > 0)
+      std::printf("; contact point displacement RMSE x %.2f y %.2f z %.2f mm over %d frames in contact",
+                  c["rmse_mm"]["x"].get<double>(), c["rmse_mm"]["y"].get<double>(), c["rmse_mm"]["z"].get<double>(),
+                  c["frames"].get<int>());
   }
   std::printf("\n");
   return kExitOk;

@@ -52,6 +52,23 @@ for row in rows:
     check(float(row["stereo_det_j_min"]) > 0 and float(row["temporal_det_j_min"]) > 0, f"det J > 0 in frame {row['frame']}")
     check(int(row["stereo_iterations"]) > 0, f"LM iterations in frame {row['frame']}")
     check(int(row["valid_points"]) + int(row["steep_points"]) <= knots, f"valid and steep points in frame {row['frame']}")
+    for w in ("stereo", "temporal"):
+        check(int(row[w + "_full_evaluations"]) >= 1 and int(row[w + "_factorizations"]) >= int(row[w + "_iterations"]) - 1,
+              f"the {w} solve's cost is counted in frame {row['frame']}")
+# The contact point (seed 001's Fig. 8): the first press starts within these frames.
+c = r["contact_point"]
+crows = list(csv.DictReader(open(out + "/contact.csv")))
+print("contact point:", c)
+check(c["presses"] >= 1 and c["frames"] == len(crows) and len(crows) >= 10, f"frames in contact evaluated: {c}")
+check(all(0 <= c["rmse_mm"][k] < 10.0 for k in "xyz"), f"contact point RMSE: {c['rmse_mm']}")
+# The estimate follows the press: along the axis the tool moves most, it correlates with the tool.
+axis = max("xyz", key=lambda k: max(abs(float(row["tool_d" + k + "_mm"])) for row in crows))
+tool = [float(row["tool_d" + axis + "_mm"]) for row in crows]
+est = [float(row["d" + axis + "_mm"]) for row in crows]
+mt, me = sum(tool) / len(tool), sum(est) / len(est)
+cov = sum((a - mt) * (b - me) for a, b in zip(tool, est))
+corr = cov / max(1e-12, (sum((a - mt) ** 2 for a in tool) * sum((b - me) ** 2 for b in est)) ** 0.5)
+check(corr > 0.5, f"the contact point's estimate follows the tool along {axis}: correlation {corr:.2f}")
 pts = list(csv.DictReader(open(out + "/points.csv")))
 check(len(pts) == frames * r["lattice"]["knots_x"] * r["lattice"]["knots_y"], "one points.csv row per knot and frame")
 PY

@@ -15,6 +15,10 @@ class DeformationRecovery::Problem final : public LmProblem {
     return latest_.total();
   }
   void accepted() noexcept override { current_ = latest_; }
+  // The data term is a sum of Tukey losses (>= 0): smoothness and penalty bound the energy.
+  double lower_bound(const Eigen::VectorXd& x) noexcept override {
+    return cost_.evaluate(x, nullptr, nullptr, kTermSmooth | kTermPenalty).total();
+  }
   // The terms at the solver's current point (after solve: at the returned controls).
   [[nodiscard]] const EnergyTerms& current() const noexcept { return current_; }
 
@@ -70,10 +74,10 @@ void DeformationRecovery::set_cost_params(const CostParams& params) {
 
 RecoveryResult DeformationRecovery::solve(const cv::Mat& reference, const cv::Mat& moving,
                                           const cv::Mat& exclude_reference, const cv::Mat& exclude_moving) {
-  cost_.set_images(reference, moving, exclude_reference, exclude_moving);
+  const int top = (warm_ ? config_.warm_levels : config_.levels) - 1;
+  cost_.set_images(reference, moving, exclude_reference, exclude_moving, top + 1);
   RecoveryResult res;
   Problem problem(cost_);
-  const int top = (warm_ ? config_.warm_levels : config_.levels) - 1;
   const int max_iterations = warm_ ? std::min(config_.warm_max_iterations, config_.lm.max_iterations) : config_.lm.max_iterations;
   x_level_ = x_ * (1.0 / static_cast<double>(1 << top));
   for (int l = top; l >= 0; --l) {
@@ -82,6 +86,10 @@ RecoveryResult DeformationRecovery::solve(const cv::Mat& reference, const cv::Ma
     res.level_iterations[static_cast<std::size_t>(l)] = rep.iterations;
     res.iterations += rep.iterations;
     res.rejections += rep.rejections;
+    res.full_evaluations += rep.full_evaluations;
+    res.energy_evaluations += rep.energy_evaluations;
+    res.bound_rejections += rep.bound_rejections;
+    res.factorizations += rep.factorizations;
     if (!rep.feasible) res.feasible = false;
     if (l == 0) res.converged = rep.converged;
     if (l > 0) x_level_ *= 2.0;

@@ -98,6 +98,7 @@ void LmSolver::configure(int n, int band, const LmParams& params) {
 LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x, int max_iterations) noexcept {
   LmReport rep;
   double e = problem.evaluate(x, &h_, &g_);
+  ++rep.full_evaluations;
   rep.energy = e;
   problem.accepted();
   if (!std::isfinite(e)) {
@@ -105,6 +106,11 @@ LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x, int max_iterati
     return rep;
   }
   double lambda = params_.initial_lambda;
+  // A trial point is evaluated with its derivatives when it will probably be accepted (the first
+  // trial of the last iteration was), else for its energy alone and, if accepted, again with them:
+  // near the barrier most trials are rejected, and a rejected trial's derivatives are wasted.
+  // Either way the accepted points, hence the results, are the same.
+  bool expect_accept = true;
   for (int it = 0; it < max_iterations; ++it) {
     const Eigen::Index n = x.size();
     const double max_diag = h_.storage().row(0).maxCoeff();
@@ -116,6 +122,7 @@ LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x, int max_iterati
     while (tries < params_.max_rejections) {
       a_.storage() = h_.storage();
       for (Eigen::Index j = 0; j < n; ++j) a_.storage()(0, j) += lambda * std::max(h_.storage()(0, j), floor_diag);
+      ++rep.factorizations;
       if (!a_.cholesky()) {
         lambda *= 10.0;
         ++tries;
@@ -124,8 +131,24 @@ LmReport LmSolver::solve(LmProblem& problem, Eigen::VectorXd& x, int max_iterati
       dx_ = -g_;
       a_.solve_in_place(dx_);
       x_trial_ = x + dx_;
-      e_trial = problem.evaluate(x_trial_, &h_trial_, &g_trial_);
+      if (problem.lower_bound(x_trial_) >= e) {  // rejected without the full evaluation
+        if (tries == 0) expect_accept = false;
+        ++rep.bound_rejections;
+        lambda *= 4.0;
+        ++tries;
+        ++rep.rejections;
+        continue;
+      }
+      const bool with_derivatives = expect_accept;
+      e_trial = with_derivatives ? problem.evaluate(x_trial_, &h_trial_, &g_trial_)
+                                 : problem.evaluate(x_trial_, nullptr, nullptr);
+      ++(with_derivatives ? rep.full_evaluations : rep.energy_evaluations);
+      if (tries == 0) expect_accept = e_trial < e;
       if (e_trial < e) {
+        if (!with_derivatives) {
+          problem.evaluate(x_trial_, &h_trial_, &g_trial_);  // the same energy, now with derivatives
+          ++rep.full_evaluations;
+        }
         accepted = true;
         break;
       }

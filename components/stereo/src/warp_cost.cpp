@@ -280,7 +280,7 @@ void WarpCost::build_smoothness() {
 }
 
 void WarpCost::set_images(const cv::Mat& reference, const cv::Mat& moving, const cv::Mat& exclude_reference,
-                          const cv::Mat& exclude_moving) {
+                          const cv::Mat& exclude_moving, int levels_needed) {
   auto check = [&](const cv::Mat& m, const char* name, bool mask) {
     if (m.empty() && mask) return;
     if (m.cols != size_.width || m.rows != size_.height)
@@ -303,7 +303,9 @@ void WarpCost::set_images(const cv::Mat& reference, const cv::Mat& moving, const
   has_ex_mov_ = !exclude_moving.empty();
   if (has_ex_ref_) exclude_reference.copyTo(L0.ex_ref);
   if (has_ex_mov_) exclude_moving.copyTo(L0.ex_mov);
-  for (std::size_t l = 1; l < levels_.size(); ++l) {
+  const std::size_t built =
+      levels_needed < 1 ? levels_.size() : std::min(levels_.size(), static_cast<std::size_t>(levels_needed));
+  for (std::size_t l = 1; l < built; ++l) {
     Level& up = levels_[l - 1];
     Level& L = levels_[l];
     detail::downsample(up.ref, up.tmp, L.ref);

@@ -193,3 +193,50 @@ TEST(StereoLmSolver, FindsADescentStepPastAWallTheModelDoesNotSee) {
   (void)solver.solve(problem, y);
   EXPECT_EQ(y[0], 0.0);
 }
+
+// The same wall, counting how it is evaluated, with the wall term alone as its lower bound.
+class CountingWallProblem final : public LmProblem {
+ public:
+  double evaluate(const Eigen::VectorXd& x, BandMatrix* h, Eigen::VectorXd* g) noexcept override {
+    last_had_derivatives = h != nullptr && g != nullptr;
+    ++(last_had_derivatives ? full : energy_only);
+    return wall.evaluate(x, h, g);
+  }
+  void accepted() noexcept override {
+    ++accepts;
+    if (!last_had_derivatives) ++accepted_without_derivatives;
+  }
+  double lower_bound(const Eigen::VectorXd& x) noexcept override {
+    const double over = std::max(x[0] - 1.0, 0.0);
+    return 1.0e6 * over * over * over * over;
+  }
+  WallProblem wall;
+  bool last_had_derivatives = false;
+  int full = 0, energy_only = 0, accepts = 0, accepted_without_derivatives = 0;
+};
+
+TEST(StereoLmSolver, RejectedTrialsCostLessAndChangeNothing) {
+  LmSolver solver;
+  solver.configure(1, 0, LmParams{});
+  WallProblem plain;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(1);
+  const LmReport a = solver.solve(plain, x);
+  CountingWallProblem counted;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
+  const LmReport b = solver.solve(counted, y);
+  // The bound and the energy-only trials change how a trial is evaluated, never which is accepted.
+  EXPECT_EQ(x[0], y[0]);
+  EXPECT_EQ(a.energy, b.energy);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.rejections, b.rejections);
+  ASSERT_GT(b.rejections, 5) << "the wall no longer makes the solver reject; the test proves nothing";
+  EXPECT_GT(b.bound_rejections, 0);
+  EXPECT_GT(b.energy_evaluations, 0);
+  EXPECT_EQ(b.full_evaluations, counted.full);
+  EXPECT_EQ(b.energy_evaluations, counted.energy_only);
+  // Every point the solver moves to has its derivatives (the next step is built from them).
+  EXPECT_EQ(counted.accepted_without_derivatives, 0);
+  EXPECT_LT(counted.full, 1 + b.iterations + b.rejections) << "rejected trials still evaluate derivatives";
+  // One factorisation per trial: the accepted ones (every accept but the start) and the rejected.
+  EXPECT_EQ(b.factorizations, counted.accepts - 1 + b.rejections);
+}

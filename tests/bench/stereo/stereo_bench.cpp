@@ -21,6 +21,7 @@
 #include "tissuetrack/sources/stereo_depth_source.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
 #include "tissuetrack/stereo/rectifier.hpp"
+#include "tissuetrack/stereo/warp_cost.hpp"
 
 using namespace tt::stereo;
 namespace ts = tt::stereo::testing;
@@ -120,6 +121,45 @@ void ours(const RecoveryConfig& cfg, const Sequence& seq) {
   for (const auto& li : level_iters) std::printf(" %.0f", pct(li, 0.5));
   std::printf("\n");
 
+}
+
+// What one solve is made of, per warp kind at the default configuration (640x480, stride 2, one
+// thread): an evaluation with derivatives, one of the energy alone, and a factorisation of the
+// normal equations. The smallest of 30 repetitions, so a loaded host's stalls are left out;
+// `stereo-track`'s frames.csv counts how many of each a frame takes.
+void unit_costs(const Sequence& seq) {
+  std::printf("unit costs, 1 thread, smallest of 30 (ms):\n");
+  for (const WarpKind kind : {WarpKind::kStereo, WarpKind::kTemporal}) {
+    const RecoveryConfig cfg;
+    WarpCost cost;
+    cost.configure(kind, cfg.image_size, BsplineLattice(cfg.roi, cfg.spacing_px), cfg.levels, cfg.cost,
+                   cfg.finest_stride, 1);
+    cost.set_images(seq.pairs[1].reference, seq.pairs[1].moving);
+    cost.set_level(0);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(cost.num_params());
+    if (kind == WarpKind::kStereo) x.setConstant(6.0);
+    BandMatrix h, a;
+    h.resize(cost.num_params(), cost.band());
+    a.resize(cost.num_params(), cost.band());
+    Eigen::VectorXd g(cost.num_params());
+    double full = 1e300, energy = 1e300, factor = 1e300;
+    for (int rep = 0; rep < 30; ++rep) {
+      double c0 = thread_cpu_ms();
+      (void)cost.evaluate(x, &h, &g);
+      full = std::min(full, thread_cpu_ms() - c0);
+      c0 = thread_cpu_ms();
+      (void)cost.evaluate(x, nullptr, nullptr);
+      energy = std::min(energy, thread_cpu_ms() - c0);
+      a.storage() = h.storage();
+      a.storage().row(0).array() *= 1.0001;
+      c0 = thread_cpu_ms();
+      const bool ok = a.cholesky();
+      factor = std::min(factor, thread_cpu_ms() - c0);
+      if (!ok) std::printf("  (the factorisation failed: not positive definite)\n");
+    }
+    std::printf("  %-8s %4d unknowns, band %3d: with derivatives %.2f, energy alone %.2f, factorisation %.2f\n",
+                kind == WarpKind::kStereo ? "stereo" : "temporal", cost.num_params(), cost.band(), full, energy, factor);
+  }
 }
 
 // The stereo warp on a recording's pairs, timed inside sources::StereoDepthSource (its own
@@ -282,6 +322,7 @@ int main(int argc, char** argv) {
   cfg.threads = 2;
   ours(cfg, seq);
   sgbm(seq);
+  unit_costs(seq);
   table_one();
   if (argc > 1) {
     try {

@@ -48,7 +48,11 @@ struct RecoveryConfig {
 struct RecoveryResult {
   EnergyTerms energy{};                       // at full resolution, after the solve
   int iterations = 0;                         // LM iterations over all levels
-  int rejections = 0;                         // trial steps that raised the energy (each one evaluation)
+  int rejections = 0;                         // trial steps that raised the energy
+  int full_evaluations = 0;                   // the solver's cost over all levels (LmReport)
+  int energy_evaluations = 0;
+  int bound_rejections = 0;
+  int factorizations = 0;
   std::array<int, kMaxLevels> level_iterations{};
   double det_j_min = 0.0, det_j_max = 0.0;    // over the penalty points (knots and between)
   bool converged = false;                     // the finest level converged

@@ -10,6 +10,7 @@
 // Real-time safe after configure(): BandMatrix::{set_zero, multiply, cholesky, solve_in_place},
 // LmSolver::solve.
 #include <Eigen/Core>
+#include <limits>
 
 namespace tt::stereo {
 
@@ -54,6 +55,12 @@ struct LmParams {
 struct LmReport {
   int iterations = 0;  // linear solves that were accepted or ended the run
   int rejections = 0;
+  // The cost of the call: evaluations with derivatives, of the energy alone, trials the problem's
+  // lower bound rejected (no evaluation), and Cholesky factorisations.
+  int full_evaluations = 0;
+  int energy_evaluations = 0;
+  int bound_rejections = 0;
+  int factorizations = 0;
   double energy = 0.0;
   bool converged = false;
   bool feasible = true;  // false if the start point had infinite energy (barrier violated)
@@ -67,6 +74,12 @@ class LmProblem {
   // Called when the point of the latest evaluate() becomes the current one (the start point and
   // every accepted step), so a problem can keep what it computed there.
   virtual void accepted() noexcept {}
+  // A cheap lower bound of evaluate(x): a trial point whose bound is not below the current energy
+  // is rejected without the full evaluation.
+  virtual double lower_bound(const Eigen::VectorXd& x) noexcept {
+    (void)x;
+    return -std::numeric_limits<double>::infinity();
+  }
 
  protected:
   ~LmProblem() = default;

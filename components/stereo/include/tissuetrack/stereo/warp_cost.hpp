@@ -87,8 +87,11 @@ class WarpCost {
 
   // Copies the images into the pyramid. Images: CV_8UC1 or CV_32FC1 of the configured size;
   // masks: empty or CV_8UC1 of that size, nonzero = excluded (e.g. the tool's silhouette).
+  // levels_needed (1..levels()) builds only the finest levels, for a solve that will not visit the
+  // coarser ones (a warm start); 0 builds all. Evaluating a level that was not built uses the
+  // images of an earlier call.
   void set_images(const cv::Mat& reference, const cv::Mat& moving, const cv::Mat& exclude_reference = cv::Mat(),
-                  const cv::Mat& exclude_moving = cv::Mat());
+                  const cv::Mat& exclude_moving = cv::Mat(), int levels_needed = 0);
   void set_level(int level) noexcept { level_ = level; }
   [[nodiscard]] int level() const noexcept { return level_; }
 
