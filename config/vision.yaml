@@ -50,5 +50,6 @@ tracking:
   settle_max_speed_m_per_s: 0.001  # m/s; dynamic: and the free nodes this still: sqrt(2 KE / mass)
   settle_rest_displacement_m: 1.0e-4  # m; no node displaced more than this: near rest, the residual (a ratio of vanishing forces) is not asked
   ramp_steps: 40                # new targets blend in over this many steps (quasi-static: 20 carry a 4 mm press from rest without inversion)
+  mode_keypoint_share: 0.25     # quasi-static: share of the keypoints facing away from the support held, with it, when the damping's slowest mode is estimated (0: the support alone; decision 0204)
   damping: slowest_mode         # model (stepper's size/wave-speed estimate) | slowest_mode (critical damping of the lowest mode on the support)
   fem_threads: 2                # stepper threads including the caller

@@ -19,6 +19,38 @@ const char* to_string(FrameOutcome o) noexcept {
   return "unknown";
 }
 
+namespace {
+
+// The support and an evenly spread `share` of the keypoints facing away from it (normal within
+// about 73 deg of the direction from the support's centroid to the model's): the nodes a camera
+// looking at the tissue on its support sees and the tracker drives.
+std::vector<std::int32_t> mode_held_nodes(const fem::Model& model, const std::vector<std::int32_t>& support, double share) {
+  std::vector<std::int32_t> held = support;
+  if (!(share > 0.0) || support.empty() || model.mesh.nodes_m.empty()) return held;
+  Eigen::Vector3d c_support = Eigen::Vector3d::Zero(), c_model = Eigen::Vector3d::Zero();
+  for (const std::int32_t n : support) c_support += model.mesh.nodes_m[static_cast<std::size_t>(n)];
+  for (const Eigen::Vector3d& p : model.mesh.nodes_m) c_model += p;
+  c_support /= static_cast<double>(support.size());
+  c_model /= static_cast<double>(model.mesh.nodes_m.size());
+  const Eigen::Vector3d up = c_model - c_support;
+  if (!(up.norm() > 0.0)) return held;
+  std::vector<char> is_held(model.mesh.nodes_m.size(), 0);
+  for (const std::int32_t n : support) is_held[static_cast<std::size_t>(n)] = 1;
+  std::size_t facing = 0;
+  for (const fem::Keypoint& k : model.keypoints) {
+    if (k.normal.dot(up.normalized()) <= 0.3 || is_held[static_cast<std::size_t>(k.node)]) continue;
+    // Every 1 / share-th of them, in keypoint order.
+    const bool take = std::floor(static_cast<double>(facing + 1) * share) > std::floor(static_cast<double>(facing) * share);
+    ++facing;
+    if (!take) continue;
+    is_held[static_cast<std::size_t>(k.node)] = 1;
+    held.push_back(k.node);
+  }
+  return held;
+}
+
+}  // namespace
+
 void parse_tracking_section(config::Section s, TrackerConfig& c) {
   c.support_set = s.text("support_set", c.support_set);
   c.min_steps_per_frame = static_cast<int>(s.integer_in_range("min_steps_per_frame", c.min_steps_per_frame, 0, 1000000, "steps"));
@@ -41,6 +73,7 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
   c.max_mass_scale = s.in_range("max_mass_scale", c.max_mass_scale, 1.0, 10000.0, "");
   c.stiffening_interval_steps = static_cast<int>(
       s.integer_in_range("stiffening_interval_steps", c.stiffening_interval_steps, 1, 10000, "steps"));
+  c.mode_keypoint_share = s.in_range("mode_keypoint_share", c.mode_keypoint_share, 0.0, 1.0, "");
   c.damping = s.choice("damping", "model", {"model", "slowest_mode"}) == "slowest_mode"
                   ? TrackerConfig::Damping::kSlowestMode
                   : TrackerConfig::Damping::kModel;
@@ -175,7 +208,7 @@ void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_b
   sc.sets.push_back({"tool", std::max<std::size_t>(1, max_targets)});
   if (support) sc.sets.push_back({"support", support->nodes.size()});
   if (sc.relaxation == fem::Relaxation::kQuasiStatic && support) {
-    sc.quasi_static.held_nodes = support->nodes;  // more constraints (the targets) only speed it up
+    sc.quasi_static.held_nodes = mode_held_nodes(model, support->nodes, config.mode_keypoint_share);
     sc.quasi_static.held_axes.clear();
   } else if (config.damping == TrackerConfig::Damping::kSlowestMode && support) {
     const fem::ModeEstimate mode = fem::lowest_mode(model, support->nodes);

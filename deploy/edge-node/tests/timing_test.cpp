@@ -261,9 +261,10 @@ TEST(Timing, FaultsDegradeAndRecover) {
   RunOptions o = options(dir, "faults");
   o.loop = true;
   o.duration_s = 8.0;
-  // A budget too short for the frames where contact is made or broken, so that the run has frames
-  // the FEM did not settle on (with the shipped budget it settles on all of them).
-  o.config.fem.max_relax_ticks = 4;
+  // A budget too short for the frames where contact is made or broken and the deep ones (they need
+  // up to 128 steps, 4 ticks), so that the run has frames the FEM did not settle on (with the
+  // shipped budget it settles on all of them).
+  o.config.fem.max_relax_ticks = 2;
   testing::FaultPlan plan;
   plan.late_every = 15;            // every 15th frame 25 ms late
   plan.late_by_ns = 25'000'000;

@@ -71,6 +71,12 @@ struct TrackerConfig {
   // Steps between those mass updates, whatever the caller's step count per call: the node (24
   // steps a tick) and `track` (16 between settle checks) then step the same way.
   int stiffening_interval_steps = 8;
+  // Quasi-static: the share of the keypoints on the side away from the support that are held, with
+  // the support, when the slowest mode for the damping is estimated at configure (0: the support
+  // alone). A tracked frame drives most of the visible keypoints, which raises the slowest mode
+  // well above the support's; the damping designed for the support's mode then contracts every mode
+  // only at that mode's rate (decision 0204, amendment).
+  double mode_keypoint_share = 0.25;
 };
 
 enum class FrameOutcome : std::uint8_t {
