@@ -26,7 +26,9 @@ struct Rig {
   Eigen::Isometry3d T_board_camera;
   Tracker tracker;
 
-  explicit Rig(TrackerConfig::Damping damping = TrackerConfig::Damping::kModel)
+  explicit Rig(TrackerConfig::Damping damping = TrackerConfig::Damping::kModel,
+               fem::Relaxation relaxation = TrackerConfig{}.stepper.relaxation,
+               double mode_keypoint_share = TrackerConfig{}.mode_keypoint_share)
       : model((scene.dimple_depth_m = 0.005, scene.dimple_sigma_m = 0.015, slab_model(scene))) {
     T_board_camera = correspondence::testing::camera_above(scene, 0.5, 15);
     pose::Trajectory traj;
@@ -36,6 +38,8 @@ struct Rig {
     c.pose.source = pose::PoseSource::kGroundTruth;
     c.stepper.threads = 1;
     c.damping = damping;
+    c.stepper.relaxation = relaxation;
+    c.mode_keypoint_share = mode_keypoint_share;
     tracker.configure(model, board, intr, c, traj);
   }
   frame::RgbdFrame frame(double stamp, double noise_m) const {
@@ -137,6 +141,31 @@ TEST(Tracker, DampingChoicesSettleToTheSameShape) {
   EXPECT_NE(model_damped.tracker.stepper().damping_per_s(), mode_damped.tracker.stepper().damping_per_s());
   EXPECT_NEAR(ea.first, eb.first, 0.1e-3);
   EXPECT_NEAR(ea.second, eb.second, 0.3e-3);
+}
+
+// The damping designed for the slowest mode with some top keypoints held (as a tracked frame drives
+// them) contracts faster per step and settles the same dimple to the same shape, in no more steps
+// (this shallow dimple settles at the floor either way; decision 0204's amendment has the presses).
+TEST(Tracker, DampingForTheDrivenKeypointsContractsFasterToTheSameShape) {
+  const auto qs = fem::Relaxation::kQuasiStatic;
+  Rig support_only(TrackerConfig::Damping::kModel, qs, 0.0), with_keypoints(TrackerConfig::Damping::kModel, qs, 0.25);
+  const FrameSummary a = support_only.tracker.process_frame(support_only.frame(1.0, 0.0005), 0);
+  const FrameSummary b = with_keypoints.tracker.process_frame(with_keypoints.frame(1.0, 0.0005), 0);
+  ASSERT_EQ(a.outcome, FrameOutcome::kTracked);
+  ASSERT_EQ(b.outcome, FrameOutcome::kTracked);
+  EXPECT_TRUE(a.settled);
+  EXPECT_TRUE(b.settled);
+  const double wa = support_only.tracker.stepper().slowest_mode_rad_s();
+  const double wb = with_keypoints.tracker.stepper().slowest_mode_rad_s();
+  const auto ea = surface_error_m(support_only), eb = surface_error_m(with_keypoints);
+  std::printf("support only: mode %.0f rad/s, %d steps, error mean %.3f max %.3f mm; with a quarter of the top keypoints: "
+              "mode %.0f rad/s, %d steps, error mean %.3f max %.3f mm\n",
+              wa, a.fem_steps, ea.first * 1e3, ea.second * 1e3, wb, b.fem_steps, eb.first * 1e3, eb.second * 1e3);
+  EXPECT_GT(wb, 1.2 * wa);
+  EXPECT_LT(with_keypoints.tracker.stepper().predicted_rate(), support_only.tracker.stepper().predicted_rate());
+  EXPECT_LE(b.fem_steps, a.fem_steps);
+  EXPECT_NEAR(ea.first, eb.first, 0.05e-3);
+  EXPECT_NEAR(ea.second, eb.second, 0.2e-3);
 }
 
 TEST(Tracker, FramesWithoutPoseOrDepthHoldTheStateAndSaySo) {
