@@ -123,16 +123,22 @@ std::pair<double, double> surface_error_m(const Rig& rig) {
   return {sum / n, worst};
 }
 
+// One frame on each of two rigs; both must be tracked and settled.
+std::pair<FrameSummary, FrameSummary> track_both_settled(Rig& first, Rig& second) {
+  const FrameSummary a = first.tracker.process_frame(first.frame(1.0, 0.0005), 0);
+  const FrameSummary b = second.tracker.process_frame(second.frame(1.0, 0.0005), 0);
+  EXPECT_EQ(a.outcome, FrameOutcome::kTracked);
+  EXPECT_EQ(b.outcome, FrameOutcome::kTracked);
+  EXPECT_TRUE(a.settled);
+  EXPECT_TRUE(b.settled);
+  return {a, b};
+}
+
 // The two damping choices on the same frame: steps to settle and the accuracy reached (figures
 // for the choice in config/vision.yaml), and both must settle to the same shape.
 TEST(Tracker, DampingChoicesSettleToTheSameShape) {
   Rig model_damped(TrackerConfig::Damping::kModel), mode_damped(TrackerConfig::Damping::kSlowestMode);
-  const FrameSummary a = model_damped.tracker.process_frame(model_damped.frame(1.0, 0.0005), 0);
-  const FrameSummary b = mode_damped.tracker.process_frame(mode_damped.frame(1.0, 0.0005), 0);
-  ASSERT_EQ(a.outcome, FrameOutcome::kTracked);
-  ASSERT_EQ(b.outcome, FrameOutcome::kTracked);
-  EXPECT_TRUE(a.settled);
-  EXPECT_TRUE(b.settled);
+  const auto [a, b] = track_both_settled(model_damped, mode_damped);
   const auto ea = surface_error_m(model_damped), eb = surface_error_m(mode_damped);
   std::printf("damping model: %.2f 1/s, %d steps, error mean %.3f max %.3f mm; slowest mode: %.2f 1/s, %d steps, "
               "error mean %.3f max %.3f mm\n",
@@ -149,12 +155,7 @@ TEST(Tracker, DampingChoicesSettleToTheSameShape) {
 TEST(Tracker, DampingForTheDrivenKeypointsContractsFasterToTheSameShape) {
   const auto qs = fem::Relaxation::kQuasiStatic;
   Rig support_only(TrackerConfig::Damping::kModel, qs, 0.0), with_keypoints(TrackerConfig::Damping::kModel, qs, 0.25);
-  const FrameSummary a = support_only.tracker.process_frame(support_only.frame(1.0, 0.0005), 0);
-  const FrameSummary b = with_keypoints.tracker.process_frame(with_keypoints.frame(1.0, 0.0005), 0);
-  ASSERT_EQ(a.outcome, FrameOutcome::kTracked);
-  ASSERT_EQ(b.outcome, FrameOutcome::kTracked);
-  EXPECT_TRUE(a.settled);
-  EXPECT_TRUE(b.settled);
+  const auto [a, b] = track_both_settled(support_only, with_keypoints);
   const double wa = support_only.tracker.stepper().slowest_mode_rad_s();
   const double wb = with_keypoints.tracker.stepper().slowest_mode_rad_s();
   const auto ea = surface_error_m(support_only), eb = surface_error_m(with_keypoints);
