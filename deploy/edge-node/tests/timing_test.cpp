@@ -255,10 +255,9 @@ TEST(Timing, LiveReplayKeepsTheFrameDeadline) {
             r.frames_processed);
 }
 
-TEST(Timing, FaultsDegradeAndRecover) {
-  std::string dir;
-  if (!recording_present(dir)) GTEST_SKIP() << "no simulated recording at TT_RECORDING='" << dir << "' (sim_recordings fixture)";
-  RunOptions o = options(dir, "faults");
+// One faulted run; true when it was judged whole (the host inside the envelope, or the last attempt).
+bool run_faults(const std::string& dir, int attempt, bool last) {
+  RunOptions o = options(dir, "faults" + std::to_string(attempt));
   o.loop = true;
   o.duration_s = 8.0;
   // A budget too short for the frames where contact is made or broken and the deep ones (they need
@@ -279,9 +278,22 @@ TEST(Timing, FaultsDegradeAndRecover) {
     faults = s.get();
     return s;
   };
+  rt::HostProbe probe;
+  probe.start();
   const RunReport r = run_node(o);
+  const rt::HostProbeReport host = probe.stop();
   print_summary(r, stdout);
-  ASSERT_NE(faults, nullptr);
+  host.print(stdout);
+  const double speed_ns = fem_speed_ns(cache_dir() / "models" / (r.model_id + ".ttm"));
+  const double demand = fem_demand(r, speed_ns);
+  const bool host_fit = (!host.fifo || host.disturbed_fraction() <= kHostQuiet) && demand <= kFemDemandMax;
+  std::printf("faults run %d: %llu of %llu frames processed; host probe %.2f %% disturbed, FEM speed %.1f ns per "
+              "element-step (demand %.2f): %s\n",
+              attempt, static_cast<unsigned long long>(r.frames_processed), static_cast<unsigned long long>(r.frames_in),
+              100 * host.disturbed_fraction(), speed_ns, demand,
+              host_fit ? "throughput judged" : "the host was outside the envelope, throughput not judged");
+  EXPECT_NE(faults, nullptr);
+  if (faults == nullptr) return true;
   EXPECT_EQ(faults->corrupt(), 10u);
   EXPECT_EQ(r.source_dropped, 10u);
   EXPECT_GE(faults->stalled(), 55u);           // ~60 frames due in 2 s never delivered
@@ -292,19 +304,23 @@ TEST(Timing, FaultsDegradeAndRecover) {
   // DEGRADED depends on the FEM settling on the pressed frames, not on these faults, so the run
   // asserts the exit from SAFE (the static-scene fault test in node_test asserts RUNNING).
   EXPECT_GE(r.safe_exits, 1u);
-  EXPECT_GE(r.frames_late + r.frames_dropped + r.frames_superseded, faults->late() / 2);
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_GT(r.frames_processed, 100u);         // and it kept working after the faults
+  if (host_fit) {
+    EXPECT_GE(r.frames_late + r.frames_dropped + r.frames_superseded, faults->late() / 2);
+    EXPECT_GT(r.frames_processed, 100u);       // and it kept working after the faults
+  }
 
   // A force is never published from a frame the FEM had not settled on (the faults of this run
   // give such frames), with or without a label model.
   const Timeline t = read_timeline(o.out_dir / "timeline.csv");
   const std::size_t settled = t.column("settled"), force_valid = t.column("force_valid");
-  ASSERT_LT(settled, t.header.size());
-  ASSERT_LT(force_valid, t.header.size());
+  EXPECT_LT(settled, t.header.size());
+  EXPECT_LT(force_valid, t.header.size());
+  if (settled >= t.header.size() || force_valid >= t.header.size()) return true;
   std::size_t unsettled = 0, untrusted_force = 0;
   for (const auto& row : t.rows) {
-    ASSERT_EQ(row.size(), t.header.size());
+    EXPECT_EQ(row.size(), t.header.size());
+    if (row.size() != t.header.size()) return true;
     if (row[settled] == "0") {
       ++unsettled;
       if (row[force_valid] == "1") ++untrusted_force;
@@ -313,6 +329,22 @@ TEST(Timing, FaultsDegradeAndRecover) {
   EXPECT_EQ(t.rows.size(), r.frames_processed);  // one line per labelled frame
   EXPECT_GT(unsettled, 0u);
   EXPECT_EQ(untrusted_force, 0u);
+  if (!host_fit && last) {
+    std::printf("the host was outside the envelope in all %d runs: the fault handling was asserted, the throughput "
+                "was not\n", kAttempts);
+  }
+  return host_fit || last;
+}
+
+TEST(Timing, FaultsDegradeAndRecover) {
+  std::string dir;
+  if (!recording_present(dir)) GTEST_SKIP() << "no simulated recording at TT_RECORDING='" << dir << "' (sim_recordings fixture)";
+  // The fault handling is asserted on every run; how many frames the node got through is judged
+  // only on a run the host left inside the envelope of the live tests (a run outside it is
+  // repeated, up to kAttempts), since a stalled or slowed host drops frames the node cannot help.
+  for (int attempt = 1; attempt <= kAttempts; ++attempt) {
+    if (run_faults(dir, attempt, attempt == kAttempts)) return;
+  }
 }
 
 TEST(Timing, FastReplaysAreBitIdenticalAlsoAcrossFemThreads) {
