@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -24,6 +23,7 @@
 #include "tissuetrack/recording/layout.hpp"
 #include "tissuetrack/recording/truth.hpp"
 #include "tissuetrack/replay/stereo_replay_source.hpp"
+#include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/sim/sim_source.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
 #include "tissuetrack/stereo/local_contrast.hpp"
@@ -34,11 +34,7 @@
 namespace tt::app {
 namespace {
 
-double thread_cpu_s() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
-}
+double thread_cpu_s() { return 1e-9 * static_cast<double>(rt::thread_cpu_ns()); }
 namespace fs = std::filesystem;
 
 struct StereoTrackArgs {

@@ -11,6 +11,12 @@ std::int64_t MonotonicClock::now_ns() const noexcept {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+std::int64_t thread_cpu_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 void MonotonicClock::sleep_until_ns(std::int64_t t_ns) noexcept {
   if (t_ns <= 0) return;
   timespec ts{};

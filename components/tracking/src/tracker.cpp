@@ -32,13 +32,13 @@ std::vector<std::int32_t> mode_held_nodes(const fem::Model& model, const std::ve
   for (const Eigen::Vector3d& p : model.mesh.nodes_m) c_model += p;
   c_support /= static_cast<double>(support.size());
   c_model /= static_cast<double>(model.mesh.nodes_m.size());
-  const Eigen::Vector3d up = c_model - c_support;
-  if (!(up.norm() > 0.0)) return held;
+  if (!((c_model - c_support).norm() > 0.0)) return held;
+  const Eigen::Vector3d up = (c_model - c_support).normalized();
   std::vector<char> is_held(model.mesh.nodes_m.size(), 0);
   for (const std::int32_t n : support) is_held[static_cast<std::size_t>(n)] = 1;
   std::size_t facing = 0;
   for (const fem::Keypoint& k : model.keypoints) {
-    if (k.normal.dot(up.normalized()) <= 0.3 || is_held[static_cast<std::size_t>(k.node)]) continue;
+    if (k.normal.dot(up) <= 0.3 || is_held[static_cast<std::size_t>(k.node)]) continue;
     // Every 1 / share-th of them, in keypoint order.
     const bool take = std::floor(static_cast<double>(facing + 1) * share) > std::floor(static_cast<double>(facing) * share);
     ++facing;

@@ -1,7 +1,6 @@
 // Pose accuracy and time per 640x480 frame for each corner refinement method (prints figures).
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <random>
 #include <vector>
@@ -10,16 +9,13 @@
 #include <opencv2/core/utility.hpp>
 
 #include "tissuetrack/pose/pose_estimator.hpp"
+#include "tissuetrack/rt/clock.hpp"
 
 using namespace tt::pose;
 
 namespace {
 // CPU time of this thread: on a shared machine wall time also counts other processes.
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
+double thread_cpu_ms() { return 1e-6 * static_cast<double>(tt::rt::thread_cpu_ns()); }
 }  // namespace
 
 int main() {

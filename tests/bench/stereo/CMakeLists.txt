@@ -3,4 +3,4 @@
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core calib3d)
 tt_add_bench(stereo_bench
   SOURCES stereo_bench.cpp ${TT_SOURCE_DIR}/components/stereo/tests/synthetic.cpp
-  LIBS tissuetrack::stereo tissuetrack::replay tissuetrack::sources opencv_calib3d)
+  LIBS tissuetrack::stereo tissuetrack::replay tissuetrack::sources tissuetrack::rt opencv_calib3d)

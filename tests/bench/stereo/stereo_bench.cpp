@@ -13,11 +13,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <vector>
 
 #include "../../../components/stereo/tests/synthetic.hpp"
 #include "tissuetrack/replay/stereo_replay_source.hpp"
+#include "tissuetrack/rt/clock.hpp"
 #include "tissuetrack/sources/stereo_depth_source.hpp"
 #include "tissuetrack/stereo/deformation_recovery.hpp"
 #include "tissuetrack/stereo/rectifier.hpp"
@@ -28,11 +28,7 @@ namespace ts = tt::stereo::testing;
 
 namespace {
 
-double thread_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
-}
+double thread_cpu_ms() { return 1e-6 * static_cast<double>(tt::rt::thread_cpu_ns()); }
 double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }

@@ -45,4 +45,9 @@ class ManualClock final : public Clock {
   std::atomic<std::int64_t> now_;
 };
 
+// CPU time the calling thread has used (CLOCK_THREAD_CPUTIME_ID), ns: what a measurement on a
+// loaded or shared machine should compare, since wall time also counts other processes and the
+// hypervisor's stalls. Real-time safe.
+[[nodiscard]] std::int64_t thread_cpu_ns() noexcept;
+
 }  // namespace tt::rt
