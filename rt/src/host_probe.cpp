@@ -95,8 +95,15 @@ void HostProbe::start() {
   const auto capacity = static_cast<std::size_t>(impl_->options.max_duration_ns / impl_->options.period_ns) + 1;
   impl_->stop.store(false);
   impl_->sleepers.resize(cpus.size());
-  // The sleepers' phase against the tasks under test is arbitrary; their work takes a few us.
-  const std::int64_t epoch = MonotonicClock{}.now_ns() + impl_->options.period_ns / 2;
+  // Their work takes a few us; the first wake-up is at least one period away, time enough to start.
+  const std::int64_t period = impl_->options.period_ns;
+  const std::int64_t now = MonotonicClock{}.now_ns();
+  std::int64_t epoch = now + period / 2;
+  if (impl_->options.phase_epoch_ns != 0) {  // the release just before `epoch`, on the requested phase
+    const std::int64_t offset = epoch - impl_->options.phase_epoch_ns;
+    const std::int64_t k = offset >= 0 ? offset / period : -((-offset + period - 1) / period);
+    epoch = impl_->options.phase_epoch_ns + k * period;
+  }
   for (std::size_t i = 0; i < cpus.size(); ++i) {
     auto& s = impl_->sleepers[i];
     s.cpu = cpus[i];
@@ -134,6 +141,7 @@ HostProbeReport HostProbe::stop() {
     all_work.insert(all_work.end(), work.begin(), work.end());
   }
   impl_->sleepers.clear();
+  r.lateness_p50_ns = percentile(all_lateness, 0.50);
   r.lateness_p99_ns = percentile(all_lateness, 0.99);
   r.lateness_max_ns = all_lateness.empty() ? 0 : *std::max_element(all_lateness.begin(), all_lateness.end());
   r.work_p05_ns = percentile(all_work, 0.05);
@@ -143,11 +151,12 @@ HostProbeReport HostProbe::stop() {
 
 void HostProbeReport::print(std::FILE* out) const {
   std::fprintf(out,
-               "HOST %s: %d CPU(s), %llu periods: %llu stalled, %llu slow (%.2f %% disturbed); wake-up p99 %.1f us, "
-               "max %.1f us; fixed work p05 %.1f us, p50 %.1f us\n",
+               "HOST %s: %d CPU(s), %llu periods: %llu stalled, %llu slow (%.2f %% disturbed); wake-up p50 %.1f us, "
+               "p99 %.1f us, max %.1f us; fixed work p05 %.1f us, p50 %.1f us\n",
                fifo ? "probe (SCHED_FIFO)" : "probe WITHOUT SCHED_FIFO (not the host's figures alone)", cpus,
                static_cast<unsigned long long>(periods), static_cast<unsigned long long>(stalled),
-               static_cast<unsigned long long>(slow), 100.0 * disturbed_fraction(), lateness_p99_ns * 1e-3,
+               static_cast<unsigned long long>(slow), 100.0 * disturbed_fraction(), lateness_p50_ns * 1e-3,
+               lateness_p99_ns * 1e-3,
                lateness_max_ns * 1e-3, work_p05_ns * 1e-3, work_p50_ns * 1e-3);
 }
 

@@ -58,6 +58,26 @@ TEST(HostProbe, RecordsWhenEachStallHappened) {
   EXPECT_FALSE(r.stalled_within(t_after + 1, t_after + 10'000'000));
 }
 
+TEST(HostProbe, WakesOnTheRequestedPhase) {
+  HostProbeOptions o;
+  o.period_ns = 1'000'000;
+  o.stall_ns = 0;  // every period is recorded as a stall, with the time it was due
+  o.max_duration_ns = 2'000'000'000;
+  o.phase_epoch_ns = monotonic_ns() + 12'345'678;  // in the future, off the millisecond
+  HostProbe probe(o);
+  const std::int64_t t_before = monotonic_ns();
+  probe.start();
+  MonotonicClock clock;
+  clock.sleep_until_ns(monotonic_ns() + 50'000'000);
+  const HostProbeReport r = probe.stop();
+  ASSERT_GT(r.stalls.size(), 20u * static_cast<std::uint64_t>(r.cpus));
+  for (const auto& st : r.stalls) {
+    const std::int64_t offset = st.from_ns - o.phase_epoch_ns;
+    EXPECT_EQ(((offset % o.period_ns) + o.period_ns) % o.period_ns, 0) << "due at " << st.from_ns;
+    EXPECT_GT(st.from_ns, t_before);  // the first wake-up is still ahead when the probe starts
+  }
+}
+
 TEST(HostProbe, StopsWhenItsReservedStorageIsFull) {
   HostProbeOptions o;
   o.period_ns = 1'000'000;

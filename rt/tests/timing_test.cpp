@@ -5,15 +5,18 @@
 // skipped periods <= 2 % of the 2000 periods. A real-time node is expected to do far better (tens of
 // us); the figures are printed either way.
 // The CI VM also stalls whole CPUs for milliseconds at a time, even at SCHED_FIFO and with the
-// machine idle (no steal time is reported); on some runs it takes 5 % of all periods that way. So a
-// host probe (one bare top-priority sleeper per CPU, rt/host_probe.hpp) runs alongside and counts the
-// periods the host itself took away. The best of up to three runs must lose no more periods than the
+// machine idle (no steal time is reported); on some runs it takes 5 % of all periods that way, and
+// some hosts fire timers only on a coarse tick, so a wake-up's lateness depends on its phase. So a
+// host probe (one bare top-priority sleeper per CPU, rt/host_probe.hpp), woken at the same releases,
+// runs alongside and counts the periods the host itself took away. The best of up to three runs must lose no more periods than the
 // host took away in it plus 2 %; the absolute band is asserted on the best of up to three runs, unless the host disturbed
 // every one of them, which the test then says.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
-#include <thread>
+#include <mutex>
 
 #include "tissuetrack/rt/host_probe.hpp"
 #include "tissuetrack/rt/scheduler.hpp"
@@ -36,22 +39,39 @@ PeriodRun run_control_group(std::int64_t period_ns, std::uint64_t ticks) {
   MonotonicClock clock;
   Scheduler s(t, clock);
   volatile std::uint64_t work = 0;
-  auto task = [&work](const TickContext& c) noexcept {
+  // The task says once when it has handled the last release (run or skipped past it), so the run
+  // stops after every release was dealt with, however long the host stalled the thread.
+  std::mutex m;
+  std::condition_variable handled_all;
+  bool done = false;  // guarded by m
+  bool told = false;  // the task's own
+  auto task = [&](const TickContext& c) noexcept {
     for (int i = 0; i < 200; ++i) work = work + c.tick;  // a few us of real work
+    if (c.tick + 1 >= ticks && !told) {
+      told = true;
+      { std::lock_guard<std::mutex> lock(m); done = true; }
+      handled_all.notify_all();
+    }
   };
   s.bind("control", std::ref(task));
   ThreadOptions opt;
   opt.apply_affinity = false;  // priority is tried; refused priority is reported, not fatal
+  const SetupReport rep = s.start_threads(opt);  // tick 0 is released start_delay_ns from now
   HostProbeOptions probe_options;
   probe_options.period_ns = period_ns;
-  probe_options.stall_ns = period_ns;  // as late as a miss of the control task
+  probe_options.stall_ns = period_ns;        // as late as a miss of the control task
+  probe_options.phase_epoch_ns = s.epoch_ns();  // woken at the control task's releases
   HostProbe probe(probe_options);
   probe.start();
-  const SetupReport rep = s.start_threads(opt);
   rep.print(stdout);
-  // Stop once tick `ticks` has been released (waiting on the clock, not on a guessed sleep).
-  clock.sleep_until_ns(s.epoch_ns() + static_cast<std::int64_t>(ticks) * period_ns);
+  bool finished = false;
+  {
+    std::unique_lock<std::mutex> lock(m);
+    finished = handled_all.wait_for(lock, std::chrono::seconds(30) + std::chrono::nanoseconds(static_cast<std::int64_t>(ticks) * period_ns),
+                                    [&] { return done; });
+  }
   s.stop();
+  EXPECT_TRUE(finished) << "the control task never reached release " << ticks - 1;
   PeriodRun r;
   r.host = probe.stop();
   r.task = s.task_stats("control");
@@ -81,7 +101,7 @@ TEST(Timing, OneKilohertzGroupForTwoSecondsStaysInTheToleranceBand) {
   bool host_quiet_once = false;
   for (int attempt = 1; attempt <= 3; ++attempt) {
     const PeriodRun r = run_control_group(kPeriodNs, kTicks);
-    EXPECT_GE(r.task.runs + r.task.skipped, kTicks - 2) << "every release is either run or skipped";
+    EXPECT_GE(r.task.runs + r.task.skipped, kTicks) << "every release is either run or skipped";
     const bool quiet = r.host.fifo && r.host.disturbed_fraction() <= kHostQuiet;
     host_quiet_once = host_quiet_once || quiet || !r.host.fifo;
     if (attempt == 1 || r.lost < best.lost) best = r;

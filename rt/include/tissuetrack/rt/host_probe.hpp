@@ -20,6 +20,10 @@ struct HostProbeOptions {
   std::int64_t stall_ns = 2'000'000;   // a wake-up later than this is a stall of the CPU
   double slow_factor = 1.8;            // work slower than this times its 5th percentile is a slow period
   std::int64_t max_duration_ns = 120'000'000'000;  // storage is reserved for this long at start()
+  // The sleepers wake at phase_epoch_ns + k * period_ns (CLOCK_MONOTONIC) when this is non-zero, so
+  // they share the releases of the run under test: on a host whose timers fire on a coarse tick,
+  // how late a wake-up is depends on its phase against that tick. 0: an arbitrary phase.
+  std::int64_t phase_epoch_ns = 0;
 };
 
 // One stall: a sleeper due at from_ns (CLOCK_MONOTONIC, as rt::MonotonicClock) woke at to_ns.
@@ -34,6 +38,7 @@ struct HostProbeReport {
   std::uint64_t periods = 0;           // periods due, over all CPUs
   std::uint64_t stalled = 0;           // woke later than stall_ns, or never woke for the period
   std::uint64_t slow = 0;              // the fixed work ran slower than slow_factor x its 5th percentile
+  std::int64_t lateness_p50_ns = 0;
   std::int64_t lateness_p99_ns = 0;
   std::int64_t lateness_max_ns = 0;
   std::int64_t work_p05_ns = 0;
