@@ -17,7 +17,7 @@ node:
     worker_cpu: 0           # the second stepper thread on the vision core ...
     worker_priority: 85     # ... above capture (80) and vision (70): it steps in lockstep with fem_step, and the FEM idles once settled
     steps_per_tick: 32      # TLED steps per fem_step run (300 Hz) at most, settle rule every tracking.steps_per_check (2 threads: about 2.4 ms)
-    max_relax_ticks: 8      # ticks; a frame is labelled at the latest this long after its targets (256 steps: the deepest frames of a red press need up to 144, decision 0204)
+    max_relax_ticks: 8      # ticks; a frame is labelled at the latest this long after its targets (256 steps: the deepest frames of a red press need up to 96-160, decision 0204)
   health:
     camera_lost_s: 0.5      # s without a frame: camera lost, SAFE (label UNKNOWN)
     camera_lost_stop_s: 0   # s without a frame before the node stops with a failure (0: never)

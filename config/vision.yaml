@@ -35,7 +35,7 @@ correspondence:
 
 tracking:
   support_set: fixed            # model node set held at rest (the supporting plane)
-  min_steps_per_frame: 48       # FEM steps per frame at least ...
+  min_steps_per_frame: 16       # FEM steps per frame at least ...
   max_steps_per_frame: 4000     # ... and at most (a frame that hits this is reported unsettled)
   steps_per_check: 16           # steps between settle checks (the stepper's error bound is taken over 16-step blocks)
   relaxation: quasi_static      # quasi_static (fictitious masses: equilibrium in the fewest steps, decision 0204) | dynamic (physical masses)
@@ -50,6 +50,7 @@ tracking:
   settle_max_speed_m_per_s: 0.001  # m/s; dynamic: and the free nodes this still: sqrt(2 KE / mass)
   settle_rest_displacement_m: 1.0e-4  # m; no node displaced more than this: near rest, the residual (a ratio of vanishing forces) is not asked
   ramp_steps: 40                # new targets blend in over this many steps (quasi-static: 20 carry a 4 mm press from rest without inversion)
+  ramp_full_jump_m: 0.004       # m; a set whose largest node jump is smaller ramps in proportionally faster (targets move at most 0.1 mm a step; 0: always ramp_steps; decision 0204)
   mode_keypoint_share: 0.25     # quasi-static: share of the keypoints facing away from the support held, with it, when the damping's slowest mode is estimated (0: the support alone; decision 0204)
   damping: slowest_mode         # model (stepper's size/wave-speed estimate) | slowest_mode (critical damping of the lowest mode on the support)
   fem_threads: 2                # stepper threads including the caller

@@ -98,6 +98,7 @@ struct SetState {
   std::vector<SetEntry> entries;  // capacity reserved in configure
   std::size_t count = 0;
   std::int64_t ramp_step = 0;     // steps since the targets were set
+  std::int64_t ramp_len = 0;      // steps this set's ramp takes (0: none)
   Eigen::Vector3d reaction = Eigen::Vector3d::Zero();
 };
 
@@ -151,6 +152,18 @@ struct Stepper::Impl {
   std::vector<float> alpha;            // ramp fraction of each set for the step being taken, at set + 1
   detail::NodeArrays nodes{};
   int ramp_steps = 0;
+  double ramp_full_jump_m = 0.0;
+  // Steps a ramp over a largest node jump of `jump_m` takes (StepperConfig::ramp_full_jump_m).
+  [[nodiscard]] std::int64_t ramp_len_for(double jump_m) const noexcept {
+    if (ramp_steps <= 0) return 0;
+    if (!(ramp_full_jump_m > 0.0) || !(jump_m < ramp_full_jump_m)) return ramp_steps;
+    const auto len = static_cast<std::int64_t>(std::ceil(static_cast<double>(ramp_steps) * jump_m / ramp_full_jump_m));
+    return std::clamp<std::int64_t>(len, 1, ramp_steps);
+  }
+  // Blend fraction for the step after `done` steps of a ramp of `len` steps.
+  [[nodiscard]] static float ramp_alpha(std::int64_t done, std::int64_t len) noexcept {
+    return len <= 0 ? 1.0f : static_cast<float>(std::min<std::int64_t>(done + 1, len)) / static_cast<float>(len);
+  }
 
   // ---- damping ----
   DampingKind damping = DampingKind::kMassProportional;
@@ -314,6 +327,22 @@ struct Stepper::Impl {
     st.count = 0;
   }
 
+  // The longest way a node of the set has to go from where it is to its target, m.
+  [[nodiscard]] double largest_jump_m(const SetState& st) const noexcept {
+    float largest2 = 0.0f;
+    for (std::size_t i = 0; i < st.count; ++i) {
+      const std::int32_t n = st.entries[i].node;
+      float d2 = 0.0f;
+      for (int a = 0; a < 3; ++a) {
+        if (!(st.entries[i].axes & (1u << a))) continue;
+        const float d = to[a][n] - from[a][n];
+        d2 += d * d;
+      }
+      largest2 = std::max(largest2, d2);
+    }
+    return std::sqrt(static_cast<double>(largest2));
+  }
+
   void invalidate(InvalidReason reason, std::int32_t element) noexcept {
     stats.valid = false;
     stats.reason = reason;
@@ -349,12 +378,10 @@ struct Stepper::Impl {
     bool ramping = false, ramping_next = false;
     for (std::size_t i = 0; i < sets.size(); ++i) {
       auto& s = sets[i];
-      ramping = ramping || (s.count > 0 && s.ramp_step + 1 < ramp_steps);
-      ramping_next = ramping_next || (s.count > 0 && s.ramp_step + 2 < ramp_steps);
+      ramping = ramping || (s.count > 0 && s.ramp_step + 1 < s.ramp_len);
+      ramping_next = ramping_next || (s.count > 0 && s.ramp_step + 2 < s.ramp_len);
       ++s.ramp_step;
-      alpha[i + 1] = ramp_steps <= 0 ? 1.0f
-                                     : static_cast<float>(std::min<std::int64_t>(s.ramp_step + 1, ramp_steps)) /
-                                           static_cast<float>(ramp_steps);
+      alpha[i + 1] = ramp_alpha(s.ramp_step, s.ramp_len);
     }
     work_in += work;
     stats.strain_energy_j = energy;
@@ -532,6 +559,9 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     throw ModelError("stepper: threads must be 1..8, got " + std::to_string(config.threads));
   }
   if (config.ramp_steps < 0) throw ModelError("stepper: ramp_steps must be >= 0");
+  if (!(config.ramp_full_jump_m >= 0.0) || !std::isfinite(config.ramp_full_jump_m)) {
+    throw ModelError("stepper: ramp_full_jump_m must be a finite length >= 0 m");
+  }
   if (config.sets.size() > 1000) throw ModelError("stepper: at most 1000 constraint sets");
   const double dt = config.time_step_s > 0.0 ? config.time_step_s : model.time_step_s;
   if (!(dt > 0.0) || !std::isfinite(dt)) {
@@ -706,6 +736,8 @@ void Stepper::configure(const Model& model, const StepperConfig& config) {
     s.sets[i].entries.resize(std::min(config.sets[i].capacity, n_nodes));
   }
   s.ramp_steps = config.ramp_steps;
+  s.ramp_full_jump_m = config.ramp_full_jump_m;
+  for (auto& st : s.sets) st.ramp_len = s.ramp_steps;
   s.damping = config.damping.kind;
   double alpha = config.damping.mass_coefficient_per_s;
   if (alpha == 0.0) {
@@ -813,7 +845,8 @@ TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) 
     st.entries[st.count++] = SetEntry{t.node, axes};
   }
   st.ramp_step = 0;
-  s.alpha[set + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  st.ramp_len = s.ramp_len_for(s.largest_jump_m(st));
+  s.alpha[set + 1] = Impl::ramp_alpha(0, st.ramp_len);
   s.restart_block();  // the bound so far was for the old targets
   return TargetStatus::kOk;
 }
@@ -846,7 +879,8 @@ TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
     st.entries[st.count++] = SetEntry{n, m};
   }
   st.ramp_step = 0;
-  s.alpha[set + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+  st.ramp_len = s.ramp_len_for(s.largest_jump_m(st));
+  s.alpha[set + 1] = Impl::ramp_alpha(0, st.ramp_len);
   s.restart_block();
   return TargetStatus::kOk;
 }
@@ -908,7 +942,8 @@ void Stepper::reset() noexcept {
   }
   for (std::size_t i = 0; i < s.sets.size(); ++i) {
     s.sets[i].ramp_step = 0;
-    s.alpha[i + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+    s.sets[i].ramp_len = s.ramp_steps;
+    s.alpha[i + 1] = Impl::ramp_alpha(0, s.ramp_steps);
     s.sets[i].reaction.setZero();
   }
   for (auto& d : s.det_f) std::fill(d.begin(), d.end(), 1.0f);
@@ -971,7 +1006,8 @@ bool Stepper::restore_state(const SavedState& in) noexcept {
   }
   for (std::size_t i = 0; i < s.sets.size(); ++i) {
     s.sets[i].ramp_step = 0;
-    s.alpha[i + 1] = s.ramp_steps <= 0 ? 1.0f : 1.0f / static_cast<float>(s.ramp_steps);
+    s.sets[i].ramp_len = s.ramp_steps;
+    s.alpha[i + 1] = Impl::ramp_alpha(0, s.ramp_steps);
   }
   for (auto& d : s.det_f) std::copy(in.det_f.begin(), in.det_f.end(), d.begin());
   std::copy(in.von_mises.begin(), in.von_mises.end(), s.von_mises.begin());

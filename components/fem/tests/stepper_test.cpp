@@ -197,6 +197,39 @@ TEST(Stepper, RampBlendsTargetsInLinearly) {
   EXPECT_FLOAT_EQ(s.displacements_m()[n].z(), -0.002f);
 }
 
+// With ramp_full_jump_m a set's ramp is as long as its largest jump needs at ramp_full_jump_m /
+// ramp_steps per step: a small update of the targets blends in within a few steps, a large one
+// over the whole ramp, and a set at rest at once.
+TEST(Stepper, RampLengthFollowsTheLargestJump) {
+  const Indent ind;
+  auto cfg = ind.config(1);
+  cfg.ramp_steps = 10;
+  cfg.ramp_full_jump_m = 0.002;  // 0.2 mm per step at most
+  Stepper s;
+  s.configure(ind.model, cfg);
+  ind.apply(s, 0.0006f);  // 0.6 mm: three steps
+  const auto n = ind.top.front();
+  for (int k = 1; k <= 5; ++k) {
+    ASSERT_TRUE(s.step());
+    EXPECT_NEAR(s.displacements_m()[n].z(), -0.0006f * static_cast<float>(std::min(k, 3)) / 3.0f, 1e-8f) << "step " << k;
+    EXPECT_EQ(s.stats().ramping, k < 3) << "step " << k;
+  }
+  ind.apply(s, 0.0050f);  // 4.4 mm further: more than the full jump, so the whole ramp
+  for (int k = 1; k <= 10; ++k) {
+    ASSERT_TRUE(s.step());
+    EXPECT_NEAR(s.displacements_m()[n].z(), -0.0006f - 0.0044f * static_cast<float>(k) / 10.0f, 1e-8f) << "step " << k;
+    EXPECT_EQ(s.stats().ramping, k < 10) << "step " << k;
+  }
+  ASSERT_TRUE(s.step());
+  EXPECT_FALSE(s.stats().ramping);  // the support, set again at rest, never ramped longer
+
+  cfg.ramp_full_jump_m = -0.001;
+  Stepper bad;
+  EXPECT_THROW(bad.configure(ind.model, cfg), ModelError);
+  cfg.ramp_full_jump_m = std::nan("");
+  EXPECT_THROW(bad.configure(ind.model, cfg), ModelError);
+}
+
 TEST(Stepper, MasksPrescribeOnlyTheirAxesAndZeroIsPrescribed) {
   const Indent ind;
   Stepper s;

@@ -63,6 +63,7 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
   c.settle_rest_displacement_m = s.positive("settle_rest_displacement_m", c.settle_rest_displacement_m, "m");
   c.stepper.threads = static_cast<int>(s.integer_in_range("fem_threads", c.stepper.threads, 1, 8, "threads"));
   c.stepper.ramp_steps = static_cast<int>(s.integer_in_range("ramp_steps", c.stepper.ramp_steps, 0, 100000, "steps"));
+  c.stepper.ramp_full_jump_m = s.in_range("ramp_full_jump_m", c.stepper.ramp_full_jump_m, 0.0, 1.0, "m");
   c.stepper.relaxation = s.choice("relaxation", "quasi_static", {"quasi_static", "dynamic"}) == "dynamic"
                              ? fem::Relaxation::kDynamic
                              : fem::Relaxation::kQuasiStatic;

@@ -96,6 +96,11 @@ struct StepperConfig {
   Damping damping;                 // used when relaxation == dynamic (kind also for quasi_static)
   // New targets are blended in linearly from the current state over this many steps (0: at once).
   int ramp_steps = 50;
+  // > 0: a set whose largest node jump is d ramps in over ceil(ramp_steps * d / ramp_full_jump_m)
+  // steps (at least 1, at most ramp_steps), so every target moves at most ramp_full_jump_m /
+  // ramp_steps per step: a frame's small update needs no long ramp. 0: always ramp_steps. Ramps
+  // after reset() and restore_state() take ramp_steps.
+  double ramp_full_jump_m = 0.0;
   std::vector<ConstraintSetSpec> sets;
   // 0 uses model.time_step_s. Tests force other values (e.g. twice the critical step).
   double time_step_s = 0.0;
