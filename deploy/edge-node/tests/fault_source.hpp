@@ -20,10 +20,15 @@ struct FaultPlan {
   bool fail_start = false;               // start() throws, as a camera refusing to stream does
 };
 
+// What the source did; shared, because the node destroys its source before run_node() returns.
+struct FaultCounts {
+  std::uint64_t corrupt = 0, late = 0, stalled = 0;
+};
+
 class FaultSource final : public frame::FrameSource {
  public:
   FaultSource(std::unique_ptr<frame::FrameSource> inner, const rt::Clock& clock, FaultPlan plan)
-      : inner_(std::move(inner)), clock_(clock), plan_(plan) {}
+      : inner_(std::move(inner)), clock_(clock), plan_(plan), counts_(std::make_shared<FaultCounts>()) {}
   void open() override { inner_->open(); }
   [[nodiscard]] frame::CameraIntrinsics intrinsics() const override { return inner_->intrinsics(); }
   void start() override {
@@ -33,7 +38,7 @@ class FaultSource final : public frame::FrameSource {
   void stop() noexcept override { inner_->stop(); }
   [[nodiscard]] frame::SourceHealth health() const noexcept override {
     frame::SourceHealth h = inner_->health();
-    h.dropped += corrupt_;
+    h.dropped += counts_->corrupt;
     return h;
   }
   [[nodiscard]] std::string describe() const override { return "faults:" + inner_->describe(); }
@@ -51,16 +56,16 @@ class FaultSource final : public frame::FrameSource {
     if (plan_.stall_ns > 0 && i >= plan_.stall_after) {
       if (stall_end_ns_ == 0) stall_end_ns_ = f.capture_time_ns + plan_.stall_ns;
       if (f.capture_time_ns < stall_end_ns_) {
-        ++stalled_;
+        ++counts_->stalled;
         return frame::ReadStatus::kNotReady;  // the camera delivers nothing
       }
     }
     if (i >= plan_.corrupt_first && i < plan_.corrupt_first + plan_.corrupt_count) {
-      ++corrupt_;
+      ++counts_->corrupt;
       return frame::ReadStatus::kDropped;
     }
     if (plan_.late_every > 0 && i % plan_.late_every == plan_.late_every - 1) {
-      ++late_;
+      ++counts_->late;
       holding_ = true;
       release_ns_ = f.capture_time_ns + plan_.late_by_ns;
       if (now < release_ns_) return frame::ReadStatus::kNotReady;
@@ -69,9 +74,8 @@ class FaultSource final : public frame::FrameSource {
     return frame::ReadStatus::kFrame;
   }
 
-  [[nodiscard]] std::uint64_t corrupt() const noexcept { return corrupt_; }
-  [[nodiscard]] std::uint64_t late() const noexcept { return late_; }
-  [[nodiscard]] std::uint64_t stalled() const noexcept { return stalled_; }
+  // Valid after the source is gone.
+  [[nodiscard]] std::shared_ptr<const FaultCounts> counts() const noexcept { return counts_; }
 
  private:
   std::unique_ptr<frame::FrameSource> inner_;
@@ -81,7 +85,7 @@ class FaultSource final : public frame::FrameSource {
   bool holding_ = false;
   std::int64_t release_ns_ = 0;
   std::int64_t stall_end_ns_ = 0;
-  std::uint64_t corrupt_ = 0, late_ = 0, stalled_ = 0;
+  std::shared_ptr<FaultCounts> counts_;
 };
 
 }  // namespace tt::edge_node::testing

@@ -124,7 +124,7 @@ TEST(EdgeNode, TwoFastRunsAndOneOrTwoFemThreadsGiveTheSameDigest) {
 
 TEST(EdgeNode, FaultsDegradeAndRecoverWithTheirCounts) {
   RunOptions o = options({});
-  testing::FaultSource* faults = nullptr;
+  std::shared_ptr<const testing::FaultCounts> faults;
   testing::FaultPlan plan;
   plan.late_every = 9;              // frames 8, 17, 26, ... arrive 20 ms late
   plan.late_by_ns = 20'000'000;
@@ -137,14 +137,14 @@ TEST(EdgeNode, FaultsDegradeAndRecoverWithTheirCounts) {
   o.duration_s = 3.0;
   o.make_source = [&](const rt::Clock& clock, bool fast, bool loop) -> std::unique_ptr<frame::FrameSource> {
     auto s = std::make_unique<testing::FaultSource>(make_replay_source(dir, clock, fast, loop), clock, plan);
-    faults = s.get();
+    faults = s->counts();
     return s;
   };
   const RunReport r = run_node(o);
   ASSERT_NE(faults, nullptr);
-  EXPECT_EQ(faults->corrupt(), 4u);
+  EXPECT_EQ(faults->corrupt, 4u);
   EXPECT_EQ(r.source_dropped, 4u);
-  EXPECT_GE(faults->stalled(), 29u);
+  EXPECT_GE(faults->stalled, 29u);
   EXPECT_EQ(r.camera_lost_events, 1u);        // one stall, one camera-lost event
   EXPECT_GE(r.safe_entries, 1u);              // SAFE while the camera was gone
   EXPECT_GE(r.safe_unknown_published, 10u);   // UNKNOWN kept being published in SAFE
@@ -153,7 +153,7 @@ TEST(EdgeNode, FaultsDegradeAndRecoverWithTheirCounts) {
   // A held-back frame either misses its deadline or is replaced by the next one (dropped, never
   // queued); nothing else is late or dropped.
   EXPECT_GT(r.frames_late + r.frames_dropped, 0u);
-  EXPECT_LE(r.frames_late + r.frames_dropped, faults->late());
+  EXPECT_LE(r.frames_late + r.frames_dropped, faults->late);
   EXPECT_GT(r.deadline_miss_fraction, 0.0);
   EXPECT_EQ(r.frames_in, r.frames_processed + r.frames_dropped + r.frames_superseded);
   EXPECT_EQ(r.exit_code, 0);

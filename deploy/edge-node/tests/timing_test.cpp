@@ -260,10 +260,10 @@ bool run_faults(const std::string& dir, int attempt, bool last) {
   RunOptions o = options(dir, "faults" + std::to_string(attempt));
   o.loop = true;
   o.duration_s = 8.0;
-  // A budget too short for the frames where contact is made or broken and the deep ones (they need
-  // up to 128 steps, 4 ticks), so that the run has frames the FEM did not settle on (with the
-  // shipped budget it settles on all of them).
-  o.config.fem.max_relax_ticks = 2;
+  // A budget too short for the frames where contact is made or broken and the deep ones (a tenth of
+  // the kidney's frames need 48-96 steps, 2-3 ticks), so that the run has frames the FEM did not
+  // settle on (with the shipped budget it settles on all of them).
+  o.config.fem.max_relax_ticks = 1;
   testing::FaultPlan plan;
   plan.late_every = 15;            // every 15th frame 25 ms late
   plan.late_by_ns = 25'000'000;
@@ -271,11 +271,11 @@ bool run_faults(const std::string& dir, int attempt, bool last) {
   plan.corrupt_count = 10;
   plan.stall_after = 90;           // the camera stops for 2 s at frame 90
   plan.stall_ns = 2'000'000'000;
-  testing::FaultSource* faults = nullptr;
+  std::shared_ptr<const testing::FaultCounts> faults;
   o.make_source = [&](const rt::Clock& clock, bool fast, bool loop) -> std::unique_ptr<frame::FrameSource> {
     (void)fast;
     auto s = std::make_unique<testing::FaultSource>(make_replay_source(dir, clock, false, loop, true), clock, plan);
-    faults = s.get();
+    faults = s->counts();
     return s;
   };
   rt::HostProbe probe;
@@ -294,9 +294,9 @@ bool run_faults(const std::string& dir, int attempt, bool last) {
               host_fit ? "throughput judged" : "the host was outside the envelope, throughput not judged");
   EXPECT_NE(faults, nullptr);
   if (faults == nullptr) return true;
-  EXPECT_EQ(faults->corrupt(), 10u);
+  EXPECT_EQ(faults->corrupt, 10u);
   EXPECT_EQ(r.source_dropped, 10u);
-  EXPECT_GE(faults->stalled(), 55u);           // ~60 frames due in 2 s never delivered
+  EXPECT_GE(faults->stalled, 55u);           // ~60 frames due in 2 s never delivered
   EXPECT_EQ(r.camera_lost_events, 1u);
   EXPECT_GE(r.safe_entries, 1u);
   EXPECT_GE(r.safe_unknown_published, 30u);    // UNKNOWN at the frame rate for ~1.5 s of SAFE
@@ -306,7 +306,7 @@ bool run_faults(const std::string& dir, int attempt, bool last) {
   EXPECT_GE(r.safe_exits, 1u);
   EXPECT_EQ(r.exit_code, 0);
   if (host_fit) {
-    EXPECT_GE(r.frames_late + r.frames_dropped + r.frames_superseded, faults->late() / 2);
+    EXPECT_GE(r.frames_late + r.frames_dropped + r.frames_superseded, faults->late / 2);
     EXPECT_GT(r.frames_processed, 100u);       // and it kept working after the faults
   }
 
