@@ -59,7 +59,9 @@ PeriodRun run_control_group(std::int64_t period_ns, std::uint64_t ticks) {
   const SetupReport rep = s.start_threads(opt);  // tick 0 is released start_delay_ns from now
   HostProbeOptions probe_options;
   probe_options.period_ns = period_ns;
-  probe_options.stall_ns = period_ns;        // as late as a miss of the control task
+  // A wake-up this late leaves the control task (a few us of work, tens of us to dispatch after
+  // the probe's own sleeper on that CPU) no time to finish within its period.
+  probe_options.stall_ns = period_ns - 100'000;
   probe_options.phase_epoch_ns = s.epoch_ns();  // woken at the control task's releases
   HostProbe probe(probe_options);
   probe.start();
