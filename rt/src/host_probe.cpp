@@ -101,8 +101,8 @@ void HostProbe::start() {
   std::int64_t epoch = now + period / 2;
   if (impl_->options.phase_epoch_ns != 0) {  // the release just before `epoch`, on the requested phase
     const std::int64_t offset = epoch - impl_->options.phase_epoch_ns;
-    const std::int64_t k = offset >= 0 ? offset / period : -((-offset + period - 1) / period);
-    epoch = impl_->options.phase_epoch_ns + k * period;
+    const std::int64_t periods_before = offset / period - (offset % period < 0 ? 1 : 0);  // floor
+    epoch = impl_->options.phase_epoch_ns + periods_before * period;
   }
   for (std::size_t i = 0; i < cpus.size(); ++i) {
     auto& s = impl_->sleepers[i];
@@ -156,8 +156,7 @@ void HostProbeReport::print(std::FILE* out) const {
                fifo ? "probe (SCHED_FIFO)" : "probe WITHOUT SCHED_FIFO (not the host's figures alone)", cpus,
                static_cast<unsigned long long>(periods), static_cast<unsigned long long>(stalled),
                static_cast<unsigned long long>(slow), 100.0 * disturbed_fraction(), lateness_p50_ns * 1e-3,
-               lateness_p99_ns * 1e-3,
-               lateness_max_ns * 1e-3, work_p05_ns * 1e-3, work_p50_ns * 1e-3);
+               lateness_p99_ns * 1e-3, lateness_max_ns * 1e-3, work_p05_ns * 1e-3, work_p50_ns * 1e-3);
 }
 
 }  // namespace tt::rt

@@ -8,6 +8,24 @@ namespace {
 
 std::int64_t monotonic_ns() { return MonotonicClock{}.now_ns(); }
 
+// A 1 kHz probe whose every period counts as a stall (each wake-up is a little late), so its
+// report holds the time each period was due.
+HostProbeOptions every_period_a_stall() {
+  HostProbeOptions o;
+  o.period_ns = 1'000'000;
+  o.stall_ns = 0;
+  o.max_duration_ns = 2'000'000'000;
+  return o;
+}
+
+// Starts a probe, lets it run for `for_ns` of CLOCK_MONOTONIC and stops it.
+HostProbeReport run_probe(const HostProbeOptions& o, std::int64_t for_ns) {
+  HostProbe probe(o);
+  probe.start();
+  MonotonicClock{}.sleep_until_ns(monotonic_ns() + for_ns);
+  return probe.stop();
+}
+
 TEST(HostProbe, AccountsForEveryPeriodOnEveryCpu) {
   HostProbeOptions o;
   o.period_ns = 1'000'000;
@@ -35,16 +53,8 @@ TEST(HostProbe, AccountsForEveryPeriodOnEveryCpu) {
 }
 
 TEST(HostProbe, RecordsWhenEachStallHappened) {
-  HostProbeOptions o;
-  o.period_ns = 1'000'000;
-  o.stall_ns = 0;  // every wake-up is a little late: every period is a stall, with its times
-  o.max_duration_ns = 2'000'000'000;
-  HostProbe probe(o);
   const std::int64_t t_before = monotonic_ns();
-  probe.start();
-  MonotonicClock clock;
-  clock.sleep_until_ns(monotonic_ns() + 100'000'000);
-  const HostProbeReport r = probe.stop();
+  const HostProbeReport r = run_probe(every_period_a_stall(), 100'000'000);
   const std::int64_t t_after = monotonic_ns();
   ASSERT_GT(r.stalls.size(), 50u * static_cast<std::uint64_t>(r.cpus));
   EXPECT_LE(r.stalls.size(), r.stalled);
@@ -59,17 +69,10 @@ TEST(HostProbe, RecordsWhenEachStallHappened) {
 }
 
 TEST(HostProbe, WakesOnTheRequestedPhase) {
-  HostProbeOptions o;
-  o.period_ns = 1'000'000;
-  o.stall_ns = 0;  // every period is recorded as a stall, with the time it was due
-  o.max_duration_ns = 2'000'000'000;
+  HostProbeOptions o = every_period_a_stall();
   o.phase_epoch_ns = monotonic_ns() + 12'345'678;  // in the future, off the millisecond
-  HostProbe probe(o);
   const std::int64_t t_before = monotonic_ns();
-  probe.start();
-  MonotonicClock clock;
-  clock.sleep_until_ns(monotonic_ns() + 50'000'000);
-  const HostProbeReport r = probe.stop();
+  const HostProbeReport r = run_probe(o, 50'000'000);
   ASSERT_GT(r.stalls.size(), 20u * static_cast<std::uint64_t>(r.cpus));
   for (const auto& st : r.stalls) {
     const std::int64_t offset = st.from_ns - o.phase_epoch_ns;
@@ -82,11 +85,7 @@ TEST(HostProbe, StopsWhenItsReservedStorageIsFull) {
   HostProbeOptions o;
   o.period_ns = 1'000'000;
   o.max_duration_ns = 20'000'000;  // 21 periods of storage per CPU
-  HostProbe probe(o);
-  probe.start();
-  MonotonicClock clock;
-  clock.sleep_until_ns(monotonic_ns() + 200'000'000);
-  const HostProbeReport r = probe.stop();
+  const HostProbeReport r = run_probe(o, 200'000'000);
   // Recording ends with the storage: periods after that are neither recorded nor blamed on the host.
   EXPECT_LE(r.periods - r.stalled, 21u * static_cast<std::uint64_t>(r.cpus));
 }

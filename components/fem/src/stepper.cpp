@@ -164,6 +164,12 @@ struct Stepper::Impl {
   [[nodiscard]] static float ramp_alpha(std::int64_t done, std::int64_t len) noexcept {
     return len <= 0 ? 1.0f : static_cast<float>(std::min<std::int64_t>(done + 1, len)) / static_cast<float>(len);
   }
+  // Set `set`'s targets blending in from the current state over `len` steps.
+  void start_ramp(std::size_t set, std::int64_t len) noexcept {
+    sets[set].ramp_step = 0;
+    sets[set].ramp_len = len;
+    alpha[set + 1] = ramp_alpha(0, len);
+  }
 
   // ---- damping ----
   DampingKind damping = DampingKind::kMassProportional;
@@ -844,9 +850,7 @@ TargetStatus Stepper::set_targets(int set, std::span<const NodeTarget> targets) 
     }
     st.entries[st.count++] = SetEntry{t.node, axes};
   }
-  st.ramp_step = 0;
-  st.ramp_len = s.ramp_len_for(s.largest_jump_m(st));
-  s.alpha[set + 1] = Impl::ramp_alpha(0, st.ramp_len);
+  s.start_ramp(static_cast<std::size_t>(set), s.ramp_len_for(s.largest_jump_m(st)));
   s.restart_block();  // the bound so far was for the old targets
   return TargetStatus::kOk;
 }
@@ -878,9 +882,7 @@ TargetStatus Stepper::fix_at_rest(int set, std::span<const std::int32_t> nodes,
     }
     st.entries[st.count++] = SetEntry{n, m};
   }
-  st.ramp_step = 0;
-  st.ramp_len = s.ramp_len_for(s.largest_jump_m(st));
-  s.alpha[set + 1] = Impl::ramp_alpha(0, st.ramp_len);
+  s.start_ramp(static_cast<std::size_t>(set), s.ramp_len_for(s.largest_jump_m(st)));
   s.restart_block();
   return TargetStatus::kOk;
 }
@@ -941,9 +943,7 @@ void Stepper::reset() noexcept {
     std::fill(s.last_move[a].begin(), s.last_move[a].end(), 0.0f);
   }
   for (std::size_t i = 0; i < s.sets.size(); ++i) {
-    s.sets[i].ramp_step = 0;
-    s.sets[i].ramp_len = s.ramp_steps;
-    s.alpha[i + 1] = Impl::ramp_alpha(0, s.ramp_steps);
+    s.start_ramp(i, s.ramp_steps);
     s.sets[i].reaction.setZero();
   }
   for (auto& d : s.det_f) std::fill(d.begin(), d.end(), 1.0f);
@@ -1005,9 +1005,7 @@ bool Stepper::restore_state(const SavedState& in) noexcept {
     s.u4[4 * static_cast<std::size_t>(n) + 3] = 0.0f;
   }
   for (std::size_t i = 0; i < s.sets.size(); ++i) {
-    s.sets[i].ramp_step = 0;
-    s.sets[i].ramp_len = s.ramp_steps;
-    s.alpha[i + 1] = Impl::ramp_alpha(0, s.ramp_steps);
+    s.start_ramp(i, s.ramp_steps);
   }
   for (auto& d : s.det_f) std::copy(in.det_f.begin(), in.det_f.end(), d.begin());
   std::copy(in.von_mises.begin(), in.von_mises.end(), s.von_mises.begin());
