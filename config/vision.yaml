@@ -30,6 +30,7 @@ correspondence:
   hidden_tool_targets: true     # hidden keypoints: deformed target from the lowest surface in the tall box (the tool wall at the tissue), when below the small box
   tool_kinematics: true         # frames with the robot's kinematic tool pose: surface nodes under the tool follow its face (decision 0459)
   tool_contact_margin_m: 0      # m, a rest position must lie this deep inside the tool to be driven by it
+  rim_deformed_targets: false   # false: no deformed visual target on a node sharing an element with a tool-driven one (the steep wall at the tool's rim; the FEM carries it; decision 0461)
   tool_mask_margin_m: 0         # m, depth points within this of the instrument at its kinematic pose are its wall, not tissue (0: off; decision 0460)
   search: grid                  # grid (preallocated, no allocation per frame) | octree (PCL; decision 0457)
 

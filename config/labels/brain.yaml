@@ -3,67 +3,63 @@ format: tissuetrack-label-model
 version: 1
 tissue: brain
 features: [force_n]
-components: 9
+components: 8
 thresholds:
   minimal_risk_n: 0.029999999999999999
   potential_risk_n: 0.10000000000000001
   risk_n: 0.20000000000000001
 standardisation:
-  mean: [0.079408288077449971]
-  scale: [0.12248161171518372]
+  mean: [0.084741339766922469]
+  scale: [0.12386426370040744]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.82550815222056773
+  gain: 0.83123007234993151
   offset_n: 0
 training:
-  frames: 566
+  frames: 583
   level_frames:
     risk_free: 323
-    minimal_risk: 113
-    potential_risk: 79
-    risk: 51
+    minimal_risk: 115
+    potential_risk: 86
+    risk: 59
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 292
-  mean_log_likelihood: 0.004170528834976055
+  iterations: 87
+  mean_log_likelihood: -0.06252236564979681
   peak_true_force_n: 0.42214970227115622
-  training_labelling_error: 0.10264900662251655
-  training_force_rms_n: 0.0095621788416689196
+  training_labelling_error: 0.062913907284768214
+  training_force_rms_n: 0.0086370615825512014
 mixture:
-  - weight: 0.23015087813166119
+  - weight: 0.22194020062520245
     level: risk_free
-    mean: [-0.64482268860616343]
-    covariance: [1.4000889615920091e-05]
-  - weight: 0.008921734312510551
+    mean: [-0.67968938373054444]
+    covariance: [1.355709219223578e-05]
+  - weight: 0.061134059741775798
     level: risk_free
-    mean: [-0.31589128118533355]
-    covariance: [0.0004295217493857732]
-  - weight: 0.094660449049796508
+    mean: [-0.42141850769531775]
+    covariance: [0.0037325125547102334]
+  - weight: 0.052285251221978926
     level: risk_free
-    mean: [-0.51668254481399511]
-    covariance: [0.0023030135272033765]
-  - weight: 0.20693066654984585
+    mean: [-0.5575464852426536]
+    covariance: [0.00070504175865947281]
+  - weight: 0.21867136319663466
     level: risk_free
-    mean: [-0.59849581193164558]
-    covariance: [0.00048308210786465907]
-  - weight: 0.03000765004805872
-    level: risk_free
-    mean: [-0.38501309110405363]
-    covariance: [0.00059532683057053485]
-  - weight: 0.106841308218576
+    mean: [-0.6321751531437062]
+    covariance: [0.00054468843387393514]
+  - weight: 0.11760675462978651
     level: minimal_risk
-    mean: [-0.22357947851220994]
-    covariance: [0.0093903927076968256]
-  - weight: 0.092805334890964652
+    mean: [-0.22759347400071409]
+    covariance: [0.0094137935171645301]
+  - weight: 0.079648819984278654
     level: minimal_risk
-    mean: [0.05515369970173712]
-    covariance: [0.027524904180003296]
-  - weight: 0.13957597173144876
+    mean: [0.092400437110181005]
+    covariance: [0.016297519741212008]
+  - weight: 0.14751286449399656
     level: potential_risk
-    mean: [0.8289800689903043]
-    covariance: [0.087123804030628277]
-  - weight: 0.090106007067137811
+    mean: [0.76456109803053363]
+    covariance: [0.063217519009241302]
+  - weight: 0.10120068610634649
     level: risk
-    mean: [2.6479694162381033]
-    covariance: [0.55681246319721933]
+    mean: [2.4765427888036835]
+    covariance: [0.56480700461028088]

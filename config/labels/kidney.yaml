@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 0.14000000000000001
   risk_n: 0.28000000000000003
 standardisation:
-  mean: [0.10104454303589336]
-  scale: [0.12972196445211159]
+  mean: [0.10200022251557103]
+  scale: [0.13077068116204174]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.90836343264006236
+  gain: 0.90089537530145924
   offset_n: 0
 training:
   frames: 604
@@ -25,41 +25,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 196
-  mean_log_likelihood: 0.57192729339729598
+  iterations: 165
+  mean_log_likelihood: 0.53373133919665094
   peak_true_force_n: 0.44451399493941529
-  training_labelling_error: 0.034768211920529798
-  training_force_rms_n: 0.0098473088352552893
+  training_labelling_error: 0.033112582781456956
+  training_force_rms_n: 0.0091151482863198394
 mixture:
-  - weight: 0.035824611982648295
+  - weight: 0.051960224721643876
     level: risk_free
-    mean: [-0.76645001553239334]
-    covariance: [8.2114095766068964e-05]
-  - weight: 0.095952509039382183
+    mean: [-0.70268271205136645]
+    covariance: [0.001602784460169105]
+  - weight: 0.32082921628171046
     level: risk_free
-    mean: [-0.5139983626110155]
-    covariance: [0.007586403048319112]
-  - weight: 0.32676290713661571
+    mean: [-0.77981453420030122]
+    covariance: [1.2647153615424957e-06]
+  - weight: 0.096986637434637396
     level: risk_free
-    mean: [-0.77881651127613716]
-    covariance: [1.1878472181688326e-06]
-  - weight: 0.04477123011949953
+    mean: [-0.50951018007767668]
+    covariance: [0.0076557669438713088]
+  - weight: 0.033535179840153972
     level: risk_free
-    mean: [-0.6891090211022286]
-    covariance: [0.0014797012519940902]
-  - weight: 0.1760226142435595
+    mean: [-0.77187898524238008]
+    covariance: [1.9696635930755127e-05]
+  - weight: 0.1690303512439601
     level: minimal_risk
-    mean: [-0.18476510210826133]
-    covariance: [0.018505519234548941]
-  - weight: 0.057421094365712036
+    mean: [-0.19613603626044865]
+    covariance: [0.016655890951029022]
+  - weight: 0.064413357365311452
     level: minimal_risk
-    mean: [0.25286935250157822]
-    covariance: [0.021128550827167147]
+    mean: [0.24217843522045968]
+    covariance: [0.022199810828405109]
   - weight: 0.16390728476821192
     level: potential_risk
-    mean: [0.88244863782532268]
-    covariance: [0.08914228357666841]
+    mean: [0.87766181081767469]
+    covariance: [0.086198289906061348]
   - weight: 0.099337748344370855
     level: risk
-    mean: [2.3705072638568101]
-    covariance: [0.18864325921331154]
+    mean: [2.3726918895108584]
+    covariance: [0.19239075138244183]

@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 4
   risk_n: 9
 standardisation:
-  mean: [2.7643671687787452]
-  scale: [3.8078278293684549]
+  mean: [2.7639503741927491]
+  scale: [3.8078268306583194]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.93680094880819076
+  gain: 0.93563160616322316
   offset_n: 0
 training:
   frames: 604
@@ -25,41 +25,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 225
-  mean_log_likelihood: 0.81584864909998045
+  iterations: 39
+  mean_log_likelihood: 0.71869630721420652
   peak_true_force_n: 13.158858809697884
-  training_labelling_error: 0.043046357615894038
-  training_force_rms_n: 0.41851231555122531
+  training_labelling_error: 0.046357615894039736
+  training_force_rms_n: 0.47503154761372923
 mixture:
-  - weight: 0.36227839634339493
+  - weight: 0.35913677652358039
     level: risk_free
-    mean: [-0.72593471577015867]
-    covariance: [1.0370339875602932e-06]
-  - weight: 0.02663397624865119
+    mean: [-0.72569499715929364]
+    covariance: [1.289400019021859e-06]
+  - weight: 0.030431100958284215
     level: risk_free
-    mean: [-0.44707781196534663]
-    covariance: [0.0008784631829149357]
-  - weight: 0.042328048120176542
+    mean: [-0.45390982079549747]
+    covariance: [0.0012200974849299402]
+  - weight: 0.037720426579694787
     level: risk_free
-    mean: [-0.56658841408452187]
-    covariance: [0.00099208043125318854]
-  - weight: 0.050547658757976031
+    mean: [-0.56955045961077011]
+    covariance: [0.0006729799819079577]
+  - weight: 0.054499775408639317
     level: risk_free
-    mean: [-0.66770642624762366]
-    covariance: [0.00098339815609066808]
-  - weight: 0.12706293706168192
+    mean: [-0.67013881265653341]
+    covariance: [0.0011049979886835289]
+  - weight: 0.16191294574782444
     level: minimal_risk
-    mean: [-0.27937236762980594]
-    covariance: [0.018852650861274495]
-  - weight: 0.12955957949460944
+    mean: [-0.25347723113654963]
+    covariance: [0.021049643953379039]
+  - weight: 0.094709570808466925
     level: minimal_risk
-    mean: [0.00086728903697006615]
-    covariance: [0.034115670474563362]
+    mean: [0.058668886063843642]
+    covariance: [0.02608330605208577]
   - weight: 0.17880794701986755
     level: potential_risk
-    mean: [0.8301730375109998]
-    covariance: [0.12495173605406713]
+    mean: [0.83827341518131693]
+    covariance: [0.13693878072283314]
   - weight: 0.082781456953642391
     level: risk
-    mean: [2.652471728311498]
-    covariance: [0.27541284726319648]
+    mean: [2.6338945755187044]
+    covariance: [0.32293786813107844]

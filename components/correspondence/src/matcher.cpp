@@ -48,6 +48,7 @@ MatcherConfig parse_matcher_config(config::Section s) {
   c.hidden_tool_targets = s.boolean("hidden_tool_targets", c.hidden_tool_targets);
   c.rest_conflict_slope = s.in_range("rest_conflict_slope", c.rest_conflict_slope, 0.0, 100.0, "");
   c.tool_kinematics = s.boolean("tool_kinematics", c.tool_kinematics);
+  c.rim_deformed_targets = s.boolean("rim_deformed_targets", c.rim_deformed_targets);
   c.tool_contact_margin_m = s.in_range("tool_contact_margin_m", c.tool_contact_margin_m, 0.0, 0.01, "m");
   c.tool_mask_margin_m = s.in_range("tool_mask_margin_m", c.tool_mask_margin_m, 0.0, 0.01, "m");
   c.search = s.choice("search", "grid", {"grid", "octree"}) == "octree" ? SearchBackend::kOctree : SearchBackend::kGrid;

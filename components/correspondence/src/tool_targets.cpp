@@ -54,6 +54,13 @@ bool ToolTargets::model_from_tool(const std::array<double, 7>& pose, bool valid,
   return true;
 }
 
+bool ToolTargets::axis_in_model(const std::array<double, 7>& pose, bool valid, Eigen::Vector3f& up_m) const noexcept {
+  Eigen::Isometry3d T_model_tool;
+  if (!model_from_tool(pose, valid, T_model_tool)) return false;
+  up_m = T_model_tool.linear().col(2).cast<float>();
+  return true;
+}
+
 bool ToolTargets::project(const Eigen::Isometry3d& T_model_tool, const Eigen::Vector3d& p,
                           Eigen::Vector3f& target_m) const noexcept {
   const double rho = std::hypot(p.x(), p.y());

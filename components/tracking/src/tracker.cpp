@@ -100,6 +100,42 @@ bool settle_rule(const TrackerConfig& c, fem::Relaxation relaxation, double tota
   return st.valid && st.balanced(c.settle_residual, c.settle_rest_displacement_m) && speed <= c.settle_max_speed_m_per_s;
 }
 
+namespace {
+
+// Every node's neighbours (nodes sharing an element with it), CSR: node i's are
+// neighbours[begin[i] .. begin[i + 1]).
+void mesh_neighbours(const fem::Model& model, std::vector<std::int32_t>& begin, std::vector<std::int32_t>& neighbours) {
+  const std::size_t nn = model.mesh.nodes_m.size();
+  std::vector<std::int32_t> pairs;  // (node, neighbour), every ordered pair of each element
+  pairs.reserve(model.mesh.tets.size() * 24);
+  for (const auto& t : model.mesh.tets) {
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b < 4; ++b) {
+        if (a != b) {
+          pairs.push_back(t[a]);
+          pairs.push_back(t[b]);
+        }
+      }
+    }
+  }
+  std::vector<std::int64_t> keys(pairs.size() / 2);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    keys[i] = static_cast<std::int64_t>(pairs[2 * i]) * static_cast<std::int64_t>(nn) + pairs[2 * i + 1];
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  begin.assign(nn + 1, 0);
+  neighbours.resize(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const auto node = static_cast<std::size_t>(keys[i] / static_cast<std::int64_t>(nn));
+    neighbours[i] = static_cast<std::int32_t>(keys[i] % static_cast<std::int64_t>(nn));
+    ++begin[node + 1];
+  }
+  for (std::size_t i = 0; i < nn; ++i) begin[i + 1] += begin[i];
+}
+
+}  // namespace
+
 // ---- VisionFrontEnd ----
 
 void VisionFrontEnd::configure(const fem::Model& model, const pose::BoardSpec& board,
@@ -122,6 +158,13 @@ void VisionFrontEnd::configure(const fem::Model& model, const pose::BoardSpec& b
   rest_m_.resize(model.mesh.nodes_m.size());
   for (std::size_t i = 0; i < rest_m_.size(); ++i) rest_m_[i] = model.mesh.nodes_m[i].cast<float>();
   tool_depth_m_.assign(tool_.candidate_count(), 0.0f);
+  neighbour_begin_.clear();
+  neighbours_.clear();
+  tool_rim_.clear();
+  if (tool_.enabled() && !config.matcher.rim_deformed_targets) {
+    mesh_neighbours(model, neighbour_begin_, neighbours_);
+    tool_rim_.assign(model.mesh.nodes_m.size(), 0);
+  }
   rest_half_height_m_ = static_cast<float>(model.obb.test1_half_height_m);
   rest_conflict_slope_ = static_cast<float>(config.matcher.rest_conflict_slope);
   node_targets_.resize(std::max<std::size_t>(1, matcher_.keypoint_count() + tool_.candidate_count()));
@@ -159,6 +202,17 @@ void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s
     node_targets_[n++] = {t.node, t.position_m, fem::kAllAxes};
   }
   const std::size_t n_tool = n;
+  // The tool's rim: the nodes beside those it drives (rim_deformed_targets off).
+  const bool rim = !tool_rim_.empty();
+  const auto mark_rim = [&](std::uint8_t value) noexcept {
+    for (std::size_t j = 0; rim && j < n_tool; ++j) {
+      const auto node = static_cast<std::size_t>(node_targets_[j].node);
+      for (auto k = neighbour_begin_[node]; k < neighbour_begin_[node + 1]; ++k) {
+        tool_rim_[static_cast<std::size_t>(neighbours_[static_cast<std::size_t>(k)])] = value;
+      }
+    }
+  };
+  mark_rim(1);
   // Rest anchors contradicting a tool target nearby are dropped, by the matcher's rule (0458).
   auto contradicts_tool = [&](const correspondence::Target& t) noexcept {
     if (t.kind != correspondence::TargetKind::kRest || rest_conflict_slope_ <= 0.0f) return false;
@@ -180,10 +234,15 @@ void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s
         ++s.keypoints.rest_conflicting;
         continue;
       }
+      if (rim && t.kind == correspondence::TargetKind::kDeformed && tool_rim_[static_cast<std::size_t>(t.node)] != 0) {
+        ++s.keypoints.beside_tool;
+        continue;
+      }
       if (n < node_targets_.size()) node_targets_[n++] = {t.node, t.position_m, fem::kAllAxes};
     }
   }
   for (const auto& t : tool_targets_) tool_driven_[static_cast<std::size_t>(t.node)] = 0;
+  mark_rim(0);
   count_ = n;
   tool_count_ = n_tool;
   s.tool_targets = static_cast<std::uint32_t>(tool_count);
@@ -241,6 +300,7 @@ void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_b
   contact_rounds_left_ = 0;
   driven_.assign(merged_.size(), 0);
   driven_count_ = 0;
+  driven_tool_count_ = 0;
   steps_on_targets_ = 0;
   last_settled_ = stepper_.make_saved_state();
   saved_on_targets_ = false;
@@ -255,10 +315,36 @@ fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, st
   std::copy_n(targets.begin(), input_count_, input_.begin());
   tool_pose_valid_ = tool_pose != nullptr && contact_.enabled();
   if (tool_pose_valid_) tool_pose_ = *tool_pose;
+  released_ = tool_pose_valid_ ? release_tool_targets_below() : 0;
   contacts_.clear();
   contact_rounds_left_ = config_.contact_rounds;
   if (tool_pose_valid_) (void)find_contacts();  // the tissue already touching where the tool is now
   return load_targets();
+}
+
+std::size_t FemRelaxer::release_tool_targets_below() noexcept {
+  // Below the target by more than this: float noise of a settled state is far smaller.
+  constexpr float kBelowTolerance_m = 1e-4f;
+  Eigen::Vector3f up;
+  const auto pos = stepper_.positions_m();
+  if (input_tool_count_ == 0 || pos.empty() || !contact_.axis_in_model(tool_pose_, true, up)) return 0;
+  for (std::size_t i = 0; i < driven_tool_count_; ++i) node_mask_[static_cast<std::size_t>(driven_[i])] = 1;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < input_tool_count_; ++i) {
+    const fem::NodeTarget& t = input_[i];
+    const auto k = static_cast<std::size_t>(t.node);
+    if (k < pos.size() && node_mask_[k] == 0 && up.dot(pos[k] - t.position_m) < -kBelowTolerance_m) continue;
+    input_[kept++] = t;
+  }
+  for (std::size_t i = 0; i < driven_tool_count_; ++i) node_mask_[static_cast<std::size_t>(driven_[i])] = 0;
+  const std::size_t released = input_tool_count_ - kept;
+  if (released > 0) {
+    std::copy(input_.begin() + static_cast<std::ptrdiff_t>(input_tool_count_),
+              input_.begin() + static_cast<std::ptrdiff_t>(input_count_), input_.begin() + static_cast<std::ptrdiff_t>(kept));
+    input_count_ -= released;
+    input_tool_count_ = kept;
+  }
+  return released;
 }
 
 std::size_t FemRelaxer::find_contacts() noexcept {
@@ -296,10 +382,12 @@ fem::TargetStatus FemRelaxer::load_targets() noexcept {
     (void)stepper_.set_targets(tool_set_, {});
     tool_driven_ = false;
     driven_count_ = 0;
+    driven_tool_count_ = 0;
     return status;
   }
   tool_driven_ = tool_total > 0;
   driven_count_ = std::min(n, driven_.size());
+  driven_tool_count_ = std::min(tool_total, driven_count_);
   for (std::size_t i = 0; i < driven_count_; ++i) driven_[i] = merged_[i].node;
   steps_on_targets_ = 0;
   saved_on_targets_ = false;
@@ -435,6 +523,7 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   const fem::StepStats& st = m.fem.stepper().stats();
   s.fem_steps = steps;
   s.contact_targets = static_cast<std::uint32_t>(m.fem.contact_count());
+  s.released_tool_targets = static_cast<std::uint32_t>(m.fem.released_tool_targets());
   s.mass_scale = m.fem.stepper().mass_scale();
   s.residual = st.residual;
   s.max_displacement_m = st.max_displacement_m;

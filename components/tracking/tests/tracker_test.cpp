@@ -216,27 +216,30 @@ TEST(Tracker, ModelWithoutKeypointsIsHeldEveryFrame) {
 // The robot's kinematic tool pose drives the nodes under the tool, which the camera (here: a flat
 // slab seen at rest) cannot see, and replaces their visual rest anchors.
 struct ToolRig {
-  Scene scene;  // flat slab at rest: the camera sees no deformation at all
-  fem::Model model = slab_model(scene);
+  Scene scene;  // flat slab at rest unless a dimple is asked for: the camera sees no deformation
+  fem::Model model;
   Eigen::Isometry3d T_board_camera = correspondence::testing::camera_above(scene, 0.5, 0);
   frame::CameraIntrinsics intr;
   Tracker tracker;
-  explicit ToolRig(bool kinematics) {
+  explicit ToolRig(bool kinematics, double dimple_depth_m = 0.0, bool rim_deformed_targets = true)
+      : model((scene.dimple_depth_m = dimple_depth_m, scene.dimple_sigma_m = 0.015, slab_model(scene))) {
     pose::Trajectory traj;
     traj.add(1.0, T_board_camera);
     TrackerConfig c;
     c.pose.source = pose::PoseSource::kGroundTruth;
     c.stepper.threads = 1;
     c.matcher.tool_kinematics = kinematics;
+    c.matcher.rim_deformed_targets = rim_deformed_targets;
     c.tool = {0.025, 0.002, 0.03};  // covers the centre node and its four neighbours (10 mm grid)
     tracker.configure(model, pose::BoardSpec{}, intr, c, traj);
   }
-  // Tool tip `depth_m` below the top face at the slab's centre, axis up (board = model frame).
-  frame::RgbdFrame frame(double stamp, double depth_m, bool tool_valid) const {
+  // Tool tip `depth_m` below the top face at (x_m, 0) (the slab's centre by default), axis up
+  // (board = model frame).
+  frame::RgbdFrame frame(double stamp, double depth_m, bool tool_valid, double x_m = 0.0) const {
     frame::RgbdFrame f = correspondence::testing::render_depth(scene, intr, T_board_camera, 0.0, 1);
     f.stamp_s = stamp;
     f.tool_pose_valid = tool_valid;
-    f.tool_pose = {0.0, 0.0, scene.top_m - depth_m, 0, 0, 0, 1};
+    f.tool_pose = {x_m, 0.0, scene.top_m - depth_m, 0, 0, 0, 1};
     return f;
   }
   [[nodiscard]] double centre_z() const {
@@ -288,6 +291,125 @@ TEST(TrackerTool, ToolAboveTheTissueOrKinematicsOffDriveNothing) {
   EXPECT_NEAR(off.centre_z(), off.scene.top_m, 1e-4) << "kinematics off: the camera sees rest";
 }
 
+// With rim_deformed_targets off, a deformed visual target on a node that shares an element with a
+// tool-driven node gives way (the steep wall at the tool's rim); every other target stays.
+TEST(TrackerTool, DeformedTargetsOnTheToolsRimGiveWayWhenAsked) {
+  ToolRig keep(true, 0.005, true);
+  ToolRig drop(true, 0.005, false);
+  const FrameSummary kept = keep.tracker.process_frame(keep.frame(1.0, 0.005, true), 0);
+  const FrameSummary dropped = drop.tracker.process_frame(drop.frame(1.0, 0.005, true), 0);
+  ASSERT_EQ(kept.outcome, FrameOutcome::kTracked) << keep.tracker.describe_invalid();
+  ASSERT_EQ(dropped.outcome, FrameOutcome::kTracked) << drop.tracker.describe_invalid();
+  ASSERT_EQ(kept.tool_targets, 5u);
+  ASSERT_EQ(dropped.tool_targets, 5u);
+
+  // The rim, from the mesh: nodes sharing an element with a tool-driven node.
+  std::vector<char> tool_node(keep.model.mesh.nodes_m.size(), 0), rim(tool_node.size(), 0);
+  for (const auto& t : keep.tracker.last_tool_targets()) tool_node[static_cast<std::size_t>(t.node)] = 1;
+  for (const auto& tet : keep.model.mesh.tets) {
+    for (int a = 0; a < 4; ++a) {
+      if (!tool_node[static_cast<std::size_t>(tet[a])]) continue;
+      for (int b = 0; b < 4; ++b) rim[static_cast<std::size_t>(tet[b])] = 1;
+    }
+  }
+  std::uint32_t on_rim = 0;
+  for (const auto& t : keep.tracker.last_targets()) {
+    const auto n = static_cast<std::size_t>(t.node);
+    if (t.kind == correspondence::TargetKind::kDeformed && !tool_node[n] && rim[n]) ++on_rim;
+  }
+  ASSERT_GT(on_rim, 0u) << "the dimple beside the tool gives deformed targets on its rim";
+  EXPECT_EQ(kept.keypoints.beside_tool, 0u);
+  EXPECT_EQ(dropped.keypoints.beside_tool, on_rim);
+  EXPECT_EQ(dropped.targets + on_rim, kept.targets) << "only the rim's deformed targets go";
+  for (const auto n : drop.tracker.target_nodes()) {
+    const auto k = static_cast<std::size_t>(n);
+    if (tool_node[k] || !rim[k]) continue;
+    for (const auto& t : drop.tracker.last_targets()) {
+      if (t.node == n) {
+        EXPECT_NE(t.kind, correspondence::TargetKind::kDeformed) << "node " << n;
+      }
+    }
+  }
+  // Without a tool pose nothing drives the rim, and no target gives way.
+  const FrameSummary blind = drop.tracker.process_frame(drop.frame(1.0, 0.005, false), 1);
+  EXPECT_EQ(blind.tool_targets, 0u);
+  EXPECT_EQ(blind.keypoints.beside_tool, 0u);
+}
+
+// Contact is unilateral: a node the tool reaches for the first time but that its pressed neighbours
+// have already dragged below the tool's face is left free, not pulled up to the face; a node the
+// tool drove before follows the face, up as well as down. The two stages driven by hand, as the
+// node does, so the state between apply() and the first step can be looked at.
+TEST(FemRelaxer, NewlyCoveredNodesAlreadyBelowTheFaceAreLeftFree) {
+  const ToolRig rig(true);  // for its model, tool and frames; no camera pose at 7 and 8 s
+  TrackerConfig c;
+  c.pose.source = pose::PoseSource::kGroundTruth;
+  c.stepper.threads = 1;
+  c.matcher.tool_kinematics = true;
+  c.tool = {0.025, 0.002, 0.03};
+  pose::Trajectory traj;
+  traj.add(1.0, rig.T_board_camera);
+  VisionFrontEnd vision;
+  vision.configure(rig.model, pose::BoardSpec{}, rig.intr, c, traj);
+  FemRelaxer fem;
+  fem.configure(rig.model, Eigen::Isometry3d::Identity(), c, vision.max_targets());
+  const auto z_of = [&](std::int32_t node) {
+    return static_cast<double>(fem.stepper().positions_m()[static_cast<std::size_t>(node)].z());
+  };
+  const auto relax = [&] {
+    for (int i = 0; i < 400; ++i) {
+      if (!fem.step(16)) return false;
+      if (fem.check_settled()) return true;
+    }
+    return false;
+  };
+  const auto apply = [&](const frame::RgbdFrame& f) {
+    FrameSummary s;
+    (void)vision.estimate_pose(f);
+    vision.make_targets(f, s);
+    return fem.apply(vision.targets(), vision.tool_target_count(), &f.tool_pose);
+  };
+
+  ASSERT_EQ(apply(rig.frame(7.0, 0.004, true)), fem::TargetStatus::kOk);
+  EXPECT_EQ(fem.released_tool_targets(), 0u) << "from rest every covered node is in contact";
+  ASSERT_TRUE(relax()) << fem.stepper().describe_invalid();
+  std::vector<std::int32_t> before(fem.driven_nodes().begin(), fem.driven_nodes().end());
+
+  // The tool moves 10 mm along x and comes up to 1 mm. Which covered nodes are new and lie deeper
+  // than its face, from the settled state:
+  const frame::RgbdFrame moved = rig.frame(8.0, 0.001, true, 0.01);
+  const double face_z = rig.scene.top_m - 0.001;
+  std::vector<std::int32_t> below;
+  {
+    FrameSummary s;
+    (void)vision.estimate_pose(moved);
+    vision.make_targets(moved, s);
+    for (std::size_t i = 0; i < vision.tool_target_count(); ++i) {
+      const std::int32_t n = vision.targets()[i].node;
+      if (std::count(before.begin(), before.end(), n) == 0 && z_of(n) < face_z - 2e-4) below.push_back(n);
+    }
+  }
+  ASSERT_FALSE(below.empty()) << "the 4 mm press dragged some newly covered node below the 1 mm face";
+  std::vector<double> below_z;
+  for (const auto n : below) below_z.push_back(z_of(n));
+
+  ASSERT_EQ(apply(moved), fem::TargetStatus::kOk);
+  EXPECT_EQ(fem.released_tool_targets(), below.size());
+  const std::span<const std::int32_t> driven = fem.driven_nodes();
+  for (std::size_t i = 0; i < below.size(); ++i) {
+    EXPECT_EQ(std::count(driven.begin(), driven.end(), below[i]), 0) << "node " << below[i] << " is left free";
+  }
+  ASSERT_TRUE(relax()) << fem.stepper().describe_invalid();
+  // Free, they rise as the press eases, into the tool, and contact holds them on its face: never
+  // above it.
+  for (std::size_t i = 0; i < below.size(); ++i) {
+    EXPECT_GT(z_of(below[i]), below_z[i]) << "node " << below[i];
+    EXPECT_LE(z_of(below[i]), face_z + 1e-4) << "node " << below[i];
+  }
+  // The old centre and the new one were driven before: they follow the face up to 1 mm.
+  EXPECT_NEAR(z_of(correspondence::testing::slab_node(kNx / 2, kNy / 2, kNz)), face_z, 1e-4);
+  EXPECT_NEAR(z_of(correspondence::testing::slab_node(kNx / 2 + 1, kNy / 2, kNz)), face_z, 1e-4);
+}
 
 // After an invalid state the relaxer goes on from the last state it settled on (a deep press is not
 // ramped in again from rest), and falls back to rest when that state failed too.

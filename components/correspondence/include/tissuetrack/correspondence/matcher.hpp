@@ -98,6 +98,7 @@ struct KeypointCounts {
   std::uint32_t rest = 0;         // OBB test 1 hit (including rest_conflicting)
   std::uint32_t rest_conflicting = 0;  // rest hits dropped: a deformed target nearby is too deep
   std::uint32_t deformed = 0;     // OBB test 2 hit
+  std::uint32_t beside_tool = 0;  // deformed targets dropped on the tool's rim (rim_deformed_targets false)
   std::uint32_t unmatched = 0;    // visible, but neither box holds a point (a hole in the depth)
 };
 
@@ -156,6 +157,11 @@ struct MatcherConfig {
   // onto its face; they replace visual targets for the same nodes.
   bool tool_kinematics = false;
   double tool_contact_margin_m = 0.0;
+  // With tool targets: false drops the deformed visual targets of nodes that share an element with
+  // a node the tool drives (the rim beside the tool, where the surface is a steep wall and a height
+  // along the rest normal stands for another material point than the node's); the FEM carries
+  // them from the tool's targets (decision 0461). True keeps them (the seed's targets).
+  bool rim_deformed_targets = true;
   // Depth points on the instrument at its kinematic pose (a frame's tool pose): closer to its axis
   // than its radius plus this margin and above its tip face minus the margin are the instrument's
   // wall, not tissue, and are left out of the cloud, so the OBB tests cannot take the wall for a

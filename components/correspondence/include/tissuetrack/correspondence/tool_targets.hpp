@@ -55,6 +55,10 @@ class ToolTargets {
                                std::span<const Eigen::Vector3f> positions_m, std::span<const std::uint8_t> skip,
                                TargetList& out) noexcept;
 
+  // The tool's +z axis (up the shaft, away from the tissue) in the model frame for the pose
+  // `tx ty tz qx qy qz qw`; false for an invalid or non-finite pose or no instrument.
+  bool axis_in_model(const std::array<double, 7>& T_board_tool, bool valid, Eigen::Vector3f& up_m) const noexcept;
+
   [[nodiscard]] bool enabled() const noexcept { return radius_m_ > 0.0; }
   // Capacity a TargetList for process() needs.
   [[nodiscard]] std::size_t candidate_count() const noexcept { return nodes_.size(); }

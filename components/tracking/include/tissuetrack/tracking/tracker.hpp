@@ -95,6 +95,7 @@ struct FrameSummary {
   std::uint32_t tool_targets = 0;     // nodes driven by the kinematic tool pose (also in targets)
   std::uint32_t replaced_targets = 0; // visual targets dropped for nodes a tool target drives
   std::uint32_t contact_targets = 0;  // nodes the tool drove by contact with the deformed surface (FemRelaxer)
+  std::uint32_t released_tool_targets = 0;  // tool targets left free: the node already lay below the face (FemRelaxer)
   double mass_scale = 1.0;            // fictitious mass scale the FEM ended the frame with
   int fem_steps = 0;
   bool settled = false;
@@ -142,7 +143,9 @@ class VisionFrontEnd {
   // targets(); fills the vision fields of `summary` (statuses, counts, timings of the match). A rest
   // anchor that contradicts a tool target nearby (deeper than the small box's half height plus
   // correspondence.rest_conflict_slope x distance, decision 0458) is dropped, as the matcher drops
-  // those contradicting its own deformed targets: counted in keypoints.rest_conflicting.
+  // those contradicting its own deformed targets: counted in keypoints.rest_conflicting. With
+  // correspondence.rim_deformed_targets off, so is a deformed target on a node that shares an
+  // element with a tool-driven one (decision 0461): counted in keypoints.beside_tool.
   void make_targets(const frame::RgbdFrame& frame, FrameSummary& summary) noexcept;
 
   [[nodiscard]] std::span<const fem::NodeTarget> targets() const noexcept { return {node_targets_.data(), count_}; }
@@ -164,6 +167,9 @@ class VisionFrontEnd {
   std::vector<std::uint8_t> tool_driven_;  // per mesh node: a tool target drives it this frame
   std::vector<Eigen::Vector3f> rest_m_;    // per mesh node, model frame
   std::vector<float> tool_depth_m_;        // per tool target of the frame: how far it is pressed in
+  // Nodes sharing an element, CSR over mesh nodes (with tool targets and rim_deformed_targets off).
+  std::vector<std::int32_t> neighbour_begin_, neighbours_;
+  std::vector<std::uint8_t> tool_rim_;     // per mesh node: next to a tool-driven node this frame
   float rest_half_height_m_ = 0.0f;        // OBB test 1's small box: what a rest anchor asserts
   float rest_conflict_slope_ = 0.0f;
   std::vector<fem::NodeTarget> node_targets_;
@@ -213,12 +219,20 @@ class FemRelaxer {
   [[nodiscard]] std::span<const std::int32_t> driven_nodes() const noexcept { return {driven_.data(), driven_count_}; }
   // Tool-driven nodes of the current targets found by contact with the deformed surface.
   [[nodiscard]] std::size_t contact_count() const noexcept { return contacts_.size(); }
+  // Tool targets of this frame left free: their nodes, not driven by the tool on the previous
+  // targets, already lay deeper than the tool's face there (dragged down by pressed neighbours), so
+  // the tool does not touch them yet; driving them would pull them up against their neighbours
+  // (at a rim that inverts elements). Contact with the deformed surface takes them once it does.
+  [[nodiscard]] std::size_t released_tool_targets() const noexcept { return released_; }
 
  private:
   // The frame's targets with the contact nodes into the stepper's sets.
   fem::TargetStatus load_targets() noexcept;
   // Adds the surface nodes now inside the tool; how many.
   std::size_t find_contacts() noexcept;
+  // Drops the frame's tool targets of nodes the tool did not drive before that already lie deeper
+  // than their target (not in contact yet); how many.
+  std::size_t release_tool_targets_below() noexcept;
 
   TrackerConfig config_;
   fem::Stepper stepper_;
@@ -238,6 +252,8 @@ class FemRelaxer {
   double total_mass_kg_ = 0.0;
   std::vector<std::int32_t> driven_;
   std::size_t driven_count_ = 0;
+  std::size_t driven_tool_count_ = 0;  // the first of driven_ are the tool's
+  std::size_t released_ = 0;           // this frame's tool targets released (release_tool_targets_below)
   std::int64_t steps_on_targets_ = 0;
   fem::SavedState last_settled_;
   bool saved_on_targets_ = false;    // last_settled_ is of the current targets
