@@ -194,7 +194,8 @@ class FemRelaxer {
   // With the frame's tool pose (board frame, `tx ty tz qx qy qz qw`) and the tool configured, the
   // tool also drives every surface node of the current (deformed) state inside it, and later ones
   // that move into it before the frame settles (TrackerConfig::contact_rounds); a visual target for
-  // such a node is dropped.
+  // such a node is dropped. A tool target of a node the tool did not drive on the previous targets
+  // that already lies deeper than its target is left free (released_tool_targets()).
   fem::TargetStatus apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count = 0,
                           const std::array<double, 7>* tool_pose = nullptr) noexcept;
   // Steps n steps; false once invalid.
