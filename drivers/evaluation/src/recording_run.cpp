@@ -421,7 +421,8 @@ std::string format_track_report(const std::vector<TrackReport>& reports) {
                   t.p95, rt.median, 100.0 * r.false_deformed_rate(), r.false_deformed, r.still_targets);
     o << buf;
   }
-  o << "\nForce magnitude (reaction of the driven nodes) against the truth's tool force, tracked frames\n";
+  o << "\nForce magnitude (raw reaction of the driven nodes; the node shows it through the label model's "
+       "calibration, decision 0502) against the truth's tool force, tracked frames\n";
   for (const auto& r : reports) {
     if (!r.has_truth) continue;
     const ErrorSummary f = r.force_error_n.summary();
