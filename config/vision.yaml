@@ -46,6 +46,7 @@ tracking:
   max_mass_scale: 64            # ... at most this factor
   stiffening_interval_steps: 8  # ... updated every this many steps, in the node (24 a tick) as in `track` (decision 0307)
   contact_rounds: 4             # settled states re-checked for surface nodes moved into the tool, per frame (decision 0307)
+  sliding_contact_fallback: true  # after the FEM failed under the tool: the tool's nodes held along its axis only until the press ends (decision 0459, second amendment)
   settle_residual: 0.1          # out-of-balance force / driving force below which a frame is settled (quasi-static: a force error < 1%, decision 0204)
   settle_tolerance_m: 5.0e-4    # m; quasi-static: and the estimated distance to equilibrium this small (a bound 5-17x the true error: 0.03-0.1 mm; decision 0204, 0307)
   settle_max_speed_m_per_s: 0.001  # m/s; dynamic: and the free nodes this still: sqrt(2 KE / mass)

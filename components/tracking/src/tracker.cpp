@@ -69,6 +69,7 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
                              : fem::Relaxation::kQuasiStatic;
   c.stepper.quasi_static.mass_safety = s.in_range("mass_safety", c.stepper.quasi_static.mass_safety, 1.0, 10.0, "");
   c.contact_rounds = static_cast<int>(s.integer_in_range("contact_rounds", c.contact_rounds, 0, 100, "rounds"));
+  c.sliding_contact_fallback = s.boolean("sliding_contact_fallback", c.sliding_contact_fallback);
   c.stiffening_det_f = s.in_range("stiffening_det_f", c.stiffening_det_f, 0.01, 1.0, "");
   c.stiffening_exponent = s.in_range("stiffening_exponent", c.stiffening_exponent, 0.0, 8.0, "");
   c.max_mass_scale = s.in_range("max_mass_scale", c.max_mass_scale, 1.0, 10000.0, "");
@@ -309,13 +310,27 @@ void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_b
 
 fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count,
                                     const std::array<double, 7>* tool_pose) noexcept {
-  if (!stepper_.stats().valid) (void)restart();
+  if (!stepper_.stats().valid) {
+    // Failed while the tool drove it: sticking contact may be what the mesh cannot follow.
+    if (config_.sliding_contact_fallback && driven_tool_count_ > 0) sliding_ = true;
+    (void)restart();
+  }
   input_count_ = std::min(targets.size(), input_.size());
   input_tool_count_ = std::min(tool_count, input_count_);
   std::copy_n(targets.begin(), input_count_, input_.begin());
   tool_pose_valid_ = tool_pose != nullptr && contact_.enabled();
   if (tool_pose_valid_) tool_pose_ = *tool_pose;
   released_ = tool_pose_valid_ ? release_tool_targets_below() : 0;
+  if (input_tool_count_ == 0) sliding_ = false;  // the press is over
+  tool_axes_ = fem::kAllAxes;
+  Eigen::Vector3f up;
+  if (sliding_ && tool_pose_valid_ && contact_.axis_in_model(tool_pose_, true, up)) {
+    // The model axis the tool's axis lies along, within 5 degrees.
+    constexpr float kAlignedCos = 0.9962f;
+    for (int a = 0; a < 3; ++a) {
+      if (std::fabs(up[a]) >= kAlignedCos) tool_axes_ = static_cast<std::uint8_t>(1u << a);
+    }
+  }
   contacts_.clear();
   contact_rounds_left_ = config_.contact_rounds;
   if (tool_pose_valid_) (void)find_contacts();  // the tissue already touching where the tool is now
@@ -359,11 +374,12 @@ std::size_t FemRelaxer::find_contacts() noexcept {
 fem::TargetStatus FemRelaxer::load_targets() noexcept {
   std::size_t n = 0;
   for (std::size_t i = 0; i < input_tool_count_; ++i) {
-    merged_[n++] = input_[i];
+    merged_[n] = input_[i];
+    merged_[n++].axes = tool_axes_;
     node_mask_[static_cast<std::size_t>(input_[i].node)] = 1;
   }
   for (const auto& c : contacts_) {
-    merged_[n++] = {c.node, c.position_m, fem::kAllAxes};
+    merged_[n++] = {c.node, c.position_m, tool_axes_};
     node_mask_[static_cast<std::size_t>(c.node)] = 1;
   }
   const std::size_t tool_total = n;
@@ -447,6 +463,7 @@ bool FemRelaxer::restart() noexcept {
 
 void FemRelaxer::reset() noexcept {
   stepper_.reset();
+  sliding_ = false;
   last_settled_.present = false;
   saved_on_targets_ = false;
   resumed_unsettled_ = false;
@@ -524,6 +541,7 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   s.fem_steps = steps;
   s.contact_targets = static_cast<std::uint32_t>(m.fem.contact_count());
   s.released_tool_targets = static_cast<std::uint32_t>(m.fem.released_tool_targets());
+  s.sliding_contact = m.fem.sliding_contact();
   s.mass_scale = m.fem.stepper().mass_scale();
   s.residual = st.residual;
   s.max_displacement_m = st.max_displacement_m;

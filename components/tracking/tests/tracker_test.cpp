@@ -411,6 +411,89 @@ TEST(FemRelaxer, NewlyCoveredNodesAlreadyBelowTheFaceAreLeftFree) {
   EXPECT_NEAR(z_of(correspondence::testing::slab_node(kNx / 2 + 1, kNy / 2, kNz)), face_z, 1e-4);
 }
 
+// After the FEM fails while the tool drives it, the tool's nodes are held along its axis only
+// (sliding contact) until a frame has no tool targets; never with the fallback off, and not while
+// the tool's axis is off the model's axes.
+TEST(FemRelaxer, FailingUnderTheToolFallsBackToSlidingContactUntilThePressEnds) {
+  const ToolRig rig(true);  // for its model, tool and frames; no camera pose at 7 and 8 s
+  const auto make_config = [](bool fallback) {
+    TrackerConfig c;
+    c.pose.source = pose::PoseSource::kGroundTruth;
+    c.stepper.threads = 1;
+    c.matcher.tool_kinematics = true;
+    c.tool = {0.025, 0.002, 0.03};
+    c.sliding_contact_fallback = fallback;
+    return c;
+  };
+  pose::Trajectory traj;
+  traj.add(1.0, rig.T_board_camera);
+  const std::int32_t centre = correspondence::testing::slab_node(kNx / 2, kNy / 2, kNz);
+  const std::int32_t beside = correspondence::testing::slab_node(kNx / 2 + 1, kNy / 2, kNz);  // under the tool
+  const double rest_x = rig.model.mesh.nodes_m[static_cast<std::size_t>(beside)].x();
+
+  for (const bool fallback : {true, false}) {
+    SCOPED_TRACE(fallback ? "fallback on" : "fallback off");
+    const TrackerConfig c = make_config(fallback);
+    VisionFrontEnd vision;
+    vision.configure(rig.model, pose::BoardSpec{}, rig.intr, c, traj);
+    FemRelaxer fem;
+    fem.configure(rig.model, Eigen::Isometry3d::Identity(), c, vision.max_targets());
+    const auto apply = [&](const frame::RgbdFrame& f) {
+      FrameSummary s;
+      (void)vision.estimate_pose(f);
+      vision.make_targets(f, s);
+      return fem.apply(vision.targets(), vision.tool_target_count(), &f.tool_pose);
+    };
+    const auto relax = [&] {
+      for (int i = 0; i < 400; ++i) {
+        if (!fem.step(16)) return false;
+        if (fem.check_settled()) return true;
+      }
+      return false;
+    };
+    const auto pos = [&](std::int32_t n) { return fem.stepper().positions_m()[static_cast<std::size_t>(n)]; };
+
+    ASSERT_EQ(apply(rig.frame(7.0, 0.002, true)), fem::TargetStatus::kOk);
+    ASSERT_TRUE(relax()) << fem.stepper().describe_invalid();
+    EXPECT_FALSE(fem.sliding_contact());
+    EXPECT_NEAR(pos(beside).x(), rest_x, 1e-7) << "sticking: held where it touched the face";
+
+    // 25 mm down into the 30 mm slab: the FEM fails under the tool.
+    ASSERT_EQ(apply(rig.frame(7.0, 0.025, true)), fem::TargetStatus::kOk);
+    bool valid = true;
+    for (int i = 0; i < 400 && valid; ++i) valid = fem.step(16);
+    ASSERT_FALSE(valid) << "the press inverts the slab";
+
+    ASSERT_EQ(apply(rig.frame(8.0, 0.002, true)), fem::TargetStatus::kOk);
+    EXPECT_EQ(fem.sliding_contact(), fallback);
+    ASSERT_TRUE(relax()) << fem.stepper().describe_invalid();
+    EXPECT_NEAR(pos(centre).z(), rig.scene.top_m - 0.002, 1e-4) << "still pressed to the face along its axis";
+    if (fallback) {
+      EXPECT_GT(std::abs(pos(beside).x() - rest_x), 1e-6) << "sliding: free to move across the face";
+    } else {
+      EXPECT_NEAR(pos(beside).x(), rest_x, 1e-7);
+    }
+    if (fallback) {
+      // The tool tilted 20 degrees about x: no model axis to slide along, so contact sticks.
+      frame::RgbdFrame tilted = rig.frame(8.0, 0.002, true);
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+      tilted.tool_pose[3] = q.x();
+      tilted.tool_pose[4] = q.y();
+      tilted.tool_pose[5] = q.z();
+      tilted.tool_pose[6] = q.w();
+      ASSERT_EQ(apply(tilted), fem::TargetStatus::kOk);
+      EXPECT_FALSE(fem.sliding_contact());
+      ASSERT_EQ(apply(rig.frame(8.0, 0.002, true)), fem::TargetStatus::kOk);
+      EXPECT_TRUE(fem.sliding_contact()) << "aligned again, and the press is not over";
+    }
+    // A frame without tool targets ends the press, and with it the sliding.
+    ASSERT_EQ(fem.apply({}, 0, nullptr), fem::TargetStatus::kOk);
+    EXPECT_FALSE(fem.sliding_contact());
+    ASSERT_EQ(apply(rig.frame(8.0, 0.002, true)), fem::TargetStatus::kOk);
+    EXPECT_FALSE(fem.sliding_contact());
+  }
+}
+
 // After an invalid state the relaxer goes on from the last state it settled on (a deep press is not
 // ramped in again from rest), and falls back to rest when that state failed too.
 TEST(FemRelaxer, RestartsFromTheLastSettledStateThenFromRest) {

@@ -61,6 +61,13 @@ struct TrackerConfig {
   // moved into the tool join the tool's targets and the FEM relaxes again, at most this many times
   // per frame (0: only nodes whose rest position the tool occupies are driven).
   int contact_rounds = 4;
+  // Tool contact sticks (the tissue under the face holds its place on it). When the FEM turns
+  // invalid while the tool drives it, the next frames hold the tool's nodes only along the tool's
+  // axis instead (sliding contact), until a frame has no tool targets: a coarse mesh that cannot
+  // wrap the rim with sticking nodes can still relax that way (decision 0459, second amendment).
+  // Only while the tool's axis lies within 5 degrees of a model axis (the stepper prescribes per
+  // model axis); otherwise contact keeps sticking.
+  bool sliding_contact_fallback = false;
   // Quasi-static: compressed elements stiffen (neo-Hookean) beyond the small-strain stiffness the
   // fictitious masses were sized for, and the precomputed step would overshoot and invert them. Once
   // an element's det F falls below stiffening_det_f the masses of its nodes are scaled by
@@ -96,6 +103,7 @@ struct FrameSummary {
   std::uint32_t replaced_targets = 0; // visual targets dropped for nodes a tool target drives
   std::uint32_t contact_targets = 0;  // nodes the tool drove by contact with the deformed surface (FemRelaxer)
   std::uint32_t released_tool_targets = 0;  // tool targets left free: the node already lay below the face (FemRelaxer)
+  bool sliding_contact = false;       // the tool's nodes held along its axis only (sliding_contact_fallback)
   double mass_scale = 1.0;            // fictitious mass scale the FEM ended the frame with
   int fem_steps = 0;
   bool settled = false;
@@ -195,7 +203,9 @@ class FemRelaxer {
   // tool also drives every surface node of the current (deformed) state inside it, and later ones
   // that move into it before the frame settles (TrackerConfig::contact_rounds); a visual target for
   // such a node is dropped. A tool target of a node the tool did not drive on the previous targets
-  // that already lies deeper than its target is left free (released_tool_targets()).
+  // that already lies deeper than its target is left free (released_tool_targets()). After an
+  // invalid state under the tool, with sliding_contact_fallback, the tool's nodes are held along its
+  // axis only until a call without tool targets (sliding_contact()).
   fem::TargetStatus apply(std::span<const fem::NodeTarget> targets, std::size_t tool_count = 0,
                           const std::array<double, 7>* tool_pose = nullptr) noexcept;
   // Steps n steps; false once invalid.
@@ -225,6 +235,8 @@ class FemRelaxer {
   // the tool does not touch them yet; driving them would pull them up against their neighbours
   // (at a rim that inverts elements). Contact with the deformed surface takes them once it does.
   [[nodiscard]] std::size_t released_tool_targets() const noexcept { return released_; }
+  // The current targets hold the tool's nodes along its axis only (TrackerConfig::sliding_contact_fallback).
+  [[nodiscard]] bool sliding_contact() const noexcept { return sliding_ && tool_axes_ != fem::kAllAxes; }
 
  private:
   // The frame's targets with the contact nodes into the stepper's sets.
@@ -255,6 +267,8 @@ class FemRelaxer {
   std::size_t driven_count_ = 0;
   std::size_t driven_tool_count_ = 0;  // the first of driven_ are the tool's
   std::size_t released_ = 0;           // this frame's tool targets released (release_tool_targets_below)
+  bool sliding_ = false;               // sliding contact since the FEM failed under the tool
+  std::uint8_t tool_axes_ = fem::kAllAxes;  // axes the tool's targets prescribe this frame
   std::int64_t steps_on_targets_ = 0;
   fem::SavedState last_settled_;
   bool saved_on_targets_ = false;    // last_settled_ is of the current targets
