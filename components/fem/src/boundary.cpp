@@ -5,6 +5,7 @@
 #include <map>
 #include <numeric>
 #include <queue>
+#include <span>
 #include <unordered_map>
 
 namespace tt::fem {
@@ -179,16 +180,40 @@ ObbSizes obb_from_bounds(const Eigen::AlignedBox3d& bounds_m, const ObbFractions
   return {fractions.half_width * smallest, fractions.test1_half_height * smallest, fractions.test2_depth * smallest};
 }
 
+NodeNeighbours node_neighbours(const TetMesh& mesh) {
+  const std::size_t n = mesh.nodes_m.size();
+  // Every ordered pair of nodes of each element as one key node * n + neighbour: sorted and made
+  // unique, the keys are the rows in order.
+  std::vector<std::int64_t> keys;
+  keys.reserve(mesh.tets.size() * 12);
+  for (const auto& t : mesh.tets) {
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        if (i != j) keys.push_back(static_cast<std::int64_t>(t[static_cast<std::size_t>(i)]) * static_cast<std::int64_t>(n) + t[static_cast<std::size_t>(j)]);
+      }
+    }
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  NodeNeighbours g;
+  g.begin.assign(n + 1, 0);
+  g.neighbours.resize(keys.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    g.neighbours[k] = static_cast<std::int32_t>(keys[k] % static_cast<std::int64_t>(n));
+    ++g.begin[static_cast<std::size_t>(keys[k] / static_cast<std::int64_t>(n)) + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) g.begin[i + 1] += g.begin[i];
+  return g;
+}
+
 std::vector<std::int32_t> reorder_for_locality(TetMesh& mesh) {
   const std::size_t n = mesh.nodes_m.size();
-  std::vector<std::vector<std::int32_t>> adj(n);
-  for (const auto& t : mesh.tets) {
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j)
-        if (i != j) adj[static_cast<std::size_t>(t[static_cast<std::size_t>(i)])].push_back(t[static_cast<std::size_t>(j)]);
-  }
-  for (auto& a : adj) { std::sort(a.begin(), a.end()); a.erase(std::unique(a.begin(), a.end()), a.end()); }
-  auto degree = [&](std::int32_t v) { return adj[static_cast<std::size_t>(v)].size(); };
+  const NodeNeighbours graph = node_neighbours(mesh);
+  const auto adj = [&](std::int32_t v) {
+    const auto i = static_cast<std::size_t>(v);
+    return std::span<const std::int32_t>(graph.neighbours.data() + graph.begin[i], graph.degree(i));
+  };
+  auto degree = [&](std::int32_t v) { return graph.degree(static_cast<std::size_t>(v)); };
   std::vector<std::int32_t> order;
   order.reserve(n);
   std::vector<char> visited(n, 0);
@@ -205,7 +230,7 @@ std::vector<std::int32_t> reorder_for_locality(TetMesh& mesh) {
       q.pop();
       const auto lv = level[static_cast<std::size_t>(v)], ll = level[static_cast<std::size_t>(last)];
       if (lv > ll || (lv == ll && degree(v) < degree(last))) last = v;
-      for (auto w : adj[static_cast<std::size_t>(v)]) {
+      for (auto w : adj(v)) {
         if (level[static_cast<std::size_t>(w)] < 0) { level[static_cast<std::size_t>(w)] = lv + 1; q.push(w); }
       }
     }
@@ -222,7 +247,7 @@ std::vector<std::int32_t> reorder_for_locality(TetMesh& mesh) {
     while (head < order.size()) {
       const auto v = order[head++];
       std::vector<std::int32_t> next;
-      for (auto w : adj[static_cast<std::size_t>(v)]) if (!visited[static_cast<std::size_t>(w)]) next.push_back(w);
+      for (auto w : adj(v)) if (!visited[static_cast<std::size_t>(w)]) next.push_back(w);
       std::stable_sort(next.begin(), next.end(), [&](auto a, auto b) { return degree(a) < degree(b); });
       for (auto w : next) { visited[static_cast<std::size_t>(w)] = 1; order.push_back(w); }
     }

@@ -101,42 +101,6 @@ bool settle_rule(const TrackerConfig& c, fem::Relaxation relaxation, double tota
   return st.valid && st.balanced(c.settle_residual, c.settle_rest_displacement_m) && speed <= c.settle_max_speed_m_per_s;
 }
 
-namespace {
-
-// Every node's neighbours (nodes sharing an element with it), CSR: node i's are
-// neighbours[begin[i] .. begin[i + 1]).
-void mesh_neighbours(const fem::Model& model, std::vector<std::int32_t>& begin, std::vector<std::int32_t>& neighbours) {
-  const std::size_t nn = model.mesh.nodes_m.size();
-  std::vector<std::int32_t> pairs;  // (node, neighbour), every ordered pair of each element
-  pairs.reserve(model.mesh.tets.size() * 24);
-  for (const auto& t : model.mesh.tets) {
-    for (int a = 0; a < 4; ++a) {
-      for (int b = 0; b < 4; ++b) {
-        if (a != b) {
-          pairs.push_back(t[a]);
-          pairs.push_back(t[b]);
-        }
-      }
-    }
-  }
-  std::vector<std::int64_t> keys(pairs.size() / 2);
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    keys[i] = static_cast<std::int64_t>(pairs[2 * i]) * static_cast<std::int64_t>(nn) + pairs[2 * i + 1];
-  }
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-  begin.assign(nn + 1, 0);
-  neighbours.resize(keys.size());
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    const auto node = static_cast<std::size_t>(keys[i] / static_cast<std::int64_t>(nn));
-    neighbours[i] = static_cast<std::int32_t>(keys[i] % static_cast<std::int64_t>(nn));
-    ++begin[node + 1];
-  }
-  for (std::size_t i = 0; i < nn; ++i) begin[i + 1] += begin[i];
-}
-
-}  // namespace
-
 // ---- VisionFrontEnd ----
 
 void VisionFrontEnd::configure(const fem::Model& model, const pose::BoardSpec& board,
@@ -159,11 +123,10 @@ void VisionFrontEnd::configure(const fem::Model& model, const pose::BoardSpec& b
   rest_m_.resize(model.mesh.nodes_m.size());
   for (std::size_t i = 0; i < rest_m_.size(); ++i) rest_m_[i] = model.mesh.nodes_m[i].cast<float>();
   tool_depth_m_.assign(tool_.candidate_count(), 0.0f);
-  neighbour_begin_.clear();
-  neighbours_.clear();
+  mesh_graph_ = fem::NodeNeighbours{};
   tool_rim_.clear();
   if (tool_.enabled() && !config.matcher.rim_deformed_targets) {
-    mesh_neighbours(model, neighbour_begin_, neighbours_);
+    mesh_graph_ = fem::node_neighbours(model.mesh);
     tool_rim_.assign(model.mesh.nodes_m.size(), 0);
   }
   rest_half_height_m_ = static_cast<float>(model.obb.test1_half_height_m);
@@ -206,14 +169,14 @@ void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s
   // The tool's rim: the nodes beside those it drives (rim_deformed_targets off).
   const bool rim = !tool_rim_.empty();
   const auto mark_rim = [&](std::uint8_t value) noexcept {
-    for (std::size_t j = 0; rim && j < n_tool; ++j) {
+    for (std::size_t j = 0; j < n_tool; ++j) {
       const auto node = static_cast<std::size_t>(node_targets_[j].node);
-      for (auto k = neighbour_begin_[node]; k < neighbour_begin_[node + 1]; ++k) {
-        tool_rim_[static_cast<std::size_t>(neighbours_[static_cast<std::size_t>(k)])] = value;
+      for (auto k = mesh_graph_.begin[node]; k < mesh_graph_.begin[node + 1]; ++k) {
+        tool_rim_[static_cast<std::size_t>(mesh_graph_.neighbours[static_cast<std::size_t>(k)])] = value;
       }
     }
   };
-  mark_rim(1);
+  if (rim) mark_rim(1);
   // Rest anchors contradicting a tool target nearby are dropped, by the matcher's rule (0458).
   auto contradicts_tool = [&](const correspondence::Target& t) noexcept {
     if (t.kind != correspondence::TargetKind::kRest || rest_conflict_slope_ <= 0.0f) return false;
@@ -243,7 +206,7 @@ void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s
     }
   }
   for (const auto& t : tool_targets_) tool_driven_[static_cast<std::size_t>(t.node)] = 0;
-  mark_rim(0);
+  if (rim) mark_rim(0);
   count_ = n;
   tool_count_ = n_tool;
   s.tool_targets = static_cast<std::uint32_t>(tool_count);
@@ -278,7 +241,6 @@ void FemRelaxer::configure(const fem::Model& model, const Eigen::Isometry3d& T_b
   stepper_.configure(model, sc);
   driven_set_ = stepper_.set_index("keypoints");
   tool_set_ = stepper_.set_index("tool");
-  tool_driven_ = false;
   if (support) {
     const auto status = stepper_.fix_at_rest(stepper_.set_index("support"), support->nodes, fem::kAllAxes);
     if (status != fem::TargetStatus::kOk) {
@@ -320,11 +282,12 @@ fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, st
   std::copy_n(targets.begin(), input_count_, input_.begin());
   tool_pose_valid_ = tool_pose != nullptr && contact_.enabled();
   if (tool_pose_valid_) tool_pose_ = *tool_pose;
-  released_ = tool_pose_valid_ ? release_tool_targets_below() : 0;
+  Eigen::Vector3f up;  // the tool's axis in the model frame
+  const bool axis_known = tool_pose_valid_ && contact_.axis_in_model(tool_pose_, true, up);
+  released_ = axis_known ? release_tool_targets_below(up) : 0;
   if (input_tool_count_ == 0) sliding_ = false;  // the press is over
   tool_axes_ = fem::kAllAxes;
-  Eigen::Vector3f up;
-  if (sliding_ && tool_pose_valid_ && contact_.axis_in_model(tool_pose_, true, up)) {
+  if (sliding_ && axis_known) {
     // The model axis the tool's axis lies along, within 5 degrees.
     constexpr float kAlignedCos = 0.9962f;
     for (int a = 0; a < 3; ++a) {
@@ -337,12 +300,11 @@ fem::TargetStatus FemRelaxer::apply(std::span<const fem::NodeTarget> targets, st
   return load_targets();
 }
 
-std::size_t FemRelaxer::release_tool_targets_below() noexcept {
+std::size_t FemRelaxer::release_tool_targets_below(const Eigen::Vector3f& up) noexcept {
   // Below the target by more than this: float noise of a settled state is far smaller.
   constexpr float kBelowTolerance_m = 1e-4f;
-  Eigen::Vector3f up;
   const auto pos = stepper_.positions_m();
-  if (input_tool_count_ == 0 || pos.empty() || !contact_.axis_in_model(tool_pose_, true, up)) return 0;
+  if (input_tool_count_ == 0 || pos.empty()) return 0;
   for (std::size_t i = 0; i < driven_tool_count_; ++i) node_mask_[static_cast<std::size_t>(driven_[i])] = 1;
   std::size_t kept = 0;
   for (std::size_t i = 0; i < input_tool_count_; ++i) {
@@ -396,12 +358,10 @@ fem::TargetStatus FemRelaxer::load_targets() noexcept {
   if (status != fem::TargetStatus::kOk) {
     (void)stepper_.set_targets(driven_set_, {});
     (void)stepper_.set_targets(tool_set_, {});
-    tool_driven_ = false;
     driven_count_ = 0;
     driven_tool_count_ = 0;
     return status;
   }
-  tool_driven_ = tool_total > 0;
   driven_count_ = std::min(n, driven_.size());
   driven_tool_count_ = std::min(tool_total, driven_count_);
   for (std::size_t i = 0; i < driven_count_; ++i) driven_[i] = merged_[i].node;

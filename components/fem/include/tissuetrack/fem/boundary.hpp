@@ -39,6 +39,15 @@ struct ObbFractions {
 };
 ObbSizes obb_from_bounds(const Eigen::AlignedBox3d& bounds_m, const ObbFractions& fractions);
 
+// The node graph: nodes sharing an element, in compressed rows. Node i's neighbours, ascending,
+// are neighbours[begin[i] .. begin[i + 1]).
+struct NodeNeighbours {
+  std::vector<std::int32_t> begin;
+  std::vector<std::int32_t> neighbours;
+  [[nodiscard]] std::size_t degree(std::size_t node) const { return static_cast<std::size_t>(begin[node + 1] - begin[node]); }
+};
+NodeNeighbours node_neighbours(const TetMesh& mesh);
+
 // Reverse Cuthill-McKee renumbering of the node graph, then elements sorted by their smallest
 // node, for memory locality in the stepper. Keeps the node order inside each element (and so its
 // orientation). Returns old->new node index map.

@@ -24,6 +24,7 @@
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
 #include "tissuetrack/correspondence/tool_targets.hpp"
+#include "tissuetrack/fem/boundary.hpp"
 #include "tissuetrack/fem/model.hpp"
 #include "tissuetrack/fem/stepper.hpp"
 #include "tissuetrack/frame/rgbd_frame.hpp"
@@ -175,8 +176,7 @@ class VisionFrontEnd {
   std::vector<std::uint8_t> tool_driven_;  // per mesh node: a tool target drives it this frame
   std::vector<Eigen::Vector3f> rest_m_;    // per mesh node, model frame
   std::vector<float> tool_depth_m_;        // per tool target of the frame: how far it is pressed in
-  // Nodes sharing an element, CSR over mesh nodes (with tool targets and rim_deformed_targets off).
-  std::vector<std::int32_t> neighbour_begin_, neighbours_;
+  fem::NodeNeighbours mesh_graph_;          // with tool targets and rim_deformed_targets off
   std::vector<std::uint8_t> tool_rim_;     // per mesh node: next to a tool-driven node this frame
   float rest_half_height_m_ = 0.0f;        // OBB test 1's small box: what a rest anchor asserts
   float rest_conflict_slope_ = 0.0f;
@@ -226,7 +226,7 @@ class FemRelaxer {
   [[nodiscard]] const fem::Stepper& stepper() const noexcept { return stepper_; }
   // The set whose reaction is the tool force: the tool's when the frame has tool targets, else the
   // visual targets' (what the measured surface exerts on the model).
-  [[nodiscard]] int force_set() const noexcept { return tool_driven_ ? tool_set_ : driven_set_; }
+  [[nodiscard]] int force_set() const noexcept { return driven_tool_count_ > 0 ? tool_set_ : driven_set_; }
   [[nodiscard]] std::span<const std::int32_t> driven_nodes() const noexcept { return {driven_.data(), driven_count_}; }
   // Tool-driven nodes of the current targets found by contact with the deformed surface.
   [[nodiscard]] std::size_t contact_count() const noexcept { return contacts_.size(); }
@@ -244,8 +244,8 @@ class FemRelaxer {
   // Adds the surface nodes now inside the tool; how many.
   std::size_t find_contacts() noexcept;
   // Drops the frame's tool targets of nodes the tool did not drive before that already lie deeper
-  // than their target (not in contact yet); how many.
-  std::size_t release_tool_targets_below() noexcept;
+  // than their target along the tool's axis `up` (model frame; not in contact yet); how many.
+  std::size_t release_tool_targets_below(const Eigen::Vector3f& up) noexcept;
 
   TrackerConfig config_;
   fem::Stepper stepper_;
@@ -261,7 +261,6 @@ class FemRelaxer {
 
   int driven_set_ = -1;
   int tool_set_ = -1;
-  bool tool_driven_ = false;
   double total_mass_kg_ = 0.0;
   std::vector<std::int32_t> driven_;
   std::size_t driven_count_ = 0;
