@@ -38,14 +38,15 @@ tracking:
   support_set: fixed            # model node set held at rest (the supporting plane)
   min_steps_per_frame: 16       # FEM steps per frame at least ...
   max_steps_per_frame: 4000     # ... and at most (a frame that hits this is reported unsettled)
-  steps_per_check: 16           # steps between settle checks (the stepper's error bound is taken over 16-step blocks)
+  steps_per_check: 16           # steps between settle checks at most; a check comes right after each error bound of the stepper (taken over 16-step blocks, after a ramp)
   relaxation: quasi_static      # quasi_static (fictitious masses: equilibrium in the fewest steps, decision 0204) | dynamic (physical masses)
   mass_safety: 1.25             # quasi-static: frequency margin of the fictitious masses for stiffening under stretch (>= 1)
   stiffening_det_f: 0.8         # quasi-static: below this det F an element's nodes get heavier fictitious masses, (0.8 / det F)^exponent ...
   stiffening_exponent: 2.0     # ... so compressed, stiffened elements do not overshoot and invert (decision 0307)
   max_mass_scale: 64            # ... at most this factor
   stiffening_interval_steps: 8  # ... updated every this many steps, in the node (24 a tick) as in `track` (decision 0307)
-  contact_rounds: 4             # settled states re-checked for surface nodes moved into the tool, per frame (decision 0307)
+  contact_rounds: 4             # times per frame surface nodes moved into the tool join it and the FEM relaxes on (decision 0307)
+  contact_while_relaxing: true  # look for them at every settle check after the frame's minimum steps, not only on settled states (decision 0307 amendment: deep frames 96-160 -> 64-96 steps)
   sliding_contact_fallback: true  # after the FEM failed under the tool: the tool's nodes held along its axis only until the press ends (decision 0459, second amendment)
   settle_residual: 0.1          # out-of-balance force / driving force below which a frame is settled (quasi-static: a force error < 1%, decision 0204)
   settle_tolerance_m: 5.0e-4    # m; quasi-static: and the estimated distance to equilibrium this small (a bound 5-17x the true error: 0.03-0.1 mm; decision 0204, 0307)

@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 0.14000000000000001
   risk_n: 0.28000000000000003
 standardisation:
-  mean: [0.10200022251557103]
-  scale: [0.13077068116204174]
+  mean: [0.10214037038353357]
+  scale: [0.13092499851721026]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.90089537530145924
+  gain: 0.89974814557195371
   offset_n: 0
 training:
   frames: 604
@@ -25,41 +25,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 165
-  mean_log_likelihood: 0.53373133919665094
+  iterations: 246
+  mean_log_likelihood: 0.53098646538734606
   peak_true_force_n: 0.44451399493941529
-  training_labelling_error: 0.033112582781456956
-  training_force_rms_n: 0.0091151482863198394
+  training_labelling_error: 0.038079470198675497
+  training_force_rms_n: 0.0091679089462843762
 mixture:
-  - weight: 0.051960224721643876
+  - weight: 0.033772419518085475
     level: risk_free
-    mean: [-0.70268271205136645]
-    covariance: [0.001602784460169105]
-  - weight: 0.32082921628171046
+    mean: [-0.77262124306693136]
+    covariance: [2.3033913518808272e-05]
+  - weight: 0.32006270778380153
     level: risk_free
-    mean: [-0.77981453420030122]
-    covariance: [1.2647153615424957e-06]
-  - weight: 0.096986637434637396
+    mean: [-0.779960956353]
+    covariance: [1.2741397863872032e-06]
+  - weight: 0.098805402685365848
     level: risk_free
-    mean: [-0.50951018007767668]
-    covariance: [0.0076557669438713088]
-  - weight: 0.033535179840153972
+    mean: [-0.51356042912218258]
+    covariance: [0.0079753793337686684]
+  - weight: 0.05067072829089278
     level: risk_free
-    mean: [-0.77187898524238008]
-    covariance: [1.9696635930755127e-05]
-  - weight: 0.1690303512439601
+    mean: [-0.70516383133113392]
+    covariance: [0.0015474769786718108]
+  - weight: 0.16671474554621088
     level: minimal_risk
-    mean: [-0.19613603626044865]
-    covariance: [0.016655890951029022]
-  - weight: 0.064413357365311452
+    mean: [-0.19892405735257176]
+    covariance: [0.016218105562825397]
+  - weight: 0.066728963063060656
     level: minimal_risk
-    mean: [0.24217843522045968]
-    covariance: [0.022199810828405109]
+    mean: [0.23759480086724832]
+    covariance: [0.023792255550484875]
   - weight: 0.16390728476821192
     level: potential_risk
-    mean: [0.87766181081767469]
-    covariance: [0.086198289906061348]
+    mean: [0.87735426201213973]
+    covariance: [0.085664383151155876]
   - weight: 0.099337748344370855
     level: risk
-    mean: [2.3726918895108584]
-    covariance: [0.19239075138244183]
+    mean: [2.372791635423591]
+    covariance: [0.18986984129309081]

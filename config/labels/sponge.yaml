@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 4
   risk_n: 9
 standardisation:
-  mean: [2.7639503741927491]
-  scale: [3.8078268306583194]
+  mean: [2.7662237266124254]
+  scale: [3.8102244175647395]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.93563160616322316
+  gain: 0.93518144025682692
   offset_n: 0
 training:
   frames: 604
@@ -25,41 +25,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 39
-  mean_log_likelihood: 0.71869630721420652
+  iterations: 40
+  mean_log_likelihood: 0.72272136186485536
   peak_true_force_n: 13.158858809697884
   training_labelling_error: 0.046357615894039736
-  training_force_rms_n: 0.47503154761372923
+  training_force_rms_n: 0.46618769332513882
 mixture:
-  - weight: 0.35913677652358039
+  - weight: 0.36007710021522438
     level: risk_free
-    mean: [-0.72569499715929364]
-    covariance: [1.289400019021859e-06]
-  - weight: 0.030431100958284215
+    mean: [-0.72582996639538211]
+    covariance: [1.2909918802881659e-06]
+  - weight: 0.030307754957577999
     level: risk_free
-    mean: [-0.45390982079549747]
-    covariance: [0.0012200974849299402]
-  - weight: 0.037720426579694787
+    mean: [-0.45521145011141972]
+    covariance: [0.001277840910289665]
+  - weight: 0.054056224459264932
     level: risk_free
-    mean: [-0.56955045961077011]
-    covariance: [0.0006729799819079577]
-  - weight: 0.054499775408639317
+    mean: [-0.66875521997311471]
+    covariance: [0.0010989379382297234]
+  - weight: 0.037346999838131327
     level: risk_free
-    mean: [-0.67013881265653341]
-    covariance: [0.0011049979886835289]
-  - weight: 0.16191294574782444
+    mean: [-0.5684878838256946]
+    covariance: [0.00075411090636992302]
+  - weight: 0.16049186125936429
     level: minimal_risk
-    mean: [-0.25347723113654963]
-    covariance: [0.021049643953379039]
-  - weight: 0.094709570808466925
+    mean: [-0.25555540474657834]
+    covariance: [0.020736443263777913]
+  - weight: 0.096130655296927062
     level: minimal_risk
-    mean: [0.058668886063843642]
-    covariance: [0.02608330605208577]
+    mean: [0.055343904752080286]
+    covariance: [0.026156105287455239]
   - weight: 0.17880794701986755
     level: potential_risk
-    mean: [0.83827341518131693]
-    covariance: [0.13693878072283314]
+    mean: [0.84008050793733935]
+    covariance: [0.13894197783884152]
   - weight: 0.082781456953642391
     level: risk
-    mean: [2.6338945755187044]
-    covariance: [0.32293786813107844]
+    mean: [2.6336107096517822]
+    covariance: [0.3120457901133103]

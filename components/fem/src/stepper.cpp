@@ -1039,6 +1039,17 @@ void Stepper::add_velocity(std::int32_t node, const Eigen::Vector3f& dv) noexcep
 
 const StepStats& Stepper::stats() const noexcept { return impl_->stats; }
 
+int Stepper::steps_to_error_bound() const noexcept {
+  const Impl& s = *impl_;
+  // A step with ramp_step r ramps while r + 1 < ramp_len; the block starts after the last of them.
+  std::int64_t ramping = 0;
+  for (const auto& set : s.sets) {
+    if (set.count > 0) ramping = std::max(ramping, set.ramp_len - 1 - set.ramp_step);
+  }
+  if (ramping > 0) return static_cast<int>(std::min<std::int64_t>(ramping + Impl::kBlock, 1 << 30));
+  return std::max(1, Impl::kBlock - s.block_steps);
+}
+
 std::span<const Eigen::Vector3f> Stepper::positions_m() const noexcept {
   if (!impl_->stats.valid) return {};
   return impl_->positions;

@@ -183,6 +183,35 @@ TEST(QuasiStatic, ErrorBoundHoldsTheTrueError) {
   EXPECT_FALSE(s.stats().settled(1.0, 1.0, 0.0));
 }
 
+// steps_to_error_bound() says when the next bound comes: after the rest of the ramp and a whole
+// block, then every block; stepping one step short of it leaves the bound as it was.
+TEST(QuasiStatic, SaysHowManyStepsUntilTheNextErrorBound) {
+  const Block b;
+  Stepper s;
+  StepperConfig cfg = b.config(Relaxation::kQuasiStatic, 1, 40, b.tool);
+  cfg.ramp_full_jump_m = 0.004;  // a 0.95 mm jump ramps over ceil(9.5) = 10 steps
+  s.configure(b.model, cfg);
+  b.drive(s, b.tool, -0.00095);
+  const int first = s.steps_to_error_bound();
+  EXPECT_EQ(first, 10 - 1 + 16) << "nine ramping steps after the first, then a block";
+  ASSERT_TRUE(s.step_n(first - 1));
+  EXPECT_TRUE(std::isinf(s.stats().error_bound_m));
+  EXPECT_EQ(s.steps_to_error_bound(), 1);
+  ASSERT_TRUE(s.step());
+  ASSERT_TRUE(std::isfinite(s.stats().error_bound_m)) << "the first bound on the new targets";
+  for (int block = 0; block < 3; ++block) {
+    const double bound = s.stats().error_bound_m;
+    EXPECT_EQ(s.steps_to_error_bound(), 16);
+    ASSERT_TRUE(s.step_n(15));
+    EXPECT_EQ(s.stats().error_bound_m, bound) << "no new bound inside a block";
+    ASSERT_TRUE(s.step());
+    EXPECT_NE(s.stats().error_bound_m, bound) << "a new bound at the block's end";
+  }
+  // New targets start over: a 0.1 mm jump ramps over one step, which is no ramp at all.
+  b.drive(s, b.tool, -0.00105);
+  EXPECT_EQ(s.steps_to_error_bound(), 16);
+}
+
 TEST(QuasiStatic, StaysStableUnderLargeStretchAndStrongCompression) {
   const Block b;
   for (const double dz : {+0.009, -0.0075}) {  // the whole top face: 30% stretch, 25% compression

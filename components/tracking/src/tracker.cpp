@@ -70,6 +70,7 @@ void parse_tracking_section(config::Section s, TrackerConfig& c) {
   c.stepper.quasi_static.mass_safety = s.in_range("mass_safety", c.stepper.quasi_static.mass_safety, 1.0, 10.0, "");
   c.contact_rounds = static_cast<int>(s.integer_in_range("contact_rounds", c.contact_rounds, 0, 100, "rounds"));
   c.sliding_contact_fallback = s.boolean("sliding_contact_fallback", c.sliding_contact_fallback);
+  c.contact_while_relaxing = s.boolean("contact_while_relaxing", c.contact_while_relaxing);
   c.stiffening_det_f = s.in_range("stiffening_det_f", c.stiffening_det_f, 0.01, 1.0, "");
   c.stiffening_exponent = s.in_range("stiffening_exponent", c.stiffening_exponent, 0.0, 8.0, "");
   c.max_mass_scale = s.in_range("max_mass_scale", c.max_mass_scale, 1.0, 10000.0, "");
@@ -388,15 +389,20 @@ bool FemRelaxer::step(int n) noexcept {
 bool FemRelaxer::check_settled() noexcept {
   const bool settled = steps_on_targets_ >= config_.min_steps_per_frame &&
                        settle_rule(config_, stepper_.relaxation(), total_mass_kg_, stepper_.stats());
-  // Settled, but the surface may have moved into the tool beside its footprint: that tissue is in
-  // contact too, and the FEM relaxes again with it driven.
-  if (settled && tool_pose_valid_ && contact_rounds_left_ > 0) {
-    --contact_rounds_left_;
+  // The surface may have moved into the tool beside its footprint: that tissue is in contact too,
+  // and the FEM relaxes on with it driven. Looked for on a settled state, and with
+  // contact_while_relaxing at every check once the frame's minimum steps are done: contact found
+  // while the state still moves costs one ramp and block less than a state settled and relaxed again.
+  const bool look = settled || (config_.contact_while_relaxing && steps_on_targets_ >= config_.min_steps_per_frame);
+  if (look && tool_pose_valid_ && contact_rounds_left_ > 0) {
     // The frame's minimum steps are already done: only the new contacts' ramp and the settle rule remain.
     const std::int64_t steps = steps_on_targets_;
-    if (find_contacts() > 0 && load_targets() == fem::TargetStatus::kOk) {
-      steps_on_targets_ = steps;
-      return false;
+    if (find_contacts() > 0) {
+      --contact_rounds_left_;
+      if (load_targets() == fem::TargetStatus::kOk) {
+        steps_on_targets_ = steps;
+        return false;
+      }
     }
   }
   if (settled && !saved_on_targets_) {
@@ -489,7 +495,7 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
   // Step until settled or the frame's budget is spent.
   int steps = 0;
   while (steps < m.config.max_steps_per_frame) {
-    const int n = std::min(m.config.steps_per_check, m.config.max_steps_per_frame - steps);
+    const int n = std::min(m.fem.steps_to_next_check(), m.config.max_steps_per_frame - steps);
     if (!m.fem.step(n)) break;
     steps += n;
     if (m.fem.check_settled()) {

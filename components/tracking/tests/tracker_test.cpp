@@ -411,6 +411,76 @@ TEST(FemRelaxer, NewlyCoveredNodesAlreadyBelowTheFaceAreLeftFree) {
   EXPECT_NEAR(z_of(correspondence::testing::slab_node(kNx / 2 + 1, kNy / 2, kNz)), face_z, 1e-4);
 }
 
+// With contact_while_relaxing the tissue that moves into the tool joins it while the state still
+// relaxes: the same contact, the same settled shape, in fewer steps than settling first and relaxing
+// again.
+TEST(FemRelaxer, ContactFoundWhileRelaxingSettlesInFewerStepsOnTheSameShape) {
+  const ToolRig rig(true);  // for its model, tool and frames; no camera pose at 7 s
+  struct Outcome {
+    int steps = 0;
+    std::size_t contacts = 0;
+    std::vector<Eigen::Vector3f> positions;
+  };
+  const auto press = [&](bool while_relaxing, double depth_m, double x_m) {
+    TrackerConfig c;
+    c.pose.source = pose::PoseSource::kGroundTruth;
+    c.stepper.threads = 1;
+    c.matcher.tool_kinematics = true;
+    c.tool = {0.025, 0.004, 0.03};
+    c.min_steps_per_frame = 16;
+    c.contact_while_relaxing = while_relaxing;
+    pose::Trajectory traj;
+    traj.add(1.0, rig.T_board_camera);
+    VisionFrontEnd vision;
+    vision.configure(rig.model, pose::BoardSpec{}, rig.intr, c, traj);
+    FemRelaxer fem;
+    fem.configure(rig.model, Eigen::Isometry3d::Identity(), c, vision.max_targets());
+    Outcome out;
+    for (const double d : {0.5 * depth_m, depth_m}) {
+      const frame::RgbdFrame f = rig.frame(7.0, d, true, x_m);
+      FrameSummary s;
+      (void)vision.estimate_pose(f);
+      vision.make_targets(f, s);
+      EXPECT_EQ(fem.apply(vision.targets(), vision.tool_target_count(), &f.tool_pose), fem::TargetStatus::kOk);
+      out.steps = 0;
+      bool settled = false;
+      while (!settled && out.steps < 20000) {
+        const int n = fem.steps_to_next_check();
+        EXPECT_TRUE(fem.step(n)) << fem.stepper().describe_invalid();
+        out.steps += n;
+        settled = fem.check_settled();
+      }
+      EXPECT_TRUE(settled);
+    }
+    out.contacts = fem.contact_count();
+    out.positions.assign(fem.stepper().positions_m().begin(), fem.stepper().positions_m().end());
+    return out;
+  };
+  // 8 mm down with the tool's axis 3 mm off a node line: the node 0.5 mm outside its radius is
+  // dragged into the rounded rim.
+  const double x = 0.003;
+  const Outcome after = press(false, 0.008, x), during = press(true, 0.008, x);
+  ASSERT_EQ(after.contacts, 1u) << "the press drags one node into the rim";
+  EXPECT_EQ(during.contacts, after.contacts);
+  EXPECT_LT(during.steps * 4, after.steps * 3) << during.steps << " steps against " << after.steps;
+  // Where it touched first is where it sticks, so that node differs by about a millimetre on this
+  // 10 mm grid, and its neighbours less; most of the shape is the same.
+  std::vector<double> diff(after.positions.size());
+  std::size_t worst = 0;
+  for (std::size_t i = 0; i < diff.size(); ++i) {
+    diff[i] = static_cast<double>((after.positions[i] - during.positions[i]).norm());
+    if (diff[i] > diff[worst]) worst = i;
+  }
+  const Eigen::Vector3d& worst_rest = rig.model.mesh.nodes_m[worst];
+  EXPECT_LT(std::hypot(worst_rest.x() - x, worst_rest.y()), 0.015) << "the largest difference is at the rim";
+  EXPECT_LT(diff[worst], 0.002);
+  std::sort(diff.begin(), diff.end());
+  const double p90 = diff[diff.size() * 9 / 10];
+  EXPECT_LT(p90, 1e-4) << "90 % of the nodes within 0.1 mm";
+  std::printf("8 mm press: %d steps settling first, %d looking while relaxing; positions differ by %.3f mm at most "
+              "(the node in contact), 90 %% of them by at most %.4f mm\n", after.steps, during.steps, 1e3 * diff.back(), 1e3 * p90);
+}
+
 // After the FEM fails while the tool drives it, the tool's nodes are held along its axis only
 // (sliding contact) until a frame has no tool targets; never with the fallback off, and not while
 // the tool's axis is off the model's axes.

@@ -15,7 +15,6 @@ void FemStage::configure(const fem::Model& model, const Eigen::Isometry3d& T_boa
                          rt::Latest<TargetPacket>& packets) {
   packets_ = &packets;
   steps_per_tick_ = settings.steps_per_tick;
-  steps_per_check_ = std::max(1, std::min(config.steps_per_check, settings.steps_per_tick));
   surface_nodes_.assign(surface_nodes.begin(), surface_nodes.end());
   if (settings.worker_setup && (settings.worker_priority > 0 || settings.worker_cpu >= 0)) {
     config.stepper.on_worker_start = [this, settings](int worker) {
@@ -77,10 +76,11 @@ void FemStage::run(const rt::TickContext&) noexcept {
   bool settled = idle_;
   ticks_.fetch_add(1, std::memory_order_relaxed);
   if (!idle_) {
-    // The settle rule (and its contact rounds) every steps_per_check steps, as `track` checks it: a
-    // contact round found inside the tick goes on inside it, and a state settled early stops stepping.
+    // The settle rule (and its contact rounds) right after each error bound of the stepper, as
+    // `track` checks it (a check cut off by the tick's end comes early in the next one): a contact
+    // round found inside the tick goes on inside it, and a state settled early stops stepping.
     for (int done = 0; done < steps_per_tick_ && valid && !settled;) {
-      const int n = std::min(steps_per_check_, steps_per_tick_ - done);
+      const int n = std::min(relaxer_.steps_to_next_check(), steps_per_tick_ - done);
       valid = relaxer_.step(n);
       done += n;
       cur_.steps_since_targets += n;

@@ -59,7 +59,6 @@ class FemStage {
   publish::Publisher* pub_ = nullptr;
   std::vector<std::int32_t> surface_nodes_;
   int steps_per_tick_ = 24;
-  int steps_per_check_ = 16;  // tracking.steps_per_check, at most steps_per_tick
   double mass_kg_ = 0.0;  // of the masses stepped (fictitious when quasi-static), for the speed
 
   FemProgress cur_;

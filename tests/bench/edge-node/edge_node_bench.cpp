@@ -1,10 +1,13 @@
 // Edge-node benchmark: the kidney model at about 5k to 50k tetrahedra through the whole node on the
 // simulated kidney recording: --fast throughput (frames/s) and live-mode figures at 30 fps.
-// For each size the FEM budget is sized to the model as an integrator would: the TLED steps per
-// tick that fit node.fem's share of the tick (measured on this machine, one FEM thread), and as many
-// ticks per frame as the frame deadline leaves after vision. Prints the table and the largest model
-// that keeps 30 Hz with a trusted force (live p99 <= 33 ms, misses <= 0.5 %, >= 99 % of frames with
-// a trusted force); asserts nothing. Usage: edge_node_bench [recording_dir] [live_seconds]
+// For each size the FEM budget is sized to the model as an integrator would: the shipped node's
+// FEM threads and frame budget (node.yaml: fem.threads, max_relax_ticks), and as many TLED steps
+// per tick as fit node.fem's share of the tick (measured on this machine with those threads).
+// The label models belong to the shipped meshes, so every size runs without one: the force shown
+// is the raw reaction. Prints the table and the largest model that keeps the node's targets at
+// 30 Hz (live p99 <= 33 ms, misses <= 0.5 %, >= 99 % of frames with a trusted force, force RMS
+// <= 10 % of the peak, vertex error mean <= 0.5 mm and max <= 3 mm); asserts nothing.
+// Usage: edge_node_bench [recording_dir] [live_seconds] [volume divisors, e.g. 12500,32300]
 //   (default recording: $TT_RECORDING, else <build>/recordings/kidney from the sim_recordings fixture)
 #include <algorithm>
 #include <chrono>
@@ -27,14 +30,12 @@ using namespace tt;
 namespace {
 
 constexpr double kTickS = 1.0 / 300.0;       // the fem_step task's period (config/tasks.yaml)
-constexpr double kFemShareOfTick = 0.78;     // the shipped 24 steps of the 6k kidney: 2.6 ms of 3.33 ms
-constexpr double kVisionAndHandoffS = 0.012; // capture to targets (pose ~4 ms), tick alignment and hand-off, p99
-constexpr double kFrameS = 1.0 / 30.0;
+constexpr double kFemShareOfTick = 0.78;     // the shipped 32 steps of the 6k kidney on 2 threads: 2.3-2.4 ms of 3.33 ms in the node
 
-// Median time of one single-threaded quasi-static step of `model` with its support held, s.
-double step_time_s(const fem::Model& model) {
+// Median time of one quasi-static step of `model` on `threads` threads with its support held, s.
+double step_time_s(const fem::Model& model, int threads) {
   fem::StepperConfig c;
-  c.threads = 1;
+  c.threads = threads;
   c.relaxation = fem::Relaxation::kQuasiStatic;
   if (const fem::NodeSet* support = model.find_set("fixed")) c.quasi_static.held_nodes = support->nodes;
   fem::Stepper s;
@@ -65,18 +66,27 @@ int main(int argc, char** argv) {
     std::size_t tets = 0;
     int steps_per_tick = 0, ticks = 0;
     double step_ms = 0, fast_fps = 0, p50 = 0, p99 = 0, max = 0, miss = 0, fem_p99 = 0, trusted = 0;
+    double force_rms = 0, vertex_mean_mm = 0, vertex_max_mm = 0;  // force RMS as a share of the peak true force
     edge_node::ForceTrust force;  // live run: why frames had no force
     std::uint64_t fem_resets = 0;
   };
   std::vector<Row> rows;
   // TetGen with the shipped quality bound gives 2.6 (coarse) to 1.55 (fine) elements per
-  // (volume / max volume) on the kidney phantom; the divisors below aim at about 5k, 10k, 15k, 20k
-  // and 50k.
-  const double divisors[] = {1900.0, 4800.0, 8000.0, 11400.0, 32300.0};
-  const int max_ticks = static_cast<int>((kFrameS - kVisionAndHandoffS) / kTickS);
-  std::printf("FEM budget per model: steps per tick = %.0f %% of the %.2f ms tick / step time (1 thread); "
-              "%d ticks per frame at most (%.0f ms frame - %.0f ms vision and hand-off)\n",
-              100 * kFemShareOfTick, 1e3 * kTickS, max_ticks, 1e3 * kFrameS, 1e3 * kVisionAndHandoffS);
+  // (volume / max volume) on the kidney phantom; the divisors below give the shipped model
+  // (config/prepare.yaml: 2500, about 6k) and about 10k, 15k, 21k and 50k.
+  std::vector<double> divisors = {2500.0, 4800.0, 8000.0, 12500.0, 32300.0};
+  if (argc > 3) {  // a subset, e.g. "12500,32300"
+    divisors.clear();
+    for (std::string list = argv[3]; !list.empty();) {
+      const std::size_t comma = list.find(',');
+      divisors.push_back(std::atof(list.substr(0, comma).c_str()));
+      list = comma == std::string::npos ? "" : list.substr(comma + 1);
+    }
+  }
+  const edge_node::NodeConfig shipped = edge_node::load_node_config(edge_node::default_node_config_file(), cfg);
+  std::printf("FEM budget per model: %d threads (node.fem.threads), steps per tick = %.0f %% of the %.2f ms tick / step "
+              "time on them; %d ticks per frame at most (node.fem.max_relax_ticks); no label model (raw reaction)\n",
+              shipped.fem.threads, 100 * kFemShareOfTick, 1e3 * kTickS, shipped.fem.max_relax_ticks);
   for (const double divisor : divisors) {
     const fs::path model_file = work / ("kidney_v2_d" + std::to_string(static_cast<int>(divisor)) + ".ttm");
     // A model kept from an earlier run is used only while it is of the material configured now
@@ -91,17 +101,17 @@ int main(int argc, char** argv) {
     }
     Row row{};
     const fem::Model model = fem::load_model(model_file);
-    const double step_s = step_time_s(model);
+    const double step_s = step_time_s(model, shipped.fem.threads);
     row.step_ms = 1e3 * step_s;
     row.steps_per_tick = std::max(1, static_cast<int>(kFemShareOfTick * kTickS / step_s));
-    row.ticks = max_ticks;
+    row.ticks = shipped.fem.max_relax_ticks;
     for (int live = 0; live < 2; ++live) {
       edge_node::RunOptions o;
-      o.config = edge_node::load_node_config(edge_node::default_node_config_file(), cfg);
+      o.config = shipped;
       o.config.model = model_file;
+      o.config.label_model = work / "no-label-model.yaml";  // absent: labels UNKNOWN, the raw force shown
       o.config.tissue = "kidney";
       o.config.dds = false;
-      o.config.fem.threads = 1;
       o.config.fem.steps_per_tick = row.steps_per_tick;
       o.config.fem.max_relax_ticks = row.ticks;
       o.source = "replay:" + rec;
@@ -124,22 +134,31 @@ int main(int argc, char** argv) {
         row.fem_resets = r.fem_resets;
         for (const auto& t : r.tasks)
           if (t.name == "fem_step") row.fem_p99 = t.exec_p99_ms;
+        if (r.accuracy.present && r.accuracy.peak_true_force_n > 0) {
+          row.force_rms = r.accuracy.force_rms_n / r.accuracy.peak_true_force_n;
+          row.vertex_mean_mm = r.accuracy.mean_vertex_error_mm;
+          row.vertex_max_mm = r.accuracy.max_vertex_error_mm;
+        }
       }
     }
     rows.push_back(row);
     std::printf("kidney %6zu tets: step %.3f ms, %3d steps/tick x %d ticks | fast %6.1f frames/s | live p50 %6.2f  p99 %6.2f  "
                 "max %7.2f ms  misses %6.2f %%  trusted force %6.2f %% (none: %llu SAFE, %llu unsettled; %llu FEM resets)  "
-                "fem_step p99 %.3f ms\n",
+                "force RMS %.1f %% of peak  vertex mean %.2f max %.2f mm  fem_step p99 %.3f ms\n",
                 row.tets, row.step_ms, row.steps_per_tick, row.ticks, row.fast_fps, row.p50, row.p99, row.max, 100 * row.miss,
                 100 * row.trusted, static_cast<unsigned long long>(row.force.safe), static_cast<unsigned long long>(row.force.unsettled),
-                static_cast<unsigned long long>(row.fem_resets), row.fem_p99);
+                static_cast<unsigned long long>(row.fem_resets), 100 * row.force_rms, row.vertex_mean_mm, row.vertex_max_mm,
+                row.fem_p99);
     std::fflush(stdout);
   }
   std::size_t largest = 0;
   for (const auto& r : rows)
-    if (r.p99 <= 33.0 && r.miss <= 0.005 && r.trusted >= 0.99) largest = std::max(largest, r.tets);
+    if (r.p99 <= 33.0 && r.miss <= 0.005 && r.trusted >= 0.99 && r.force_rms <= 0.10 && r.vertex_mean_mm <= 0.5 &&
+        r.vertex_max_mm <= 3.0)
+      largest = std::max(largest, r.tets);
   if (largest) {
-    std::printf("largest model keeping 30 Hz with a trusted force (live p99 <= 33 ms, misses <= 0.5 %%, trusted >= 99 %%): %zu tetrahedra\n",
+    std::printf("largest model keeping 30 Hz with a trusted force (live p99 <= 33 ms, misses <= 0.5 %%, trusted >= 99 %%, "
+                "force RMS <= 10 %%, vertex error mean <= 0.5 mm, max <= 3 mm): %zu tetrahedra\n",
                 largest);
   } else {
     std::printf("no model size kept 30 Hz with a trusted force on this machine\n");

@@ -245,6 +245,9 @@ class Stepper {
   // never handed out. Positions and displacements are after the last step; von Mises stress
   // (Cauchy, Pa, per element) matches stats().
   [[nodiscard]] const StepStats& stats() const noexcept;
+  // Steps until stats().error_bound_m is next computed (the rest of the targets' ramp, then the rest
+  // of a 16-step block), so a settle check can come right after it instead of up to a block later.
+  [[nodiscard]] int steps_to_error_bound() const noexcept;
   [[nodiscard]] std::span<const Eigen::Vector3f> positions_m() const noexcept;
   [[nodiscard]] std::span<const Eigen::Vector3f> displacements_m() const noexcept;
   [[nodiscard]] std::span<const float> von_mises_pa() const noexcept;

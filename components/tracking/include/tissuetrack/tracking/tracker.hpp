@@ -12,6 +12,7 @@
 // correspondence search when `search: octree` is chosen over the default preallocated grid
 // (config/vision.yaml, docs/decisions/0452-vision-stage-allocation.md, 0457); so it runs on the
 // vision stage.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -59,9 +60,13 @@ struct TrackerConfig {
   // Used when matcher.tool_kinematics is on.
   correspondence::ToolShape tool;
   // Tool contact on the deformed surface (FemRelaxer): on a settled state, surface nodes that have
-  // moved into the tool join the tool's targets and the FEM relaxes again, at most this many times
-  // per frame (0: only nodes whose rest position the tool occupies are driven).
+  // moved into the tool join the tool's targets and the FEM relaxes again; at most this many such
+  // rounds per frame (0: only nodes whose rest position the tool occupies are driven).
   int contact_rounds = 4;
+  // Also look for that contact at every settle check once the frame's minimum steps are done, not
+  // only on a settled state: the tissue found moving into the tool then joins it while the state
+  // still relaxes, instead of after a settled state that must relax again (decision 0307 amendment).
+  bool contact_while_relaxing = false;
   // Tool contact sticks (the tissue under the face holds its place on it). When the FEM turns
   // invalid while the tool drives it, the next frames hold the tool's nodes only along the tool's
   // axis instead (sliding contact), until a frame has no tool targets: a coarse mesh that cannot
@@ -215,6 +220,11 @@ class FemRelaxer {
   // grow and it is false. The first settled state on each set of targets is kept as the state to
   // restart from.
   bool check_settled() noexcept;
+  // Steps to take before the next check_settled(): up to the stepper's next error bound (the rest of
+  // the ramp and of its 16-step block), at most TrackerConfig::steps_per_check.
+  [[nodiscard]] int steps_to_next_check() const noexcept {
+    return std::max(1, std::min(config_.steps_per_check, stepper_.steps_to_error_bound()));
+  }
   // Valid again after an invalid state: from the last settled state (a deep press goes on from
   // where it was instead of ramping in again from rest), or from rest if there is none or if the
   // FEM already failed from that state without settling since. True when it resumed from a kept
