@@ -340,19 +340,37 @@ TEST(TrackerTool, DeformedTargetsOnTheToolsRimGiveWayWhenAsked) {
 // have already dragged below the tool's face is left free, not pulled up to the face; a node the
 // tool drove before follows the face, up as well as down. The two stages driven by hand, as the
 // node does, so the state between apply() and the first step can be looked at.
-TEST(FemRelaxer, NewlyCoveredNodesAlreadyBelowTheFaceAreLeftFree) {
-  const ToolRig rig(true);  // for its model, tool and frames; no camera pose at 7 and 8 s
+// The tracker's two stages on a ToolRig's model (camera pose at 1 s only), driven frame by frame.
+TrackerConfig tool_stage_config() {
   TrackerConfig c;
   c.pose.source = pose::PoseSource::kGroundTruth;
   c.stepper.threads = 1;
   c.matcher.tool_kinematics = true;
   c.tool = {0.025, 0.002, 0.03};
-  pose::Trajectory traj;
-  traj.add(1.0, rig.T_board_camera);
+  return c;
+}
+struct Stages {
   VisionFrontEnd vision;
-  vision.configure(rig.model, pose::BoardSpec{}, rig.intr, c, traj);
   FemRelaxer fem;
-  fem.configure(rig.model, Eigen::Isometry3d::Identity(), c, vision.max_targets());
+  Stages(const ToolRig& rig, const TrackerConfig& c) {
+    pose::Trajectory traj;
+    traj.add(1.0, rig.T_board_camera);
+    vision.configure(rig.model, pose::BoardSpec{}, rig.intr, c, traj);
+    fem.configure(rig.model, Eigen::Isometry3d::Identity(), c, vision.max_targets());
+  }
+  fem::TargetStatus apply(const frame::RgbdFrame& f) {
+    FrameSummary s;
+    (void)vision.estimate_pose(f);
+    vision.make_targets(f, s);
+    return fem.apply(vision.targets(), vision.tool_target_count(), &f.tool_pose);
+  }
+};
+
+TEST(FemRelaxer, NewlyCoveredNodesAlreadyBelowTheFaceAreLeftFree) {
+  const ToolRig rig(true);  // for its model, tool and frames; no camera pose at 7 and 8 s
+  Stages stages(rig, tool_stage_config());
+  VisionFrontEnd& vision = stages.vision;
+  FemRelaxer& fem = stages.fem;
   const auto z_of = [&](std::int32_t node) {
     return static_cast<double>(fem.stepper().positions_m()[static_cast<std::size_t>(node)].z());
   };
@@ -363,12 +381,7 @@ TEST(FemRelaxer, NewlyCoveredNodesAlreadyBelowTheFaceAreLeftFree) {
     }
     return false;
   };
-  const auto apply = [&](const frame::RgbdFrame& f) {
-    FrameSummary s;
-    (void)vision.estimate_pose(f);
-    vision.make_targets(f, s);
-    return fem.apply(vision.targets(), vision.tool_target_count(), &f.tool_pose);
-  };
+  const auto apply = [&](const frame::RgbdFrame& f) { return stages.apply(f); };
 
   ASSERT_EQ(apply(rig.frame(7.0, 0.004, true)), fem::TargetStatus::kOk);
   EXPECT_EQ(fem.released_tool_targets(), 0u) << "from rest every covered node is in contact";
@@ -422,26 +435,15 @@ TEST(FemRelaxer, ContactFoundWhileRelaxingSettlesInFewerStepsOnTheSameShape) {
     std::vector<Eigen::Vector3f> positions;
   };
   const auto press = [&](bool while_relaxing, double depth_m, double x_m) {
-    TrackerConfig c;
-    c.pose.source = pose::PoseSource::kGroundTruth;
-    c.stepper.threads = 1;
-    c.matcher.tool_kinematics = true;
-    c.tool = {0.025, 0.004, 0.03};
+    TrackerConfig c = tool_stage_config();
+    c.tool.edge_radius_m = 0.004;
     c.min_steps_per_frame = 16;
     c.contact_while_relaxing = while_relaxing;
-    pose::Trajectory traj;
-    traj.add(1.0, rig.T_board_camera);
-    VisionFrontEnd vision;
-    vision.configure(rig.model, pose::BoardSpec{}, rig.intr, c, traj);
-    FemRelaxer fem;
-    fem.configure(rig.model, Eigen::Isometry3d::Identity(), c, vision.max_targets());
+    Stages stages(rig, c);
+    FemRelaxer& fem = stages.fem;
     Outcome out;
     for (const double d : {0.5 * depth_m, depth_m}) {
-      const frame::RgbdFrame f = rig.frame(7.0, d, true, x_m);
-      FrameSummary s;
-      (void)vision.estimate_pose(f);
-      vision.make_targets(f, s);
-      EXPECT_EQ(fem.apply(vision.targets(), vision.tool_target_count(), &f.tool_pose), fem::TargetStatus::kOk);
+      EXPECT_EQ(stages.apply(rig.frame(7.0, d, true, x_m)), fem::TargetStatus::kOk);
       out.steps = 0;
       bool settled = false;
       while (!settled && out.steps < 20000) {
@@ -487,33 +489,19 @@ TEST(FemRelaxer, ContactFoundWhileRelaxingSettlesInFewerStepsOnTheSameShape) {
 TEST(FemRelaxer, FailingUnderTheToolFallsBackToSlidingContactUntilThePressEnds) {
   const ToolRig rig(true);  // for its model, tool and frames; no camera pose at 7 and 8 s
   const auto make_config = [](bool fallback) {
-    TrackerConfig c;
-    c.pose.source = pose::PoseSource::kGroundTruth;
-    c.stepper.threads = 1;
-    c.matcher.tool_kinematics = true;
-    c.tool = {0.025, 0.002, 0.03};
+    TrackerConfig c = tool_stage_config();
     c.sliding_contact_fallback = fallback;
     return c;
   };
-  pose::Trajectory traj;
-  traj.add(1.0, rig.T_board_camera);
   const std::int32_t centre = correspondence::testing::slab_node(kNx / 2, kNy / 2, kNz);
   const std::int32_t beside = correspondence::testing::slab_node(kNx / 2 + 1, kNy / 2, kNz);  // under the tool
   const double rest_x = rig.model.mesh.nodes_m[static_cast<std::size_t>(beside)].x();
 
   for (const bool fallback : {true, false}) {
     SCOPED_TRACE(fallback ? "fallback on" : "fallback off");
-    const TrackerConfig c = make_config(fallback);
-    VisionFrontEnd vision;
-    vision.configure(rig.model, pose::BoardSpec{}, rig.intr, c, traj);
-    FemRelaxer fem;
-    fem.configure(rig.model, Eigen::Isometry3d::Identity(), c, vision.max_targets());
-    const auto apply = [&](const frame::RgbdFrame& f) {
-      FrameSummary s;
-      (void)vision.estimate_pose(f);
-      vision.make_targets(f, s);
-      return fem.apply(vision.targets(), vision.tool_target_count(), &f.tool_pose);
-    };
+    Stages stages(rig, make_config(fallback));
+    FemRelaxer& fem = stages.fem;
+    const auto apply = [&](const frame::RgbdFrame& f) { return stages.apply(f); };
     const auto relax = [&] {
       for (int i = 0; i < 400; ++i) {
         if (!fem.step(16)) return false;
