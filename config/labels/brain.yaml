@@ -15,6 +15,14 @@ ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
   gain: 0.83430679811168051
   offset_n: 0
+fem_model:
+  id: brain
+  elements: 5871
+  nodes: 1417
+  law: neo_hookean
+  youngs_modulus_pa: 1085
+  poisson_ratio: 0.47999999999999998
+  density_kg_m3: 1000
 training:
   frames: 602
   level_frames:

@@ -15,6 +15,14 @@ ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
   gain: 0.89974814557195371
   offset_n: 0
+fem_model:
+  id: kidney
+  elements: 6016
+  nodes: 1367
+  law: neo_hookean
+  youngs_modulus_pa: 1500
+  poisson_ratio: 0.45000000000000001
+  density_kg_m3: 1000
 training:
   frames: 604
   level_frames:

@@ -15,6 +15,14 @@ ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
   gain: 0.93518144025682692
   offset_n: 0
+fem_model:
+  id: sponge
+  elements: 4639
+  nodes: 1021
+  law: neo_hookean
+  youngs_modulus_pa: 76261
+  poisson_ratio: 0.29999999999999999
+  density_kg_m3: 14.300000000000001
 training:
   frames: 604
   level_frames:

@@ -10,6 +10,7 @@
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/evaluation/label_frames.hpp"
 #include "tissuetrack/fem/model_file.hpp"
+#include "tissuetrack/labelling/fem_features.hpp"
 #include "tissuetrack/labelling/frames_csv.hpp"
 #include "tissuetrack/labelling/label_model.hpp"
 #include "tissuetrack/labelling/trainer.hpp"
@@ -44,8 +45,11 @@ void add_source_options(CLI::App* cmd, SourceArgs& a) {
                   "with --recordings: also write each recording's frames table (CSV) into this directory");
 }
 
-// The sequences to train or evaluate on; nullptr (after a message) when none can be made.
-std::unique_ptr<tl::FeatureSource> make_source(const SourceArgs& a, const char* verb, const std::string& tissue) {
+// The sequences to train or evaluate on; nullptr (after a message) when none can be made. From
+// recordings, `fem_model` is the tracker's model that tracks them (frames tables do not say).
+std::unique_ptr<tl::FeatureSource> make_source(const SourceArgs& a, const char* verb, const std::string& tissue,
+                                               tl::FemModelIdentity& fem_model) {
+  fem_model = tl::FemModelIdentity{};
   if (a.recordings.empty() == a.frames.empty()) {
     std::fprintf(stderr, "tissuetrack labels %s: give either --recordings DIR... or --frames FILE...\n", verb);
     return nullptr;
@@ -67,6 +71,7 @@ std::unique_ptr<tl::FeatureSource> make_source(const SourceArgs& a, const char* 
     std::fprintf(stderr, "preparing the %s phantom's tracker model ...\n", tissue.c_str());
     model = std::make_shared<const fem::Model>(evaluation::prepare_phantom_model(tissue, config::default_config_dir()));
   }
+  fem_model = tl::identify_fem_model(*model);
   std::fprintf(stderr, "running the tracker on %zu recordings ...\n", a.recordings.size());
   std::vector<std::filesystem::path> dirs(a.recordings.begin(), a.recordings.end());
   return std::make_unique<evaluation::RecordingFeatureSource>(model, std::move(dirs), o, true);
@@ -116,7 +121,8 @@ struct TrainArgs {
 };
 
 int run_train(const TrainArgs& a) {
-  auto source = make_source(a.source, "train", a.tissue);
+  tl::FemModelIdentity fem_model;
+  auto source = make_source(a.source, "train", a.tissue, fem_model);
   if (!source) return kExitUsage;
   const auto tissues = a.tissues_file.empty() ? tl::default_tissues_file() : std::filesystem::path(a.tissues_file);
   const tl::TissueEntry tissue = tl::load_tissue(tissues, a.tissue);
@@ -134,7 +140,8 @@ int run_train(const TrainArgs& a) {
   o.em.restarts = a.restarts;
   const auto sequences = load_sequences(*source, a.source, a.tissue);
   if (!same_tissue(sequences, a.tissue, "train")) return kExitUsage;
-  const tl::LabelModel model = tl::train_label_model(a.tissue, tissue.thresholds, sequences, o);
+  tl::LabelModel model = tl::train_label_model(a.tissue, tissue.thresholds, sequences, o);
+  model.fem_model = fem_model;
   tl::save_label_model(model, a.out);
   const auto& t = model.training;
   std::printf("trained %s model: %d components (%s fit), features %s\n", model.tissue.c_str(), model.mixture.components(),
@@ -153,6 +160,10 @@ int run_train(const TrainArgs& a) {
   std::printf("force calibration: gain %.6g, offset %.6g N\n", model.force.gain, model.force.offset_n);
   std::printf("on the training frames: labelling error %.2f%%, force RMS %.4g N (peak true force %.4g N)\n",
               100.0 * t.training_labelling_error, t.training_force_rms_n, t.peak_true_force_n);
+  if (fem_model.known()) {
+    std::printf("FEM model: %s, %zu elements, %zu nodes (the node refuses this label model with another one)\n",
+                fem_model.id.c_str(), fem_model.elements, fem_model.nodes);
+  }
   std::printf("wrote %s\n", a.out.c_str());
   return kExitOk;
 }
@@ -167,8 +178,16 @@ struct EvaluateArgs {
 
 int run_evaluate(const EvaluateArgs& a) {
   const tl::LabelModel model = a.tissue.empty() ? tl::load_label_model(a.model) : tl::load_label_model(a.model, a.tissue);
-  auto source = make_source(a.source, "evaluate", model.tissue);
+  tl::FemModelIdentity fem_model;
+  auto source = make_source(a.source, "evaluate", model.tissue, fem_model);
   if (!source) return kExitUsage;
+  if (fem_model.known()) {
+    const std::string mismatch = tl::fem_model_mismatch(model.fem_model, fem_model);
+    if (!mismatch.empty()) {
+      std::fprintf(stderr, "tissuetrack labels evaluate: refused: %s: %s\n", a.model.c_str(), mismatch.c_str());
+      return kExitUsage;
+    }
+  }
   tl::LabellerOptions lo;
   lo.hysteresis_frames = a.hysteresis_frames;
   const auto sequences = load_sequences(*source, a.source, model.tissue);

@@ -22,4 +22,16 @@ FemQuantities fem_quantities(const fem::Stepper& stepper, int driven_set, std::s
   return q;
 }
 
+FemModelIdentity identify_fem_model(const fem::Model& model) {
+  FemModelIdentity id;
+  id.id = model.id;
+  id.elements = model.mesh.tets.size();
+  id.nodes = model.mesh.nodes_m.size();
+  id.law = fem::to_string(model.material.law);
+  id.youngs_modulus_pa = model.material.youngs_modulus_pa;
+  id.poisson_ratio = model.material.poisson_ratio;
+  id.density_kg_m3 = model.material.density_kg_m3;
+  return id;
+}
+
 }  // namespace tt::labelling

@@ -1,6 +1,7 @@
 #include "tissuetrack/labelling/label_model.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
@@ -124,6 +125,17 @@ void save_label_model(const LabelModel& m, const std::filesystem::path& file) {
   out << YAML::Key << "force_calibration" << YAML::Value << YAML::BeginMap
       << YAML::Key << "gain" << YAML::Value << m.force.gain
       << YAML::Key << "offset_n" << YAML::Value << m.force.offset_n << YAML::EndMap;
+  if (m.fem_model.known()) {
+    const FemModelIdentity& f = m.fem_model;
+    out << YAML::Key << "fem_model" << YAML::Value << YAML::BeginMap
+        << YAML::Key << "id" << YAML::Value << f.id
+        << YAML::Key << "elements" << YAML::Value << f.elements
+        << YAML::Key << "nodes" << YAML::Value << f.nodes
+        << YAML::Key << "law" << YAML::Value << f.law
+        << YAML::Key << "youngs_modulus_pa" << YAML::Value << f.youngs_modulus_pa
+        << YAML::Key << "poisson_ratio" << YAML::Value << f.poisson_ratio
+        << YAML::Key << "density_kg_m3" << YAML::Value << f.density_kg_m3 << YAML::EndMap;
+  }
   const auto& t = m.training;
   out << YAML::Key << "training" << YAML::Value << YAML::BeginMap
       << YAML::Key << "frames" << YAML::Value << t.frames
@@ -229,6 +241,19 @@ LabelModel load_label_model(const std::filesystem::path& file) {
     m.force.offset_n = f.number("offset_n", 0.0, "N");
     f.finish();
   }
+  if (root.has("fem_model")) {
+    auto f = root.section("fem_model", true);
+    FemModelIdentity& id = m.fem_model;
+    id.id = f.required_text("id");
+    id.elements = static_cast<std::size_t>(f.integer_in_range("elements", 0, 1, std::numeric_limits<std::int64_t>::max(), "elements"));
+    id.nodes = static_cast<std::size_t>(f.integer_in_range("nodes", 0, 1, std::numeric_limits<std::int64_t>::max(), "nodes"));
+    id.law = f.required_text("law");
+    id.youngs_modulus_pa = f.required_number("youngs_modulus_pa", "Pa");
+    id.poisson_ratio = f.required_number("poisson_ratio", "");
+    id.density_kg_m3 = f.required_number("density_kg_m3", "kg/m3");
+    f.finish();
+    if (!id.known()) throw f.error("elements", "expected the number of elements of the FEM model (> 0)");
+  }
   {
     auto t = root.section("training", true);
     m.training.frames = static_cast<std::size_t>(t.integer_in_range("frames", 0, 0, std::numeric_limits<std::int64_t>::max(), "frames"));
@@ -271,6 +296,28 @@ LabelModel load_label_model(const std::filesystem::path& file) {
     throw config::ConfigError(file.string() + ": inconsistent label model: " + e.what());
   }
   return m;
+}
+
+std::string fem_model_mismatch(const FemModelIdentity& trained, const FemModelIdentity& running) {
+  if (!trained.known()) return "";
+  std::string what;
+  const auto differs = [&](const std::string& field, const std::string& was, const std::string& is) {
+    if (was == is) return;
+    what += (what.empty() ? "" : ", ") + field + " " + was + " (this model: " + is + ")";
+  };
+  const auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  differs("id", trained.id, running.id);
+  differs("elements", std::to_string(trained.elements), std::to_string(running.elements));
+  differs("nodes", std::to_string(trained.nodes), std::to_string(running.nodes));
+  differs("law", trained.law, running.law);
+  differs("E", num(trained.youngs_modulus_pa) + " Pa", num(running.youngs_modulus_pa) + " Pa");
+  differs("nu", num(trained.poisson_ratio), num(running.poisson_ratio));
+  differs("density", num(trained.density_kg_m3) + " kg/m3", num(running.density_kg_m3) + " kg/m3");
+  return what.empty() ? "" : "trained with another FEM model: " + what;
 }
 
 LabelModel load_label_model(const std::filesystem::path& file, const std::string& expected_tissue) {

@@ -113,6 +113,48 @@ TEST(LabelModelFile, RefusesAnotherTissueOrFeatureSet) {
   EXPECT_NO_THROW(tl::load_label_model(p, "kidney", tl::FeatureSet::parse("depth_m,force_n")));
 }
 
+// The FEM model a label model was trained with travels in its file; another one (mesh or material)
+// is named field by field, and a file that does not say is not refused.
+TEST(LabelModelFile, RecordsTheFemModelAndNamesAnotherOne) {
+  auto m = two_feature_model();
+  m.fem_model = {"kidney", 6016, 1493, "neo_hookean", 1500.0, 0.45, 1000.0};
+  const auto p = temp("fem_model");
+  tl::save_label_model(m, p);
+  const auto back = tl::load_label_model(p, "kidney", m.features);
+  ASSERT_TRUE(back.fem_model.known());
+  EXPECT_EQ(back.fem_model.id, "kidney");
+  EXPECT_EQ(back.fem_model.elements, 6016u);
+  EXPECT_EQ(back.fem_model.nodes, 1493u);
+  EXPECT_EQ(back.fem_model.law, "neo_hookean");
+  EXPECT_EQ(back.fem_model.youngs_modulus_pa, 1500.0);
+  EXPECT_EQ(tl::fem_model_mismatch(back.fem_model, m.fem_model), "");
+
+  tl::FemModelIdentity finer = m.fem_model;
+  finer.elements = 20714;
+  finer.nodes = 4388;
+  const std::string why = tl::fem_model_mismatch(back.fem_model, finer);
+  EXPECT_NE(why.find("elements 6016 (this model: 20714)"), std::string::npos) << why;
+  EXPECT_NE(why.find("nodes 1493 (this model: 4388)"), std::string::npos) << why;
+  EXPECT_EQ(why.find("law"), std::string::npos) << why;
+  tl::FemModelIdentity stiffer = m.fem_model;
+  stiffer.youngs_modulus_pa = 3000.0;
+  EXPECT_NE(tl::fem_model_mismatch(back.fem_model, stiffer).find("E 1500 Pa (this model: 3000 Pa)"), std::string::npos);
+
+  // Without the section (trained from frames tables): loads, and nothing is refused for it.
+  const std::string text = read(p);
+  const auto q = temp("no_fem_model");
+  const std::size_t from = text.find("fem_model:"), to = text.find("training:");
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_LT(from, to);
+  write(q, text.substr(0, from) + text.substr(to));
+  const auto old = tl::load_label_model(q);
+  EXPECT_FALSE(old.fem_model.known());
+  EXPECT_EQ(tl::fem_model_mismatch(old.fem_model, finer), "");
+  // A section that names no elements is a clear error.
+  write(q, replace(text, "elements: 6016", "elements: 0"));
+  EXPECT_NE(load_error(q).find("fem_model.elements"), std::string::npos) << load_error(q);
+}
+
 TEST(LabelModelFile, BadFilesAreClearErrors) {
   const auto good = temp("good");
   tl::save_label_model(two_feature_model(), good);

@@ -100,7 +100,7 @@ void LabellingStage::publish_frame(const FemSnapshot& s, HealthState state, cons
   } else if (!labels_) {
     // What is wrong with the frame explains more than the missing model (all-black images: no pose).
     const labelling::UnknownReason upstream = labelling::upstream_reason(in);
-    reason = upstream != labelling::UnknownReason::kNone ? labelling::reason_text(upstream) : "no label model";
+    reason = upstream != labelling::UnknownReason::kNone ? labelling::reason_text(upstream) : settings_.no_model_reason;
   } else {
     out = labeller_.label(in);
     reason = out.level == Level::kUnknown ? labelling::reason_text(out.reason) : "";

@@ -36,11 +36,12 @@ struct LabellingSettings {
   std::int64_t frame_period_ns = 33'333'333;
   std::int64_t frame_deadline_ns = 33'333'333;  // capture to hand-off; later frames count as late
   std::int64_t degraded_window_ns = 1'000'000'000;
+  const char* no_model_reason = "no label model";  // the UNKNOWN level's reason without a label model (static text)
 };
 
 class LabellingStage {
  public:
-  // Without a label model the level is UNKNOWN ("no label model", or what is wrong upstream) and the
+  // Without a label model the level is UNKNOWN (settings.no_model_reason, or what is wrong upstream) and the
   // force is the FEM's reaction under the same trust rule. Records are sized for `surface_vertices`.
   void configure(const LabellingSettings& settings, const std::optional<labelling::LabelModel>& model,
                  const labelling::LabellerOptions& options, rt::Latest<FemSnapshot>& snapshots,

@@ -18,6 +18,7 @@
 #include "model_cache.hpp"
 #include "tissuetrack/config/task_table_file.hpp"
 #include "tissuetrack/config/yaml_reader.hpp"
+#include "tissuetrack/labelling/fem_features.hpp"
 #include "tissuetrack/labelling/label_model.hpp"
 #include "tissuetrack/pose/board.hpp"
 #include "tissuetrack/publish/publisher.hpp"
@@ -317,9 +318,23 @@ void Node::configure() {
   // Label model: a missing one is not fatal; the labels say why they are UNKNOWN.
   std::optional<labelling::LabelModel> label_model;
   const std::filesystem::path lm = cfg_.label_model.empty() ? cfg_.config_dir / "labels" / (tissue_ + ".yaml") : cfg_.label_model;
+  const char* no_label_model = "no label model";
   if (std::filesystem::exists(lm)) {
     label_model = labelling::load_label_model(lm, tissue_);
     rep_.label_model = lm.string();
+    // Its calibration and mixture are in the force of the FEM model it was trained with.
+    const std::string mismatch = labelling::fem_model_mismatch(label_model->fem_model, labelling::identify_fem_model(model_));
+    if (!mismatch.empty()) {
+      detail::log_to(opt_.log, "labels: label model %s refused: %s; levels are UNKNOWN (\"label model for another FEM model\"), "
+                     "the force is the raw FEM reaction\n", lm.string().c_str(), mismatch.c_str());
+      rep_.label_model_refused = lm.string() + ": " + mismatch;
+      rep_.label_model.clear();
+      label_model.reset();
+      no_label_model = "label model for another FEM model";
+    } else if (!label_model->fem_model.known()) {
+      detail::log_to(opt_.log, "labels: label model %s does not say which FEM model it was trained with; its force "
+                     "calibration is taken as this model's\n", lm.string().c_str());
+    }
   } else {
     detail::log_to(opt_.log, "labels: no label model %s; levels are UNKNOWN (\"no label model\"), the force is the raw FEM reaction\n",
         lm.string().c_str());
@@ -353,6 +368,7 @@ void Node::configure() {
   ls.frame_period_ns = frame_period_ns_;
   ls.frame_deadline_ns = static_cast<std::int64_t>(cfg_.health.frame_deadline_s * 1e9);
   ls.degraded_window_ns = static_cast<std::int64_t>(cfg_.health.degraded_window_s * 1e9);
+  ls.no_model_reason = no_label_model;
   labelling_.configure(ls, label_model, cfg_.labeller, fem_.snapshots(), capture_, *clock_, surface_nodes_.size());
 
   if (cfg_.dds) start_publisher(tris.size());

@@ -32,6 +32,7 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
                  {"degraded_entries", r.degraded_entries}, {"recoveries", r.recoveries}, {"safe_exits", r.safe_exits},
                  {"safe_unknown_published", r.safe_unknown_published}};
   Json labels = {{"model", r.label_model}, {"unknown", r.unknown_labels}};
+  if (!r.label_model_refused.empty()) labels["model_refused"] = r.label_model_refused;
   for (std::size_t i = 0; i < labelling::kLevelCount; ++i) {
     labels[labelling::level_name(static_cast<labelling::Level>(i))] = r.level_counts[i];
   }
@@ -94,7 +95,9 @@ void print_summary(const RunReport& r, std::FILE* out) {
                r.fem_resets, r.unsettled, r.fem_ticks > 0 ? 100.0 * static_cast<double>(r.fem_idle_ticks) / static_cast<double>(r.fem_ticks) : 0.0);
   std::fprintf(out, "labels (%s): risk-free %" PRIu64 ", minimal %" PRIu64 ", potential %" PRIu64 ", risk %" PRIu64
                ", unknown %" PRIu64 "\n",
-               r.label_model.empty() ? "no label model" : r.label_model.c_str(), r.level_counts[0], r.level_counts[1],
+               !r.label_model.empty() ? r.label_model.c_str()
+               : r.label_model_refused.empty() ? "no label model" : "label model refused: trained with another FEM model",
+               r.level_counts[0], r.level_counts[1],
                r.level_counts[2], r.level_counts[3], r.level_counts[4]);
   const ForceTrust& ft = r.force;
   std::fprintf(out, "force: trusted on %" PRIu64 " of %" PRIu64 " frames; none on %" PRIu64 " SAFE, %" PRIu64

@@ -17,6 +17,7 @@
 
 #include "fault_source.hpp"
 #include "synthetic_recording.hpp"
+#include "../../../components/labelling/tests/test_models.hpp"
 #include "../../../platform/service/tests/manager_socket.hpp"
 #include "tissuetrack/json/json_file.hpp"
 #include "tissuetrack/edge_node/node.hpp"
@@ -382,6 +383,30 @@ TEST(EdgeNode, FramesWithoutACameraPoseSaySoBeforeTheMissingLabelModel) {
   const std::string timeline = slurp(out / "timeline.csv");
   EXPECT_NE(timeline.find("no camera pose"), std::string::npos);
   EXPECT_EQ(timeline.find("no label model"), std::string::npos);
+}
+
+// A label model trained with another FEM model (here a finer mesh of the same tissue) is refused:
+// its calibration is in another model's force. The levels say why, the report names the file and
+// the difference, and the force is still published, as the raw reaction.
+TEST(EdgeNode, ALabelModelOfAnotherFemModelIsRefusedAndSaysWhy) {
+  const auto dir = recording().dir.parent_path();
+  labelling::LabelModel lm = labelling::testing::two_feature_model();
+  lm.fem_model = {"kidney", 20714, 4388, "neo_hookean", 1500.0, 0.45, 1000.0};
+  labelling::save_label_model(lm, dir / "other_fem_model.yaml");
+  const auto out = dir / "other_fem_model_run";
+  RunOptions o = options(out);
+  o.config.label_model = dir / "other_fem_model.yaml";
+  const RunReport r = run_node(o);
+  EXPECT_EQ(r.exit_code, 0) << r.stop_reason;
+  EXPECT_TRUE(r.label_model.empty());
+  EXPECT_NE(r.label_model_refused.find("other_fem_model.yaml"), std::string::npos) << r.label_model_refused;
+  EXPECT_NE(r.label_model_refused.find("elements 20714 (this model: " + std::to_string(r.model_elements) + ")"), std::string::npos)
+      << r.label_model_refused;
+  EXPECT_EQ(r.level_counts[4], r.frames_processed) << "every level UNKNOWN";
+  EXPECT_GT(r.force.trusted, 0u) << "the raw force is still shown";
+  const std::string timeline = slurp(out / "timeline.csv");
+  EXPECT_NE(timeline.find("label model for another FEM model"), std::string::npos);
+  EXPECT_NE(slurp(out / "report.json").find("model_refused"), std::string::npos);
 }
 
 // A full disk under --out (a 16 KiB tmpfs in a child's private mount namespace): the report is

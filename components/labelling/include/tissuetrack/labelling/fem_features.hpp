@@ -5,7 +5,9 @@
 #include <span>
 
 #include "tissuetrack/fem/stepper.hpp"
+#include "tissuetrack/fem/model.hpp"
 #include "tissuetrack/labelling/features.hpp"
+#include "tissuetrack/labelling/label_model.hpp"
 
 namespace tt::labelling {
 
@@ -15,5 +17,8 @@ namespace tt::labelling {
 // state is invalid: check stats().valid, which LabelInput::fem_valid must carry.
 [[nodiscard]] FemQuantities fem_quantities(const fem::Stepper& stepper, int driven_set,
                                            std::span<const std::int32_t> driven_nodes) noexcept;
+
+// What a label model records of the FEM model it was trained with (configure time).
+[[nodiscard]] FemModelIdentity identify_fem_model(const fem::Model& model);
 
 }  // namespace tt::labelling

@@ -28,6 +28,23 @@ struct ForceCalibration {
   [[nodiscard]] double apply(double fem_force_n) const noexcept { return gain * fem_force_n + offset_n; }
 };
 
+// The FEM model a label model was trained with. Its force calibration and mixture are in that
+// model's reaction force, and another mesh or material reads another force for the same press
+// (the kidney at 21k elements: force RMS 7.1 % of the peak raw, 11.5 % through the 6k model's
+// calibration), so the node refuses a label model trained with another FEM model.
+struct FemModelIdentity {
+  std::string id;             // the model's id, e.g. "kidney"
+  std::size_t elements = 0;   // 0: not recorded (trained from frames tables that do not say)
+  std::size_t nodes = 0;
+  std::string law;            // fem::to_string(Law)
+  double youngs_modulus_pa = 0.0;
+  double poisson_ratio = 0.0;
+  double density_kg_m3 = 0.0;
+  [[nodiscard]] bool known() const noexcept { return elements > 0; }
+};
+// "" when `running` is the model `trained` describes (or `trained` is not known); else what differs.
+[[nodiscard]] std::string fem_model_mismatch(const FemModelIdentity& trained, const FemModelIdentity& running);
+
 struct TrainingSummary {
   std::size_t frames = 0;
   std::array<std::size_t, kLevelCount> level_frames{};
@@ -54,6 +71,7 @@ struct LabelModel {
   // training data" (docs/decisions/0503).
   double ood_max_mahalanobis2 = 0.0;
   ForceCalibration force;
+  FemModelIdentity fem_model;  // the tracker's model of the training frames, when known
   TrainingSummary training;
 
   // Throws std::invalid_argument describing the first inconsistency (sizes, weights, SPD, levels).

@@ -122,6 +122,7 @@ struct RunReport {
   std::array<std::uint64_t, 5> level_counts{};  // risk-free .. risk, unknown
   ForceTrust force;
   std::string label_model;                      // file, or "" when labels are UNKNOWN("no label model")
+  std::string label_model_refused;              // file and why, when the one found was trained with another FEM model
   std::uint64_t digest = 0;                     // FNV-1a 64 over every published output
   std::uint64_t published_outputs = 0;
   bool dds = false;
