@@ -77,8 +77,9 @@ void FemStage::run(const rt::TickContext&) noexcept {
   ticks_.fetch_add(1, std::memory_order_relaxed);
   if (!idle_) {
     // The settle rule (and its contact rounds) right after each error bound of the stepper, as
-    // `track` checks it (a check cut off by the tick's end comes early in the next one): a contact
-    // round found inside the tick goes on inside it, and a state settled early stops stepping.
+    // `track` checks it (a tick that ends inside a block checks there too; the next tick first steps
+    // to the bound): a contact round found inside the tick goes on inside it, and a state settled
+    // early stops stepping.
     for (int done = 0; done < steps_per_tick_ && valid && !settled;) {
       const int n = std::min(relaxer_.steps_to_next_check(), steps_per_tick_ - done);
       valid = relaxer_.step(n);

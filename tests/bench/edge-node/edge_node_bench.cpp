@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
     std::size_t tets = 0;
     int steps_per_tick = 0, ticks = 0;
     double step_ms = 0, fast_fps = 0, p50 = 0, p99 = 0, max = 0, miss = 0, fem_p99 = 0, trusted = 0;
+    bool accuracy = false;  // the recording has truth: the errors below were measured
     double force_rms = 0, vertex_mean_mm = 0, vertex_max_mm = 0;  // force RMS as a share of the peak true force
     edge_node::ForceTrust force;  // live run: why frames had no force
     std::uint64_t fem_resets = 0;
@@ -135,6 +136,7 @@ int main(int argc, char** argv) {
         for (const auto& t : r.tasks)
           if (t.name == "fem_step") row.fem_p99 = t.exec_p99_ms;
         if (r.accuracy.present && r.accuracy.peak_true_force_n > 0) {
+          row.accuracy = true;
           row.force_rms = r.accuracy.force_rms_n / r.accuracy.peak_true_force_n;
           row.vertex_mean_mm = r.accuracy.mean_vertex_error_mm;
           row.vertex_max_mm = r.accuracy.max_vertex_error_mm;
@@ -153,13 +155,15 @@ int main(int argc, char** argv) {
   }
   std::size_t largest = 0;
   for (const auto& r : rows)
-    if (r.p99 <= 33.0 && r.miss <= 0.005 && r.trusted >= 0.99 && r.force_rms <= 0.10 && r.vertex_mean_mm <= 0.5 &&
-        r.vertex_max_mm <= 3.0)
+    if (r.p99 <= 33.0 && r.miss <= 0.005 && r.trusted >= 0.99 && r.accuracy && r.force_rms <= 0.10 &&
+        r.vertex_mean_mm <= 0.5 && r.vertex_max_mm <= 3.0)
       largest = std::max(largest, r.tets);
   if (largest) {
     std::printf("largest model keeping 30 Hz with a trusted force (live p99 <= 33 ms, misses <= 0.5 %%, trusted >= 99 %%, "
                 "force RMS <= 10 %%, vertex error mean <= 0.5 mm, max <= 3 mm): %zu tetrahedra\n",
                 largest);
+  } else if (!rows.empty() && !rows.front().accuracy) {
+    std::printf("the recording has no truth (truth/ with a tool force): force and vertex errors not measured, no size judged\n");
   } else {
     std::printf("no model size kept 30 Hz with a trusted force on this machine\n");
   }
