@@ -77,11 +77,16 @@ std::unique_ptr<tl::FeatureSource> make_source(const SourceArgs& a, const char* 
   return std::make_unique<evaluation::RecordingFeatureSource>(model, std::move(dirs), o, true);
 }
 
-// Loads the sequences (tracked as `tissue` when from recordings), writing their frames tables when asked.
-std::vector<tl::Sequence> load_sequences(tl::FeatureSource& source, const SourceArgs& a, const std::string& tissue) {
+// Loads the sequences (tracked as `tissue` with `fem_model` when from recordings), writing their
+// frames tables when asked.
+std::vector<tl::Sequence> load_sequences(tl::FeatureSource& source, const SourceArgs& a, const std::string& tissue,
+                                         const tl::FemModelIdentity& fem_model) {
   auto sequences = source.load();
   if (!a.recordings.empty()) {
-    for (auto& s : sequences) s.tissue = tissue;
+    for (auto& s : sequences) {
+      s.tissue = tissue;
+      s.fem_model = fem_model;
+    }
   }
   if (!a.export_frames.empty() && !a.recordings.empty()) {
     std::filesystem::create_directories(a.export_frames);
@@ -101,6 +106,27 @@ bool same_tissue(const std::vector<tl::Sequence>& sequences, const std::string& 
     if (!s.tissue.empty() && s.tissue != tissue) {
       std::fprintf(stderr, "tissuetrack labels %s: refused: %s holds frames tracked as '%s', the model is for '%s'\n", verb,
                    s.name.c_str(), s.tissue.c_str(), tissue.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+// The FEM model that tracked every sequence (unknown when one does not say); false, after a
+// message, when two were tracked with different ones (their forces are not the same quantity).
+bool common_fem_model(const std::vector<tl::Sequence>& sequences, tl::FemModelIdentity& out) {
+  out = tl::FemModelIdentity{};
+  for (std::size_t i = 0; i < sequences.size(); ++i) {
+    const tl::FemModelIdentity& m = sequences[i].fem_model;
+    if (!m.known()) {
+      out = tl::FemModelIdentity{};
+      return true;
+    }
+    if (i == 0) {
+      out = m;
+    } else if (const std::string why = tl::fem_model_mismatch(m, out); !why.empty()) {
+      std::fprintf(stderr, "tissuetrack labels train: refused: %s and %s were tracked with different FEM models: %s\n",
+                   sequences[0].name.c_str(), sequences[i].name.c_str(), why.c_str());
       return false;
     }
   }
@@ -138,8 +164,9 @@ int run_train(const TrainArgs& a) {
   o.em.components = a.components;
   o.em.seed = a.seed;
   o.em.restarts = a.restarts;
-  const auto sequences = load_sequences(*source, a.source, a.tissue);
+  const auto sequences = load_sequences(*source, a.source, a.tissue, fem_model);
   if (!same_tissue(sequences, a.tissue, "train")) return kExitUsage;
+  if (!common_fem_model(sequences, fem_model)) return kExitUsage;
   tl::LabelModel model = tl::train_label_model(a.tissue, tissue.thresholds, sequences, o);
   model.fem_model = fem_model;
   tl::save_label_model(model, a.out);
@@ -181,17 +208,19 @@ int run_evaluate(const EvaluateArgs& a) {
   tl::FemModelIdentity fem_model;
   auto source = make_source(a.source, "evaluate", model.tissue, fem_model);
   if (!source) return kExitUsage;
-  if (fem_model.known()) {
-    const std::string mismatch = tl::fem_model_mismatch(model.fem_model, fem_model);
+  tl::LabellerOptions lo;
+  lo.hysteresis_frames = a.hysteresis_frames;
+  const auto sequences = load_sequences(*source, a.source, model.tissue, fem_model);
+  if (!same_tissue(sequences, model.tissue, "evaluate")) return kExitUsage;
+  // Frames tracked with another FEM model than the label model's read another force.
+  for (const auto& s : sequences) {
+    const std::string mismatch = tl::fem_model_mismatch(model.fem_model, s.fem_model.known() ? s.fem_model : model.fem_model);
     if (!mismatch.empty()) {
-      std::fprintf(stderr, "tissuetrack labels evaluate: refused: %s: %s\n", a.model.c_str(), mismatch.c_str());
+      std::fprintf(stderr, "tissuetrack labels evaluate: refused: %s was trained with another FEM model than %s was tracked "
+                   "with: %s\n", a.model.c_str(), s.name.c_str(), mismatch.c_str());
       return kExitUsage;
     }
   }
-  tl::LabellerOptions lo;
-  lo.hysteresis_frames = a.hysteresis_frames;
-  const auto sequences = load_sequences(*source, a.source, model.tissue);
-  if (!same_tissue(sequences, model.tissue, "evaluate")) return kExitUsage;
   const tl::Evaluation e = tl::evaluate(model, lo, sequences);
   if (e.frames == 0) {
     // A labelling error of 0 % over no frames would pass any --max-error.

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 namespace tt::labelling {
@@ -45,6 +46,30 @@ Sequence read_frames_csv(const std::filesystem::path& file) {
     if (!header && line.rfind("# tissue:", 0) == 0) {
       seq.tissue = line.substr(9);
       seq.tissue.erase(0, seq.tissue.find_first_not_of(' '));
+      continue;
+    }
+    // "# fem_model: id=... elements=... nodes=... law=... E_pa=... nu=... density_kg_m3=...": the
+    // tracker's model (written by write_frames_csv when known).
+    if (!header && line.rfind("# fem_model:", 0) == 0) {
+      std::istringstream fields(line.substr(12));
+      FemModelIdentity& id = seq.fem_model;
+      for (std::string kv; fields >> kv;) {
+        const std::size_t eq = kv.find('=');
+        const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+        try {
+          if (key == "id") id.id = value;
+          else if (key == "elements") id.elements = std::stoull(value);
+          else if (key == "nodes") id.nodes = std::stoull(value);
+          else if (key == "law") id.law = value;
+          else if (key == "E_pa") id.youngs_modulus_pa = std::stod(value);
+          else if (key == "nu") id.poisson_ratio = std::stod(value);
+          else if (key == "density_kg_m3") id.density_kg_m3 = std::stod(value);
+          else throw std::invalid_argument(key);
+        } catch (const std::exception&) {
+          throw std::runtime_error(file.string() + ":" + std::to_string(lineno) + ": '# fem_model:' line: cannot read '" + kv +
+                                   "' (expected id, elements, nodes, law, E_pa, nu, density_kg_m3 as key=value)");
+        }
+      }
       continue;
     }
     if (line.empty() || line[0] == '#') continue;
@@ -104,6 +129,10 @@ void write_frames_csv(const Sequence& seq, const std::filesystem::path& file) {
   std::FILE* f = std::fopen(file.string().c_str(), "w");
   if (f == nullptr) throw std::runtime_error(file.string() + ": cannot write frames table");
   if (!seq.tissue.empty()) std::fprintf(f, "# tissue: %s\n", seq.tissue.c_str());
+  if (const FemModelIdentity& m = seq.fem_model; m.known()) {
+    std::fprintf(f, "# fem_model: id=%s elements=%zu nodes=%zu law=%s E_pa=%.17g nu=%.17g density_kg_m3=%.17g\n", m.id.c_str(),
+                 m.elements, m.nodes, m.law.c_str(), m.youngs_modulus_pa, m.poisson_ratio, m.density_kg_m3);
+  }
   std::fprintf(f, "%s\n", kFramesCsvHeader);
   for (const auto& fr : seq.frames) {
     const auto& q = fr.input.fem;

@@ -317,7 +317,7 @@ std::string fem_model_mismatch(const FemModelIdentity& trained, const FemModelId
   differs("E", num(trained.youngs_modulus_pa) + " Pa", num(running.youngs_modulus_pa) + " Pa");
   differs("nu", num(trained.poisson_ratio), num(running.poisson_ratio));
   differs("density", num(trained.density_kg_m3) + " kg/m3", num(running.density_kg_m3) + " kg/m3");
-  return what.empty() ? "" : "trained with another FEM model: " + what;
+  return what;
 }
 
 LabelModel load_label_model(const std::filesystem::path& file, const std::string& expected_tissue) {

@@ -107,3 +107,43 @@ TEST(LabelsCli, TrainThenEvaluateOnHeldOutTables) {
   EXPECT_NE(none.out.find("no frames to evaluate"), std::string::npos) << none.out;
   EXPECT_EQ(none.out.find("labelling error: 0.00%"), std::string::npos) << none.out;
 }
+
+// Frames tables that say which FEM model tracked them pass it to the label model; tables of two
+// FEM models are not trained together, and a label model is not evaluated on another model's frames.
+TEST(LabelsCli, TheFemModelTravelsFromFramesTablesToTheLabelModel) {
+  const fs::path dir = tt::fem::testing::scratch_dir("tt_labels_cli_fem_");
+  fs::create_directories(dir);
+  const tl::FemModelIdentity coarse{"brain", 5871, 1417, "neo_hookean", 1000.0, 0.45, 1000.0};
+  tl::FemModelIdentity fine = coarse;
+  fine.elements = 20000;
+  fine.nodes = 4200;
+  const auto write = [&](const std::string& prefix, std::uint64_t seed0, int n, const tl::FemModelIdentity& m) {
+    std::string list;
+    int i = 0;
+    for (auto s : tl::testing::sequences(seed0, n)) {
+      s.tissue = "brain";
+      s.fem_model = m;
+      const auto f = dir / (prefix + std::to_string(i++) + ".csv");
+      tl::write_frames_csv(s, f);
+      EXPECT_EQ(tl::fem_model_mismatch(tl::read_frames_csv(f).fem_model, m), "") << "the table keeps it";
+      list += " " + f.string();
+    }
+    return list;
+  };
+  const std::string train = write("coarse", 100, 6, coarse);
+  const fs::path model = dir / "brain.yaml";
+  const CliRun t = run("labels train --tissue brain --frames" + train + " --out " + model.string());
+  ASSERT_EQ(t.rc, 0) << t.out;
+  const tl::LabelModel m = tl::load_label_model(model, "brain");
+  ASSERT_TRUE(m.fem_model.known());
+  EXPECT_EQ(tl::fem_model_mismatch(m.fem_model, coarse), "");
+
+  EXPECT_EQ(run("labels evaluate --model " + model.string() + " --frames" + write("coarse_held", 900, 2, coarse)).rc, 0);
+  const CliRun other = run("labels evaluate --model " + model.string() + " --frames" + write("fine_held", 900, 2, fine));
+  EXPECT_EQ(other.rc, 2) << other.out;
+  EXPECT_NE(other.out.find("elements 5871 (this model: 20000)"), std::string::npos) << other.out;
+  const CliRun mixed = run("labels train --tissue brain --frames" + train + write("fine", 300, 2, fine) + " --out " +
+                           (dir / "mixed.yaml").string());
+  EXPECT_EQ(mixed.rc, 2) << mixed.out;
+  EXPECT_NE(mixed.out.find("different FEM models"), std::string::npos) << mixed.out;
+}

@@ -74,4 +74,8 @@ TEST(FramesCsv, BadTablesNameFileLineAndProblem) {
   EXPECT_NE(error_of(h + "5,1,1,1,3,0.1,0.001,5,1e-6,0.1\n4,1,1,1,3,0.1,0.001,5,1e-6,0.1\n").find("increase"), std::string::npos);
   EXPECT_NE(error_of(h + "# comment\n5,1,1,1,3,0.1,0.001,5,1e-6,-1\n").find(":3:"), std::string::npos);
   EXPECT_NE(error_of("x").find(temp("bad").string()), std::string::npos);
+  const std::string bad_model = error_of("# fem_model: id=kidney elements=many\n" + h);
+  EXPECT_NE(bad_model.find(":1:"), std::string::npos) << bad_model;
+  EXPECT_NE(bad_model.find("elements=many"), std::string::npos) << bad_model;
+  EXPECT_NE(error_of("# fem_model: colour=red\n" + h).find("colour=red"), std::string::npos);
 }

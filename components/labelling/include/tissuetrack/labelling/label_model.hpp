@@ -42,7 +42,8 @@ struct FemModelIdentity {
   double density_kg_m3 = 0.0;
   [[nodiscard]] bool known() const noexcept { return elements > 0; }
 };
-// "" when `running` is the model `trained` describes (or `trained` is not known); else what differs.
+// "" when `running` is the model `trained` describes (or `trained` is not known); else what differs,
+// field by field: "elements 6016 (this model: 20714), nodes 1367 (this model: 3639)".
 [[nodiscard]] std::string fem_model_mismatch(const FemModelIdentity& trained, const FemModelIdentity& running);
 
 struct TrainingSummary {

@@ -26,6 +26,7 @@ struct Sequence {
   std::string name;
   std::vector<TruthFrame> frames;
   std::string tissue;  // the tissue it was tracked as, when known ("": not known)
+  FemModelIdentity fem_model;  // the tracker's FEM model that tracked it, when known
 };
 
 // Where training and evaluation get their sequences from (the offline tracker on recordings with
