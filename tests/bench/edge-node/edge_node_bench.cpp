@@ -7,8 +7,10 @@
 // is the raw reaction. Prints the table and the largest model that keeps the node's targets at
 // 30 Hz (live p99 <= 33 ms, misses <= 0.5 %, >= 99 % of frames with a trusted force, force RMS
 // <= 10 % of the peak, vertex error mean <= 0.5 mm and max <= 3 mm); asserts nothing.
-// Usage: edge_node_bench [recording_dir] [live_seconds] [volume divisors, e.g. 12500,32300]
-//   (default recording: $TT_RECORDING, else <build>/recordings/kidney from the sim_recordings fixture)
+// A size counts only when it meets them on every recording given.
+// Usage: edge_node_bench [recording_dir[,recording_dir...]] [live_seconds] [volume divisors, e.g. 12500,32300]
+//   (default: $TT_RECORDING, else <build>/recordings/kidney and kidney_heldout from the
+//   sim_recordings fixture)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -52,17 +54,39 @@ double step_time_s(const fem::Model& model, int threads) {
 
 }  // namespace
 
+// "a,b,c" -> {"a", "b", "c"}.
+std::vector<std::string> split_list(const std::string& list) {
+  std::vector<std::string> out;
+  for (std::string rest = list; !rest.empty();) {
+    const std::size_t comma = rest.find(',');
+    out.push_back(rest.substr(0, comma));
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+  }
+  return out;
+}
+
 int main(int argc, char** argv) {
-  std::string rec = argc > 1 ? argv[1] : (std::getenv("TT_RECORDING") ? std::getenv("TT_RECORDING") : TT_DEFAULT_RECORDING);
+  std::vector<std::string> recordings;
+  if (argc > 1) {
+    recordings = split_list(argv[1]);
+  } else if (const char* env = std::getenv("TT_RECORDING")) {
+    recordings = {env};
+  } else {
+    recordings = {TT_DEFAULT_RECORDING, std::string(TT_DEFAULT_RECORDING) + "_heldout"};
+  }
   const double live_s = argc > 2 ? std::atof(argv[2]) : 10.0;
-  if (!fs::exists(fs::path(rec) / "rgb.txt")) {
-    std::printf("edge_node_bench: no kidney recording at %s (record one: tissuetrack record --source sim:kidney --out DIR)\n", rec.c_str());
-    return 0;
+  for (const auto& rec : recordings) {
+    if (!fs::exists(fs::path(rec) / "rgb.txt")) {
+      std::printf("edge_node_bench: no kidney recording at %s (record one: tissuetrack record --source sim:kidney --out DIR)\n",
+                  rec.c_str());
+      return 0;
+    }
   }
   const fs::path cfg = config::default_config_dir();
   const fs::path work = fs::temp_directory_path() / "tt_edge_node_bench";
   fs::create_directories(work);
   struct Row {
+    std::string recording;
     std::size_t tets = 0;
     int steps_per_tick = 0, ticks = 0;
     double step_ms = 0, fast_fps = 0, p50 = 0, p99 = 0, max = 0, miss = 0, fem_p99 = 0, trusted = 0;
@@ -78,11 +102,7 @@ int main(int argc, char** argv) {
   std::vector<double> divisors = {2500.0, 4800.0, 8000.0, 12500.0, 32300.0};
   if (argc > 3) {  // a subset, e.g. "12500,32300"
     divisors.clear();
-    for (std::string list = argv[3]; !list.empty();) {
-      const std::size_t comma = list.find(',');
-      divisors.push_back(std::atof(list.substr(0, comma).c_str()));
-      list = comma == std::string::npos ? "" : list.substr(comma + 1);
-    }
+    for (const auto& d : split_list(argv[3])) divisors.push_back(std::atof(d.c_str()));
   }
   const edge_node::NodeConfig shipped = edge_node::load_node_config(edge_node::default_node_config_file(), cfg);
   std::printf("FEM budget per model: %d threads (node.fem.threads), steps per tick = %.0f %% of the %.2f ms tick / step "
@@ -100,74 +120,86 @@ int main(int argc, char** argv) {
       po.auto_volume_divisor = divisor;
       fem::save_model(model_file, fem::prepare_model(cfg / "phantoms" / "kidney.off", po));
     }
-    Row row{};
     const fem::Model model = fem::load_model(model_file);
     const double step_s = step_time_s(model, shipped.fem.threads);
-    row.step_ms = 1e3 * step_s;
-    row.steps_per_tick = std::max(1, static_cast<int>(kFemShareOfTick * kTickS / step_s));
-    row.ticks = shipped.fem.max_relax_ticks;
-    for (int live = 0; live < 2; ++live) {
-      edge_node::RunOptions o;
-      o.config = shipped;
-      o.config.model = model_file;
-      o.config.label_model = work / "no-label-model.yaml";  // absent: labels UNKNOWN, the raw force shown
-      o.config.tissue = "kidney";
-      o.config.dds = false;
-      o.config.fem.steps_per_tick = row.steps_per_tick;
-      o.config.fem.max_relax_ticks = row.ticks;
-      o.source = "replay:" + rec;
-      o.fast = live == 0;
-      o.loop = live == 1;
-      o.preload = true;  // raw frames from memory, as from a camera driver
-      o.duration_s = live ? live_s : 0.0;
-      o.log = nullptr;
-      const edge_node::RunReport r = edge_node::run_node(o);
-      row.tets = r.model_elements;
-      if (!live) {
-        row.fast_fps = r.fps;
-      } else {
-        row.p50 = r.latency_p50_ms;
-        row.p99 = r.latency_p99_ms;
-        row.max = r.latency_max_ms;
-        row.miss = r.deadline_miss_fraction;
-        row.trusted = r.frames_processed ? static_cast<double>(r.force.trusted) / static_cast<double>(r.frames_processed) : 0.0;
-        row.force = r.force;
-        row.fem_resets = r.fem_resets;
-        for (const auto& t : r.tasks)
-          if (t.name == "fem_step") row.fem_p99 = t.exec_p99_ms;
-        if (r.accuracy.present && r.accuracy.peak_true_force_n > 0) {
-          row.accuracy = true;
-          row.force_rms = r.accuracy.force_rms_n / r.accuracy.peak_true_force_n;
-          row.vertex_mean_mm = r.accuracy.mean_vertex_error_mm;
-          row.vertex_max_mm = r.accuracy.max_vertex_error_mm;
+    for (const auto& rec : recordings) {
+      Row row{};
+      row.recording = fs::path(rec).filename().string();
+      row.step_ms = 1e3 * step_s;
+      row.steps_per_tick = std::max(1, static_cast<int>(kFemShareOfTick * kTickS / step_s));
+      row.ticks = shipped.fem.max_relax_ticks;
+      for (int live = 0; live < 2; ++live) {
+        edge_node::RunOptions o;
+        o.config = shipped;
+        o.config.model = model_file;
+        o.config.label_model = work / "no-label-model.yaml";  // absent: labels UNKNOWN, the raw force shown
+        o.config.tissue = "kidney";
+        o.config.dds = false;
+        o.config.fem.steps_per_tick = row.steps_per_tick;
+        o.config.fem.max_relax_ticks = row.ticks;
+        o.source = "replay:" + rec;
+        o.fast = live == 0;
+        o.loop = live == 1;
+        o.preload = true;  // raw frames from memory, as from a camera driver
+        o.duration_s = live ? live_s : 0.0;
+        o.log = nullptr;
+        const edge_node::RunReport r = edge_node::run_node(o);
+        row.tets = r.model_elements;
+        if (!live) {
+          row.fast_fps = r.fps;
+        } else {
+          row.p50 = r.latency_p50_ms;
+          row.p99 = r.latency_p99_ms;
+          row.max = r.latency_max_ms;
+          row.miss = r.deadline_miss_fraction;
+          row.trusted = r.frames_processed ? static_cast<double>(r.force.trusted) / static_cast<double>(r.frames_processed) : 0.0;
+          row.force = r.force;
+          row.fem_resets = r.fem_resets;
+          for (const auto& t : r.tasks)
+            if (t.name == "fem_step") row.fem_p99 = t.exec_p99_ms;
+          if (r.accuracy.present && r.accuracy.peak_true_force_n > 0) {
+            row.accuracy = true;
+            row.force_rms = r.accuracy.force_rms_n / r.accuracy.peak_true_force_n;
+            row.vertex_mean_mm = r.accuracy.mean_vertex_error_mm;
+            row.vertex_max_mm = r.accuracy.max_vertex_error_mm;
+          }
         }
       }
+      rows.push_back(row);
+      std::printf("%-14s kidney model %6zu tets: step %.3f ms, %3d steps/tick x %d ticks | fast %6.1f frames/s | live p50 %6.2f  p99 %6.2f  "
+                  "max %7.2f ms  misses %6.2f %%  trusted force %6.2f %% (none: %llu SAFE, %llu unsettled; %llu FEM resets)  "
+                  "force RMS %.1f %% of peak  vertex mean %.2f max %.2f mm  fem_step p99 %.3f ms\n",
+                  row.recording.c_str(), row.tets, row.step_ms, row.steps_per_tick, row.ticks, row.fast_fps, row.p50, row.p99,
+                  row.max, 100 * row.miss,
+                  100 * row.trusted, static_cast<unsigned long long>(row.force.safe), static_cast<unsigned long long>(row.force.unsettled),
+                  static_cast<unsigned long long>(row.fem_resets), 100 * row.force_rms, row.vertex_mean_mm, row.vertex_max_mm,
+                  row.fem_p99);
+      std::fflush(stdout);
     }
-    rows.push_back(row);
-    std::printf("kidney %6zu tets: step %.3f ms, %3d steps/tick x %d ticks | fast %6.1f frames/s | live p50 %6.2f  p99 %6.2f  "
-                "max %7.2f ms  misses %6.2f %%  trusted force %6.2f %% (none: %llu SAFE, %llu unsettled; %llu FEM resets)  "
-                "force RMS %.1f %% of peak  vertex mean %.2f max %.2f mm  fem_step p99 %.3f ms\n",
-                row.tets, row.step_ms, row.steps_per_tick, row.ticks, row.fast_fps, row.p50, row.p99, row.max, 100 * row.miss,
-                100 * row.trusted, static_cast<unsigned long long>(row.force.safe), static_cast<unsigned long long>(row.force.unsettled),
-                static_cast<unsigned long long>(row.fem_resets), 100 * row.force_rms, row.vertex_mean_mm, row.vertex_max_mm,
-                row.fem_p99);
-    std::fflush(stdout);
   }
+  const auto meets = [](const Row& r) {
+    return r.p99 <= 33.0 && r.miss <= 0.005 && r.trusted >= 0.99 && r.accuracy && r.force_rms <= 0.10 &&
+           r.vertex_mean_mm <= 0.5 && r.vertex_max_mm <= 3.0;
+  };
   std::size_t largest = 0;
-  for (const auto& r : rows)
-    if (r.p99 <= 33.0 && r.miss <= 0.005 && r.trusted >= 0.99 && r.accuracy && r.force_rms <= 0.10 &&
-        r.vertex_mean_mm <= 0.5 && r.vertex_max_mm <= 3.0)
-      largest = std::max(largest, r.tets);
+  for (const auto& r : rows) {
+    bool everywhere = true;  // this size on every recording
+    for (const auto& o : rows) everywhere = everywhere && (o.tets != r.tets || meets(o));
+    if (everywhere) largest = std::max(largest, r.tets);
+  }
   if (largest) {
-    std::printf("largest model keeping 30 Hz with a trusted force (live p99 <= 33 ms, misses <= 0.5 %%, trusted >= 99 %%, "
-                "force RMS <= 10 %%, vertex error mean <= 0.5 mm, max <= 3 mm): %zu tetrahedra\n",
-                largest);
+    std::printf("largest model keeping 30 Hz with a trusted force on all %zu recordings (live p99 <= 33 ms, misses <= 0.5 %%, "
+                "trusted >= 99 %%, force RMS <= 10 %%, vertex error mean <= 0.5 mm, max <= 3 mm): %zu tetrahedra\n",
+                recordings.size(), largest);
   } else if (!rows.empty() && !rows.front().accuracy) {
     std::printf("the recording has no truth (truth/ with a tool force): force and vertex errors not measured, no size judged\n");
   } else {
     std::printf("no model size kept 30 Hz with a trusted force on this machine\n");
   }
+  const Row* last = rows.empty() ? nullptr : &rows.front();  // the largest size on the first recording
+  for (const auto& r : rows)
+    if (r.recording == rows.front().recording) last = &r;
   std::printf("ratio: fast-mode throughput of the smallest vs the largest model %.2f\n",
-              rows.back().fast_fps > 0 ? rows.front().fast_fps / rows.back().fast_fps : 0.0);
+              last != nullptr && last->fast_fps > 0 ? rows.front().fast_fps / last->fast_fps : 0.0);
   return 0;
 }
