@@ -214,7 +214,8 @@ int run_evaluate(const EvaluateArgs& a) {
   if (!same_tissue(sequences, model.tissue, "evaluate")) return kExitUsage;
   // Frames tracked with another FEM model than the label model's read another force.
   for (const auto& s : sequences) {
-    const std::string mismatch = tl::fem_model_mismatch(model.fem_model, s.fem_model.known() ? s.fem_model : model.fem_model);
+    if (!s.fem_model.known()) continue;  // a table that does not say is taken as it is
+    const std::string mismatch = tl::fem_model_mismatch(model.fem_model, s.fem_model);
     if (!mismatch.empty()) {
       std::fprintf(stderr, "tissuetrack labels evaluate: refused: %s was trained with another FEM model than %s was tracked "
                    "with: %s\n", a.model.c_str(), s.name.c_str(), mismatch.c_str());

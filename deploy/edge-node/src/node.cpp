@@ -318,6 +318,8 @@ void Node::configure() {
   // Label model: a missing one is not fatal; the labels say why they are UNKNOWN.
   std::optional<labelling::LabelModel> label_model;
   const std::filesystem::path lm = cfg_.label_model.empty() ? cfg_.config_dir / "labels" / (tissue_ + ".yaml") : cfg_.label_model;
+  // The UNKNOWN level's reason without a usable label model (static text: the labelling task keeps the pointer).
+  constexpr const char* kOtherFemModel = "label model for another FEM model";
   const char* no_label_model = "no label model";
   if (std::filesystem::exists(lm)) {
     label_model = labelling::load_label_model(lm, tissue_);
@@ -326,12 +328,11 @@ void Node::configure() {
     const std::string mismatch = labelling::fem_model_mismatch(label_model->fem_model, labelling::identify_fem_model(model_));
     if (!mismatch.empty()) {
       detail::log_to(opt_.log, "labels: label model %s refused: trained with another FEM model: %s; levels are UNKNOWN "
-                     "(\"label model for another FEM model\"), the force is the raw FEM reaction\n", lm.string().c_str(),
-                     mismatch.c_str());
+                     "(\"%s\"), the force is the raw FEM reaction\n", lm.string().c_str(), mismatch.c_str(), kOtherFemModel);
       rep_.label_model_refused = lm.string() + ": trained with another FEM model: " + mismatch;
       rep_.label_model.clear();
       label_model.reset();
-      no_label_model = "label model for another FEM model";
+      no_label_model = kOtherFemModel;
     } else if (!label_model->fem_model.known()) {
       detail::log_to(opt_.log, "labels: label model %s does not say which FEM model it was trained with; its force "
                      "calibration is taken as this model's\n", lm.string().c_str());
