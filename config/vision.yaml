@@ -57,3 +57,12 @@ tracking:
   mode_keypoint_share: 0.25     # quasi-static: share of the keypoints facing away from the support held, with it, when the damping's slowest mode is estimated (0: the support alone; decision 0204)
   damping: slowest_mode         # model (stepper's size/wave-speed estimate) | slowest_mode (critical damping of the lowest mode on the support)
   fem_threads: 2                # stepper threads including the caller
+
+tool_registration:              # the robot's tool pose corrected by the instrument the depth camera sees (decision 0462)
+  enabled: true
+  gate_m: 0.0015                # m, depth points within this of the instrument's surface are its own
+  memory_frames: 300            # frames over which the hand-eye calibration residual is taken as constant
+  prior_points: 30              # points a direction needs before its estimate moves away from zero
+  max_offset_m: 0.003           # m, a longer estimate is not applied (kinematics or camera off by more than a calibration residual)
+  pixel_stride: 1
+  kinematic_jitter_m: 1.0e-4    # m, the kinematics' frame-to-frame noise (1 sigma per axis): each frame is also moved by its own points, weighed against it (0: off)

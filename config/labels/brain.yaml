@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 0.10000000000000001
   risk_n: 0.20000000000000001
 standardisation:
-  mean: [0.092666717113336655]
-  scale: [0.13165110935411636]
+  mean: [0.093423774529413181]
+  scale: [0.1332601114843916]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.83430679811168051
+  gain: 0.83296215337420232
   offset_n: 0
 fem_model:
   id: brain
@@ -24,50 +24,50 @@ fem_model:
   poisson_ratio: 0.47999999999999998
   density_kg_m3: 1000
 training:
-  frames: 602
+  frames: 604
   level_frames:
     risk_free: 323
     minimal_risk: 116
     potential_risk: 90
-    risk: 73
+    risk: 75
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 73
-  mean_log_likelihood: -0.096636362475830337
+  iterations: 233
+  mean_log_likelihood: -0.098947227385927067
   peak_true_force_n: 0.42214970227115622
-  training_labelling_error: 0.034768211920529798
-  training_force_rms_n: 0.0087319577295358209
+  training_labelling_error: 0.018211920529801324
+  training_force_rms_n: 0.0070172544077145892
 mixture:
-  - weight: 0.21129972074430442
+  - weight: 0.21313402140894169
     level: risk_free
-    mean: [-0.6989570131388394]
-    covariance: [1.2707666183667103e-05]
-  - weight: 0.057122880657033283
+    mean: [-0.69606715528240648]
+    covariance: [1.2548749317438343e-05]
+  - weight: 0.074208695998496707
     level: risk_free
-    mean: [-0.45282077314782238]
-    covariance: [0.0029898151584689002]
-  - weight: 0.21300024732900441
+    mean: [-0.48816224737984276]
+    covariance: [0.0026943028615483942]
+  - weight: 0.058243229303225487
     level: risk_free
-    mean: [-0.65523875493310246]
-    covariance: [0.00046268938819806312]
-  - weight: 0.055122001767996816
+    mean: [-0.60261368835908014]
+    covariance: [0.0009628072594641601]
+  - weight: 0.18918226520986595
     level: risk_free
-    mean: [-0.58317696344986891]
-    covariance: [0.00064748996398228116]
-  - weight: 0.11246933594499119
+    mean: [-0.65340150521191143]
+    covariance: [0.00042596960764511706]
+  - weight: 0.061490729933427767
     level: minimal_risk
-    mean: [-0.27740916644382385]
-    covariance: [0.0081243438703365919]
-  - weight: 0.080221693955341053
+    mean: [-0.32104142473835429]
+    covariance: [0.0027597926264030944]
+  - weight: 0.13056225019902257
     level: minimal_risk
-    mean: [0.02172008858237336]
-    covariance: [0.014446894677071179]
-  - weight: 0.14950166112956811
+    mean: [-0.0936088977600881]
+    covariance: [0.020135378099401913]
+  - weight: 0.1490066225165563
     level: potential_risk
-    mean: [0.65127492340167636]
-    covariance: [0.057863877564969586]
-  - weight: 0.1212624584717608
+    mean: [0.62391707501717331]
+    covariance: [0.052067492708095742]
+  - weight: 0.12417218543046357
     level: risk
-    mean: [2.2872591416473469]
-    covariance: [0.47282554384453751]
+    mean: [2.2733489201996866]
+    covariance: [0.47526039123567448]

@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 0.14000000000000001
   risk_n: 0.28000000000000003
 standardisation:
-  mean: [0.10214037038353357]
-  scale: [0.13092499851721026]
+  mean: [0.10217656465328175]
+  scale: [0.13159068649560909]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.89974814557195371
+  gain: 0.89749990395127499
   offset_n: 0
 fem_model:
   id: kidney
@@ -33,41 +33,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 246
-  mean_log_likelihood: 0.53098646538734606
+  iterations: 324
+  mean_log_likelihood: 0.55164133492564171
   peak_true_force_n: 0.44451399493941529
-  training_labelling_error: 0.038079470198675497
-  training_force_rms_n: 0.0091679089462843762
+  training_labelling_error: 0.033112582781456956
+  training_force_rms_n: 0.0069818039434900361
 mixture:
-  - weight: 0.033772419518085475
+  - weight: 0.32927464925718519
     level: risk_free
-    mean: [-0.77262124306693136]
-    covariance: [2.3033913518808272e-05]
-  - weight: 0.32006270778380153
+    mean: [-0.77624215552636167]
+    covariance: [1.4024266756304269e-06]
+  - weight: 0.054627204249748193
     level: risk_free
-    mean: [-0.779960956353]
-    covariance: [1.2741397863872032e-06]
-  - weight: 0.098805402685365848
+    mean: [-0.69807929106575672]
+    covariance: [0.001586526139858788]
+  - weight: 0.021200072244944471
     level: risk_free
-    mean: [-0.51356042912218258]
-    covariance: [0.0079753793337686684]
-  - weight: 0.05067072829089278
+    mean: [-0.76955531887556816]
+    covariance: [1.4780854698006928e-05]
+  - weight: 0.098209332526267915
     level: risk_free
-    mean: [-0.70516383133113392]
-    covariance: [0.0015474769786718108]
-  - weight: 0.16671474554621088
+    mean: [-0.5221841626832614]
+    covariance: [0.0070902983901694923]
+  - weight: 0.16266232371432909
     level: minimal_risk
-    mean: [-0.19892405735257176]
-    covariance: [0.016218105562825397]
-  - weight: 0.066728963063060656
+    mean: [-0.2089170233854406]
+    covariance: [0.01305009704623975]
+  - weight: 0.070781384894942428
     level: minimal_risk
-    mean: [0.23759480086724832]
-    covariance: [0.023792255550484875]
+    mean: [0.20929278394496659]
+    covariance: [0.021705468116114811]
   - weight: 0.16390728476821192
     level: potential_risk
-    mean: [0.87735426201213973]
-    covariance: [0.085664383151155876]
+    mean: [0.87693273120186943]
+    covariance: [0.082766329798044908]
   - weight: 0.099337748344370855
     level: risk
-    mean: [2.372791635423591]
-    covariance: [0.18986984129309081]
+    mean: [2.3834061712318548]
+    covariance: [0.17198866594318252]

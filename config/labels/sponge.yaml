@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 4
   risk_n: 9
 standardisation:
-  mean: [2.7662237266124254]
-  scale: [3.8102244175647395]
+  mean: [2.746056769648634]
+  scale: [3.8212511065465553]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.93518144025682692
+  gain: 0.93737682471344252
   offset_n: 0
 fem_model:
   id: sponge
@@ -33,41 +33,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 40
-  mean_log_likelihood: 0.72272136186485536
+  iterations: 150
+  mean_log_likelihood: 0.73319466952266477
   peak_true_force_n: 13.158858809697884
-  training_labelling_error: 0.046357615894039736
-  training_force_rms_n: 0.46618769332513882
+  training_labelling_error: 0.031456953642384107
+  training_force_rms_n: 0.3872073530947383
 mixture:
-  - weight: 0.36007710021522438
+  - weight: 0.036955684907101896
     level: risk_free
-    mean: [-0.72582996639538211]
-    covariance: [1.2909918802881659e-06]
-  - weight: 0.030307754957577999
+    mean: [-0.69048965717356925]
+    covariance: [0.00036636047037723313]
+  - weight: 0.077345144957387049
     level: risk_free
-    mean: [-0.45521145011141972]
-    covariance: [0.001277840910289665]
-  - weight: 0.054056224459264932
+    mean: [-0.57835423147447063]
+    covariance: [0.0030465312650800741]
+  - weight: 0.35025676094869729
     level: risk_free
-    mean: [-0.66875521997311471]
-    covariance: [0.0010989379382297234]
-  - weight: 0.037346999838131327
+    mean: [-0.71852541707057027]
+    covariance: [1.1422197847400627e-06]
+  - weight: 0.017230488657012513
     level: risk_free
-    mean: [-0.5684878838256946]
-    covariance: [0.00075411090636992302]
-  - weight: 0.16049186125936429
+    mean: [-0.46920927565601206]
+    covariance: [0.00042753762594046046]
+  - weight: 0.052086301716018413
     level: minimal_risk
-    mean: [-0.25555540474657834]
-    covariance: [0.020736443263777913]
-  - weight: 0.096130655296927062
+    mean: [-0.37772844224857061]
+    covariance: [0.0050263528361485267]
+  - weight: 0.20453621484027296
     level: minimal_risk
-    mean: [0.055343904752080286]
-    covariance: [0.026156105287455239]
+    mean: [-0.082427063830599737]
+    covariance: [0.029737583198015831]
   - weight: 0.17880794701986755
     level: potential_risk
-    mean: [0.84008050793733935]
-    covariance: [0.13894197783884152]
+    mean: [0.80335829983533658]
+    covariance: [0.13222982574410241]
   - weight: 0.082781456953642391
     level: risk
-    mean: [2.6336107096517822]
-    covariance: [0.3120457901133103]
+    mean: [2.6925166281201869]
+    covariance: [0.2087920063947096]

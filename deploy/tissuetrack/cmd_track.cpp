@@ -76,7 +76,8 @@ int run_track_command(const TrackArgs& a) {
       frames_csv << "index,timestamp,outcome,pose_status,match_status,targets,deformed_targets,fem_steps,settled,residual,"
                     "vertex_mean_mm,vertex_max_mm,true_force_n,pose_ms,crop_ms,octree_ms,matching_ms,fem_ms,"
                     "kp_facing_away,kp_outside_image,kp_hidden,kp_rest,kp_deformed,kp_unmatched,tool_targets,estimated_force_n,"
-                    "contact_targets,mass_scale,kp_rest_conflicting,kp_beside_tool,released_tool_targets,sliding_contact\n";
+                    "contact_targets,mass_scale,kp_rest_conflicting,kp_beside_tool,released_tool_targets,sliding_contact,"
+                    "tool_offset_x_mm,tool_offset_y_mm,tool_offset_z_mm,tool_side_points,tool_ring_points,tool_offset_applied\n";
     }
     std::vector<std::pair<double, std::string>> meshes;
     std::vector<Eigen::Vector3d> nodes;
@@ -95,10 +96,11 @@ int run_track_command(const TrackArgs& a) {
                     s.match_timings.octree_ns * 1e-6, s.match_timings.match_ns * 1e-6, s.fem_ns * 1e-6);
       frames_csv << line;
       const auto& k = s.keypoints;
-      std::snprintf(line, sizeof line, ",%u,%u,%u,%u,%u,%u,%u,%.6g,%u,%.3g,%u,%u,%u,%d\n", k.facing_away, k.outside_image,
-                    k.hidden, k.rest, k.deformed, k.unmatched, s.tool_targets, v.errors.estimated_force_n,
-                    s.contact_targets, s.mass_scale, k.rest_conflicting, k.beside_tool, s.released_tool_targets,
-                    s.sliding_contact ? 1 : 0);
+      std::snprintf(line, sizeof line, ",%u,%u,%u,%u,%u,%u,%u,%.6g,%u,%.3g,%u,%u,%u,%d,%.4f,%.4f,%.4f,%u,%u,%d\n",
+                    k.facing_away, k.outside_image, k.hidden, k.rest, k.deformed, k.unmatched, s.tool_targets,
+                    v.errors.estimated_force_n, s.contact_targets, s.mass_scale, k.rest_conflicting, k.beside_tool,
+                    s.released_tool_targets, s.sliding_contact ? 1 : 0, s.tool_offset_m.x() * 1e3, s.tool_offset_m.y() * 1e3,
+                    s.tool_offset_m.z() * 1e3, s.tool_side_points, s.tool_ring_points, s.tool_offset_applied ? 1 : 0);
       frames_csv << line;
       const auto pos = v.tracker.positions_m();
       if (pos.size() != model.mesh.nodes_m.size() || a.vtu_every <= 0 || v.index % static_cast<std::size_t>(a.vtu_every) != 0) return;

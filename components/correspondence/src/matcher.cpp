@@ -184,7 +184,7 @@ std::int64_t since_ns(std::chrono::steady_clock::time_point t0) noexcept {
 }  // namespace
 
 FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometry3d& T_board_camera, bool pose_valid,
-                             TargetList& out) noexcept {
+                             TargetList& out, const std::array<double, 7>* tool_pose) noexcept {
   auto& m = *impl_;
   out.clear();
   FrameResult r;
@@ -249,7 +249,7 @@ FrameResult Matcher::process(const frame::RgbdFrame& frame, const Eigen::Isometr
     float mask_r2 = 0.0f, mask_below = 0.0f;
     if (m.config.tool_mask_margin_m > 0.0 && m.config.tool_mask_radius_m > 0.0 && frame.tool_pose_valid) {
       Eigen::Isometry3d T_board_tool;
-      if (board_from_tool_pose(frame.tool_pose, T_board_tool)) {
+      if (board_from_tool_pose(tool_pose ? *tool_pose : frame.tool_pose, T_board_tool)) {
         const Eigen::Isometry3f T_tool_model = (m.T_model_board * T_board_tool).inverse().cast<float>();
         R_tool = T_tool_model.linear();
         t_tool = T_tool_model.translation();

@@ -7,6 +7,7 @@
 
 #include "synthetic_scene.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/correspondence/tool_registration.hpp"
 #include "tissuetrack/correspondence/tool_targets.hpp"
 #include "tissuetrack/rt/testing/allocation_counter.hpp"
 
@@ -90,6 +91,38 @@ TEST(ToolTargetAllocations, ProcessAllocatesNothing) {
   }
   guard.stop();
   EXPECT_GT(driven, 5u);
+  EXPECT_EQ(guard.allocations(), 0u);
+}
+
+TEST(ToolRegistrationAllocations, UpdateAllocatesNothing) {
+  ASSERT_TRUE(tt::rt::testing::interposer_active());
+  testing::Scene scene;
+  scene.tool = true;
+  scene.dimple_depth_m = 0.004;
+  const frame::CameraIntrinsics intr;
+  std::vector<frame::RgbdFrame> frames;
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 4; ++i) {
+    poses.push_back(testing::camera_above(scene, 0.4, 20.0 + 5.0 * i));
+    frames.push_back(testing::render_depth(scene, intr, poses.back(), 0.0005, static_cast<std::uint64_t>(i + 1)));
+  }
+  ToolRegistrationConfig c;
+  c.enabled = true;
+  c.kinematic_jitter_m = 1e-4;
+  ToolRegistration reg;
+  // The scene's tool is a plain cylinder: its side is the head's (no shaft known).
+  reg.configure(intr, ToolShape{2 * scene.tool_radius_m, 0.0, 0.03, 0.0}, c);
+  const double tip = scene.surface_z(scene.dimple_xy.x(), scene.dimple_xy.y());
+  const std::array<double, 7> pose{scene.dimple_xy.x() + 0.0002, scene.dimple_xy.y(), tip, 0, 0, 0, 1};
+  std::uint32_t points = 0;
+  AllocationCounter guard;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const ToolRegistrationFrame r = reg.update(frames[i], poses[i], true, pose, true);
+    points += r.side_points + r.ring_points;
+    (void)reg.corrected(pose, &r);
+  }
+  guard.stop();
+  EXPECT_GT(points, 100u);
   EXPECT_EQ(guard.allocations(), 0u);
 }
 

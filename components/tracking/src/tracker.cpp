@@ -89,6 +89,9 @@ TrackerConfig load_tracker_config(const std::filesystem::path& vision_yaml) {
   c.pose = pose::parse_pose_config(root.section("pose"));
   c.matcher = correspondence::parse_matcher_config(root.section("correspondence"));
   parse_tracking_section(root.section("tracking"), c);
+  if (root.has("tool_registration")) {
+    c.tool_registration = correspondence::parse_tool_registration_config(root.section("tool_registration"));
+  }
   root.finish();
   return c;
 }
@@ -118,6 +121,10 @@ void VisionFrontEnd::configure(const fem::Model& model, const pose::BoardSpec& b
     const std::span<const std::int32_t> held = support ? std::span<const std::int32_t>(support->nodes) : std::span<const std::int32_t>();
     tool_.configure(model, board.T_board_model, config.tool, config.matcher.tool_contact_margin_m, held);
   }
+  registration_ = correspondence::ToolRegistration{};
+  if (tool_.enabled()) registration_.configure(intrinsics, config.tool, config.tool_registration);
+  tool_pose_ = {};
+  tool_pose_valid_ = false;
   tool_targets_ = correspondence::TargetList{};
   tool_targets_.reserve(tool_.candidate_count());
   tool_driven_.assign(model.mesh.nodes_m.size(), 0);
@@ -149,7 +156,17 @@ const pose::PoseResult& VisionFrontEnd::estimate_pose(const frame::RgbdFrame& fr
 
 void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s) noexcept {
   s.pose_status = last_pose_.status;
-  const correspondence::FrameResult match = matcher_.process(frame, last_pose_.T_board_camera, last_pose_.valid(), visual_);
+  // The robot's tool pose, corrected by what the camera sees of the instrument (0462).
+  const correspondence::ToolRegistrationFrame reg =
+      registration_.update(frame, last_pose_.T_board_camera, last_pose_.valid(), frame.tool_pose, frame.tool_pose_valid);
+  tool_pose_ = registration_.corrected(frame.tool_pose, &reg);
+  tool_pose_valid_ = frame.tool_pose_valid;
+  s.tool_offset_m = (registration_.offset_tool_m() + reg.frame_offset_m).cast<float>();
+  s.tool_side_points = reg.side_points;
+  s.tool_ring_points = reg.ring_points;
+  s.tool_offset_applied = reg.applied;
+  const correspondence::FrameResult match =
+      matcher_.process(frame, last_pose_.T_board_camera, last_pose_.valid(), visual_, &tool_pose_);
   s.match_status = match.status;
   s.deformed_targets = match.keypoints.deformed;
   s.keypoints = match.keypoints;
@@ -157,7 +174,7 @@ void VisionFrontEnd::make_targets(const frame::RgbdFrame& frame, FrameSummary& s
   s.cloud_points = match.cloud_points;
   // Tool targets first; a visual target for a node the tool drives is dropped (the camera cannot
   // see under the tool, the kinematics know where its face is).
-  const std::size_t tool_count = tool_.process(frame.tool_pose, frame.tool_pose_valid, tool_targets_);
+  const std::size_t tool_count = tool_.process(tool_pose_, tool_pose_valid_, tool_targets_);
   const bool visual = match.status == correspondence::FrameStatus::kOk;
   std::size_t n = 0;
   s.replaced_targets = 0;
@@ -486,7 +503,7 @@ FrameSummary Tracker::process_frame(const frame::RgbdFrame& frame, std::int64_t 
     s.max_displacement_m = m.fem.stepper().stats().max_displacement_m;
     return s;
   }
-  if (m.fem.apply(targets, m.vision.tool_target_count(), frame.tool_pose_valid ? &frame.tool_pose : nullptr) !=
+  if (m.fem.apply(targets, m.vision.tool_target_count(), m.vision.tool_pose_valid() ? &m.vision.tool_pose() : nullptr) !=
       fem::TargetStatus::kOk) {
     s.outcome = FrameOutcome::kHeld;
     ++health_.held;

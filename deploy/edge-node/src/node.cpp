@@ -273,7 +273,7 @@ void Node::configure() {
   // The instrument of the robot's kinematic tool pose (decision 0459): a recording's tool.yaml, else
   // what a live source that knows it says (after open_source below).
   const auto use_tool = [this](const recording::ToolGeometry& g) {
-    track_cfg_.tool = {g.diameter_m, g.edge_radius_m, g.head_length_m};
+    track_cfg_.tool = {g.diameter_m, g.edge_radius_m, g.head_length_m, g.shaft_diameter_m};
     tool_geometry_ = g;
   };
   if (!rec_dir_.empty()) {

@@ -60,7 +60,7 @@ void VisionStage::pose(const rt::TickContext&) noexcept {
   tp.valid = tool_known_ && f.tool_pose_valid;
   tp.shape = tool_shape_;
   if (tp.valid) {
-    const auto& b = f.tool_pose;  // tx ty tz qx qy qz qw
+    const auto b = front_.corrected_tool_pose(f.tool_pose);  // tx ty tz qx qy qz qw
     const Eigen::Quaterniond q_board(b[6], b[3], b[4], b[5]);
     const Eigen::Vector3d t_model = T_model_board_ * Eigen::Vector3d(b[0], b[1], b[2]);
     const Eigen::Quaterniond q_model(T_model_board_.linear() * q_board.normalized().toRotationMatrix());
@@ -103,8 +103,8 @@ void VisionStage::correspondence(const rt::TickContext&) noexcept {
     p.targets[m.targets++] = t;
   }
   p.tool_count = static_cast<std::uint32_t>(std::min<std::size_t>(front_.tool_target_count(), m.targets));
-  p.tool_pose_valid = f.tool_pose_valid;
-  p.tool_pose = f.tool_pose;
+  p.tool_pose_valid = front_.tool_pose_valid();
+  p.tool_pose = front_.tool_pose();
   // Colour frame kept for an overlay every N frames (ring of two, tagged by sequence).
   const auto n = static_cast<std::uint64_t>(overlay_every_n_);
   if (n > 0 && frames_seen_ % n == 0) {

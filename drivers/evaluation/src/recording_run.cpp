@@ -275,7 +275,9 @@ TrackReport run_tracker(const fem::Model& model, const std::filesystem::path& di
   tracking::Tracker tracker;
   tracking::TrackerConfig config = options.tracker;
   r.has_kinematics = info.tool.has_value();
-  if (info.tool) config.tool = {info.tool->diameter_m, info.tool->edge_radius_m, info.tool->head_length_m};
+  if (info.tool) {
+    config.tool = {info.tool->diameter_m, info.tool->edge_radius_m, info.tool->head_length_m, info.tool->shaft_diameter_m};
+  }
   tracker.configure(model, info.board, info.intrinsics, config, info.groundtruth);
 
   recording::TruthFrame tf;

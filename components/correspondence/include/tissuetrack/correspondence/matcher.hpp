@@ -7,6 +7,7 @@
 // Real-time: process() is noexcept, works in buffers sized by configure() and never throws. With
 // the default grid index it allocates nothing after configure(); with `search: octree` PCL's
 // octree rebuild allocates its nodes every frame (decisions 0452, 0457).
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -190,8 +191,10 @@ class Matcher {
   // Targets for one frame. `pose_valid` false (or a non-finite pose) gives kPoseInvalid and no
   // targets. `out` must have been reserved to keypoint_count() (configure does it for the list
   // from make_target_list()).
+  // `tool_pose` (tx ty tz qx qy qz qw, board frame), when given, is the instrument's pose for the
+  // tool mask instead of the frame's (the registered pose, decision 0462).
   FrameResult process(const frame::RgbdFrame& frame, const Eigen::Isometry3d& T_board_camera,
-                      bool pose_valid, TargetList& out) noexcept;
+                      bool pose_valid, TargetList& out, const std::array<double, 7>* tool_pose = nullptr) noexcept;
 
   [[nodiscard]] TargetList make_target_list() const;
   [[nodiscard]] std::size_t keypoint_count() const noexcept;

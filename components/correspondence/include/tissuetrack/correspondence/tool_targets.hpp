@@ -27,6 +27,7 @@ struct ToolShape {
   double diameter_m = 0.0;     // 0: no instrument known (process() gives no targets)
   double edge_radius_m = 0.0;  // rounded rim of the flat tip
   double head_length_m = 0.03; // full-diameter part above the tip
+  double shaft_diameter_m = 0.0; // above the head; 0: not known (tool_registration.hpp)
 };
 
 // The instrument's pose `tx ty tz qx qy qz qw` (tool frame -> board frame) as a transform; false if a

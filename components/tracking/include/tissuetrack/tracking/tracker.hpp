@@ -24,6 +24,7 @@
 
 #include "tissuetrack/config/yaml_reader.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/correspondence/tool_registration.hpp"
 #include "tissuetrack/correspondence/tool_targets.hpp"
 #include "tissuetrack/fem/boundary.hpp"
 #include "tissuetrack/fem/model.hpp"
@@ -59,6 +60,9 @@ struct TrackerConfig {
   // The instrument whose kinematic pose frames carry (tool.yaml of a recording); diameter 0: none.
   // Used when matcher.tool_kinematics is on.
   correspondence::ToolShape tool;
+  // The kinematic tool pose corrected by the instrument's surface in the depth image (section
+  // `tool_registration` of vision.yaml, decision 0462). Off: the kinematic pose as it comes.
+  correspondence::ToolRegistrationConfig tool_registration;
   // Tool contact on the deformed surface (FemRelaxer): on a settled state, surface nodes that have
   // moved into the tool join the tool's targets and the FEM relaxes again; at most this many such
   // rounds per frame (0: only nodes whose rest position the tool occupies are driven).
@@ -120,6 +124,11 @@ struct FrameSummary {
   correspondence::KeypointCounts keypoints;  // why each keypoint was or was not used
   correspondence::Timings match_timings;     // crop, octree and matching parts of match_ns
   std::uint32_t cloud_points = 0;            // depth points kept after the crop
+  // The robot's tool pose as corrected by the depth image (tool_registration): the estimate in the
+  // tool frame, how many instrument points this frame gave, whether it is applied.
+  Eigen::Vector3f tool_offset_m{0, 0, 0};
+  std::uint32_t tool_side_points = 0, tool_ring_points = 0;
+  bool tool_offset_applied = false;
 };
 
 struct TrackerHealth {
@@ -163,6 +172,14 @@ class VisionFrontEnd {
   void make_targets(const frame::RgbdFrame& frame, FrameSummary& summary) noexcept;
 
   [[nodiscard]] std::span<const fem::NodeTarget> targets() const noexcept { return {node_targets_.data(), count_}; }
+  // The frame's tool pose the targets were made with (tx ty tz qx qy qz qw, board frame): the
+  // robot's, corrected by the registration when it is on (decision 0462), and whether it is valid.
+  [[nodiscard]] const std::array<double, 7>& tool_pose() const noexcept { return tool_pose_; }
+  [[nodiscard]] bool tool_pose_valid() const noexcept { return tool_pose_valid_; }
+  // A robot tool pose corrected by the current registration estimate (unchanged when it is off).
+  [[nodiscard]] std::array<double, 7> corrected_tool_pose(const std::array<double, 7>& pose) const noexcept {
+    return registration_.corrected(pose);
+  }
   // How many of targets() (the first ones) come from the tool kinematics.
   [[nodiscard]] std::size_t tool_target_count() const noexcept { return tool_count_; }
   [[nodiscard]] std::size_t max_targets() const noexcept { return node_targets_.size(); }
@@ -177,6 +194,9 @@ class VisionFrontEnd {
   correspondence::Matcher matcher_;
   correspondence::TargetList visual_;
   correspondence::ToolTargets tool_;
+  correspondence::ToolRegistration registration_;
+  std::array<double, 7> tool_pose_{};
+  bool tool_pose_valid_ = false;
   correspondence::TargetList tool_targets_;
   std::vector<std::uint8_t> tool_driven_;  // per mesh node: a tool target drives it this frame
   std::vector<Eigen::Vector3f> rest_m_;    // per mesh node, model frame
