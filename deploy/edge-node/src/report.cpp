@@ -28,6 +28,9 @@ void write_report_json(const RunReport& r, const std::filesystem::path& file) {
                  {"source_late", r.source_late}, {"held", r.held_frames}, {"unsettled", r.unsettled},
                  {"startup_skipped", r.startup_skipped}};
   j["pose"] = {{"valid", r.pose_valid}, {"invalid", r.pose_invalid}};
+  j["tool_registration"] = {{"enabled", r.tool_registration},
+                            {"offset_mm", {r.tool_offset_mm[0], r.tool_offset_mm[1], r.tool_offset_mm[2]}},
+                            {"applied", r.tool_offset_applied}};
   j["health"] = {{"camera_lost_events", r.camera_lost_events}, {"safe_entries", r.safe_entries},
                  {"degraded_entries", r.degraded_entries}, {"recoveries", r.recoveries}, {"safe_exits", r.safe_exits},
                  {"safe_unknown_published", r.safe_unknown_published}};
@@ -75,6 +78,11 @@ void print_summary(const RunReport& r, std::FILE* out) {
   std::fprintf(out, "model '%s': %zu tetrahedra, %zu surface vertices; FEM %d thread(s), %d steps per tick; tool kinematics %s\n",
                r.model_id.c_str(), r.model_elements, r.surface_vertices, r.fem_threads, r.steps_per_tick,
                r.tool_kinematics ? "on" : "off (no tool.yaml or correspondence.tool_kinematics false)");
+  if (r.tool_registration) {
+    std::fprintf(out, "tool registration: the instrument lies %.2f %.2f %.2f mm (tool frame, z along its axis) from the "
+                 "robot's pose%s\n", r.tool_offset_mm[0], r.tool_offset_mm[1], r.tool_offset_mm[2],
+                 r.tool_offset_applied ? "" : "; not applied (beyond tool_registration.max_offset_m)");
+  }
   std::fprintf(out, "%-16s %8s %8s %8s %8s %10s %10s %10s\n", "task", "runs", "overruns", "misses", "skipped",
                "exec p50", "p99", "max (ms)");
   for (const auto& t : r.tasks) {

@@ -126,6 +126,11 @@ void VisionStage::report(RunReport& r) const {
   r.pose_valid = pose_valid_.load();
   r.pose_invalid = pose_invalid_.load();
   r.frames_superseded = superseded_.load();
+  const correspondence::ToolRegistration& reg = front_.tool_registration();
+  r.tool_registration = reg.enabled();
+  const Eigen::Vector3d o = reg.offset_tool_m() * 1e3;
+  r.tool_offset_mm = {o.x(), o.y(), o.z()};
+  r.tool_offset_applied = reg.applied();
 }
 
 }  // namespace tt::edge_node::detail

@@ -45,7 +45,7 @@ class VisionStage {
   // Any thread: targets replaced before the FEM took them.
   [[nodiscard]] std::uint64_t superseded() const noexcept { return superseded_.load(std::memory_order_relaxed); }
 
-  // After the run: pose valid / invalid, targets superseded.
+  // After the run: pose valid / invalid, targets superseded, the tool registration's estimate.
   void report(RunReport& r) const;
 
  private:

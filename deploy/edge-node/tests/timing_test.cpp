@@ -22,6 +22,7 @@
 // out the periods the probe saw stalled; at most 5 % of the frames may be. The fault and
 // determinism runs assert counts and digests, never times.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdlib>
 #include <iomanip>
@@ -29,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -36,6 +38,7 @@
 #include "tissuetrack/edge_node/node.hpp"
 #include "tissuetrack/fem/model_file.hpp"
 #include "tissuetrack/fem/stepper.hpp"
+#include "tissuetrack/recording/index_file.hpp"
 #include "tissuetrack/rt/host_probe.hpp"
 
 namespace tt::edge_node {
@@ -352,6 +355,8 @@ TEST(Timing, FastReplaysAreBitIdenticalAlsoAcrossFemThreads) {
   if (!recording_present(dir)) GTEST_SKIP() << "no simulated recording at TT_RECORDING='" << dir << "' (sim_recordings fixture)";
   std::uint64_t digests[3] = {};
   std::uint64_t outputs[3] = {};
+  std::array<double, 3> offsets[3] = {};
+  bool applied = true;
   const int threads[3] = {1, 1, 2};
   for (int i = 0; i < 3; ++i) {
     RunOptions o = options(dir, "fast" + std::to_string(i));
@@ -364,12 +369,35 @@ TEST(Timing, FastReplaysAreBitIdenticalAlsoAcrossFemThreads) {
     ASSERT_EQ(r.exit_code, 0);
     digests[i] = r.digest;
     outputs[i] = r.published_outputs;
+    offsets[i] = r.tool_offset_mm;
+    applied = applied && r.tool_registration && r.tool_offset_applied;
     std::printf("fast run %d (%d FEM threads): %llu outputs, digest %016llx, %.1f frames/s\n", i, threads[i],
                 static_cast<unsigned long long>(r.published_outputs), static_cast<unsigned long long>(r.digest), r.fps);
   }
   EXPECT_EQ(digests[0], digests[1]);
   EXPECT_EQ(outputs[0], outputs[1]);
   EXPECT_EQ(digests[0], digests[2]) << "1 and 2 FEM threads differ";
+  EXPECT_EQ(offsets[0], offsets[1]);
+  EXPECT_EQ(offsets[0], offsets[2]);
+  // The tool registration found the robot's calibration residual: the simulator's kinematic pose
+  // (tool.txt) against the true one (truth/tool_pose.txt), averaged in the tool frame.
+  const auto kinematic = recording::read_trajectory(std::filesystem::path(dir) / "tool.txt");
+  const auto truth = recording::read_trajectory(std::filesystem::path(dir) / "truth" / "tool_pose.txt");
+  ASSERT_EQ(kinematic.size(), truth.size());
+  Eigen::Vector3d residual_mm = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const auto& k = kinematic[i];
+    const Eigen::Quaterniond q(k.quaternion_xyzw[3], k.quaternion_xyzw[0], k.quaternion_xyzw[1], k.quaternion_xyzw[2]);
+    const Eigen::Vector3d d(truth[i].translation_m[0] - k.translation_m[0], truth[i].translation_m[1] - k.translation_m[1],
+                            truth[i].translation_m[2] - k.translation_m[2]);
+    residual_mm += q.normalized().toRotationMatrix().transpose() * d * 1e3;
+  }
+  residual_mm /= static_cast<double>(truth.size());
+  std::printf("tool registration: the instrument %.3f %.3f %.3f mm from the robot's pose (truth %.3f %.3f %.3f mm)\n",
+              offsets[0][0], offsets[0][1], offsets[0][2], residual_mm.x(), residual_mm.y(), residual_mm.z());
+  EXPECT_TRUE(applied);
+  EXPECT_GT(residual_mm.norm(), 0.3);  // the simulator's residual is 0.5 mm: there is one to find
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(offsets[0][static_cast<std::size_t>(a)], residual_mm[a], 0.1) << "axis " << a;
 }
 
 }  // namespace

@@ -99,6 +99,12 @@ struct RunReport {
   int fem_threads = 1;
   int steps_per_tick = 0;
   bool tool_kinematics = false;    // the robot's tool pose drives the surface under the tool (decision 0459)
+  // The robot's tool pose as the depth camera corrected it (decision 0462), at the end of the run:
+  // on, the instrument's place relative to its kinematic pose (tool frame, mm), and whether it is
+  // applied (within tool_registration.max_offset_m).
+  bool tool_registration = false;
+  std::array<double, 3> tool_offset_mm{0.0, 0.0, 0.0};
+  bool tool_offset_applied = false;
   double wall_s = 0.0, run_s = 0.0;      // wall time; node time (manual clock in fast mode)
   std::int64_t start_ns = 0;             // the run's start on the node's clock (CLOCK_MONOTONIC live); timeline.csv's run_s counts from it
   std::uint64_t frames_in = 0;           // delivered by the source
