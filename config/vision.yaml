@@ -65,4 +65,5 @@ tool_registration:              # the robot's tool pose corrected by the instrum
   prior_points: 30              # points a direction needs before its estimate moves away from zero
   max_offset_m: 0.003           # m, a longer estimate is not applied (kinematics or camera off by more than a calibration residual)
   pixel_stride: 1
-  kinematic_jitter_m: 1.0e-4    # m, the kinematics' frame-to-frame noise (1 sigma per axis): each frame is also moved by its own points, weighed against it (0: off)
+  kinematic_jitter_m: 1.0e-4    # m, the kinematics' frame-to-frame noise (1 sigma per axis): each frame is also moved by its own points, weighed against it (0: off) ...
+  estimate_kinematic_jitter: true  # ... learnt from the frames, starting from that value

@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 0.10000000000000001
   risk_n: 0.20000000000000001
 standardisation:
-  mean: [0.093423774529413181]
-  scale: [0.1332601114843916]
+  mean: [0.093406479530968062]
+  scale: [0.13321651327531664]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.83296215337420232
+  gain: 0.8332010522519504
   offset_n: 0
 fem_model:
   id: brain
@@ -33,41 +33,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 233
-  mean_log_likelihood: -0.098947227385927067
+  iterations: 256
+  mean_log_likelihood: -0.10203311687018925
   peak_true_force_n: 0.42214970227115622
-  training_labelling_error: 0.018211920529801324
-  training_force_rms_n: 0.0070172544077145892
+  training_labelling_error: 0.019867549668874173
+  training_force_rms_n: 0.0070005552129674227
 mixture:
-  - weight: 0.21313402140894169
+  - weight: 0.074385247352778752
     level: risk_free
-    mean: [-0.69606715528240648]
-    covariance: [1.2548749317438343e-05]
-  - weight: 0.074208695998496707
+    mean: [-0.48809450193846321]
+    covariance: [0.0026682887644757596]
+  - weight: 0.21351498498199797
     level: risk_free
-    mean: [-0.48816224737984276]
-    covariance: [0.0026943028615483942]
-  - weight: 0.058243229303225487
+    mean: [-0.69612476090171416]
+    covariance: [1.2987717610038955e-05]
+  - weight: 0.18529669384440395
     level: risk_free
-    mean: [-0.60261368835908014]
-    covariance: [0.0009628072594641601]
-  - weight: 0.18918226520986595
+    mean: [-0.65381795639034834]
+    covariance: [0.00041675575364059355]
+  - weight: 0.061571285741349145
     level: risk_free
-    mean: [-0.65340150521191143]
-    covariance: [0.00042596960764511706]
-  - weight: 0.061490729933427767
+    mean: [-0.60445546130336281]
+    covariance: [0.00094717704916999663]
+  - weight: 0.061660409718580417
     level: minimal_risk
-    mean: [-0.32104142473835429]
-    covariance: [0.0027597926264030944]
-  - weight: 0.13056225019902257
+    mean: [-0.32121561277500993]
+    covariance: [0.0027569117372185656]
+  - weight: 0.13039257041386992
     level: minimal_risk
-    mean: [-0.0936088977600881]
-    covariance: [0.020135378099401913]
+    mean: [-0.09293368392293172]
+    covariance: [0.020179295518528855]
   - weight: 0.1490066225165563
     level: potential_risk
-    mean: [0.62391707501717331]
-    covariance: [0.052067492708095742]
+    mean: [0.62385089043485031]
+    covariance: [0.052450981185264499]
   - weight: 0.12417218543046357
     level: risk
-    mean: [2.2733489201996866]
-    covariance: [0.47526039123567448]
+    mean: [2.2732445019718055]
+    covariance: [0.47510918545545433]

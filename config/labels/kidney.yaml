@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 0.14000000000000001
   risk_n: 0.28000000000000003
 standardisation:
-  mean: [0.10217656465328175]
-  scale: [0.13159068649560909]
+  mean: [0.1021793584339213]
+  scale: [0.1316079228371988]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.89749990395127499
+  gain: 0.89741387961922459
   offset_n: 0
 fem_model:
   id: kidney
@@ -33,41 +33,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 324
-  mean_log_likelihood: 0.55164133492564171
+  iterations: 109
+  mean_log_likelihood: 0.52125340858513691
   peak_true_force_n: 0.44451399493941529
-  training_labelling_error: 0.033112582781456956
-  training_force_rms_n: 0.0069818039434900361
+  training_labelling_error: 0.036423841059602648
+  training_force_rms_n: 0.0069941383963270697
 mixture:
-  - weight: 0.32927464925718519
+  - weight: 0.098153068021368847
     level: risk_free
-    mean: [-0.77624215552636167]
-    covariance: [1.4024266756304269e-06]
-  - weight: 0.054627204249748193
+    mean: [-0.55518256832570778]
+    covariance: [0.0063033741413790131]
+  - weight: 0.33563139289414062
     level: risk_free
-    mean: [-0.69807929106575672]
-    covariance: [0.001586526139858788]
-  - weight: 0.021200072244944471
+    mean: [-0.77610247771529528]
+    covariance: [1.6111785469769596e-06]
+  - weight: 0.012254352865566115
     level: risk_free
-    mean: [-0.76955531887556816]
-    covariance: [1.4780854698006928e-05]
-  - weight: 0.098209332526267915
+    mean: [-0.39178526741147318]
+    covariance: [0.00079124343087678712]
+  - weight: 0.057272444497070092
     level: risk_free
-    mean: [-0.5221841626832614]
-    covariance: [0.0070902983901694923]
-  - weight: 0.16266232371432909
+    mean: [-0.72479867796330666]
+    covariance: [0.0013638789954253179]
+  - weight: 0.16270534758835065
     level: minimal_risk
-    mean: [-0.2089170233854406]
-    covariance: [0.01305009704623975]
-  - weight: 0.070781384894942428
+    mean: [-0.20905870369551224]
+    covariance: [0.013026572175800815]
+  - weight: 0.070738361020920876
     level: minimal_risk
-    mean: [0.20929278394496659]
-    covariance: [0.021705468116114811]
+    mean: [0.20968263652591634]
+    covariance: [0.021604055450954084]
   - weight: 0.16390728476821192
     level: potential_risk
-    mean: [0.87693273120186943]
-    covariance: [0.082766329798044908]
+    mean: [0.87662936424919458]
+    covariance: [0.082900983478764484]
   - weight: 0.099337748344370855
     level: risk
-    mean: [2.3834061712318548]
-    covariance: [0.17198866594318252]
+    mean: [2.3836429061453668]
+    covariance: [0.171946960198855]

@@ -9,11 +9,11 @@ thresholds:
   potential_risk_n: 4
   risk_n: 9
 standardisation:
-  mean: [2.746056769648634]
-  scale: [3.8212511065465553]
+  mean: [2.746543827235107]
+  scale: [3.8233817803223351]
 ood_max_mahalanobis2: 22.314033761099783
 force_calibration:
-  gain: 0.93737682471344252
+  gain: 0.93693691496648912
   offset_n: 0
 fem_model:
   id: sponge
@@ -33,41 +33,41 @@ training:
   recordings: 3
   fit: per_level
   seed: 1
-  iterations: 150
-  mean_log_likelihood: 0.73319466952266477
+  iterations: 169
+  mean_log_likelihood: 0.73332143249593729
   peak_true_force_n: 13.158858809697884
-  training_labelling_error: 0.031456953642384107
-  training_force_rms_n: 0.3872073530947383
+  training_labelling_error: 0.033112582781456956
+  training_force_rms_n: 0.3892811825704901
 mixture:
-  - weight: 0.036955684907101896
+  - weight: 0.07788733756252339
     level: risk_free
-    mean: [-0.69048965717356925]
-    covariance: [0.00036636047037723313]
-  - weight: 0.077345144957387049
+    mean: [-0.57814092445825094]
+    covariance: [0.0030179601030589]
+  - weight: 0.35016858039013038
     level: risk_free
-    mean: [-0.57835423147447063]
-    covariance: [0.0030465312650800741]
-  - weight: 0.35025676094869729
+    mean: [-0.71825158579131043]
+    covariance: [1.1414257274242763e-06]
+  - weight: 0.016826461528070991
     level: risk_free
-    mean: [-0.71852541707057027]
-    covariance: [1.1422197847400627e-06]
-  - weight: 0.017230488657012513
+    mean: [-0.46868207824437669]
+    covariance: [0.00037249199455031479]
+  - weight: 0.036905699989473843
     level: risk_free
-    mean: [-0.46920927565601206]
-    covariance: [0.00042753762594046046]
-  - weight: 0.052086301716018413
+    mean: [-0.6905008095174141]
+    covariance: [0.00036112911532382608]
+  - weight: 0.051090239162359455
     level: minimal_risk
-    mean: [-0.37772844224857061]
-    covariance: [0.0050263528361485267]
-  - weight: 0.20453621484027296
+    mean: [-0.37958117150517529]
+    covariance: [0.0048056508187320924]
+  - weight: 0.20553227739393193
     level: minimal_risk
-    mean: [-0.082427063830599737]
-    covariance: [0.029737583198015831]
+    mean: [-0.083637663130903428]
+    covariance: [0.029732445797177317]
   - weight: 0.17880794701986755
     level: potential_risk
-    mean: [0.80335829983533658]
-    covariance: [0.13222982574410241]
+    mean: [0.80281080506180846]
+    covariance: [0.13192798781163612]
   - weight: 0.082781456953642391
     level: risk
-    mean: [2.6925166281201869]
-    covariance: [0.2087920063947096]
+    mean: [2.6931496581150327]
+    covariance: [0.20978995475445344]

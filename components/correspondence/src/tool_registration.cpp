@@ -14,6 +14,10 @@ constexpr double kEdgeMarginM = 0.0003;
 // How far up the shaft points are taken above the head.
 constexpr double kShaftSpanM = 0.03;
 constexpr float kMinDepthM = 0.02f;
+// The learnt kinematics' noise stays above this (1 um): a variance that reached zero would end the
+// per-frame correction for good.
+constexpr double kMinJitterM = 1e-6;
+constexpr int kJitterPriorFrames = 10;
 }  // namespace
 
 ToolRegistrationConfig parse_tool_registration_config(config::Section s) {
@@ -25,6 +29,7 @@ ToolRegistrationConfig parse_tool_registration_config(config::Section s) {
   c.max_offset_m = s.in_range("max_offset_m", c.max_offset_m, 0.0, 0.02, "m");
   c.pixel_stride = static_cast<int>(s.integer_in_range("pixel_stride", c.pixel_stride, 1, 16, "px"));
   c.kinematic_jitter_m = s.in_range("kinematic_jitter_m", c.kinematic_jitter_m, 0.0, 0.005, "m");
+  c.estimate_kinematic_jitter = s.boolean("estimate_kinematic_jitter", c.estimate_kinematic_jitter);
   s.finish();
   return c;
 }
@@ -60,6 +65,8 @@ void ToolRegistration::reset() noexcept {
   normal_.setZero();
   residual_.setZero();
   state_m_.setZero();
+  jitter_var_m2_ = config_.kinematic_jitter_m * config_.kinematic_jitter_m;
+  jitter_frames_ = 0;
   applied_ = false;
 }
 
@@ -221,16 +228,34 @@ ToolRegistrationFrame ToolRegistration::update(const frame::RgbdFrame& frame, co
   // This frame's own deviation from the estimate (the kinematics' frame-to-frame noise): its points
   // alone, against a prior of the kinematics' noise, weighted by their own scatter about the
   // estimate (depth noise): var_point / jitter^2 points of prior per direction.
-  if (config_.kinematic_jitter_m > 0.0 && n_points > 6 && applied_) {
+  if (jitter_var_m2_ > 0.0 && n_points > 6 && applied_) {
     const Matrix6d Af = A.selfadjointView<Eigen::Lower>().toDenseMatrix();
     const Vector6d bf = b - Af * state_m_;  // about the estimate
-    const double scatter = (rr - 2.0 * state_m_.dot(b) + state_m_.dot(Af * state_m_)) / n_points;
-    const double prior = std::max(scatter, 0.0) / (config_.kinematic_jitter_m * config_.kinematic_jitter_m);
-    Eigen::Matrix3d Mt = Af.topLeftCorner<3, 3>();
-    Mt.diagonal().array() += prior;
+    const double scatter = std::max(0.0, (rr - 2.0 * state_m_.dot(b) + state_m_.dot(Af * state_m_)) / n_points);
+    const Eigen::Matrix3d At = Af.topLeftCorner<3, 3>();
+    Eigen::Matrix3d Mt = At;
+    Mt.diagonal().array() += scatter / jitter_var_m2_;
     const Eigen::Vector3d tau = Mt.ldlt().solve(bf.head<3>());
-    if (tau.allFinite() && tau.norm() <= 3.0 * config_.kinematic_jitter_m * std::sqrt(3.0)) out.frame_offset_m = tau;
+    const double jitter = std::sqrt(jitter_var_m2_);
+    if (tau.allFinite() && tau.norm() <= 3.0 * jitter * std::sqrt(3.0)) out.frame_offset_m = tau;
+    // The kinematics' noise learnt from the frames: a frame's own deviation (unregularised) spreads
+    // by the noise plus what its depth points leave uncertain; what exceeds the latter, averaged
+    // over memory_frames, is the noise. Only frames that see all three directions count.
+    if (config_.estimate_kinematic_jitter && At.diagonal().minCoeff() > 6.0) {
+      const Eigen::Matrix3d cov = scatter * At.inverse();
+      const Eigen::Vector3d d = At.ldlt().solve(bf.head<3>());
+      if (d.allFinite() && cov.allFinite()) {
+        const double excess = (d.squaredNorm() - cov.trace()) / 3.0;
+        const double cap = config_.max_offset_m * config_.max_offset_m;
+        // A running mean, the configured value counting as kJitterPriorFrames frames, then forgetting
+        // over memory_frames.
+        ++jitter_frames_;
+        const double w = 1.0 / std::min<double>(jitter_frames_ + kJitterPriorFrames, config_.memory_frames);
+        jitter_var_m2_ = std::clamp((1.0 - w) * jitter_var_m2_ + w * excess, kMinJitterM * kMinJitterM, cap);
+      }
+    }
   }
+  out.kinematic_jitter_m = std::sqrt(jitter_var_m2_);
   return out;
 }
 

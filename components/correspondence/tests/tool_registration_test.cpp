@@ -193,6 +193,29 @@ TEST(ToolRegistration, EachFrameIsMovedTowardsItsOwnPointsAgainstTheKinematicsNo
   EXPECT_NEAR(b.offset_m.z(), -offset.z(), 6e-5);  // the instrument, seen from its kinematic pose
 }
 
+TEST(ToolRegistration, TheKinematicsNoiseIsLearntFromAWrongStart) {
+  const World w;
+  ToolRegistrationConfig c = enabled_config();
+  c.kinematic_jitter_m = 2e-4;  // right
+  ToolRegistration right;
+  right.configure(w.intr, w.shape, c);
+  c.kinematic_jitter_m = 1e-5;  // 20 times too low
+  ToolRegistration fixed_low, learnt;
+  fixed_low.configure(w.intr, w.shape, c);
+  c.estimate_kinematic_jitter = true;
+  learnt.configure(w.intr, w.shape, c);
+  const Eigen::Vector3d offset(0.0, 0.0, -0.0004);
+  const Outcome a = run(right, w, offset, 0.0, 2e-4, 80);
+  const Outcome b = run(fixed_low, w, offset, 0.0, 2e-4, 80);
+  const Outcome d = run(learnt, w, offset, 0.0, 2e-4, 80);
+  std::printf("tip error along the axis, rms: noise given right %.3f mm, given 20x too low %.3f mm, learnt from that %.3f mm "
+              "(learnt noise %.3f mm)\n",
+              a.rms_after_z_m * 1e3, b.rms_after_z_m * 1e3, d.rms_after_z_m * 1e3, d.last.kinematic_jitter_m * 1e3);
+  EXPECT_GT(b.rms_after_z_m, 1.5 * a.rms_after_z_m);  // too low a noise: the frames keep most of it
+  EXPECT_LT(d.rms_after_z_m, 1.2 * a.rms_after_z_m);
+  EXPECT_NEAR(d.last.kinematic_jitter_m, 2e-4, 8e-5);
+}
+
 TEST(ToolRegistration, WithoutAKnownShaftTheAxisKeepsTheKinematics) {
   World w;
   ToolRegistration reg;

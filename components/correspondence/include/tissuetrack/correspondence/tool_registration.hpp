@@ -48,6 +48,9 @@ struct ToolRegistrationConfig {
   // The kinematics' frame-to-frame noise (1 sigma per axis, m). Above 0, each frame's pose is also
   // moved by that frame's own evidence, weighed against this noise; 0: the slow estimate only.
   double kinematic_jitter_m = 0.0;
+  // Learn that noise from the frames (kinematic_jitter_m is where it starts): a frame's own
+  // deviation spreads by the noise plus the uncertainty its depth points leave.
+  bool estimate_kinematic_jitter = false;
 };
 // Reads the `tool_registration` section of config/vision.yaml; finish() is called on it.
 ToolRegistrationConfig parse_tool_registration_config(config::Section section);
@@ -58,6 +61,7 @@ struct ToolRegistrationFrame {
   bool applied = false;           // corrected() moves the pose (an estimate within max_offset_m)
   // This frame's own deviation from the estimate (translation, tool frame; kinematic_jitter_m).
   Eigen::Vector3d frame_offset_m{0, 0, 0};
+  double kinematic_jitter_m = 0.0;  // the kinematics' noise the frame was weighed against
 };
 
 class ToolRegistration {
@@ -95,6 +99,8 @@ class ToolRegistration {
   Vector6d residual_ = Vector6d::Zero();  // sum of j r
   Vector6d state_m_ = Vector6d::Zero();   // translation (m) and rotation (rad) about the tip, tool frame
   bool applied_ = false;
+  double jitter_var_m2_ = 0.0;  // the kinematics' frame-to-frame noise, per axis (m^2)
+  long jitter_frames_ = 0;      // frames it was learnt from
 
   // The small motion of `state` as a transform of the tool frame.
   static Eigen::Isometry3d motion(const Vector6d& state) noexcept;
