@@ -157,19 +157,29 @@ ToolRegistrationFrame ToolRegistration::update(const frame::RgbdFrame& frame, co
   const Eigen::Isometry3d T_camera_tool = T_tool_camera.inverse();
   const double fx = intrinsics_.fx_px, fy = intrinsics_.fy_px, cx = intrinsics_.cx_px, cy = intrinsics_.cy_px;
 
-  // The pixels the used part of the instrument can cover: its bounding box in the tool frame.
+  // The pixels the used part of the instrument can cover: its bounding box in the tool frame. A
+  // camera close to the instrument (a stereo endoscope at 60-100 mm) can have the shaft reach past
+  // it; then the head alone is looked for.
   const double g = config_.gate_m;
   const double reach = radius_m_ + g;
   const double span = shaft_radius_m_ > 0.0 ? kShaftSpanM : 0.0;
-  const double z_lo = 0.5 * head_m_ - g, z_hi = head_m_ + span + g;
-  double umin = std::numeric_limits<double>::max(), vmin = umin, umax = -umin, vmax = -umin;
-  for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d corner((c & 1) ? reach : -reach, (c & 2) ? reach : -reach, (c & 4) ? z_hi : z_lo);
-    const Eigen::Vector3d pc = T_camera_tool * corner;
-    if (!(pc.z() > kMinDepthM)) return out;  // the instrument reaches behind the camera: no clean view
-    const double u = fx * pc.x() / pc.z() + cx, v = fy * pc.y() / pc.z() + cy;
-    umin = std::min(umin, u), umax = std::max(umax, u), vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+  const double z_lo = 0.5 * head_m_ - g;
+  double umin = 0, vmin = 0, umax = 0, vmax = 0;
+  bool in_front = false;
+  for (const double z_hi : {head_m_ + span + g, head_m_ + g}) {
+    umin = vmin = std::numeric_limits<double>::max();
+    umax = vmax = -umin;
+    in_front = true;
+    for (int c = 0; c < 8 && in_front; ++c) {
+      const Eigen::Vector3d corner((c & 1) ? reach : -reach, (c & 2) ? reach : -reach, (c & 4) ? z_hi : z_lo);
+      const Eigen::Vector3d pc = T_camera_tool * corner;
+      in_front = pc.z() > kMinDepthM;
+      const double u = fx * pc.x() / pc.z() + cx, v = fy * pc.y() / pc.z() + cy;
+      umin = std::min(umin, u), umax = std::max(umax, u), vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+    }
+    if (in_front) break;
   }
+  if (!in_front) return out;  // the head itself reaches behind the camera: no clean view
   const int u0 = std::max(0, static_cast<int>(std::floor(umin))), u1 = std::min(W - 1, static_cast<int>(std::ceil(umax)));
   const int v0 = std::max(0, static_cast<int>(std::floor(vmin))), v1 = std::min(H - 1, static_cast<int>(std::ceil(vmax)));
   if (u0 > u1 || v0 > v1) return out;

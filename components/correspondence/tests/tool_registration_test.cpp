@@ -62,6 +62,7 @@ struct World {
   double shaft_length_m = 0.15;
   double tissue_z_m = 0.004;  // tissue plane, board frame: the tip pressed 4 mm into it
   double depth_noise_m = 0.0005;
+  double camera_distance_m = 0.35;  // from the head's middle
 };
 
 // Depth image of the instrument at its TRUE pose over the tissue plane, seen from T_board_camera.
@@ -93,10 +94,11 @@ frame::RgbdFrame render(const World& w, const Eigen::Isometry3d& T_board_camera,
   return f;
 }
 
-// The camera 0.35 m from the tool's head, 55 deg above the board, looking at it.
-Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& target, double azimuth_deg) {
+// The camera `distance_m` from the tool's head, 55 deg above the board, looking at it.
+Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& target, double azimuth_deg, double distance_m) {
   const double el = 55.0 * kPi / 180, az = azimuth_deg * kPi / 180;
-  const Eigen::Vector3d pos = target + 0.35 * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  const Eigen::Vector3d pos =
+      target + distance_m * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
   const Eigen::Vector3d f = (target - pos).normalized();
   const Eigen::Vector3d x = f.cross(Eigen::Vector3d::UnitZ()).normalized();
   const Eigen::Vector3d y = f.cross(x);
@@ -132,7 +134,7 @@ Outcome run(ToolRegistration& reg, const World& w, const Eigen::Vector3d& offset
     Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
     T_true.linear() = Eigen::AngleAxisd(0.1 * std::sin(0.05 * i), Eigen::Vector3d::UnitX()).toRotationMatrix();
     T_true.translation() = Eigen::Vector3d(0.01, -0.005, 0.004 - 0.004 * std::abs(std::sin(0.1 * i)));
-    const Eigen::Isometry3d T_camera = camera_looking_at(T_true * Eigen::Vector3d(0, 0, 0.02), -100.0 + 0.5 * i);
+    const Eigen::Isometry3d T_camera = camera_looking_at(T_true * Eigen::Vector3d(0, 0, 0.02), -100.0 + 0.5 * i, w.camera_distance_m);
     Eigen::Isometry3d T_kin = T_true * calibration;
     T_kin.translation() += T_true.linear() * (jitter_m * Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)));
     const frame::RgbdFrame f = render(w, T_camera, T_true, 100 + static_cast<std::uint64_t>(i));
@@ -171,6 +173,18 @@ TEST(ToolRegistration, RecoversTheCalibrationResidualAtTheTip) {
   EXPECT_NEAR(r.tip_error_before_m.norm(), offset.norm(), 1e-5);
   std::printf("tip error after: %.3f %.3f %.3f mm (ring %u, side %u points)\n", r.tip_error_after_m.x() * 1e3,
               r.tip_error_after_m.y() * 1e3, r.tip_error_after_m.z() * 1e3, r.last.ring_points, r.last.side_points);
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(r.tip_error_after_m[a], 0.0, 5e-5) << "axis " << a;
+}
+
+TEST(ToolRegistration, ACloseCameraPastWhichTheShaftReachesStillSeesTheHead) {
+  World w;
+  w.camera_distance_m = 0.05;  // 65 mm from the tip, a stereo endoscope's working distance: the shaft reaches past it
+  w.depth_noise_m = 0.0002;
+  ToolRegistration reg;
+  reg.configure(w.intr, w.shape, enabled_config());
+  const Eigen::Vector3d offset(0.0003, 0.0, -0.0004);
+  const Outcome r = run(reg, w, offset, 0.0, 0.0, 20);
+  EXPECT_GT(r.last.ring_points, 100u);
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(r.tip_error_after_m[a], 0.0, 5e-5) << "axis " << a;
 }
 
