@@ -15,8 +15,10 @@
 #include "../../../components/pose/tests/synthetic_board.hpp"
 #include "../../../components/correspondence/tests/synthetic_scene.hpp"
 #include "tissuetrack/correspondence/matcher.hpp"
+#include "tissuetrack/correspondence/tool_registration.hpp"
 #include "tissuetrack/fem/model_file.hpp"
 #include "tissuetrack/pose/pose_estimator.hpp"
+#include "tissuetrack/recording/tool_file.hpp"
 #include "tissuetrack/replay/replay_source.hpp"
 
 namespace {
@@ -72,7 +74,7 @@ static std::vector<frame::RgbdFrame> recorded_frames(const std::filesystem::path
 
 static int measure_with(const pose::BoardSpec& board, const frame::CameraIntrinsics& intr, const fem::Model& model,
                         const std::vector<frame::RgbdFrame>& views, const char* what,
-                        correspondence::SearchBackend backend) {
+                        correspondence::SearchBackend backend, const correspondence::ToolShape& tool = {}) {
   const int frames = static_cast<int>(views.size());
   if (frames == 0) {
     std::fprintf(stderr, "no frames\n");
@@ -85,8 +87,16 @@ static int measure_with(const pose::BoardSpec& board, const frame::CameraIntrins
   mc.search = backend;
   matcher.configure(model, board.T_board_model, intr, mc);
   correspondence::TargetList targets = matcher.make_target_list();
+  // The robot's tool pose corrected by the instrument in the depth (decision 0462), as shipped.
+  correspondence::ToolRegistrationConfig rc;
+  rc.enabled = true;
+  rc.prior_points = 30;
+  rc.kinematic_jitter_m = 1e-4;
+  rc.estimate_kinematic_jitter = true;
+  correspondence::ToolRegistration registration;
+  registration.configure(intr, tool, rc);
 
-  std::vector<double> pose_ms, crop_ms, octree_ms, match_ms, total_ms, allocs, pose_allocs;
+  std::vector<double> pose_ms, crop_ms, octree_ms, match_ms, total_ms, allocs, pose_allocs, reg_ms, reg_points;
   std::size_t points = 0, valid = 0, deformed = 0;
   for (int pass = 0; pass < 2; ++pass) {  // first pass warms caches and the octree's pools
     for (int i = 0; i < frames; ++i) {
@@ -98,7 +108,16 @@ static int measure_with(const pose::BoardSpec& board, const frame::CameraIntrins
       const correspondence::FrameResult r =
           matcher.process(views[static_cast<std::size_t>(i)], pr.T_board_camera, pr.valid(), targets);
       const long a1 = g_allocations.load();
+      const auto& view = views[static_cast<std::size_t>(i)];
+      const auto t_reg = std::chrono::steady_clock::now();
+      const correspondence::ToolRegistrationFrame reg =
+          registration.update(view, pr.T_board_camera, pr.valid(), view.tool_pose, view.tool_pose_valid);
+      const double r_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_reg).count();
       if (pass == 0) continue;
+      if (registration.enabled() && view.tool_pose_valid && pr.valid()) {
+        reg_ms.push_back(r_ms);
+        reg_points.push_back(static_cast<double>(reg.side_points + reg.ring_points));
+      }
       valid += pr.valid();
       points += r.cloud_points;
       deformed += r.keypoints.deformed;
@@ -123,14 +142,19 @@ static int measure_with(const pose::BoardSpec& board, const frame::CameraIntrins
   std::printf("operator new calls per frame after warm-up: Matcher::process median %.0f, max %.0f; "
               "PoseEstimator::estimate median %.0f\n",
               median(allocs), *std::max_element(allocs.begin(), allocs.end()), median(pose_allocs));
+  if (!reg_ms.empty()) {
+    std::printf("tool registration (decision 0462): median %.3f ms/frame, %.0f instrument points/frame; "
+                "%.2f x the matching's time\n",
+                median(reg_ms), median(reg_points), median(reg_ms) / std::max(1e-6, median(match_ms)));
+  }
   return 0;
 }
 
 // The shipped grid index, then PCL's octree for comparison.
 static int measure(const pose::BoardSpec& board, const frame::CameraIntrinsics& intr, const fem::Model& model,
-                   const std::vector<frame::RgbdFrame>& views, const char* what) {
+                   const std::vector<frame::RgbdFrame>& views, const char* what, const correspondence::ToolShape& tool = {}) {
   for (const auto backend : {correspondence::SearchBackend::kGrid, correspondence::SearchBackend::kOctree}) {
-    if (const int rc = measure_with(board, intr, model, views, what, backend)) return rc;
+    if (const int rc = measure_with(board, intr, model, views, what, backend, tool)) return rc;
   }
   return 0;
 }
@@ -141,7 +165,11 @@ static int run_on_recording(const std::filesystem::path& dir, const std::filesys
   const pose::BoardSpec board = pose::load_board(pose::resolve_board_file(dir, {}));
   const fem::Model model = fem::load_model(model_file);
   const std::string what = "recording " + dir.filename().string() + ", model " + model.id;
-  return measure(board, intr, model, views, what.c_str());
+  correspondence::ToolShape tool;  // the recording's instrument, when it has kinematics
+  if (const auto kin = recording::read_tool_kinematics(dir)) {
+    tool = {kin->geometry.diameter_m, kin->geometry.edge_radius_m, kin->geometry.head_length_m, kin->geometry.shaft_diameter_m};
+  }
+  return measure(board, intr, model, views, what.c_str(), tool);
 }
 
 // correspondence_bench                       synthetic slab scene
