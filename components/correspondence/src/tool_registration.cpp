@@ -222,7 +222,8 @@ ToolRegistrationFrame ToolRegistration::update(const frame::RgbdFrame& frame, co
       ++(hit.ring ? out.ring_points : out.side_points);
     }
   }
-  normal_ = forget_ * normal_ + A.selfadjointView<Eigen::Lower>().toDenseMatrix();
+  const Matrix6d Af = A.selfadjointView<Eigen::Lower>().toDenseMatrix();  // this frame's normal equations
+  normal_ = forget_ * normal_ + Af;
   residual_ = forget_ * residual_ + b;
   // The prior: zero motion, its rotation weighted at the head's length (a rotation of the head's
   // length in radians moves its top as far as that translation).
@@ -235,38 +236,40 @@ ToolRegistrationFrame ToolRegistration::update(const frame::RgbdFrame& frame, co
     applied_ = estimate.head<3>().norm() <= config_.max_offset_m;
   }
   out.applied = applied_;
+  if (jitter_var_m2_ > 0.0 && n_points > 6 && applied_) out.frame_offset_m = frame_deviation(Af, b, rr, n_points);
+  out.kinematic_jitter_m = std::sqrt(jitter_var_m2_);
+  return out;
+}
+
+Eigen::Vector3d ToolRegistration::frame_deviation(const Matrix6d& Af, const Vector6d& b, double rr,
+                                                  std::uint32_t n_points) noexcept {
   // This frame's own deviation from the estimate (the kinematics' frame-to-frame noise): its points
   // alone, against a prior of the kinematics' noise, weighted by their own scatter about the
   // estimate (depth noise): var_point / jitter^2 points of prior per direction.
-  if (jitter_var_m2_ > 0.0 && n_points > 6 && applied_) {
-    const Matrix6d Af = A.selfadjointView<Eigen::Lower>().toDenseMatrix();
-    const Vector6d bf = b - Af * state_m_;  // about the estimate
-    const double scatter = std::max(0.0, (rr - 2.0 * state_m_.dot(b) + state_m_.dot(Af * state_m_)) / n_points);
-    const Eigen::Matrix3d At = Af.topLeftCorner<3, 3>();
-    Eigen::Matrix3d Mt = At;
-    Mt.diagonal().array() += scatter / jitter_var_m2_;
-    const Eigen::Vector3d tau = Mt.ldlt().solve(bf.head<3>());
-    const double jitter = std::sqrt(jitter_var_m2_);
-    if (tau.allFinite() && tau.norm() <= 3.0 * jitter * std::sqrt(3.0)) out.frame_offset_m = tau;
-    // The kinematics' noise learnt from the frames: a frame's own deviation (unregularised) spreads
-    // by the noise plus what its depth points leave uncertain; what exceeds the latter, averaged
-    // over memory_frames, is the noise. Only frames that see all three directions count.
-    if (config_.estimate_kinematic_jitter && At.diagonal().minCoeff() > 6.0) {
-      const Eigen::Matrix3d cov = scatter * At.inverse();
-      const Eigen::Vector3d d = At.ldlt().solve(bf.head<3>());
-      if (d.allFinite() && cov.allFinite()) {
-        const double excess = (d.squaredNorm() - cov.trace()) / 3.0;
-        const double cap = config_.max_offset_m * config_.max_offset_m;
-        // A running mean, the configured value counting as kJitterPriorFrames frames, then forgetting
-        // over memory_frames.
-        ++jitter_frames_;
-        const double w = 1.0 / std::min<double>(jitter_frames_ + kJitterPriorFrames, config_.memory_frames);
-        jitter_var_m2_ = std::clamp((1.0 - w) * jitter_var_m2_ + w * excess, kMinJitterM * kMinJitterM, cap);
-      }
+  const Vector6d bf = b - Af * state_m_;  // about the estimate
+  const double scatter = std::max(0.0, (rr - 2.0 * state_m_.dot(b) + state_m_.dot(Af * state_m_)) / n_points);
+  const Eigen::Matrix3d At = Af.topLeftCorner<3, 3>();
+  Eigen::Matrix3d Mt = At;
+  Mt.diagonal().array() += scatter / jitter_var_m2_;
+  const Eigen::Vector3d tau = Mt.ldlt().solve(bf.head<3>());
+  const bool accepted = tau.allFinite() && tau.norm() <= 3.0 * std::sqrt(jitter_var_m2_) * std::sqrt(3.0);
+  // The kinematics' noise learnt from the frames: a frame's own deviation (unregularised) spreads
+  // by the noise plus what its depth points leave uncertain; what exceeds the latter, averaged
+  // over memory_frames, is the noise. Only frames that see all three directions count.
+  if (config_.estimate_kinematic_jitter && At.diagonal().minCoeff() > 6.0) {
+    const Eigen::Matrix3d cov = scatter * At.inverse();
+    const Eigen::Vector3d d = At.ldlt().solve(bf.head<3>());
+    if (d.allFinite() && cov.allFinite()) {
+      const double excess = (d.squaredNorm() - cov.trace()) / 3.0;
+      const double cap = config_.max_offset_m * config_.max_offset_m;
+      // A running mean, the configured value counting as kJitterPriorFrames frames, then forgetting
+      // over memory_frames.
+      ++jitter_frames_;
+      const double w = 1.0 / std::min<double>(jitter_frames_ + kJitterPriorFrames, config_.memory_frames);
+      jitter_var_m2_ = std::clamp((1.0 - w) * jitter_var_m2_ + w * excess, kMinJitterM * kMinJitterM, cap);
     }
   }
-  out.kinematic_jitter_m = std::sqrt(jitter_var_m2_);
-  return out;
+  return accepted ? tau : Eigen::Vector3d::Zero();
 }
 
 Eigen::Isometry3d ToolRegistration::motion(const Vector6d& state) noexcept {

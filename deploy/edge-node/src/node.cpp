@@ -327,9 +327,9 @@ void Node::configure() {
     // Its calibration and mixture are in the force of the FEM model it was trained with.
     const std::string mismatch = labelling::fem_model_mismatch(label_model->fem_model, labelling::identify_fem_model(model_));
     if (!mismatch.empty()) {
-      detail::log_to(opt_.log, "labels: label model %s refused: trained with another FEM model: %s; levels are UNKNOWN "
-                     "(\"%s\"), the force is the raw FEM reaction\n", lm.string().c_str(), mismatch.c_str(), kOtherFemModel);
       rep_.label_model_refused = lm.string() + ": trained with another FEM model: " + mismatch;
+      detail::log_to(opt_.log, "labels: refused the label model %s; levels are UNKNOWN (\"%s\"), the force is the raw FEM reaction\n",
+                     rep_.label_model_refused.c_str(), kOtherFemModel);
       rep_.label_model.clear();
       label_model.reset();
       no_label_model = kOtherFemModel;

@@ -60,7 +60,7 @@ void VisionStage::pose(const rt::TickContext&) noexcept {
   tp.valid = tool_known_ && f.tool_pose_valid;
   tp.shape = tool_shape_;
   if (tp.valid) {
-    const auto b = front_.corrected_tool_pose(f.tool_pose);  // tx ty tz qx qy qz qw
+    const auto b = front_.tool_registration().corrected(f.tool_pose);  // tx ty tz qx qy qz qw
     const Eigen::Quaterniond q_board(b[6], b[3], b[4], b[5]);
     const Eigen::Vector3d t_model = T_model_board_ * Eigen::Vector3d(b[0], b[1], b[2]);
     const Eigen::Quaterniond q_model(T_model_board_.linear() * q_board.normalized().toRotationMatrix());

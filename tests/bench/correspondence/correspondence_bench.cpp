@@ -45,6 +45,11 @@ static correspondence::MatcherConfig matcher_config() {
   return correspondence::parse_matcher_config(root.section("correspondence"));
 }
 
+static correspondence::ToolRegistrationConfig tool_registration_config() {
+  auto root = config::load_file(config::default_config_dir() / "vision.yaml");
+  return correspondence::parse_tool_registration_config(root.section("tool_registration"));
+}
+
 static double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -88,13 +93,8 @@ static int measure_with(const pose::BoardSpec& board, const frame::CameraIntrins
   matcher.configure(model, board.T_board_model, intr, mc);
   correspondence::TargetList targets = matcher.make_target_list();
   // The robot's tool pose corrected by the instrument in the depth (decision 0462), as shipped.
-  correspondence::ToolRegistrationConfig rc;
-  rc.enabled = true;
-  rc.prior_points = 30;
-  rc.kinematic_jitter_m = 1e-4;
-  rc.estimate_kinematic_jitter = true;
   correspondence::ToolRegistration registration;
-  registration.configure(intr, tool, rc);
+  registration.configure(intr, tool, tool_registration_config());
 
   std::vector<double> pose_ms, crop_ms, octree_ms, match_ms, total_ms, allocs, pose_allocs, reg_ms, reg_points;
   std::size_t points = 0, valid = 0, deformed = 0;

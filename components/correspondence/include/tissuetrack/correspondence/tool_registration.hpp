@@ -102,6 +102,10 @@ class ToolRegistration {
   double jitter_var_m2_ = 0.0;  // the kinematics' frame-to-frame noise, per axis (m^2)
   long jitter_frames_ = 0;      // frames it was learnt from
 
+  // This frame's own deviation (translation) from the estimate, from its normal equations `Af`, `b`,
+  // sum of squared residuals `rr` over `n_points`; zero when longer than three noise sigmas per
+  // axis. Learns the kinematics' noise too (estimate_kinematic_jitter).
+  Eigen::Vector3d frame_deviation(const Matrix6d& Af, const Vector6d& b, double rr, std::uint32_t n_points) noexcept;
   // The small motion of `state` as a transform of the tool frame.
   static Eigen::Isometry3d motion(const Vector6d& state) noexcept;
 };

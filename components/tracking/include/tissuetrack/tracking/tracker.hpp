@@ -176,11 +176,8 @@ class VisionFrontEnd {
   // robot's, corrected by the registration when it is on (decision 0462), and whether it is valid.
   [[nodiscard]] const std::array<double, 7>& tool_pose() const noexcept { return tool_pose_; }
   [[nodiscard]] bool tool_pose_valid() const noexcept { return tool_pose_valid_; }
+  // The registration of the robot's tool pose (its estimate; corrected() for another frame's pose).
   [[nodiscard]] const correspondence::ToolRegistration& tool_registration() const noexcept { return registration_; }
-  // A robot tool pose corrected by the current registration estimate (unchanged when it is off).
-  [[nodiscard]] std::array<double, 7> corrected_tool_pose(const std::array<double, 7>& pose) const noexcept {
-    return registration_.corrected(pose);
-  }
   // How many of targets() (the first ones) come from the tool kinematics.
   [[nodiscard]] std::size_t tool_target_count() const noexcept { return tool_count_; }
   [[nodiscard]] std::size_t max_targets() const noexcept { return node_targets_.size(); }
